@@ -1,0 +1,14 @@
+"""kinmix: kinetic theory and Enskog simulation of granular binary mixtures.
+
+The theory side (``Mixture``, ``evaluate``) imports only numpy and attrs; the
+simulator (``kinmix.esmc``) and its numba kernels load only when asked for.
+"""
+
+from .errors import ParameterError, PhysicsWarning, SimulationError
+from .mixture import Mixture
+from .theory import evaluate, zeroth_order
+
+__version__ = "0.1.0"
+
+__all__ = ["Mixture", "evaluate", "zeroth_order", "ParameterError", "PhysicsWarning", "SimulationError",
+           "__version__"]

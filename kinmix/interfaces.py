@@ -1,0 +1,121 @@
+"""The three extension points of kinmix: kinetic theories, pair correlations, thermostats.
+
+Each is an abstract base class; a subclass that misses an abstract method
+fails at construction (``TypeError``), not at first use.  Implementations are
+registered by name through entry points (see :mod:`kinmix.registry`); the
+built-ins in ``plugins/kinmix_plugins`` use the same mechanism as a
+third-party package would.
+"""
+
+from __future__ import annotations
+
+import abc
+import warnings
+from typing import ClassVar
+
+import attrs
+import numpy as np
+
+from .errors import ParameterError
+
+
+class Plugin(abc.ABC):
+    """What every plugin tells about itself."""
+
+    #: registry name, e.g. ``"gdh"``
+    name: ClassVar[str] = ""
+    #: one line for ``kinmix plugins``
+    description: ClassVar[str] = ""
+    #: literature reference
+    reference: ClassVar[str] = ""
+    #: dimensions the plugin supports
+    dims: ClassVar[tuple[int, ...]] = (2, 3)
+
+    def check_dim(self, dim: int) -> None:
+        if dim not in self.dims:
+            allowed = " or ".join(f"d={d}" for d in self.dims)
+            raise ParameterError("dim", dim, f"{allowed} for {self.name!r}")
+
+
+class PairCorrelation(Plugin):
+    """Contact values ``chi_ij`` of the equilibrium pair correlation function."""
+
+    @abc.abstractmethod
+    def phi_max(self, dim: int) -> float:
+        """Largest solid fraction the model accepts (exclusive)."""
+
+    @abc.abstractmethod
+    def phi_freeze(self, dim: int) -> float:
+        """Solid fraction past which a warning is given (fluid-solid transition)."""
+
+    @abc.abstractmethod
+    def contact_values(self, mixture) -> np.ndarray:
+        """``chi_ij`` as an array of shape ``(2, 2, *mixture.shape)``; no validation."""
+
+    def chi(self, mixture) -> np.ndarray:
+        """Validated contact values: checks the dimension and the range of ``phi``."""
+        self.check_dim(mixture.dim)
+        phi = np.asarray(mixture.phi)
+        limit = self.phi_max(mixture.dim)
+        if np.any(phi >= limit):
+            bad = float(np.ravel(phi[phi >= limit])[0]) if phi.ndim else float(phi)
+            raise ParameterError("phi", bad, f"< {limit} for pair correlation {self.name!r} (d={mixture.dim})")
+        freeze = self.phi_freeze(mixture.dim)
+        if np.any(phi > freeze):
+            warnings.warn(f"phi above {freeze} (freezing, d={mixture.dim}): the fluid may be metastable "
+                          f"and {self.name!r} is an extrapolation there", stacklevel=2)
+        return self.contact_values(mixture)
+
+
+class Thermostat(Plugin):
+    """An external driving that the theory consults and the simulator applies.
+
+    kinmix's thermostats are of the Gaussian family, a force ``(1/2) m xi V``
+    (eq. 5.0) that scales every peculiar velocity by the same factor.
+    """
+
+    @abc.abstractmethod
+    def zeta_weight(self) -> float:
+        """``lambda`` in the first-order equations: ``(tau_ij - lambda zeta delta_ij) eta_j = A_i``.
+
+        The Gaussian thermostat of the paper gives ``lambda = 1`` (eqs. 3.17-3.18);
+        the undriven homogeneous cooling state gives ``lambda = 1/2``.
+        """
+
+    @abc.abstractmethod
+    def energy_weights(self) -> tuple[float, float]:
+        """``(w_loss, w_heat)``: the fractions of the step's inelastic loss the simulator
+        restores and of the rest of its energy change (viscous heating) it removes."""
+
+
+@attrs.frozen(eq=False)
+class TheoryResult:
+    """Reduced Navier-Stokes shear viscosity and its companions, in the units of eq. (5.1.1).
+
+    Every field is a float (single mixture) or an array of the mixture's shape.
+    """
+
+    theory: str
+    eta: object
+    eta_k: object
+    eta_c: object
+    #: kinetic parts of the two species, shape ``(2, ...)``
+    eta_k_species: object
+    temperature_ratio: object
+    zeta: object
+
+    def as_dict(self) -> dict:
+        def plain(v):
+            v = np.asarray(v)
+            return float(v) if v.ndim == 0 else v.tolist()
+        return {"theory": self.theory, "eta": plain(self.eta), "eta_k": plain(self.eta_k),
+                "eta_c": plain(self.eta_c), "eta_k_species": plain(self.eta_k_species),
+                "temperature_ratio": plain(self.temperature_ratio), "zeta": plain(self.zeta)}
+
+
+class KineticTheory(Plugin):
+    """A theory of the Navier-Stokes shear viscosity of the driven mixture."""
+
+    @abc.abstractmethod
+    def evaluate(self, state) -> TheoryResult:
+        """Shear viscosity for a :class:`kinmix.cooling.HomogeneousState` (chi, T_i, zeta^(0))."""

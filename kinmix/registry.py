@@ -1,0 +1,89 @@
+"""Plugin lookup by name through entry points.
+
+Groups: ``kinmix.theories``, ``kinmix.pair_correlations``, ``kinmix.thermostats``.
+Entry points are read once and cached.  A plugin that fails to load, or a name
+registered twice, is a warning, not a crash; an unknown name raises
+:class:`~kinmix.errors.UnknownPluginError`, which lists the names that exist.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+from importlib.metadata import entry_points
+
+from .errors import UnknownPluginError
+
+GROUPS = {
+    "theory": "kinmix.theories",
+    "chi": "kinmix.pair_correlations",
+    "thermostat": "kinmix.thermostats",
+}
+
+
+@functools.cache
+def _entry_points(group: str) -> dict:
+    found = {}
+    for ep in entry_points(group=group):
+        if ep.name in found and found[ep.name].value != ep.value:
+            warnings.warn(f"plugin {ep.name!r} in {group} is registered twice "
+                          f"({found[ep.name].value} and {ep.value}); using the first", stacklevel=3)
+            continue
+        found.setdefault(ep.name, ep)
+    return found
+
+
+@functools.cache
+def _load(group: str, name: str):
+    ep = _entry_points(group)[name]
+    return ep.load()
+
+
+def names(kind: str) -> list[str]:
+    """Registered names for ``kind`` in ``("theory", "chi", "thermostat")``."""
+    return sorted(_entry_points(GROUPS[kind]))
+
+
+def get_class(kind: str, name: str):
+    """The plugin class registered as ``name``."""
+    group = GROUPS[kind]
+    available = _entry_points(group)
+    if name not in available:
+        raise UnknownPluginError(f"--{kind}" if kind != "chi" else "--chi", name, available)
+    try:
+        return _load(group, name)
+    except Exception as exc:  # a broken third-party plugin must not take kinmix down
+        raise UnknownPluginError(kind, name, [n for n in available if n != name]) from exc
+
+
+def get(kind: str, name_or_instance):
+    """An instance: a registered name is looked up, an instance is passed through."""
+    if not isinstance(name_or_instance, str):
+        return name_or_instance
+    return get_class(kind, name_or_instance)()
+
+
+def catalogue() -> list[dict]:
+    """Every loadable plugin: kind, name, description, reference."""
+    rows = []
+    for kind, group in GROUPS.items():
+        for name in names(kind):
+            try:
+                cls = _load(group, name)
+            except Exception as exc:
+                warnings.warn(f"plugin {name!r} in {group} failed to load: {exc}", stacklevel=2)
+                continue
+            rows.append({"kind": kind, "name": name, "description": cls.description,
+                         "reference": cls.reference, "dims": list(cls.dims)})
+    return rows
+
+
+def clear_cache() -> None:
+    """Forget the entry points read so far (for tests that install plugins)."""
+    _entry_points.cache_clear()
+    _load.cache_clear()
+
+
+def default_chi(dim: int) -> str:
+    """The default pair correlation for a dimension."""
+    return "grundke-henderson" if dim == 3 else "jenkins-mancini"

@@ -1,0 +1,5 @@
+"""The built-in kinmix plugins.
+
+Each module holds one plugin and is registered in ``pyproject.toml`` under the
+same entry-point groups a third-party package would use.
+"""

@@ -1,0 +1,33 @@
+"""Grundke-Henderson (BMCSL) contact values for hard-sphere mixtures, eq. (6.1), d = 3."""
+
+import numpy as np
+
+from kinmix.interfaces import PairCorrelation
+
+
+class GrundkeHenderson(PairCorrelation):
+    """``chi_ij = 1/(1-phi) + (3/2) phi/(1-phi)^2 X_ij + (1/2) phi^2/(1-phi)^3 X_ij^2``,
+    ``X_ij = sigma_i sigma_j M2 / (sigma_ij M3)``, ``M_s = sum_i x_i sigma_i^s`` (eq. 6.1).
+
+    Reduces to Carnahan-Starling ``(1 - phi/2)/(1 - phi)^3`` for one species.
+    Valid for spheres only (errata item 5).
+    """
+
+    name = "grundke-henderson"
+    description = "BMCSL contact values of hard-sphere mixtures (eq. 6.1), d=3"
+    reference = "E. W. Grundke and D. Henderson, Mol. Phys. 24, 269 (1972); paper eq. (6.1)"
+    dims = (3,)
+
+    def phi_max(self, dim):
+        return 0.64  # random close packing of spheres
+
+    def phi_freeze(self, dim):
+        return 0.494
+
+    def contact_values(self, mixture):
+        x, s = mixture.x, mixture.diameters
+        M2 = np.sum(x * s**2, axis=0)
+        M3 = np.sum(x * s**3, axis=0)
+        X = s[:, None] * s[None, :] * M2 / (mixture.sigma_ij * M3)
+        phi = np.asarray(mixture.phi)
+        return 1 / (1 - phi) + 1.5 * phi / (1 - phi) ** 2 * X + 0.5 * phi**2 / (1 - phi) ** 3 * X**2
