@@ -36,28 +36,40 @@ def cooling_prefactor(dim: int) -> float:
 
 
 def partial_cooling_rates(mixture, chi, temperatures):
-    """Partial cooling rates ``zeta_i`` of eq. (3.7) for given ``T_i`` (shape ``(2, ...)``)."""
-    d = mixture.dim
-    n, m, mu = mixture.densities, mixture.masses, mixture.mu_ij
-    s, a = mixture.sigma_ij, mixture.alpha_ij
-    T = np.asarray(temperatures)
-    mu_ji = np.swapaxes(mu, 0, 1)
-    speed = np.sqrt(2 * T[:, None] / m[:, None] + 2 * T[None, :] / m[None, :])
-    bracket = 1 - 0.5 * mu_ji * (1 + a) * (1 + m[:, None] * T[None, :] / (m[None, :] * T[:, None]))
-    terms = n[None, :] * mu_ji * s ** (d - 1) * chi * speed * (1 + a) * bracket
-    return cooling_prefactor(d) * terms.sum(axis=1)
+    """Partial cooling rates ``(zeta_1, zeta_2)`` of eq. (3.7) for given ``T_i`` (shape ``(2, ...)``)."""
+    T = np.asarray(temperatures, dtype=float)
+    c = _coefficients(mixture, chi)
+    h1, h2 = c.rates(np.log(T[0] / T[1]))
+    return np.sqrt(T[1]) * np.stack([h1, h2])
 
 
 @attrs.frozen(eq=False)
 class _Coefficients:
+    """Eq. (3.7) at ``T2 = 1``, ``T1 = gamma``, regrouped by powers of ``gamma``:
+
+    ``h_1 = p11 sqrt(gamma) + (a12 - c12 r1) S``, ``h_2 = p22 + (e21 - b21 r2) S``,
+    ``r2 = k gamma = 1/r1``, ``k = m2/m1``, ``S = sqrt(s1 gamma + s2)``,
+    ``s1 = 2/m1``, ``s2 = 2/m2``.
+    """
+
     p11: np.ndarray
-    p12: np.ndarray
-    q12: np.ndarray
     p22: np.ndarray
-    p21: np.ndarray
-    q21: np.ndarray
-    m1: np.ndarray
-    m2: np.ndarray
+    a12: np.ndarray
+    c12: np.ndarray
+    b21: np.ndarray
+    e21: np.ndarray
+    k: np.ndarray
+    s1: np.ndarray
+    s2: np.ndarray
+
+    def rates(self, y):
+        """``(h_1, h_2)``: the partial cooling rates (3.7) at ``T1 = e^y``, ``T2 = 1``."""
+        g = np.exp(y)
+        S = np.sqrt(self.s1 * g + self.s2)
+        r2 = self.k * g
+        h1 = self.p11 * np.sqrt(g) + (self.a12 - self.c12 / r2) * S
+        h2 = self.p22 + (self.e21 - self.b21 * r2) * S
+        return h1, h2
 
     def residual(self, y):
         """``ln P - ln Q`` at ``gamma = e^y`` and its derivative in ``y``.
@@ -66,18 +78,25 @@ class _Coefficients:
         negative terms; the log-difference is nearly linear in ``y`` at both
         ends, which keeps Newton's method global.
         """
-        g = np.exp(y)
-        m1, m2 = self.m1, self.m2
-        S = np.sqrt(2 * g / m1 + 2 / m2)
-        dS = 1 / (m1 * S)  # dS/dgamma
-        r1 = m1 / (m2 * g)
-        r2 = m2 * g / m1
-        sg = np.sqrt(g)
-        P = self.p11 * sg + self.p12 * (1 - self.q12) * S + self.p21 * self.q21 * S * r2
-        Q = self.p22 + self.p12 * self.q12 * S * r1 + self.p21 * (1 - self.q21) * S
-        dP = self.p11 / (2 * sg) + self.p12 * (1 - self.q12) * dS + self.p21 * self.q21 * (dS * r2 + S * r2 / g)
-        dQ = self.p12 * self.q12 * (dS * r1 - S * r1 / g) + self.p21 * (1 - self.q21) * dS
-        return np.log(P) - np.log(Q), g * (dP / P - dQ / Q)
+        sg = np.exp(0.5 * y)
+        g = sg * sg
+        S = np.sqrt(self.s1 * g + self.s2)
+        r2 = self.k * g
+        r1 = 1 / r2
+        P1 = self.a12 + self.b21 * r2
+        Q1 = self.c12 * r1 + self.e21
+        P = self.p11 * sg + P1 * S
+        Q = self.p22 + Q1 * S
+        # gamma d/dgamma of each part; gamma dS/dgamma = s1 gamma / (2 S)
+        gdS = 0.5 * self.s1 * g / S
+        gdP = 0.5 * self.p11 * sg + P1 * gdS + self.b21 * r2 * S
+        gdQ = Q1 * gdS - self.c12 * r1 * S
+        return np.log(P / Q), gdP / P - gdQ / Q
+
+    def take(self, index):
+        """The coefficients of a subset of the mixtures (flat index or mask)."""
+        return _Coefficients(**{k: np.broadcast_to(v, self.p11.shape).ravel()[index]
+                                for k, v in attrs.asdict(self, recurse=False).items()})
 
 
 def _coefficients(mixture, chi) -> _Coefficients:
@@ -90,46 +109,57 @@ def _coefficients(mixture, chi) -> _Coefficients:
     p22 = C * n[1] * s[1, 1] ** (d - 1) * chi[1, 1] * (1 - a[1, 1] ** 2) / (2 * np.sqrt(m[1]))
     p12 = C * n[1] * mu[1, 0] * s[0, 1] ** (d - 1) * chi[0, 1] * (1 + a[0, 1])
     p21 = C * n[0] * mu[0, 1] * s[0, 1] ** (d - 1) * chi[0, 1] * (1 + a[0, 1])
-    return _Coefficients(p11=p11, p12=p12, q12=mu[1, 0] * (1 + a[0, 1]) / 2, p22=p22, p21=p21,
-                         q21=mu[0, 1] * (1 + a[0, 1]) / 2, m1=m[0], m2=m[1])
+    q12 = mu[1, 0] * (1 + a[0, 1]) / 2
+    q21 = mu[0, 1] * (1 + a[0, 1]) / 2
+    return _Coefficients(p11=p11, p22=p22, a12=p12 * (1 - q12), c12=p12 * q12, b21=p21 * q21,
+                         e21=p21 * (1 - q21), k=m[1] / m[0], s1=2 / m[0], s2=2 / m[1])
 
 
 def solve_temperature_ratio(mixture, chi):
     """``(gamma, iterations)``: ``gamma = T1/T2`` solving ``zeta_1 = zeta_2`` (eqs. 3.5.0, 3.7).
 
     ``iterations`` is the number of Newton/bisection steps each point needed.
+    Converged points leave the working set, so the cost follows the slowest
+    points only where they are.
     """
-    c = _coefficients(mixture, chi)
     shape = mixture.shape
-    y = np.zeros(shape)
-    lo = np.full(shape, -_Y_BOUND)
-    hi = np.full(shape, _Y_BOUND)
-    iterations = np.zeros(shape, dtype=int)
-    active = np.ones(shape, dtype=bool)
-    last_step = np.full(shape, 2 * _Y_BOUND)
+    size = int(np.prod(shape))
+    c = _coefficients(mixture, chi).take(slice(None))
+    y_out = np.zeros(size)
+    iterations = np.zeros(size, dtype=int)
+    index = np.arange(size)
+    y = np.zeros(size)
+    lo = np.full(size, -_Y_BOUND)
+    hi = np.full(size, _Y_BOUND)
+    last_step = np.full(size, 2 * _Y_BOUND)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        for _ in range(_MAX_ITER):
+        for it in range(1, _MAX_ITER + 1):
             f, df = c.residual(y)
             lo = np.where(f < 0, y, lo)
             hi = np.where(f > 0, y, hi)
             step = f / df
             newton = y - step
             tiny_step = np.abs(step) <= 1e-12 * np.maximum(1.0, np.abs(y))
-            # Newton where it stays in the bracket and halves the step (rtsafe); else bisect
+            # Newton where it stays in the bracket and at least halves the step (rtsafe); else bisect
             good = np.isfinite(newton) & (newton > lo) & (newton < hi) & (np.abs(2 * step) <= np.abs(last_step))
             use_newton = good | (tiny_step & np.isfinite(newton))
             y_new = np.where(use_newton, newton, 0.5 * (lo + hi))
-            last_step = np.where(active, y_new - y, last_step)
+            last_step = y_new - y
             converged = (f == 0) | (use_newton & tiny_step) | (hi - lo <= 1e-12 * np.maximum(1.0, np.abs(y)))
-            iterations = iterations + active
-            y = np.where(active, y_new, y)
-            active = active & ~converged
-            if not np.any(active):
+            y = y_new
+            n_done = np.count_nonzero(converged)
+            if n_done and (n_done * 4 >= index.size or n_done == index.size or it % 8 == 0):
+                done = index[converged]
+                y_out[done] = y[converged]
+                iterations[done] = it
+                keep = ~converged
+                index, y, lo, hi, last_step = index[keep], y[keep], lo[keep], hi[keep], last_step[keep]
+                c = c.take(keep)
+            if index.size == 0:
                 break
-    if np.any(active):
-        raise ArithmeticError("temperature-ratio iteration did not converge for "
-                              f"{int(np.count_nonzero(active))} mixture(s)")
-    return np.exp(y), iterations
+    if index.size:
+        raise ArithmeticError(f"temperature-ratio iteration did not converge for {index.size} mixture(s)")
+    return np.exp(y_out).reshape(shape), iterations.reshape(shape)
 
 
 @attrs.frozen(eq=False)
@@ -174,7 +204,7 @@ def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState
     x1 = mixture.x[0]
     T2 = 1.0 / (x1 * gamma + (1 - x1))
     temperatures = np.stack([gamma * T2, T2])
-    zeta = partial_cooling_rates(mixture, chi, temperatures)
+    zeta = partial_cooling_rates(mixture, chi, temperatures)[0]
     return HomogeneousState(mixture=mixture, pair_correlation=pair_correlation, thermostat=thermostat,
                             chi=chi, temperature_ratio=gamma, temperatures=temperatures,
-                            zeta=zeta[0], iterations=iterations)
+                            zeta=zeta, iterations=iterations)

@@ -18,6 +18,7 @@ enter the reduced outputs.  The temperature is ``T = 1`` throughout the theory
 
 from __future__ import annotations
 
+import functools
 import math
 
 import attrs
@@ -146,7 +147,7 @@ class Mixture:
         return ("x1", "m1", "m2", "sigma1", "sigma2", "phi", "alpha11", "alpha22", "alpha12")
 
     # ----------------------------------------------------------------- shape
-    @property
+    @functools.cached_property
     def shape(self) -> tuple:
         """Broadcast shape of the parameters (``()`` for a single mixture)."""
         return np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
@@ -156,52 +157,52 @@ class Mixture:
                                             np.empty(self.shape)))[:2]
 
     # ------------------------------------------------------------- species
-    @property
+    @functools.cached_property
     def x(self) -> np.ndarray:
         """Mole fractions ``(x1, x2)``, shape ``(2, ...)``."""
         return self._species(self.x1, 1.0 - np.asarray(self.x1))
 
-    @property
+    @functools.cached_property
     def masses(self) -> np.ndarray:
         """Masses ``(m1, m2)``, shape ``(2, ...)``."""
         return self._species(self.m1, self.m2)
 
-    @property
+    @functools.cached_property
     def diameters(self) -> np.ndarray:
         """Diameters ``(sigma1, sigma2)``, shape ``(2, ...)``."""
         return self._species(self.sigma1, self.sigma2)
 
-    @property
+    @functools.cached_property
     def number_density(self) -> np.ndarray:
         """Total number density ``n`` from ``phi = n v_d sum_i x_i sigma_i^d``."""
         x, s = self.x, self.diameters
         return np.asarray(self.phi) / (ball_volume(self.dim) * np.sum(x * s**self.dim, axis=0))
 
-    @property
+    @functools.cached_property
     def densities(self) -> np.ndarray:
         """Partial number densities ``n_i = x_i n``, shape ``(2, ...)``."""
         return self.x * self.number_density
 
     # ---------------------------------------------------------------- pairs
-    @property
+    @functools.cached_property
     def sigma_ij(self) -> np.ndarray:
         """Contact distances ``sigma_ij = (sigma_i + sigma_j)/2``, shape ``(2, 2, ...)``."""
         s = self.diameters
         return 0.5 * (s[:, None] + s[None, :])
 
-    @property
+    @functools.cached_property
     def mu_ij(self) -> np.ndarray:
         """Mass ratios ``mu_ij = m_i/(m_i + m_j)``, shape ``(2, 2, ...)`` (``mu[i, j]``)."""
         m = self.masses
         return m[:, None] / (m[:, None] + m[None, :])
 
-    @property
+    @functools.cached_property
     def reduced_mass_ij(self) -> np.ndarray:
         """Reduced masses ``m_ij = m_i m_j/(m_i + m_j)``, shape ``(2, 2, ...)``."""
         m = self.masses
         return m[:, None] * m[None, :] / (m[:, None] + m[None, :])
 
-    @property
+    @functools.cached_property
     def alpha_ij(self) -> np.ndarray:
         """Restitution matrix, shape ``(2, 2, ...)``; ``alpha_12 = alpha_21``."""
         a11, a22, a12 = np.broadcast_arrays(np.asarray(self.alpha11, float), np.asarray(self.alpha22, float),
