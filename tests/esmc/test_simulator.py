@@ -1,0 +1,162 @@
+"""Statistical tests of the ESMC simulator against exact facts and the theory.
+
+Seeds are fixed; tolerances are stated in standard errors (or in the percentages
+the physics allows, where a theory is only approximate).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture, evaluate
+from kinmix.cooling import homogeneous_state
+from kinmix.errors import ParameterError
+from kinmix.esmc import RunConfig, Simulator
+from kinmix.esmc.replica import COL
+from kinmix.pressure import pressure_parts
+from kinmix.units import collision_frequency
+from kinmix.theory import zeroth_order
+
+pytestmark = pytest.mark.slow
+
+
+def _equilibrium_mixture():
+    return Mixture.from_ratios(x1=0.4, mass_ratio=3.0, diameter_ratio=1.6, phi=0.25, alpha=1.0)
+
+
+def test_equilibrium_collisional_pressure_matches_eq_3_11():
+    """Errata items 2 and 6: with chi_ij in the rate and the n/(N dt) prefactor, p_c is eq. (3.11)'s.
+
+    Without chi_ij the measured p_c would be low by ~chi (~1.5 here); with the paper's
+    n/(2N dt) it would be half.  Tolerance: 4 standard errors.
+    """
+    mix = _equilibrium_mixture()
+    sim = Simulator(mix, thermostat="gaussian")
+    result = sim.run(RunConfig(particles=4000, replicas=4, seed=11, protocol="steady", shear_rates=(0.0,),
+                               collisions_per_particle=40, warmup=2.0, workers=2))
+    _, p_c = pressure_parts(zeroth_order(mix))
+    est = result.estimates["pressure_c"]
+    assert est.err is not None and est.err < 0.01 * p_c
+    assert abs(est.value - p_c) < 4 * est.err, (est, p_c)
+    assert abs(result.estimates["pressure_k"].value - 1.0) < 1e-9  # energy held exactly
+    assert result.estimates["eta"].value is None  # no shear, no viscosity
+
+
+def test_equilibrium_velocities_are_maxwellian_per_species():
+    mix = _equilibrium_mixture()
+    result = Simulator(mix).run(RunConfig(particles=6000, replicas=1, seed=3, protocol="steady",
+                                          shear_rates=(0.0,), collisions_per_particle=10, warmup=1.0),
+                                keep_velocities=True)
+    V = result.final_velocities[0]
+    n1 = int(round(0.4 * 6000))
+    for sl, m in ((slice(0, n1), 3.0), (slice(n1, None), 1.0)):
+        comp = V[sl].ravel() * math.sqrt(m)  # unit variance if T_s = T = 1
+        k = comp.size
+        assert abs(comp.var() - 1.0) < 4 * math.sqrt(2 / k)
+        kurt = np.mean(comp**4) / comp.var() ** 2
+        assert abs(kurt - 3.0) < 4 * math.sqrt(24 / k)
+
+
+def test_homogeneous_temperature_ratio_matches_eq_3_7():
+    """a = 0, alpha = 0.8, m1/m2 = 4: T1/T2 within 1.5% of the Maxwellian prediction (eq. 3.7)."""
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4.0, diameter_ratio=1.5, phi=0.1, alpha=0.8)
+    result = Simulator(mix).run(RunConfig(particles=20000, replicas=2, seed=5, protocol="steady",
+                                          shear_rates=(0.0,), collisions_per_particle=60, workers=2))
+    theory = float(zeroth_order(mix).temperature_ratio)
+    measured = result.estimates["temperature_ratio"]
+    assert theory > 1.05  # the test is not trivially at equipartition
+    assert abs(measured.value / theory - 1) < 0.015
+    assert measured.err < 0.003 * measured.value
+
+
+def test_cooling_rate_is_the_inelastic_loss_alone():
+    """Errata item 7: zeta* is the inelastic loss; an elastic sheared run has zeta* = 0 exactly
+    while its temperature grows by the whole viscous heating -a P_xy (kinetic + collisional)."""
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=2.0, diameter_ratio=0.7, phi=0.2, alpha=1.0)
+    result = Simulator(mix).run(RunConfig(particles=3000, replicas=1, seed=9, protocol="transient",
+                                          shear_rates=(0.3,), collisions_per_particle=20))
+    table = result.samples[0][1][0]
+    assert np.all(table[:, COL["zeta"]] == 0.0)
+    # d ln T / dt = -(2/d) a P*_xy: integrate the measured stress over the samples
+    nu_coef = float(collision_frequency(mix))
+    a = 0.3 * nu_coef
+    d = mix.dim
+    pxy = table[:, COL["pk_xy"]] + table[:, COL["pc_xy"]]
+    rows = slice(1, None)  # from the end of the first sample on (the initial T is 1 only up to 1/sqrt(N))
+    predicted = np.sum(-(2 / d) * a * pxy[rows] * table[rows, COL["duration"]])
+    measured = math.log(table[-1, COL["T"]] / table[0, COL["T"]])
+    kinetic_only = np.sum(-(2 / d) * a * table[rows, COL["pk_xy"]] * table[rows, COL["duration"]])
+    assert abs(measured - predicted) < 0.01 * predicted
+    assert abs(measured - kinetic_only) > 0.05 * predicted  # the collisional heating is really there
+
+
+def test_elastic_single_species_viscosity_near_enskog():
+    """Elastic, one species in effect (identical species): eta* within 3% of the Enskog
+    first-Sonine value (the first Sonine approximation itself sits ~1.6% below Enskog)."""
+    mix = Mixture(x1=0.5, m1=1.0, m2=1.0, sigma1=1.0, sigma2=1.0, phi=0.2, alpha11=1.0, alpha22=1.0,
+                  alpha12=1.0)
+    result = Simulator(mix, theories=["gdh"]).run(
+        RunConfig(particles=10000, replicas=4, seed=21, protocol="steady", shear_rates=(0.1, 0.2),
+                  collisions_per_particle=300, workers=2))
+    gdh = result.theories["gdh"]["eta"]
+    est = result.estimates["eta"]
+    assert abs(est.value / gdh - 1) < 0.03, (est, gdh)
+    assert est.err < 0.015 * gdh
+
+
+def test_fig1_mixture_within_five_percent_of_gdh():
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+    result = Simulator(mix, theories=["gdh", "sm"]).run(
+        RunConfig(particles=6000, replicas=4, seed=1, protocol="steady", shear_rates=(0.05, 0.1, 0.15),
+                  collisions_per_particle=120, workers=2))
+    gdh = result.theories["gdh"]
+    est = result.estimates
+    assert abs(est["eta"].value / gdh["eta"] - 1) < 0.05, est["eta"]
+    assert abs(est["eta_c"].value / gdh["eta_c"] - 1) < 0.05 + 3 * est["eta_c"].err / gdh["eta_c"]
+    assert est["eta"].err < 0.03 * gdh["eta"]
+
+
+def test_results_do_not_depend_on_the_number_of_workers():
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=0.7)
+    cfg = dict(particles=1000, replicas=3, seed=4, protocol="steady", shear_rates=(0.1,), collisions_per_particle=8)
+    one = Simulator(mix).run(RunConfig(workers=1, **cfg)).as_dict()
+    two = Simulator(mix).run(RunConfig(workers=2, **cfg)).as_dict()
+    one.pop("wall_time_s"), two.pop("wall_time_s")
+    assert one == two
+
+
+def test_extreme_mass_ratios_run_and_are_finite():
+    for ratio in (100.0, 0.01):
+        mix = Mixture.from_ratios(x1=0.5, mass_ratio=ratio, diameter_ratio=1.0, phi=0.1, alpha=0.8)
+        res = Simulator(mix).run(RunConfig(particles=600, replicas=1, seed=2, protocol="steady",
+                                           shear_rates=(0.1,), collisions_per_particle=10, warmup=2))
+        for q in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta"):
+            assert math.isfinite(res.estimates[q].value)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(particles=150), "particles"),
+    (dict(replicas=0), "replicas"),
+    (dict(shear_rates=(-0.1,)), "shear_rate"),
+    (dict(shear_rates=(float("nan"),)), "shear_rate"),
+    (dict(collisions_per_particle=0), "collisions_per_particle"),
+    (dict(protocol="sometimes"), "protocol"),
+    (dict(seed=-1), "seed"),
+    (dict(protocol="transient", shear_rates=(0.1, 0.2)), "shear_rate"),
+])
+def test_bad_run_settings_name_the_field(kwargs, field):
+    with pytest.raises(ParameterError, match=f"^{field}:"):
+        RunConfig(**kwargs)
+
+
+def test_mole_fraction_leaving_a_species_without_particles_is_refused():
+    mix = Mixture.from_ratios(x1=0.01, mass_ratio=2, diameter_ratio=1, phi=0.1, alpha=0.9)
+    with pytest.raises(ParameterError, match="^particles:"):
+        Simulator(mix).run(RunConfig(particles=2000, replicas=1))
+
+
+def test_steady_protocol_refuses_a_thermostat_that_does_not_restore_the_loss():
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=2, diameter_ratio=1, phi=0.1, alpha=0.9)
+    with pytest.raises(ParameterError, match="^thermostat:"):
+        Simulator(mix, thermostat="free-cooling").run(RunConfig(particles=400, replicas=1))
