@@ -42,5 +42,9 @@ class SimulationError(KinmixError, RuntimeError):
     """A simulation that went bad: names the quantity and the step."""
 
 
+class Interrupted(KinmixError):
+    """A run stopped on request (SIGINT/SIGTERM); its checkpoint, if any, is up to date."""
+
+
 class PhysicsWarning(UserWarning):
     """A result that is finite but unphysical or unreliable (e.g. a negative eta_k)."""

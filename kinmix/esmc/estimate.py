@@ -105,6 +105,7 @@ def extrapolate(shear_rates, estimates: list) -> Estimate:
     x = np.array([a * a for a, _ in pts])
     y = np.array([e.value for _, e in pts])
     errs = np.array([np.nan if e.err is None else e.err for _, e in pts])
+    errs = np.maximum(errs, 1e-9 * np.max(np.abs(y)))  # exactly held quantities (p_k in steady runs)
     w = 1.0 / errs**2 if np.all(np.isfinite(errs)) and np.all(errs > 0) else np.ones_like(x)
     A = np.stack([np.ones_like(x), x], axis=1)
     cov = np.linalg.inv(A.T @ (w[:, None] * A))

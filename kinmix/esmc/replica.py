@@ -69,6 +69,7 @@ class Replica:
     state: K.ReplicaState
     shear_rate: float            # physical a
     weights: tuple               # (w_loss, w_heat)
+    astar: float = 0.0           # the reduced shear rate this replica was started with
     index: int = 0
     accepted: float = 0.0        # accepted collisions so far
     steps: int = 0

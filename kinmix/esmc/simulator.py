@@ -13,7 +13,7 @@ constructing it is cheap and validates everything first.
 
 from __future__ import annotations
 
-import threading
+import math
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -21,7 +21,7 @@ import attrs
 import numpy as np
 
 from .. import registry, units
-from ..errors import ParameterError
+from ..errors import Interrupted, ParameterError
 from .config import RunConfig
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, run_means, transient_fit
 from .replica import KernelParams, Replica
@@ -117,7 +117,17 @@ class Simulator:
         return out
 
     # ------------------------------------------------------------------ run
-    def _replicas(self, config: RunConfig, shear_rate_star: float):
+    def metadata(self, config: RunConfig) -> dict:
+        """What identifies a run (everything but the number of workers)."""
+        from .. import __version__
+        settings = attrs.asdict(config)
+        settings.pop("workers")
+        settings["shear_rates"] = list(settings["shear_rates"])
+        return {"kinmix_version": __version__, "mixture": self.mixture.as_dict(),
+                "chi": self.pair_correlation.name, "thermostat": self.thermostat.name, "config": settings}
+
+    def prepare(self, config: RunConfig) -> list[Replica]:
+        """Fresh replicas for every (shear rate, replica) pair, in that order."""
         from . import kernel as K
         n1, n2 = config.species_counts(float(self.mixture.x1))
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
@@ -125,73 +135,112 @@ class Simulator:
         weights = self.thermostat_weights(config.protocol)
         seeds = np.random.SeedSequence(config.seed).spawn(config.replicas)
         return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0, ss),
-                        shear_rate=shear_rate_star * nu_coef, weights=weights, index=r)
-                for r, ss in enumerate(seeds)]
+                        shear_rate=a * nu_coef, weights=weights, astar=a, index=r)
+                for a in config.shear_rates for r, ss in enumerate(seeds)]
 
-    def run(self, config: RunConfig, progress=None, keep_velocities: bool = False) -> SimulationResult:
+    def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> Replica:
+        """Run one replica to the end (a task of a sweep); same stream as inside :meth:`run`."""
+        rep = self.prepare(config)[shear_rate_index * config.replicas + replica_index]
+        _advance_in_segments(rep, config)
+        return rep
+
+    def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
+            checkpoint_interval: float = 30.0, resume=None, should_stop=None) -> SimulationResult:
         """Run every replica (and, for ``steady``, every shear rate); estimate with errors.
 
-        ``progress``, if given, is called as ``progress(done, total)`` in collisions
-        per particle summed over all runs, from the calling thread.
+        Replicas advance together in segments of ``SEGMENT_SAMPLES`` samples; the
+        segment boundaries are fixed in collisions per particle, so checkpointing,
+        resuming and the number of workers never change a result.
+
+        Parameters
+        ----------
+        progress : callable, optional
+            ``progress(done, total)`` in collisions per particle summed over all runs.
+        checkpoint : path, optional
+            Written atomically every ``checkpoint_interval`` seconds (at a segment
+            boundary), on ``should_stop()`` and at the end.
+        resume : path, optional
+            A checkpoint of this very run to continue from.
+        should_stop : callable, optional
+            Polled after each segment; when true, the checkpoint is written and
+            :class:`~kinmix.errors.Interrupted` raised.
         """
+        from . import checkpoint as ckpt
         start = time.perf_counter()
-        rates = config.shear_rates
-        runs = [(a, self._replicas(config, a)) for a in rates]
-        total = config.collisions_per_particle * config.replicas * len(rates)
-        done = {"value": 0.0}
-        lock = threading.Lock()
-
-        def on_sample(replica, last={}):
-            with lock:
-                key = (id(replica))
-                prev = last.get(key, 0.0)
-                done["value"] += replica.collisions_per_particle - prev
-                last[key] = replica.collisions_per_particle
-
-        jobs = [rep for _, reps in runs for rep in reps]
-
-        def work(rep):
-            rep.advance(config.collisions_per_particle, config.time_step, config.sample_every, on_sample)
-            return rep
-
+        replicas = self.prepare(config)
+        meta = self.metadata(config)
+        if resume is not None:
+            replicas = ckpt.load(resume, meta, replicas)
+        total = config.collisions_per_particle * len(replicas)
+        last_save = time.monotonic()
         with ThreadPoolExecutor(max_workers=config.workers) as pool:
-            futures = [pool.submit(work, rep) for rep in jobs]
-            while progress is not None and not all(f.done() for f in futures):
-                progress(min(done["value"], total), total)
-                time.sleep(0.2)
-            for f in futures:
-                f.result()
-        if progress is not None:
-            progress(total, total)
+            while True:
+                pending = [r for r in replicas if r.collisions_per_particle < config.collisions_per_particle]
+                if progress is not None:
+                    progress(sum(min(r.collisions_per_particle, config.collisions_per_particle) for r in replicas),
+                             total)
+                if not pending:
+                    break
+                list(pool.map(lambda rep: _advance_segment(rep, config), pending))
+                if checkpoint is not None and time.monotonic() - last_save >= checkpoint_interval:
+                    ckpt.save(checkpoint, meta, replicas)
+                    last_save = time.monotonic()
+                if should_stop is not None and should_stop():
+                    if checkpoint is not None:
+                        ckpt.save(checkpoint, meta, replicas)
+                    raise Interrupted("stopped on request" + (f"; checkpoint {checkpoint} is up to date, "
+                                                              "continue with --resume" if checkpoint else ""))
+        if checkpoint is not None:
+            ckpt.save(checkpoint, meta, replicas)
+        return self.estimate(config, replicas, wall_time_s=time.perf_counter() - start,
+                             keep_velocities=keep_velocities)
 
+    def estimate(self, config: RunConfig, replicas: list[Replica], wall_time_s: float = 0.0,
+                 keep_velocities: bool = False) -> SimulationResult:
+        """Navier-Stokes estimates from finished replicas (ordered as :meth:`prepare` makes them)."""
         dim = self.mixture.dim
         per_rate = []
-        for a, reps in runs:
+        groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
+        for a, reps in groups:
+            tables = [r.sample_table() for r in reps]
             if config.protocol == "steady":
-                tables = [r.sample_table() for r in reps]
                 post = [t[t[:, 0] > config.warmup] for t in tables]
                 stats = [run_means(t, dim) for t in post]
                 est = {q: combine_replicas([s[0][q] for s in stats], [s[1][q] for s in stats]) for q in QUANTITIES}
             else:
-                tables = [r.sample_table() for r in reps]
-                est = {}
-                for q in QUANTITIES:
-                    vals = [transient_fit(t, dim, q) for t in tables]
-                    est[q] = combine_replicas(vals, [None] * len(vals))
+                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables], [None] * len(tables))
+                       for q in QUANTITIES}
                 if a == 0:
-                    for q in ("eta", "eta_k", "eta_c"):
-                        est[q] = Estimate(None, None)
+                    est.update({q: Estimate(None, None) for q in ("eta", "eta_k", "eta_c")})
             per_rate.append((a, est))
-        if config.protocol == "steady" and len(rates) > 1:
-            estimates = {q: extrapolate(rates, [e[q] for _, e in per_rate]) for q in QUANTITIES}
+        if config.protocol == "steady" and len(config.shear_rates) > 1:
+            estimates = {q: extrapolate(config.shear_rates, [e[q] for _, e in per_rate]) for q in QUANTITIES}
         else:
             estimates = dict(per_rate[0][1])
-        collisions = int(sum(r.accepted for _, reps in runs for r in reps))
         velocities = None
         if keep_velocities:
             from . import kernel as K
-            velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in runs[0][1]]
+            velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in groups[0][1]]
         return SimulationResult(mixture=self.mixture, config=config, estimates=estimates, per_shear_rate=per_rate,
-                                samples=[(a, [r.sample_table() for r in reps]) for a, reps in runs],
-                                theories=self.theory_values(), collisions=collisions,
-                                wall_time_s=time.perf_counter() - start, final_velocities=velocities)
+                                samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
+                                theories=self.theory_values(), collisions=int(sum(r.accepted for r in replicas)),
+                                wall_time_s=wall_time_s, final_velocities=velocities)
+
+
+#: samples per segment: replicas synchronise (and may checkpoint) at segment boundaries
+SEGMENT_SAMPLES = 16
+
+
+def _segment_length(config: RunConfig) -> float:
+    return SEGMENT_SAMPLES * config.sample_every
+
+
+def _advance_segment(rep: Replica, config: RunConfig) -> None:
+    seg = _segment_length(config)
+    target = min(config.collisions_per_particle, (math.floor(rep.collisions_per_particle / seg) + 1) * seg)
+    rep.advance(target, config.time_step, config.sample_every)
+
+
+def _advance_in_segments(rep: Replica, config: RunConfig) -> None:
+    while rep.collisions_per_particle < config.collisions_per_particle:
+        _advance_segment(rep, config)

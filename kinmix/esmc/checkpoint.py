@@ -1,0 +1,110 @@
+"""Checkpoints of a running simulation: the full state, written atomically.
+
+A checkpoint holds, for every replica, the stored velocities, the frame
+scalars, the moments, the majorant scales and carries, the random-generator
+state, the counters and the samples recorded so far; and, as JSON metadata, the
+kinmix version, the mixture, the plugins and the run settings.  It is written
+to a temporary file in the same folder, flushed and fsync'ed, then renamed over
+the old one, so a kill at any instant leaves either the previous or the new
+checkpoint, never a torn one.
+
+Resuming from a checkpoint whose metadata differ from the requested run (other
+parameters, another kinmix version) is refused, never silently mixed.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from . import kernel as K
+from .replica import COLUMNS, Replica
+
+FORMAT = 1
+_ARRAYS = ("v", "frame", "moments", "kappa", "remainder", "rng")
+
+
+def atomic_write_bytes(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file, fsync and rename."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    try:
+        dir_fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(dir_fd)
+    except OSError:
+        pass
+    finally:
+        os.close(dir_fd)
+
+
+def save(path, metadata: dict, replicas: list[Replica]) -> None:
+    """Write every replica's state and ``metadata`` atomically to ``path`` (npz)."""
+    arrays = {}
+    for k, rep in enumerate(replicas):
+        for name in _ARRAYS:
+            arrays[f"r{k}_{name}"] = getattr(rep.state, name)
+        arrays[f"r{k}_samples"] = rep.sample_table()
+        arrays[f"r{k}_counters"] = np.array([rep.accepted, rep.steps], dtype=np.float64)
+    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas),
+                columns=list(COLUMNS))
+    arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def read_metadata(path) -> dict:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return json.loads(bytes(data["metadata"]).decode())
+    except FileNotFoundError:
+        raise ParameterError("resume", str(path), "an existing checkpoint file") from None
+    except Exception as exc:
+        raise ParameterError("resume", str(path), f"a kinmix checkpoint (could not read it: {exc})") from None
+
+
+def check_compatible(saved: dict, wanted: dict, path) -> None:
+    """Refuse a checkpoint whose identity differs from the run asked for."""
+    differ = sorted(k for k in set(saved) | set(wanted)
+                    if k not in ("format", "replicas_saved", "columns") and saved.get(k) != wanted.get(k))
+    if saved.get("format") != FORMAT:
+        differ.insert(0, "format")
+    if differ:
+        details = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs run {wanted.get(k)!r}" for k in differ[:4])
+        raise ParameterError("resume", str(path), f"a checkpoint of this very run (differs in {details})")
+
+
+def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]:
+    """Restore the replicas saved in ``path`` into fresh ``templates`` (same order)."""
+    check_compatible(read_metadata(path), wanted_metadata, path)
+    with np.load(path, allow_pickle=False) as data:
+        out = []
+        for k, rep in enumerate(templates):
+            state = K.ReplicaState(*(np.ascontiguousarray(data[f"r{k}_{name}"]) for name in _ARRAYS))
+            accepted, steps = data[f"r{k}_counters"]
+            samples = [row.copy() for row in data[f"r{k}_samples"]]
+            out.append(Replica(params=rep.params, state=state, shear_rate=rep.shear_rate, weights=rep.weights,
+                               astar=rep.astar, index=rep.index, accepted=float(accepted), steps=int(steps), samples=samples))
+    return out
