@@ -85,15 +85,26 @@ def read_metadata(path) -> dict:
         raise ParameterError("resume", str(path), f"a kinmix checkpoint (could not read it: {exc})") from None
 
 
+def _flatten(d: dict, prefix=""):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[prefix + k] = v
+    return out
+
+
 def check_compatible(saved: dict, wanted: dict, path) -> None:
     """Refuse a checkpoint whose identity differs from the run asked for."""
-    differ = sorted(k for k in set(saved) | set(wanted)
-                    if k not in ("format", "replicas_saved", "columns") and saved.get(k) != wanted.get(k))
+    s, w = _flatten(saved), _flatten(wanted)
+    ignore = ("format", "replicas_saved", "columns")
+    differ = sorted(k for k in set(s) | set(w) if k not in ignore and s.get(k) != w.get(k))
     if saved.get("format") != FORMAT:
         differ.insert(0, "format")
     if differ:
-        details = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs run {wanted.get(k)!r}" for k in differ[:4])
-        raise ParameterError("resume", str(path), f"a checkpoint of this very run (differs in {details})")
+        details = "; ".join(f"{k} {s.get(k)!r} in the checkpoint, {w.get(k)!r} asked for" for k in differ[:4])
+        raise ParameterError("resume", str(path), f"a checkpoint of this very run (differs: {details})")
 
 
 def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]:

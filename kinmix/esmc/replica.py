@@ -21,8 +21,10 @@ COLUMNS = ("cpp", "duration", "T", "astar", "pk_xx", "pk_yy", "pk_zz", "pk_xy",
            "pc_xx", "pc_yy", "pc_zz", "pc_xy", "t1", "t2", "zeta", "accepted", "candidates", "exceedances")
 COL = {name: i for i, name in enumerate(COLUMNS)}
 
-#: a majorant exceeded by more than this fraction of a sample's candidates stops the run
+#: a majorant exceeded by more than this fraction of the run's candidates stops it ...
 MAX_EXCEEDANCE_FRACTION = 1e-3
+#: ... once more than this many exceedances have occurred in the run
+MIN_EXCEEDANCES = 50
 
 
 @attrs.frozen(eq=False)
@@ -127,10 +129,14 @@ class Replica:
         if not np.all(np.isfinite(row)):
             bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(row))]
             raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
-        if len(self.samples) > 0 and candidates > 0 and exceed > MAX_EXCEEDANCE_FRACTION * candidates:
-            raise SimulationError(f"replica {self.index}: collision majorant exceeded by {int(exceed)} of "
-                                  f"{int(candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) at step {self.steps}")
         self.samples.append(row)
+        table = self.sample_table()
+        total_exceed = table[:, COL["exceedances"]].sum()
+        total_candidates = table[:, COL["candidates"]].sum()
+        if total_exceed > MIN_EXCEEDANCES and total_exceed > MAX_EXCEEDANCE_FRACTION * total_candidates:
+            raise SimulationError(f"replica {self.index}: collision majorant exceeded by {int(total_exceed)} of "
+                                  f"{int(total_candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) "
+                                  f"by step {self.steps}")
 
     def sample_table(self) -> np.ndarray:
         return np.array(self.samples).reshape(-1, len(COLUMNS))
