@@ -1,0 +1,163 @@
+"""Helpers shared by the command modules: exit codes, argument parsing, plugins, output.
+
+Numbers are taken from the command line as strings and converted here, so
+that a bad value (``abc``, ``nan``, ``inf``) is reported as a one-line
+:class:`~kinmix.errors.ParameterError` that names the option, in the same
+``FIELD: VALUE is not allowed; must be ALLOWED`` form the library uses.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+from ..errors import KinmixError, ParameterError
+
+#: exit statuses of every command
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+PROG = "kinmix"
+
+
+class UsageError(KinmixError):
+    """A command line that cannot be run as given (exit status 2)."""
+
+
+class CommandFailed(KinmixError):
+    """The input was valid but the command could not produce a valid result (exit status 1)."""
+
+
+# --------------------------------------------------------------------- lines
+def one_line(text) -> str:
+    """``text`` with every run of whitespace (newlines included) collapsed to one space."""
+    return " ".join(str(text).split())
+
+
+def error_line(message) -> str:
+    return f"{PROG}: error: {one_line(message)}"
+
+
+def warning_line(message) -> str:
+    return f"{PROG}: warning: {one_line(message)}"
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None):
+    """Replacement for :func:`warnings.showwarning`: one ``kinmix: warning:`` line on stderr."""
+    stream = file if file is not None else sys.stderr
+    if stream is None:  # no console (pythonw and the like)
+        return
+    try:
+        stream.write(warning_line(message) + "\n")
+    except OSError:
+        pass
+
+
+# ------------------------------------------------------------------- numbers
+def field_name(flag: str) -> str:
+    """The field an option names in messages: ``--mass-ratio`` -> ``mass-ratio``."""
+    return flag.lstrip("-")
+
+
+def finite_float(field: str, text) -> float:
+    """``float(text)``, or a :class:`ParameterError` naming ``field`` unless it is a finite number."""
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        value = float(text)
+    else:
+        try:
+            value = float(str(text).strip())
+        except ValueError:
+            raise ParameterError(field, text, "a finite number") from None
+    if not math.isfinite(value):
+        raise ParameterError(field, text, "a finite number")
+    return value
+
+
+def dimension(text, field: str = "dim") -> int:
+    """The dimension, 2 (disks) or 3 (spheres)."""
+    allowed = "2 (disks) or 3 (spheres)"
+    try:
+        value = float(str(text).strip())
+    except ValueError:
+        raise ParameterError(field, text, allowed) from None
+    if not value.is_integer() or int(value) not in (2, 3):
+        raise ParameterError(field, text, allowed)
+    return int(value)
+
+
+def add_number(parser, flag: str, *, help: str, required: bool = False, default=None, metavar: str = "X"):
+    """An option whose value is a finite number, converted later by :func:`finite_float`."""
+    parser.add_argument(flag, type=str, required=required, default=default, metavar=metavar, help=help)
+
+
+# ------------------------------------------------------------------- plugins
+def plugin(kind: str, name: str):
+    """An instance of the plugin ``name`` of ``kind`` (``theory``, ``chi``, ``thermostat``).
+
+    An unknown name is a :class:`~kinmix.errors.UnknownPluginError` that lists
+    the names available; a registered plugin that fails to load says why.
+    """
+    from .. import registry
+
+    try:
+        return registry.get(kind, name)
+    except ParameterError as exc:
+        cause = exc.__cause__
+        if cause is None:
+            raise
+        raise ParameterError(f"--{kind}", name,
+                             f"a plugin that loads (it failed: {type(cause).__name__}: {cause})") from None
+
+
+def unique(names):
+    """``names`` without repetitions, first occurrence kept."""
+    return list(dict.fromkeys(names))
+
+
+# -------------------------------------------------------------------- output
+def require_finite(label: str, values: dict) -> None:
+    """A :class:`CommandFailed` naming ``label`` and the key of the first non-finite number."""
+    for key, value in values.items():
+        for item in _numbers(value):
+            if not math.isfinite(item):
+                raise CommandFailed(f"{label}: {key} is not finite ({item!r}); no result for this input")
+
+
+def _numbers(value):
+    if isinstance(value, bool):
+        return
+    if isinstance(value, (int, float)):
+        yield float(value)
+    elif isinstance(value, (list, tuple)):
+        for item in value:
+            yield from _numbers(item)
+
+
+def emit_json(payload, stream=None) -> None:
+    """Write ``payload`` as one JSON document; NaN and infinities are refused."""
+    try:
+        text = json.dumps(payload, allow_nan=False, indent=2)
+    except ValueError as exc:
+        raise CommandFailed(f"result not representable as JSON: {exc}") from None
+    (stream or sys.stdout).write(text + "\n")
+
+
+def fmt(value) -> str:
+    """A number in 6 significant digits, anything else as ``str``."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def table(headers, rows) -> str:
+    """Columns padded to their widest cell; the first column left-aligned, the others right."""
+    cells = [[str(h) for h in headers]] + [[fmt(v) for v in row] for row in rows]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(headers))]
+    lines = []
+    for row in cells:
+        parts = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:], widths[1:])]
+        lines.append("  ".join(parts).rstrip())
+    return "\n".join(lines)

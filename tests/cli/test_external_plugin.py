@@ -1,0 +1,228 @@
+"""Plugins defined outside kinmix are found by name through entry points and used by the CLI.
+
+Each test writes a throwaway distribution into ``tmp_path`` (a module and a
+``*.dist-info`` directory with ``entry_points.txt``), puts it on the path and
+clears the registry's caches, exactly as ``pip install`` of a third-party
+package would make it visible.
+"""
+
+import contextlib
+import io
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from kinmix import Mixture, evaluate, registry
+from kinmix.cli import main
+
+BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
+
+TOY_MODULE = '''
+"""A third-party kinmix plugin package (test fixture)."""
+import math
+
+import attrs
+
+from kinmix.interfaces import KineticTheory, Thermostat, TheoryResult
+from kinmix_plugins.gdh import GDH
+
+
+class Toy(KineticTheory):
+    """Twice the GDH viscosity."""
+
+    name = "toy"
+    description = "twice GDH (test plugin)"
+    reference = "none"
+
+    def evaluate(self, state):
+        gdh = GDH().evaluate(state)
+        return TheoryResult(theory=self.name, eta=2 * gdh.eta, eta_k=2 * gdh.eta_k, eta_c=2 * gdh.eta_c,
+                            eta_k_species=2 * gdh.eta_k_species, temperature_ratio=gdh.temperature_ratio,
+                            zeta=gdh.zeta)
+
+
+class NotANumber(KineticTheory):
+    """A theory whose viscosity is NaN."""
+
+    name = "toy-nan"
+    description = "NaN viscosity (test plugin)"
+    reference = "none"
+
+    def evaluate(self, state):
+        gdh = GDH().evaluate(state)
+        return attrs.evolve(gdh, theory=self.name, eta=math.nan)
+
+
+class ToyThermostat(Thermostat):
+    """Between the Gaussian thermostat (1) and free cooling (1/2)."""
+
+    name = "toy-thermostat"
+    description = "zeta weight 3/4 (test plugin)"
+    reference = "none"
+
+    def zeta_weight(self):
+        return 0.75
+
+    def energy_weights(self):
+        return (0.5, 0.0)
+'''
+
+TOY_ENTRY_POINTS = """
+[kinmix.theories]
+toy = toy_theory:Toy
+toy-nan = toy_theory:NotANumber
+
+[kinmix.thermostats]
+toy-thermostat = toy_theory:ToyThermostat
+"""
+
+BROKEN_ENTRY_POINTS = """
+[kinmix.theories]
+broken = kinmix_no_such_module_anywhere:Theory
+"""
+
+
+def write_distribution(root, name, entry_points, module_source=None):
+    if module_source is not None:
+        (root / f"{name}.py").write_text(textwrap.dedent(module_source))
+    info = root / f"{name}-0.0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name.replace('_', '-')}\nVersion: 0.0.1\n")
+    (info / "entry_points.txt").write_text(textwrap.dedent(entry_points).lstrip())
+
+
+@contextlib.contextmanager
+def on_path(monkeypatch, root):
+    monkeypatch.syspath_prepend(str(root))  # also invalidates the import and metadata caches
+    registry.clear_cache()
+    try:
+        yield root
+    finally:
+        registry.clear_cache()
+        for module in ("toy_theory",):
+            sys.modules.pop(module, None)
+
+
+@pytest.fixture
+def toy(tmp_path, monkeypatch):
+    write_distribution(tmp_path, "toy_theory", TOY_ENTRY_POINTS, TOY_MODULE)
+    with on_path(monkeypatch, tmp_path) as root:
+        yield root
+
+
+@pytest.fixture
+def broken(tmp_path, monkeypatch):
+    write_distribution(tmp_path, "broken_plugin", BROKEN_ENTRY_POINTS)
+    with on_path(monkeypatch, tmp_path) as root:
+        yield root
+
+
+def invoke(*args):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main(list(args))
+    return status, out.getvalue(), err.getvalue()
+
+
+def reference_gdh(thermostat="gaussian"):
+    mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+    return evaluate(mixture, theories=["gdh"], thermostat=thermostat)[0]
+
+
+def test_toy_theory_is_not_there_without_its_distribution():
+    assert "toy" not in registry.names("theory")
+    status, _, err = invoke(*BASE, "--theory", "toy")
+    assert status == 2 and "'toy'" in err
+
+
+def test_toy_theory_in_process(toy):
+    assert "toy" in registry.names("theory")
+    status, out, err = invoke(*BASE, "--theory", "toy", "--theory", "gdh", "--json")
+    assert status == 0, err
+    results = {r["theory"]: r for r in json.loads(out)["results"]}
+    gdh = reference_gdh()
+    assert results["gdh"] == gdh.as_dict()
+    assert results["toy"]["eta"] == pytest.approx(2 * float(gdh.eta), rel=1e-14)
+    assert results["toy"]["eta_k_species"] == pytest.approx([2 * float(v) for v in gdh.eta_k_species], rel=1e-14)
+    status, out, err = invoke(*BASE, "--theory", "toy")
+    assert status == 0 and "toy" in out.splitlines()[-1]
+
+
+def test_toy_theory_in_a_subprocess(toy):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(toy), env.get("PYTHONPATH", "")) if p)
+    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", *BASE, "--theory", "toy", "--json"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    (result,) = json.loads(proc.stdout)["results"]
+    assert result["theory"] == "toy"
+    assert result["eta"] == pytest.approx(2 * float(reference_gdh().eta), rel=1e-14)
+    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", "plugins", "--json"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    names = {(p["kind"], p["name"]) for p in json.loads(proc.stdout)["plugins"]}
+    assert {("theory", "toy"), ("thermostat", "toy-thermostat"), ("theory", "gdh")} <= names
+
+
+def test_toy_thermostat_sits_between_gaussian_and_free_cooling(toy):
+    status, out, err = invoke(*BASE, "--theory", "gdh", "--thermostat", "toy-thermostat", "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    assert payload["thermostat"] == "toy-thermostat"
+    eta_k = payload["results"][0]["eta_k"]
+    gaussian = float(reference_gdh("gaussian").eta_k)
+    free = float(reference_gdh("free-cooling").eta_k)
+    assert gaussian != free
+    assert min(gaussian, free) < eta_k < max(gaussian, free)
+
+
+def test_plugins_lists_the_toys(toy):
+    status, out, err = invoke("plugins")
+    assert status == 0, err
+    rows = [line.split()[:2] for line in out.splitlines()]
+    assert ["theory", "toy"] in rows and ["thermostat", "toy-thermostat"] in rows
+    assert "twice GDH (test plugin)" in out
+
+
+def test_unknown_name_lists_the_toy(toy):
+    status, out, err = invoke(*BASE, "--theory", "toi")
+    assert status == 2 and out == ""
+    assert len(err.splitlines()) == 1
+    assert "toy" in err and "gdh" in err
+
+
+def test_non_finite_result_is_exit_1_without_json(toy):
+    for extra in ([], ["--json"]):
+        status, out, err = invoke(*BASE, "--theory", "gdh", "--theory", "toy-nan", *extra)
+        assert status == 1
+        assert out == ""
+        assert len(err.splitlines()) == 1
+        assert err.startswith("kinmix: error: ") and "toy-nan" in err and "eta" in err
+
+
+def test_broken_plugin_is_a_warning_in_plugins(broken):
+    assert "broken" in registry.names("theory")
+    status, out, err = invoke("plugins")
+    assert status == 0
+    assert "gdh" in out and "broken" not in out
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("kinmix: warning: ") and "'broken'" in lines[0]
+    assert "Traceback" not in err
+    status, out, err = invoke("plugins", "--json")
+    assert status == 0
+    assert "broken" not in {p["name"] for p in json.loads(out)["plugins"]}
+
+
+def test_broken_plugin_named_is_one_error_line(broken):
+    status, out, err = invoke(*BASE, "--theory", "broken")
+    assert status == 2 and out == ""
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith("kinmix: error: --theory: 'broken'") and "kinmix_no_such_module_anywhere" in err
+    # the other theories still work
+    status, out, err = invoke(*BASE, "--theory", "gdh")
+    assert status == 0, err
