@@ -140,3 +140,31 @@ class Replica:
 
     def sample_table(self) -> np.ndarray:
         return np.array(self.samples).reshape(-1, len(COLUMNS))
+
+
+@attrs.frozen(eq=False)
+class ReplicaOutcome:
+    """What :meth:`Simulator.estimate` needs of a finished replica (picklable, no kernel state)."""
+
+    astar: float
+    index: int
+    accepted: float
+    samples: np.ndarray
+
+    def sample_table(self) -> np.ndarray:
+        return self.samples
+
+    def as_arrays(self) -> dict:
+        return {"astar": np.array(self.astar), "index": np.array(self.index),
+                "accepted": np.array(self.accepted), "samples": self.samples}
+
+    @classmethod
+    def from_arrays(cls, arrays) -> "ReplicaOutcome":
+        return cls(astar=float(arrays["astar"]), index=int(arrays["index"]), accepted=float(arrays["accepted"]),
+                   samples=np.asarray(arrays["samples"], dtype=float))
+
+
+def outcome(replica: Replica) -> ReplicaOutcome:
+    """The picklable result of a finished replica."""
+    return ReplicaOutcome(astar=replica.astar, index=replica.index, accepted=replica.accepted,
+                          samples=replica.sample_table())

@@ -24,7 +24,7 @@ from .. import registry, units
 from ..errors import Interrupted, ParameterError
 from .config import RunConfig
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, run_means, transient_fit
-from .replica import KernelParams, Replica
+from .replica import KernelParams, Replica, ReplicaOutcome, outcome
 
 
 @attrs.frozen(eq=False)
@@ -138,11 +138,15 @@ class Simulator:
                         shear_rate=a * nu_coef, weights=weights, astar=a, index=r)
                 for a in config.shear_rates for r, ss in enumerate(seeds)]
 
-    def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> Replica:
-        """Run one replica to the end (a task of a sweep); same stream as inside :meth:`run`."""
+    def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
+        """Run one replica to the end (a task of a sweep); the same stream as inside :meth:`run`.
+
+        ``Simulator.estimate(config, outcomes)`` combines the outcomes of every
+        ``(shear_rate_index, replica_index)`` into the result :meth:`run` gives.
+        """
         rep = self.prepare(config)[shear_rate_index * config.replicas + replica_index]
         _advance_in_segments(rep, config)
-        return rep
+        return outcome(rep)
 
     def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
             checkpoint_interval: float = 30.0, resume=None, should_stop=None) -> SimulationResult:
@@ -195,9 +199,10 @@ class Simulator:
         return self.estimate(config, replicas, wall_time_s=time.perf_counter() - start,
                              keep_velocities=keep_velocities)
 
-    def estimate(self, config: RunConfig, replicas: list[Replica], wall_time_s: float = 0.0,
+    def estimate(self, config: RunConfig, replicas: list, wall_time_s: float = 0.0,
                  keep_velocities: bool = False) -> SimulationResult:
-        """Navier-Stokes estimates from finished replicas (ordered as :meth:`prepare` makes them)."""
+        """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
+        (ordered as :meth:`prepare` makes them)."""
         dim = self.mixture.dim
         per_rate = []
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
