@@ -1,0 +1,192 @@
+"""``kinmix simulate``: ESMC solution of the Enskog equation for one mixture in simple shear flow."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from pathlib import Path
+
+from ..errors import Interrupted, ParameterError
+from . import _common, theory
+from ._common import finite_float
+
+NAME = "simulate"
+HELP = "ESMC simulation of the heated simple shear flow: measured eta*, eta_k*, eta_c*, T1/T2, zeta* with errors"
+
+QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
+
+
+def _integer(field, text):
+    value = finite_float(field, text)
+    if not value.is_integer():
+        raise ParameterError(field, text, "an integer")
+    return int(value)
+
+
+def add_arguments(parser) -> None:
+    theory.add_arguments(parser)
+    run = parser.add_argument_group("simulation (run lengths in collisions per particle, never seconds)")
+    run.add_argument("--particles", default="20000", metavar="N", help="total particles N1 + N2 (>= 100 of each)")
+    run.add_argument("--replicas", default="4", metavar="R", help="independent replicas (default 4)")
+    run.add_argument("--seed", default="0", metavar="S", help="root seed (default 0)")
+    run.add_argument("--protocol", default="steady", metavar="P",
+                     help="steady (a* held, extrapolated in a*^2) or transient (the paper's: a* decays)")
+    run.add_argument("--shear-rate", dest="shear_rates", action="append", metavar="A",
+                     help="reduced shear rate a*; repeatable for steady (default 0.05 and 0.1); the initial a* "
+                          "for transient (default 0.2); 0 runs the unsheared state")
+    run.add_argument("--collisions-per-particle", default="200", metavar="C",
+                     help="run length per replica and shear rate (default 200)")
+    run.add_argument("--warmup", default=None, metavar="C", help="collisions per particle discarded (steady)")
+    run.add_argument("--time-step", default="0.02", metavar="F", help="time step / shortest mean free time")
+    run.add_argument("--sample-every", default="0.5", metavar="C", help="collisions per particle per sample")
+    run.add_argument("--workers", default=None, metavar="N", help="replicas run at once (default: all cores)")
+    safety = parser.add_argument_group("checkpoints")
+    safety.add_argument("--checkpoint", metavar="FILE", help="save the full state here periodically and on SIGINT/SIGTERM")
+    safety.add_argument("--checkpoint-interval", default="30", metavar="SECONDS", help="seconds between checkpoints")
+    safety.add_argument("--resume", metavar="FILE", help="continue the run saved in FILE")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def build_config(args):
+    from ..esmc import RunConfig
+
+    protocol = args.protocol
+    rates = args.shear_rates or (["0.2"] if protocol == "transient" else ["0.05", "0.1"])
+    try:
+        return RunConfig(
+            particles=_integer("particles", args.particles),
+            replicas=_integer("replicas", args.replicas),
+            seed=_integer("seed", args.seed),
+            protocol=protocol,
+            shear_rates=tuple(finite_float("shear-rate", r) for r in rates),
+            collisions_per_particle=finite_float("collisions-per-particle", args.collisions_per_particle),
+            warmup=None if args.warmup is None else finite_float("warmup", args.warmup),
+            time_step=finite_float("time-step", args.time_step),
+            sample_every=finite_float("sample-every", args.sample_every),
+            workers=_integer("workers", args.workers) if args.workers is not None else (os.cpu_count() or 1),
+        )
+    except ParameterError as exc:
+        raise ParameterError(exc.field.replace("_", "-").replace("shear-rates", "shear-rate"), exc.value,
+                             exc.allowed) from None
+
+
+def _writable_file(field, path) -> Path:
+    """Fail now, before any simulation time is spent, if ``path`` cannot be written."""
+    p = Path(path)
+    if p.exists() and p.is_dir():
+        raise ParameterError(field, str(path), "a file path, not a directory")
+    directory = p.parent if str(p.parent) else Path(".")
+    if not directory.is_dir():
+        raise ParameterError(field, str(path), "a path in an existing directory")
+    probe = directory / f".{p.name}.probe-{os.getpid()}"
+    try:
+        with open(probe, "wb") as fh:
+            fh.write(b"\0" * 4096)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise ParameterError(field, str(path), f"in a writable directory with free space ({exc.strerror})") from None
+    finally:
+        try:
+            probe.unlink()
+        except OSError:
+            pass
+    return p
+
+
+class _StopFlag:
+    """Set by SIGINT/SIGTERM; the simulator polls it between segments."""
+
+    def __init__(self):
+        self.raised = None
+
+    def __call__(self):
+        return self.raised is not None
+
+    def install(self):
+        previous = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                previous[sig] = signal.signal(sig, self._handler)
+            except (ValueError, OSError):  # not the main thread
+                pass
+        return previous
+
+    def _handler(self, signum, frame):
+        self.raised = signum
+
+
+def _progress_bar(quiet: bool):
+    if quiet or not sys.stderr.isatty():
+        return None, None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None, None
+    bar = tqdm(total=1.0, unit="coll/particle", file=sys.stderr, delay=2.0, leave=False,
+               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} collisions per particle [{elapsed}<{remaining}]")
+
+    def update(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+    return bar, update
+
+
+def run(args) -> int:
+    from ..esmc import Simulator
+
+    mixture = theory.build_mixture(args)
+    config = build_config(args)
+    names = _common.unique(args.theories or theory.default_theories(mixture.dim))
+    theories = [_common.plugin("theory", n) for n in names]
+    chi = _common.plugin("chi", args.chi) if args.chi is not None else None
+    thermostat = _common.plugin("thermostat", args.thermostat)
+    interval = finite_float("checkpoint-interval", args.checkpoint_interval)
+    if interval <= 0:
+        raise ParameterError("checkpoint-interval", args.checkpoint_interval, "> 0 seconds")
+    resume = args.resume
+    if resume is not None and not Path(resume).is_file():
+        raise ParameterError("resume", resume, "an existing checkpoint file")
+    checkpoint = args.checkpoint if args.checkpoint is not None else resume
+    if checkpoint is not None:
+        checkpoint = _writable_file("checkpoint", checkpoint)
+    sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=theories)
+    if resume is not None:
+        from ..esmc import checkpoint as ckpt
+        ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
+    config.species_counts(float(mixture.x1))
+
+    stop = _StopFlag()
+    previous = stop.install()
+    bar, update = _progress_bar(args.quiet)
+    try:
+        result = sim.run(config, progress=update, checkpoint=checkpoint, checkpoint_interval=interval,
+                         resume=resume, should_stop=stop)
+    except Interrupted as exc:
+        sys.stderr.write(_common.error_line(f"interrupted: {exc}") + "\n")
+        return _common.EXIT_INTERRUPTED
+    finally:
+        if bar is not None:
+            bar.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    out = result.as_dict()
+    payload = {"mixture": mixture.as_dict(), "chi": sim.pair_correlation.name, "thermostat": sim.thermostat.name,
+               "config": sim.metadata(config)["config"], **out}
+    if args.json:
+        _common.emit_json(payload)
+        return _common.EXIT_OK
+    print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
+    print(f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)}, "
+          f"{config.particles} particles x {config.replicas} replicas, {out['collisions']} collisions, "
+          f"{out['wall_time_s']:.1f} s")
+    headers = ["quantity", "ESMC", "+-"] + list(out["theory"])
+    rows = []
+    for q in QUANTITIES:
+        rows.append([q, "-" if out[q] is None else out[q], "-" if out[q + "_err"] is None else out[q + "_err"]]
+                    + [out["theory"][t].get(q, "-") for t in out["theory"]])
+    print(_common.table(headers, rows))
+    return _common.EXIT_OK
