@@ -50,15 +50,17 @@ def _positive(instance, attribute, value):
 
 
 def _open_unit(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v > 0) & (v < 1), "in (0, 1)")
+    _check(attribute.name, value, lambda v: (v >= X1_MIN) & (v <= 1 - X1_MIN),
+           f"in (0, 1), at least {X1_MIN:g} from either end")
 
 
 def _restitution(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v > 0) & (v <= 1), "in (0, 1]")
+    _check(attribute.name, value, lambda v: (v >= ALPHA_MIN) & (v <= 1), f"in (0, 1], at least {ALPHA_MIN:g}")
 
 
 def _volume_fraction(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v > 0) & (v < 1), "in (0, 1) (and below the pair correlation's limit)")
+    _check(attribute.name, value, lambda v: (v >= PHI_MIN) & (v < 1),
+           f"in [{PHI_MIN:g}, 1) (and below the pair correlation's limit)")
 
 
 def _dimension(instance, attribute, value):
@@ -78,6 +80,15 @@ def _dim_converter(value):
 
 def _float_field(validator):
     return attrs.field(converter=_as_float, validator=validator)
+
+
+#: smallest solid fraction and mole fraction accepted (below them the reduced results underflow)
+PHI_MIN = 1e-12
+ALPHA_MIN = 1e-6
+X1_MIN = 1e-12
+#: supported ranges of m1/m2 and sigma1/sigma2: every theory is finite and tested over them
+MASS_RATIO_RANGE = (1e-6, 1e6)
+DIAMETER_RATIO_RANGE = (1e-3, 1e3)
 
 
 def ball_volume(dim: int) -> float:
@@ -117,6 +128,11 @@ class Mixture:
     dim: int = attrs.field(default=3, converter=_dim_converter, validator=_dimension)
 
     def __attrs_post_init__(self):
+        ratio_checks = (("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2), MASS_RATIO_RANGE),
+                        ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2), DIAMETER_RATIO_RANGE))
+        for name, ratio, (lo, hi) in ratio_checks:
+            _check(name, ratio, lambda v, lo=lo, hi=hi: (v >= lo) & (v <= hi),
+                   f"in [{lo:g}, {hi:g}] (the range kinmix is tested over)")
         try:
             np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
         except ValueError:

@@ -32,11 +32,12 @@ def _strip(payload):
 
 
 def test_sigkill_at_a_random_moment_then_resume_gives_the_uninterrupted_result(tmp_path):
-    reference = _simulate(["--workers", "2"])
+    long = ["--collisions-per-particle", "3000"]
+    reference = _simulate(["--workers", "2", *long])
     assert reference.returncode == 0, reference.stderr
     ckpt = tmp_path / "run.ckpt"
     rng = random.Random(20261213)
-    proc = subprocess.Popen([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, "--workers", "1",
+    proc = subprocess.Popen([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, *long, "--workers", "1",
                              "--checkpoint", str(ckpt), "--checkpoint-interval", "0.05"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
@@ -50,7 +51,7 @@ def test_sigkill_at_a_random_moment_then_resume_gives_the_uninterrupted_result(t
     leftovers = [p for p in tmp_path.iterdir() if p.name != ckpt.name]
     assert all(p.name.endswith(".tmp") for p in leftovers)  # at most a torn temp file, never a torn checkpoint
     checkpoint.read_metadata(ckpt)  # loads cleanly
-    resumed = _simulate(["--workers", "2", "--resume", str(ckpt)])
+    resumed = _simulate(["--workers", "2", *long, "--resume", str(ckpt)])
     assert resumed.returncode == 0, resumed.stderr
     assert _strip(resumed.stdout) == _strip(reference.stdout)
 
@@ -58,17 +59,19 @@ def test_sigkill_at_a_random_moment_then_resume_gives_the_uninterrupted_result(t
 def test_sigterm_writes_the_checkpoint_and_exits_130(tmp_path):
     ckpt = tmp_path / "run.ckpt"
     proc = subprocess.Popen([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, "--workers", "1",
-                             "--collisions-per-particle", "400", "--checkpoint", str(ckpt),
-                             "--checkpoint-interval", "1000"],
+                             "--collisions-per-particle", "50000", "--checkpoint", str(ckpt),
+                             "--checkpoint-interval", "0.2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    deadline = time.monotonic() + 120
+    while not ckpt.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.01)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert err.count("\n") == 1 and "--resume" in err and "Traceback" not in err
     assert out == ""
     meta = checkpoint.read_metadata(ckpt)
-    assert meta["config"]["collisions_per_particle"] == 400
+    assert meta["config"]["collisions_per_particle"] == 50000
 
 
 def test_one_and_two_workers_give_identical_json():
