@@ -1,0 +1,1 @@
+"""Theory tests: kinmix against the paper, a reference implementation and known limits."""
