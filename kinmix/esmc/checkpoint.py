@@ -115,7 +115,11 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
         for k, rep in enumerate(templates):
             state = K.ReplicaState(*(np.ascontiguousarray(data[f"r{k}_{name}"]) for name in _ARRAYS))
             accepted, steps = data[f"r{k}_counters"]
-            samples = [row.copy() for row in data[f"r{k}_samples"]]
+            table = data[f"r{k}_samples"]
+            samples = [row.copy() for row in table]
+            cand = float(table[:, COLUMNS.index("candidates")].sum()) if len(table) else 0.0
+            exceed = float(table[:, COLUMNS.index("exceedances")].sum()) if len(table) else 0.0
             out.append(Replica(params=rep.params, state=state, shear_rate=rep.shear_rate, weights=rep.weights,
-                               astar=rep.astar, index=rep.index, accepted=float(accepted), steps=int(steps), samples=samples))
+                               astar=rep.astar, index=rep.index, accepted=float(accepted), steps=int(steps),
+                               samples=samples, candidates=cand, exceedances=exceed))
     return out

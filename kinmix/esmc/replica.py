@@ -76,6 +76,8 @@ class Replica:
     accepted: float = 0.0        # accepted collisions so far
     steps: int = 0
     samples: list = attrs.Factory(list)
+    candidates: float = 0.0      # candidates so far
+    exceedances: float = 0.0     # majorant exceedances so far
 
     @property
     def collisions_per_particle(self) -> float:
@@ -130,9 +132,9 @@ class Replica:
             bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(row))]
             raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
         self.samples.append(row)
-        table = self.sample_table()
-        total_exceed = table[:, COL["exceedances"]].sum()
-        total_candidates = table[:, COL["candidates"]].sum()
+        self.exceedances += exceed
+        self.candidates += candidates
+        total_exceed, total_candidates = self.exceedances, self.candidates
         if total_exceed > MIN_EXCEEDANCES and total_exceed > MAX_EXCEEDANCE_FRACTION * total_candidates:
             raise SimulationError(f"replica {self.index}: collision majorant exceeded by {int(total_exceed)} of "
                                   f"{int(total_candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) "
