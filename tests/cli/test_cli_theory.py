@@ -211,7 +211,7 @@ def test_error_uses_the_parameter_error_format():
     _, _, err = invoke(*theory_args(phi="abc"))
     assert err.strip() == "kinmix: error: phi: 'abc' is not allowed; must be a finite number"
     _, _, err = invoke(*theory_args(x1="1.5"))
-    assert err.strip() == "kinmix: error: x1: 1.5 is not allowed; must be in (0, 1)"
+    assert err.strip() == "kinmix: error: x1: 1.5 is not allowed; must be in (0, 1), at least 1e-12 from either end"
 
 
 @pytest.mark.parametrize("option, name, available", [

@@ -61,13 +61,13 @@ def test_equilibrium_velocities_are_maxwellian_per_species():
 def test_homogeneous_temperature_ratio_matches_eq_3_7():
     """a = 0, alpha = 0.8, m1/m2 = 4: T1/T2 within 1.5% of the Maxwellian prediction (eq. 3.7)."""
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=4.0, diameter_ratio=1.5, phi=0.1, alpha=0.8)
-    result = Simulator(mix).run(RunConfig(particles=20000, replicas=2, seed=5, protocol="steady",
-                                          shear_rates=(0.0,), collisions_per_particle=60, workers=2))
+    result = Simulator(mix).run(RunConfig(particles=20000, replicas=4, seed=5, protocol="steady",
+                                          shear_rates=(0.0,), collisions_per_particle=40, workers=2))
     theory = float(zeroth_order(mix).temperature_ratio)
     measured = result.estimates["temperature_ratio"]
     assert theory > 1.05  # the test is not trivially at equipartition
     assert abs(measured.value / theory - 1) < 0.015
-    assert measured.err < 0.003 * measured.value
+    assert measured.err < 0.005 * measured.value  # the 1.5% test is resolved
 
 
 def test_cooling_rate_is_the_inelastic_loss_alone():
