@@ -16,7 +16,7 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, PhysicsWarning
 
 
 class Plugin(abc.ABC):
@@ -63,7 +63,7 @@ class PairCorrelation(Plugin):
         freeze = self.phi_freeze(mixture.dim)
         if np.any(phi > freeze):
             warnings.warn(f"phi above {freeze} (freezing, d={mixture.dim}): the fluid may be metastable "
-                          f"and {self.name!r} is an extrapolation there", stacklevel=2)
+                          f"and {self.name!r} is an extrapolation there", PhysicsWarning, stacklevel=2)
         return self.contact_values(mixture)
 
 

@@ -12,7 +12,8 @@ import functools
 import warnings
 from importlib.metadata import entry_points
 
-from .errors import UnknownPluginError
+from .errors import ParameterError, UnknownPluginError
+from .interfaces import Plugin
 
 GROUPS = {
     "theory": "kinmix.theories",
@@ -45,15 +46,23 @@ def names(kind: str) -> list[str]:
 
 
 def get_class(kind: str, name: str):
-    """The plugin class registered as ``name``."""
+    """The plugin class registered as ``name``.
+
+    An unknown name, or a registered plugin that fails to load, is a
+    :class:`~kinmix.errors.ParameterError` naming the field ``--KIND``.
+    """
     group = GROUPS[kind]
     available = _entry_points(group)
+    field = f"--{kind}"
     if name not in available:
-        raise UnknownPluginError(f"--{kind}" if kind != "chi" else "--chi", name, available)
+        raise UnknownPluginError(field, name, available)
     try:
-        return _load(group, name)
+        cls = _load(group, name)
     except Exception as exc:  # a broken third-party plugin must not take kinmix down
-        raise UnknownPluginError(kind, name, [n for n in available if n != name]) from exc
+        raise ParameterError(field, name, f"a plugin that loads (it failed: {type(exc).__name__}: {exc})") from exc
+    if not (isinstance(cls, type) and issubclass(cls, Plugin)):
+        raise ParameterError(field, name, f"registered to a kinmix Plugin subclass (it points to {cls!r})")
+    return cls
 
 
 def get(kind: str, name_or_instance):
@@ -69,9 +78,9 @@ def catalogue() -> list[dict]:
     for kind, group in GROUPS.items():
         for name in names(kind):
             try:
-                cls = _load(group, name)
-            except Exception as exc:
-                warnings.warn(f"plugin {name!r} in {group} failed to load: {exc}", stacklevel=2)
+                cls = get_class(kind, name)
+            except ParameterError as exc:
+                warnings.warn(f"plugin {name!r} in {group} is unusable: {exc.allowed}", stacklevel=2)
                 continue
             rows.append({"kind": kind, "name": name, "description": cls.description,
                          "reference": cls.reference, "dims": list(cls.dims)})

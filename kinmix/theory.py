@@ -2,7 +2,8 @@
 
 >>> from kinmix import Mixture, evaluate
 >>> mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
->>> [round(float(r.eta), 4) for r in evaluate(mix, theories=["gdh", "sm"])]  # doctest: +SKIP
+>>> [round(float(r.eta), 4) for r in evaluate(mix, theories=["gdh", "sm"])]
+[0.9273, 0.0724]
 """
 
 from __future__ import annotations

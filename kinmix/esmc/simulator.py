@@ -126,17 +126,25 @@ class Simulator:
         return {"kinmix_version": __version__, "mixture": self.mixture.as_dict(),
                 "chi": self.pair_correlation.name, "thermostat": self.thermostat.name, "config": settings}
 
-    def prepare(self, config: RunConfig) -> list[Replica]:
-        """Fresh replicas for every (shear rate, replica) pair, in that order."""
+    def prepare(self, config: RunConfig, only=None) -> list[Replica]:
+        """Fresh replicas for every (shear rate, replica) pair, in that order.
+
+        ``only=(shear_rate_index, replica_index)`` builds that one alone.  Replica
+        ``r`` starts from child ``r`` of ``SeedSequence(seed)`` at every shear rate.
+        """
         from . import kernel as K
         n1, n2 = config.species_counts(float(self.mixture.x1))
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, n1, n2)
         weights = self.thermostat_weights(config.protocol)
         seeds = np.random.SeedSequence(config.seed).spawn(config.replicas)
-        return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0, ss),
-                        shear_rate=a * nu_coef, weights=weights, astar=a, index=r)
-                for a in config.shear_rates for r, ss in enumerate(seeds)]
+        jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
+        if only is not None:
+            jobs = [tuple(only)]
+        return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0, seeds[r]),
+                        shear_rate=config.shear_rates[a] * nu_coef, weights=weights, astar=config.shear_rates[a],
+                        index=r)
+                for a, r in jobs]
 
     def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
         """Run one replica to the end (a task of a sweep); the same stream as inside :meth:`run`.
@@ -144,7 +152,7 @@ class Simulator:
         ``Simulator.estimate(config, outcomes)`` combines the outcomes of every
         ``(shear_rate_index, replica_index)`` into the result :meth:`run` gives.
         """
-        rep = self.prepare(config)[shear_rate_index * config.replicas + replica_index]
+        rep = self.prepare(config, only=(shear_rate_index, replica_index))[0]
         _advance_in_segments(rep, config)
         return outcome(rep)
 
