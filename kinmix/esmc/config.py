@@ -57,7 +57,7 @@ class RunConfig:
     replicas : int
         Independent replicas (each with its own random stream).
     seed : int
-        Root seed; replica ``r`` uses child ``r`` of ``SeedSequence(seed)``.
+        Root seed; replica ``r`` at shear rate ``a`` uses ``SeedSequence(seed, spawn_key=(r, a))``.
     protocol : str
         ``"transient"`` (the paper's: constant shear rate, T grows, a* decays from
         ``shear_rates[0]``) or ``"steady"`` (a* held fixed; several values are

@@ -130,18 +130,20 @@ class Simulator:
         """Fresh replicas for every (shear rate, replica) pair, in that order.
 
         ``only=(shear_rate_index, replica_index)`` builds that one alone.  Replica
-        ``r`` starts from child ``r`` of ``SeedSequence(seed)`` at every shear rate.
+        ``r`` at shear rate ``a`` draws from ``SeedSequence(seed, spawn_key=(r, a))``
+        (child ``a`` of child ``r`` of the root): independent streams, built afresh
+        each time so nothing depends on the order in which replicas are prepared.
         """
         from . import kernel as K
         n1, n2 = config.species_counts(float(self.mixture.x1))
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, n1, n2)
         weights = self.thermostat_weights(config.protocol)
-        seeds = np.random.SeedSequence(config.seed).spawn(config.replicas)
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
-        return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0, seeds[r]),
+        return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0,
+                                                          np.random.SeedSequence(config.seed, spawn_key=(r, a))),
                         shear_rate=config.shear_rates[a] * nu_coef, weights=weights, astar=config.shear_rates[a],
                         index=r)
                 for a, r in jobs]
