@@ -1,0 +1,852 @@
+"""Optimised ESMC kernel for a binary granular mixture in simple shear flow.
+
+Lazy linear frame
+-----------------
+Streaming (``V_x -= a V_y dt``) and the Gaussian thermostat (``V -> lambda V``) are
+linear maps applied to every particle. Their products always have the form
+``c (I - b E)`` with ``E = e_x e_y^T``, so the kernel stores velocities ``v`` and two
+scalars ``frame = [c, b]``; the physical peculiar velocity of particle k is::
+
+    V_x = c (v_x - b v_y),   V_y = c v_y,   V_z = c v_z.
+
+Streaming is ``b += a dt`` (since ``(I - beta E)(I - b E) = I - (beta + b) E``), the
+thermostat is ``c *= lambda``; only colliding particles are touched. The per-species
+second moments ``moments[s] = sum_{k in s} m_s v_k v_k^T`` of the *stored* velocities
+are kept up to date at each collision, so energies and temperatures cost O(1) per
+step. Each time step therefore costs O(collisions), not O(N). When ``|b| > 0.5`` or
+``c`` leaves ``[0.5, 2]`` the frame is folded into ``v`` (``c = 1, b = 0``) and the
+moments are recomputed exactly; they are also recomputed exactly every
+``EXACT_EVERY`` (2**20) accepted collisions within one :func:`run_steps` call.
+
+The Markov chain is the paper's (Sec. V) with the corrections of ERRATA items 2, 6
+and 7; :mod:`kinmix.esmc.reference` is a plain, eager, step-by-step implementation
+of exactly the same operations and random draws, used to test this kernel.
+
+One time step
+-------------
+1. ``E_start`` = kinetic energy ``(1/2) sum m V^2``.
+2. Streaming ``b += a dt``.
+3. Collisions, ordered pairs (0,0), (0,1), (1,0), (1,1). With the per-species
+   temperatures ``T_s = tr(sum_s m V V^T)/(d N_s)`` measured after streaming,
+   ``u_ij = sqrt(T_i/m_i + T_j/m_j)`` and the majorant
+   ``W_max = B_d kappa_ij u_ij + S_d a sigma_ij / 2``, the pair gets
+   ``floor(x)`` candidates with
+   ``x = 0.5 N_i n_j chi_ij sigma_ij^(d-1) W_max dt + remainder_ij`` (the fractional
+   part is carried in ``remainder``). The candidates come in blocks of ``BLOCK``
+   (64): first, for each candidate of the block in turn, the two uniforms of (a) and
+   the stage-1 uniform of (c) are drawn; then the block's candidates are processed
+   one after the other, (b) to (e), drawing the stage-2 uniforms of (d) as needed.
+   (The block lets the kernel prefetch the rows of a whole block at once.)
+
+   a. ``k = start_i + int(u N_i)``; ``l = start_j + int(u N_j)`` for ``i != j``, or
+      ``l = start_i + int(u (N_i - 1))``, ``l += 1 if l >= k`` for ``i == j``.
+   b. ``w = V_k - V_l``, ``W = B_d |w| + S_d a sigma_ij / 2``. If ``W > W_max``: count
+      an exceedance, ``kappa_ij = (W - S_d a sigma_ij/2)/(B_d u_ij)``, ``W_max = W``.
+   c. Stage 1: reject unless ``u W_max < W`` (``u`` drawn with the pair). The kernel
+      evaluates this test and the one of (b) in squared form, without a square root
+      (the same decisions up to rounding exactly at the boundary).
+   d. Stage 2: propose ``s`` with density proportional to
+      ``max(0, w.s) + a sigma_ij / 2`` (normalisation ``W``): if ``|w| > 0`` and
+      ``u W < B_d |w|``, a cosine-weighted hemisphere around ``w_hat`` (d=3:
+      ``s = normalize(w_hat + e)``, computed as ``normalize(w + |w| e)``, with ``e``
+      uniform on the sphere, ``z = 2u - 1, phi = 2 pi u'``; d=2: rotate ``w_hat`` by
+      ``psi = arcsin(2u - 1)``, computed as ``sin psi = 2u - 1``,
+      ``cos psi = sqrt(1 - sin^2 psi)``), else uniform on the sphere (d=3: ``e`` as
+      above; d=2: angle ``2 pi u``); ``cos``/``sin`` of ``2 pi u`` come from the
+      inline :func:`sincos2pi`. Then
+      ``gs = w.s - a sigma_ij s_x s_y`` (= ``g.s`` with ``g = V_k - V_l - sigma_ij a
+      s_y e_x``, the Lagrangian-frame relative velocity) and accept iff ``gs > 0`` and
+      ``u (max(0, w.s) + a sigma_ij/2) < gs`` (the ``u`` is drawn in any case). The
+      accepted density of ``s`` is ``max(0, g.s) / W_max``: the Enskog rate
+      ``n_j chi_ij sigma_ij^(d-1) max(0, g.s)`` (ERRATA item 2).
+   e. Accepted: ``J = m_ij (1 + alpha_ij) gs``, ``V_k -= (J/m_i) s``,
+      ``V_l += (J/m_j) s``; accumulate ``J sigma_ij s s^T`` (collisional transfer,
+      eq. 5.9 with the prefactor ``n/(N dt)`` of ERRATA item 6) and the inelastic loss
+      ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (ERRATA item 7).
+4. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
+   ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
+   thermostat compensating the inelastic loss only; ``(1, 1)``: total energy held
+   (steady state); ``(0, 0)``: no thermostat.
+5. Fold: if ``|b| > 0.5`` or ``c`` is outside ``[0.5, 2]``, set ``v <- V``,
+   ``c = 1, b = 0``, subtract the centre-of-mass velocity ``sum m V / sum m`` from
+   every particle and recompute the moments exactly. This changes ``V`` only by
+   round-off, but the recentering is essential: collisions conserve the total momentum,
+   which is zero, only up to round-off, and a thermostat that restores the energy
+   (``lambda > 1`` on average) amplifies that round-off momentum by ``lambda`` every
+   step while nothing damps it -- without recentering a long steady-state run ends with
+   the whole kinetic energy in centre-of-mass motion (seen after ~450 collisions per
+   particle at N = 2000, alpha = 0.7, (w_loss, w_heat) = (1, 1)). Between folds the
+   stored momentum is conserved and the physical one is ``c (I - b E)`` times it, so
+   its amplification is bounded by ``max c / min c <= 4``. The reference mirrors the
+   fold schedule with two bookkeeping scalars so that it recenters at the same steps.
+6. Reduced accumulators, see the ``ACC_*`` slot constants below.
+
+All jitted functions take arrays and scalars only and mutate only the arrays of the
+replica passed in; with ``nogil=True`` several replicas can run in parallel threads.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from llvmlite import binding as llvm_binding
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from .rng import seed_states, xo_double
+
+__all__ = [
+    "ACC_SIZE", "ACC_TIME", "ACC_STEPS", "ACC_PK", "ACC_PC", "ACC_TS", "ACC_ZETA",
+    "ACC_ASTAR", "ACC_ACCEPTED", "ACC_CANDIDATES", "ACC_EXCEEDANCES", "ACC_LOSS",
+    "ACC_INT_T", "ACC_FOLDS",
+    "STATUS_OK", "STATUS_BAD_ENERGY", "STATUS_BAD_TARGET", "STATUS_BAD_FRAME",
+    "STATUS_BAD_CANDIDATES", "STATUS_NAMES", "EXACT_EVERY",
+    "sphere_area", "hemisphere_flux", "sincos2pi", "BLOCK",
+    "new_accumulators", "run_steps", "physical_velocities", "exact_moments",
+    "physical_moments", "fold", "init_state", "ReplicaState",
+]
+
+# ---------------------------------------------------------------------------
+# accumulator slots (one float64 array of length ACC_SIZE; zero it per chunk)
+# tensors are stored row-major as 3x3 (9 slots); for d = 2 only [xx, xy, yx, yy]
+# (slots +0, +1, +3, +4) are non-zero. Pair slots are ordered (0,0),(0,1),(1,0),(1,1).
+# ---------------------------------------------------------------------------
+ACC_TIME = 0          #: sum of dt
+ACC_STEPS = 1         #: number of completed steps
+ACC_PK = 2            #: 9 slots: sum dt * P^k/(nT) = dt * sum_all m V V^T / (N T)
+ACC_PC = 11           #: 9 slots: sum over accepted collisions J sigma s s^T / (N T);
+#                        time average P^c/(nT) = acc[ACC_PC:+9] / acc[ACC_TIME]
+ACC_TS = 20           #: 2 slots: sum dt * T_s / T
+ACC_ZETA = 22         #: sum loss / ((d/2) N T nu); time average zeta* = this / time
+ACC_ASTAR = 23        #: sum dt * a / nu
+ACC_ACCEPTED = 24     #: 4 slots: accepted collisions per ordered pair
+ACC_CANDIDATES = 28   #: 4 slots: candidates per ordered pair
+ACC_EXCEEDANCES = 32  #: 4 slots: majorant exceedances per ordered pair
+ACC_LOSS = 36         #: sum of the raw inelastic energy loss (simulation units)
+ACC_INT_T = 37        #: sum dt * T (T = 2E/(dN) at the end of each step)
+ACC_FOLDS = 38        #: number of frame folds
+ACC_SIZE = 39
+
+# status codes returned by run_steps (with the index of the failing step)
+STATUS_OK = 0              #: all steps done
+STATUS_BAD_ENERGY = 1      #: kinetic energy non-finite or <= 0 (start of step or after collisions)
+STATUS_BAD_TARGET = 2      #: thermostat target energy non-finite or <= 0
+STATUS_BAD_FRAME = 3       #: frame scalar c or b non-finite (or c <= 0) after the thermostat
+STATUS_BAD_CANDIDATES = 4  #: candidate count non-finite or absurdly large (>= 1e15)
+STATUS_NAMES = {
+    STATUS_OK: "ok",
+    STATUS_BAD_ENERGY: "non-finite or non-positive kinetic energy",
+    STATUS_BAD_TARGET: "non-finite or non-positive thermostat target energy",
+    STATUS_BAD_FRAME: "non-finite frame scalar (c or b)",
+    STATUS_BAD_CANDIDATES: "non-finite or overflowing candidate count",
+}
+
+EXACT_EVERY = 1 << 20  #: exact moment recomputation period (accepted collisions, per call)
+_MAX_CAND = 1e15
+BLOCK = 64  #: candidates whose pairs are drawn (and prefetched) together
+
+
+# opaque pointers from LLVM 15 on: the intrinsic is mangled on the pointer type
+_PREFETCH_NAME = ("llvm.prefetch.p0" if llvm_binding.llvm_version_info >= (15,)
+                  else "llvm.prefetch.p0i8")
+
+
+@intrinsic
+def prefetch(typingctx, arr, i, j):
+    """``prefetch(arr, i, j)``: hint the CPU to fetch the cache line of ``arr[i, j]``.
+
+    A non-blocking ``prefetcht0`` (``llvm.prefetch``, read, high locality); no bounds
+    check, no effect on program state. For 2-D arrays with integer indices only.
+    """
+    if not (isinstance(arr, types.Array) and arr.ndim == 2
+            and isinstance(i, types.Integer) and isinstance(j, types.Integer)):
+        return None
+    sig = types.void(arr, i, j)
+
+    def codegen(context, builder, signature, args):
+        aryty, ity, jty = signature.args
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ii = context.cast(builder, args[1], ity, types.intp)
+        jj = context.cast(builder, args[2], jty, types.intp)
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [ii, jj],
+                                       wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, _PREFETCH_NAME)
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0),
+                          ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+_PI_2 = math.pi / 2
+# Taylor coefficients of sin and cos; on |theta| <= pi/4 the first omitted terms are
+# below 1e-18 relative, so the result is correct to a few ulp.
+_S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = [
+    (-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9)]
+_C2, _C4, _C6, _C8, _C10, _C12, _C14, _C16 = [
+    (-1) ** k / math.factorial(2 * k) for k in range(1, 9)]
+
+
+@njit(inline="always")
+def sincos2pi(u):
+    """``(cos(2 pi u), sin(2 pi u))`` for ``u`` in [0, 1), inline and branch-free.
+
+    Exact reduction to a quadrant (``4u - round(4u)`` is exact), then Taylor
+    polynomials on ``|theta| <= pi/4``; absolute error below 1e-15 (libm's ``sincos``
+    is an out-of-line call that forces the whole register file to be spilled).
+    """
+    x = 4.0 * u
+    q = math.floor(x + 0.5)
+    th = (x - q) * _PI_2
+    z = th * th
+    sp = th + th * z * (_S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * (
+        _S11 + z * (_S13 + z * (_S15 + z * _S17)))))))
+    cp = 1.0 + z * (_C2 + z * (_C4 + z * (_C6 + z * (_C8 + z * (
+        _C10 + z * (_C12 + z * (_C14 + z * _C16)))))))
+    qi = int(q) & 3
+    # quadrants: (cos, sin) = (cp, sp), (-sp, cp), (-cp, -sp), (sp, -cp)
+    swap = (qi & 1) == 1
+    c0 = sp if swap else cp
+    s0 = cp if swap else sp
+    sign_c = 1.0 - 2.0 * (((qi + 1) >> 1) & 1)
+    sign_s = 1.0 - 2.0 * ((qi >> 1) & 1)
+    return sign_c * c0, sign_s * s0
+
+
+def sphere_area(d: int) -> float:
+    """S_d = 2 pi^(d/2) / Gamma(d/2): 2 pi for d = 2, 4 pi for d = 3."""
+    return 2.0 * math.pi if d == 2 else 4.0 * math.pi
+
+
+def hemisphere_flux(d: int) -> float:
+    """B_d = integral over the unit sphere of max(0, e.s) = pi^((d-1)/2)/Gamma((d+1)/2).
+
+    2 for d = 2, pi for d = 3.
+    """
+    return 2.0 if d == 2 else math.pi
+
+
+def new_accumulators() -> np.ndarray:
+    """A zeroed accumulator array (float64, length ACC_SIZE)."""
+    return np.zeros(ACC_SIZE, dtype=np.float64)
+
+
+# ---------------------------------------------------------------------------
+# jitted helpers
+# ---------------------------------------------------------------------------
+@njit(nogil=True, cache=True)
+def _exact_moments_into(v, masses, n0, out):
+    n, d = v.shape
+    for s in range(2):
+        lo = 0 if s == 0 else n0
+        hi = n0 if s == 0 else n
+        m = masses[s]
+        for p in range(d):
+            for q in range(d):
+                out[s, p, q] = 0.0
+        if d == 3:
+            a00 = 0.0
+            a01 = 0.0
+            a02 = 0.0
+            a11 = 0.0
+            a12 = 0.0
+            a22 = 0.0
+            for k in range(lo, hi):
+                x = v[k, 0]
+                y = v[k, 1]
+                z = v[k, 2]
+                a00 += x * x
+                a01 += x * y
+                a02 += x * z
+                a11 += y * y
+                a12 += y * z
+                a22 += z * z
+            out[s, 0, 0] = m * a00
+            out[s, 0, 1] = m * a01
+            out[s, 1, 0] = m * a01
+            out[s, 0, 2] = m * a02
+            out[s, 2, 0] = m * a02
+            out[s, 1, 1] = m * a11
+            out[s, 1, 2] = m * a12
+            out[s, 2, 1] = m * a12
+            out[s, 2, 2] = m * a22
+        else:
+            a00 = 0.0
+            a01 = 0.0
+            a11 = 0.0
+            for k in range(lo, hi):
+                x = v[k, 0]
+                y = v[k, 1]
+                a00 += x * x
+                a01 += x * y
+                a11 += y * y
+            out[s, 0, 0] = m * a00
+            out[s, 0, 1] = m * a01
+            out[s, 1, 0] = m * a01
+            out[s, 1, 1] = m * a11
+
+
+@njit(nogil=True, cache=True)
+def _phys_moments_into(moments, c, b, out):
+    """out[s] = c^2 A moments[s] A^T with A = I - b e_x e_y^T."""
+    d = moments.shape[1]
+    c2 = c * c
+    for s in range(2):
+        mxx = moments[s, 0, 0]
+        mxy = moments[s, 0, 1]
+        myy = moments[s, 1, 1]
+        out[s, 0, 0] = c2 * (mxx - 2.0 * b * mxy + b * b * myy)
+        pxy = c2 * (mxy - b * myy)
+        out[s, 0, 1] = pxy
+        out[s, 1, 0] = pxy
+        out[s, 1, 1] = c2 * myy
+        if d == 3:
+            pxz = c2 * (moments[s, 0, 2] - b * moments[s, 1, 2])
+            out[s, 0, 2] = pxz
+            out[s, 2, 0] = pxz
+            pyz = c2 * moments[s, 1, 2]
+            out[s, 1, 2] = pyz
+            out[s, 2, 1] = pyz
+            out[s, 2, 2] = c2 * moments[s, 2, 2]
+
+
+@njit(nogil=True, cache=True)
+def _fold_into(v, frame, masses, n0, recenter):
+    """v <- physical V (c = 1, b = 0); if ``recenter``, also subtract the
+    centre-of-mass velocity sum(m V)/sum(m) from every particle."""
+    c = frame[0]
+    b = frame[1]
+    n, d = v.shape
+    px = 0.0
+    py = 0.0
+    pz = 0.0
+    for s in range(2):
+        lo = 0 if s == 0 else n0
+        hi = n0 if s == 0 else n
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for k in range(lo, hi):
+            vx = v[k, 0]
+            vy = v[k, 1]
+            nx = c * (vx - b * vy)
+            ny = c * vy
+            v[k, 0] = nx
+            v[k, 1] = ny
+            sx += nx
+            sy += ny
+            if d == 3:
+                nz = c * v[k, 2]
+                v[k, 2] = nz
+                sz += nz
+        px += masses[s] * sx
+        py += masses[s] * sy
+        pz += masses[s] * sz
+    frame[0] = 1.0
+    frame[1] = 0.0
+    if recenter:
+        mtot = masses[0] * n0 + masses[1] * (n - n0)
+        ux = px / mtot
+        uy = py / mtot
+        uz = pz / mtot
+        for k in range(n):
+            v[k, 0] -= ux
+            v[k, 1] -= uy
+            if d == 3:
+                v[k, 2] -= uz
+
+
+@njit(nogil=True, cache=True)
+def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, start_i, n_i,
+                  start_j, n_j, ncand, wmax, u_ij, a, sig, m_i, m_j, alpha, bd, shear):
+    """Process ``ncand`` candidates of ordered pair (i, j) (step 3 of the docstring).
+
+    Candidates come in blocks of ``BLOCK``: for each candidate of the block, its pair
+    (k, l) and its stage-1 uniform are drawn first (and the rows of k and l are
+    prefetched, so that the block's random gathers overlap in memory); then the
+    block's candidates are processed strictly in order, drawing their stage-2
+    uniforms as needed. ``kbuf`` (int64), ``lbuf`` (int64), ``ubuf`` (float64), each
+    of length ``BLOCK``, are scratch.
+
+    Returns ``(accepted, exceedances, loss)``; mutates ``v``, ``moments``,
+    ``kappa[i, j]``, ``rng`` and adds to ``pc`` (9 slots, sum J sigma s s^T).
+    """
+    d = v.shape[1]
+    three = d == 3
+    last = d - 1
+    inv_c = 1.0 / c
+    m_red = m_i * m_j / (m_i + m_j)
+    jfac = m_red * (1.0 + alpha)
+    fk = jfac / m_i
+    fl = jfac / m_j
+    lossfac = 0.5 * m_red * (1.0 - alpha * alpha)
+    a_sig = a * sig
+    half_as = a * sig * 0.5
+    bd_u = bd * u_ij
+    bd2 = bd * bd
+    em2 = (wmax - shear) * (wmax - shear)
+    same = i == j
+    if same:
+        sl = start_i
+        nl = n_i - 1
+    else:
+        sl = start_j
+        nl = n_j
+    s0 = rng[0]
+    s1 = rng[1]
+    s2 = rng[2]
+    s3 = rng[3]
+    accepted = 0
+    exceed = 0
+    loss = 0.0
+    # collisional transfer sum J sigma s s^T (symmetric)
+    pxx = 0.0
+    pxy = 0.0
+    pxz = 0.0
+    pyy = 0.0
+    pyz = 0.0
+    pzz = 0.0
+    # moment changes of species i (particles k) and species j (particles l)
+    kxx = 0.0
+    kxy = 0.0
+    kxz = 0.0
+    kyy = 0.0
+    kyz = 0.0
+    kzz = 0.0
+    lxx = 0.0
+    lxy = 0.0
+    lxz = 0.0
+    lyy = 0.0
+    lyz = 0.0
+    lzz = 0.0
+    done = 0
+    while done < ncand:
+        nb = min(BLOCK, ncand - done)
+        done += nb
+        # phase A: draw the pairs of the block, prefetch their rows
+        for t in range(nb):
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            k = start_i + int(u * n_i)
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            l = sl + int(u * nl)
+            if same and l >= k:
+                l += 1
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            kbuf[t] = k
+            lbuf[t] = l
+            ubuf[t] = u
+            prefetch(v, k, 0)
+            prefetch(v, k, last)
+            prefetch(v, l, 0)
+            prefetch(v, l, last)
+        # phase B: the candidates of the block, in order
+        for t in range(nb):
+            k = kbuf[t]
+            l = lbuf[t]
+            okx = v[k, 0]
+            oky = v[k, 1]
+            olx = v[l, 0]
+            oly = v[l, 1]
+            if three:
+                okz = v[k, 2]
+                olz = v[l, 2]
+            else:
+                okz = 0.0
+                olz = 0.0
+            # w = V_k - V_l = c (I - b E)(v_k - v_l)
+            dy = oky - oly
+            wx = c * ((okx - olx) - b * dy)
+            wy = c * dy
+            wz = c * (okz - olz)
+            # majorant check and stage 1 in squared form (no square root for the
+            # candidates that are rejected): W = B_d |w| + shear > W_max iff
+            # B_d^2 |w|^2 > (W_max - shear)^2, and u W_max < W iff thr < 0 or
+            # thr^2 < B_d^2 |w|^2 with thr = u W_max - shear (identical decisions up
+            # to rounding at the boundary)
+            wsq = wx * wx + wy * wy + wz * wz
+            if bd2 * wsq > em2:
+                wn = math.sqrt(wsq)
+                W = bd * wn + shear
+                if W > wmax:
+                    exceed += 1
+                    kappa[i, j] = (W - shear) / bd_u
+                    wmax = W
+                    em2 = (wmax - shear) * (wmax - shear)
+            thr = ubuf[t] * wmax - shear
+            if thr >= 0.0 and thr * thr >= bd2 * wsq:
+                continue
+            wn = math.sqrt(wsq)
+            W = bd * wn + shear
+            # stage 2: sigma_hat with density ~ max(0, w.s) + a sigma / 2
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            hemi = wn > 0.0 and u * W < bd * wn
+            if three:
+                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                ez = 2.0 * u - 1.0
+                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                cphi, sphi = sincos2pi(u)
+                r = math.sqrt(max(0.0, 1.0 - ez * ez))
+                ex = r * cphi
+                ey = r * sphi
+                if hemi:
+                    # normalize(w_hat + e) = normalize(w + |w| e)
+                    sx = wx + wn * ex
+                    sy = wy + wn * ey
+                    sz = wz + wn * ez
+                    ns = math.sqrt(sx * sx + sy * sy + sz * sz)
+                    if ns > 0.0:
+                        inv_ns = 1.0 / ns
+                    else:
+                        # e = -w_hat (probability zero): take s = w_hat
+                        sx = wx
+                        sy = wy
+                        sz = wz
+                        inv_ns = 1.0 / wn
+                    sx = sx * inv_ns
+                    sy = sy * inv_ns
+                    sz = sz * inv_ns
+                else:
+                    sx = ex
+                    sy = ey
+                    sz = ez
+            else:
+                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                sz = 0.0
+                if hemi:
+                    inv_wn = 1.0 / wn
+                    sp = 2.0 * u - 1.0
+                    cp = math.sqrt(max(0.0, 1.0 - sp * sp))
+                    hx = wx * inv_wn
+                    hy = wy * inv_wn
+                    sx = cp * hx - sp * hy
+                    sy = sp * hx + cp * hy
+                else:
+                    sx, sy = sincos2pi(u)
+            ws = wx * sx + wy * sy + wz * sz
+            gs = ws - a_sig * sx * sy
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            if not (gs > 0.0 and u * (max(0.0, ws) + half_as) < gs):
+                continue
+            # accepted: V_k -= (J/m_i) s, V_l += (J/m_j) s, i.e. in stored velocities
+            # v += (1/c)(I + b E) dV
+            accepted += 1
+            tk = fk * gs * inv_c
+            tl = fl * gs * inv_c
+            qx = sx + b * sy
+            nkx = okx - tk * qx
+            nky = oky - tk * sy
+            nlx = olx + tl * qx
+            nly = oly + tl * sy
+            v[k, 0] = nkx
+            v[k, 1] = nky
+            v[l, 0] = nlx
+            v[l, 1] = nly
+            kxx += nkx * nkx - okx * okx
+            kxy += nkx * nky - okx * oky
+            kyy += nky * nky - oky * oky
+            lxx += nlx * nlx - olx * olx
+            lxy += nlx * nly - olx * oly
+            lyy += nly * nly - oly * oly
+            if three:
+                nkz = okz - tk * sz
+                nlz = olz + tl * sz
+                v[k, 2] = nkz
+                v[l, 2] = nlz
+                kxz += nkx * nkz - okx * okz
+                kyz += nky * nkz - oky * okz
+                kzz += nkz * nkz - okz * okz
+                lxz += nlx * nlz - olx * olz
+                lyz += nly * nlz - oly * olz
+                lzz += nlz * nlz - olz * olz
+            # collisional transfer and inelastic loss
+            J = jfac * gs
+            js = J * sig
+            pxx += js * sx * sx
+            pxy += js * sx * sy
+            pxz += js * sx * sz
+            pyy += js * sy * sy
+            pyz += js * sy * sz
+            pzz += js * sz * sz
+            loss += lossfac * gs * gs
+    rng[0] = s0
+    rng[1] = s1
+    rng[2] = s2
+    rng[3] = s3
+    moments[i, 0, 0] += m_i * kxx
+    moments[i, 0, 1] += m_i * kxy
+    moments[i, 1, 0] += m_i * kxy
+    moments[i, 1, 1] += m_i * kyy
+    moments[j, 0, 0] += m_j * lxx
+    moments[j, 0, 1] += m_j * lxy
+    moments[j, 1, 0] += m_j * lxy
+    moments[j, 1, 1] += m_j * lyy
+    if three:
+        moments[i, 0, 2] += m_i * kxz
+        moments[i, 2, 0] += m_i * kxz
+        moments[i, 1, 2] += m_i * kyz
+        moments[i, 2, 1] += m_i * kyz
+        moments[i, 2, 2] += m_i * kzz
+        moments[j, 0, 2] += m_j * lxz
+        moments[j, 2, 0] += m_j * lxz
+        moments[j, 1, 2] += m_j * lyz
+        moments[j, 2, 1] += m_j * lyz
+        moments[j, 2, 2] += m_j * lzz
+    pc[0] += pxx
+    pc[1] += pxy
+    pc[2] += pxz
+    pc[3] += pxy
+    pc[4] += pyy
+    pc[5] += pyz
+    pc[6] += pxz
+    pc[7] += pyz
+    pc[8] += pzz
+    return accepted, exceed, loss
+
+
+@njit(nogil=True, cache=True)
+def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
+               alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc):
+    d = v.shape[1]
+    n = n0 + n1
+    if d == 3:
+        bd = math.pi
+        sd = 4.0 * math.pi
+    else:
+        bd = 2.0
+        sd = 2.0 * math.pi
+    ns_arr = np.empty(2, dtype=np.int64)
+    ns_arr[0] = n0
+    ns_arr[1] = n1
+    st_arr = np.empty(2, dtype=np.int64)
+    st_arr[0] = 0
+    st_arr[1] = n0
+    P = np.empty((2, d, d), dtype=np.float64)
+    pc = np.zeros(9, dtype=np.float64)
+    Ts = np.empty(2, dtype=np.float64)
+    kbuf = np.empty(BLOCK, dtype=np.int64)
+    lbuf = np.empty(BLOCK, dtype=np.int64)
+    ubuf = np.empty(BLOCK, dtype=np.float64)
+    since_exact = 0
+    for step in range(nsteps):
+        c = frame[0]
+        b = frame[1]
+        # 1. energy at the start of the step
+        _phys_moments_into(moments, c, b, P)
+        tr0 = 0.0
+        tr1 = 0.0
+        for p in range(d):
+            tr0 += P[0, p, p]
+            tr1 += P[1, p, p]
+        e_start = 0.5 * (tr0 + tr1)
+        if not (np.isfinite(e_start) and e_start > 0.0):
+            return STATUS_BAD_ENERGY, step
+        # 2. streaming
+        b = b + a * dt
+        frame[1] = b
+        # species temperatures after streaming
+        _phys_moments_into(moments, c, b, P)
+        for s in range(2):
+            tr = 0.0
+            for p in range(d):
+                tr += P[s, p, p]
+            Ts[s] = tr / (d * ns_arr[s]) if ns_arr[s] > 0 else 0.0
+        # 3. collisions
+        for p in range(9):
+            pc[p] = 0.0
+        loss = 0.0
+        for pair in range(4):
+            i = pair // 2
+            j = pair % 2
+            n_i = ns_arr[i]
+            n_j = ns_arr[j]
+            if n_i < 1 or n_j < 1 or (i == j and n_i < 2):
+                continue
+            sig = sigma[i, j]
+            m_i = masses[i]
+            m_j = masses[j]
+            u_ij = math.sqrt(Ts[i] / m_i + Ts[j] / m_j)
+            shear = sd * a * sig / 2.0
+            wmax = bd * kappa[i, j] * u_ij + shear
+            sigp = sig if d == 2 else sig * sig
+            x = 0.5 * n_i * n_dens[j] * chi[i, j] * sigp * wmax * dt + remainder[i, j]
+            if not (np.isfinite(x) and x < _MAX_CAND):
+                return STATUS_BAD_CANDIDATES, step
+            ncand = int(math.floor(x))
+            remainder[i, j] = x - ncand
+            nacc, nexc, ploss = _collide_pair(
+                v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, st_arr[i], n_i,
+                st_arr[j], n_j, ncand, wmax, u_ij, a, sig, m_i, m_j, alpha[i, j], bd, shear)
+            loss += ploss
+            acc[ACC_ACCEPTED + pair] += nacc
+            acc[ACC_CANDIDATES + pair] += ncand
+            acc[ACC_EXCEEDANCES + pair] += nexc
+            since_exact += nacc
+        # 4. thermostat
+        _phys_moments_into(moments, c, b, P)
+        tr = 0.0
+        for s in range(2):
+            for p in range(d):
+                tr += P[s, p, p]
+        e_after = 0.5 * tr
+        if not (np.isfinite(e_after) and e_after > 0.0):
+            return STATUS_BAD_ENERGY, step
+        e_target = e_after + w_loss * loss - w_heat * (e_after + loss - e_start)
+        if not (np.isfinite(e_target) and e_target > 0.0):
+            return STATUS_BAD_TARGET, step
+        lam = math.sqrt(e_target / e_after)
+        c = c * lam
+        frame[0] = c
+        if not (np.isfinite(c) and c > 0.0 and np.isfinite(b)):
+            return STATUS_BAD_FRAME, step
+        # 5. fold / exact moments
+        if abs(b) > 0.5 or c < 0.5 or c > 2.0:
+            _fold_into(v, frame, masses, n0, True)
+            _exact_moments_into(v, masses, n0, moments)
+            since_exact = 0
+            acc[ACC_FOLDS] += 1.0
+            c = 1.0
+            b = 0.0
+        elif since_exact >= EXACT_EVERY:
+            _exact_moments_into(v, masses, n0, moments)
+            since_exact = 0
+        # 6. reduced accumulators (end-of-step state)
+        _phys_moments_into(moments, c, b, P)
+        tr0 = 0.0
+        tr1 = 0.0
+        for p in range(d):
+            tr0 += P[0, p, p]
+            tr1 += P[1, p, p]
+        T = (tr0 + tr1) / (d * n)
+        NT = n * T
+        for p in range(d):
+            for q in range(d):
+                acc[ACC_PK + 3 * p + q] += dt * (P[0, p, q] + P[1, p, q]) / NT
+        for p in range(3):
+            for q in range(3):
+                acc[ACC_PC + 3 * p + q] += pc[3 * p + q] / NT
+        if n0 > 0:
+            acc[ACC_TS] += dt * (tr0 / (d * n0)) / T
+        if n1 > 0:
+            acc[ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
+        if nu_coef > 0.0:
+            nu = nu_coef * math.sqrt(T)
+            acc[ACC_ZETA] += loss / ((d / 2.0) * NT * nu)
+            acc[ACC_ASTAR] += dt * a / nu
+        acc[ACC_LOSS] += loss
+        acc[ACC_INT_T] += dt * T
+        acc[ACC_TIME] += dt
+        acc[ACC_STEPS] += 1.0
+    return STATUS_OK, nsteps
+
+
+# ---------------------------------------------------------------------------
+# public API
+# ---------------------------------------------------------------------------
+def run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
+              alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc):
+    """Advance one replica by ``nsteps`` time steps (see the module docstring).
+
+    State (mutated in place): ``v`` float64 (N, d) stored velocities, species 0 in rows
+    ``[0, n0)``; ``frame`` float64 [c, b]; ``moments`` float64 (2, d, d);
+    ``kappa`` float64 (2, 2); ``remainder`` float64 (2, 2); ``rng`` uint64 (4,).
+    Parameters: ``masses`` (2,), ``sigma`` (2, 2) pair diameters sigma_ij, ``n_dens``
+    (2,) number densities n_j, ``chi`` (2, 2) contact values, ``alpha`` (2, 2)
+    restitution; scalars ``a`` (shear rate, >= 0), ``dt``, ``nsteps``, thermostat
+    weights ``w_loss``, ``w_heat``, ``nu_coef`` (nu = nu_coef sqrt(T), used only for
+    ``ACC_ZETA`` and ``ACC_ASTAR``; those slots are skipped if nu_coef <= 0), species
+    counts ``n0``, ``n1`` (each >= 2). ``acc`` float64 (ACC_SIZE,) accumulators (added
+    to, never reset here).
+
+    All arrays must be C-contiguous float64 (uint64 for ``rng``); nothing is validated.
+    Returns ``(status, step)``: ``(STATUS_OK, nsteps)`` or an error code and the index
+    (0-based, within this call) of the step that failed; after an error the state is
+    part-way through that step and should be discarded. Releases the GIL.
+    """
+    status, step = _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma,
+                              n_dens, chi, alpha, float(a), float(dt), int(nsteps),
+                              float(w_loss), float(w_heat), float(nu_coef), int(n0),
+                              int(n1), acc)
+    return int(status), int(step)
+
+
+def physical_velocities(v, frame) -> np.ndarray:
+    """Physical peculiar velocities V = c (I - b e_x e_y^T) v (a new array)."""
+    c, b = float(frame[0]), float(frame[1])
+    V = c * np.asarray(v, dtype=np.float64)
+    V[:, 0] -= c * b * v[:, 1]
+    return V
+
+
+def exact_moments(v, masses, n0) -> np.ndarray:
+    """Per-species ``sum m v v^T`` over the rows of ``v``, shape (2, d, d)."""
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    out = np.empty((2, v.shape[1], v.shape[1]), dtype=np.float64)
+    _exact_moments_into(v, np.ascontiguousarray(masses, dtype=np.float64), int(n0), out)
+    return out
+
+
+def physical_moments(moments, frame) -> np.ndarray:
+    """Per-species ``sum m V V^T`` of the physical velocities, from stored moments."""
+    moments = np.ascontiguousarray(moments, dtype=np.float64)
+    out = np.empty_like(moments)
+    _phys_moments_into(moments, float(frame[0]), float(frame[1]), out)
+    return out
+
+
+def fold(v, frame, moments, masses, n0, recenter=True) -> None:
+    """Fold the frame into ``v`` in place (c = 1, b = 0) and recompute ``moments``.
+
+    With ``recenter`` (as the kernel does at every fold) the centre-of-mass velocity,
+    zero up to round-off, is subtracted from every particle.
+    """
+    masses = np.ascontiguousarray(masses, dtype=np.float64)
+    _fold_into(v, frame, masses, int(n0), bool(recenter))
+    _exact_moments_into(v, masses, int(n0), moments)
+
+
+class ReplicaState(NamedTuple):
+    """The mutable arrays of one replica (see :func:`run_steps`)."""
+
+    v: np.ndarray
+    frame: np.ndarray
+    moments: np.ndarray
+    kappa: np.ndarray
+    remainder: np.ndarray
+    rng: np.ndarray
+
+
+def init_state(n0, n1, d, masses, T0, seed_sequence, kappa0=5.0) -> ReplicaState:
+    """Maxwellian initial state of one replica.
+
+    Velocities of species s are normal with variance T0/m_s per component (numpy
+    ``Generator(PCG64(seed_sequence))``), then shifted to zero mean per species (as in
+    Sec. V of the paper). The kernel's xoshiro256++ state comes from a child spawned
+    from ``seed_sequence`` (:func:`kinmix.esmc.rng.seed_states`). ``frame = [1, 0]``,
+    ``kappa = kappa0`` (5.0), ``remainder = 0``. ``seed_sequence`` may be an int.
+    """
+    if not isinstance(seed_sequence, np.random.SeedSequence):
+        seed_sequence = np.random.SeedSequence(seed_sequence)
+    n0 = int(n0)
+    n1 = int(n1)
+    d = int(d)
+    masses = np.asarray(masses, dtype=np.float64)
+    gen = np.random.Generator(np.random.PCG64(seed_sequence))
+    v = np.empty((n0 + n1, d), dtype=np.float64)
+    for s, (lo, hi) in enumerate(((0, n0), (n0, n0 + n1))):
+        if hi > lo:
+            blk = gen.standard_normal((hi - lo, d)) * math.sqrt(float(T0) / masses[s])
+            blk -= blk.mean(axis=0)
+            v[lo:hi] = blk
+    rng = seed_states(seed_sequence, 1)[0].copy()
+    frame = np.array([1.0, 0.0])
+    moments = exact_moments(v, masses, n0)
+    kappa = np.full((2, 2), float(kappa0))
+    remainder = np.zeros((2, 2))
+    return ReplicaState(v, frame, moments, kappa, remainder, rng)
