@@ -122,9 +122,12 @@ def solve_temperature_ratio(mixture, chi):
     Converged points leave the working set, so the cost follows the slowest
     points only where they are.
     """
-    shape = mixture.shape
+    return _solve(_coefficients(mixture, chi), mixture.shape)
+
+
+def _solve(coefficients, shape):
     size = int(np.prod(shape))
-    c = _coefficients(mixture, chi).take(slice(None))
+    c = coefficients.take(slice(None))
     y_out = np.zeros(size)
     iterations = np.zeros(size, dtype=int)
     index = np.arange(size)
@@ -139,7 +142,8 @@ def solve_temperature_ratio(mixture, chi):
             hi = np.where(f > 0, y, hi)
             step = f / df
             newton = y - step
-            tiny_step = np.abs(step) <= 1e-12 * np.maximum(1.0, np.abs(y))
+            # Newton converges quadratically: after a step below 1e-7 the error is ~1e-14
+            tiny_step = np.abs(step) <= 1e-7 * np.maximum(1.0, np.abs(y))
             # Newton where it stays in the bracket and at least halves the step (rtsafe); else bisect
             good = np.isfinite(newton) & (newton > lo) & (newton < hi) & (np.abs(2 * step) <= np.abs(last_step))
             use_newton = good | (tiny_step & np.isfinite(newton))
@@ -200,11 +204,12 @@ class HomogeneousState:
 def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState:
     """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects)."""
     chi = pair_correlation.chi(mixture)
-    gamma, iterations = solve_temperature_ratio(mixture, chi)
+    coefficients = _coefficients(mixture, chi)
+    gamma, iterations = _solve(coefficients, mixture.shape)
     x1 = mixture.x[0]
     T2 = 1.0 / (x1 * gamma + (1 - x1))
     temperatures = np.stack([gamma * T2, T2])
-    zeta = partial_cooling_rates(mixture, chi, temperatures)[0]
+    zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
     return HomogeneousState(mixture=mixture, pair_correlation=pair_correlation, thermostat=thermostat,
                             chi=chi, temperature_ratio=gamma, temperatures=temperatures,
                             zeta=zeta, iterations=iterations)

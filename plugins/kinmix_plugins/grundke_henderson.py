@@ -30,4 +30,7 @@ class GrundkeHenderson(PairCorrelation):
         M3 = np.sum(x * s**3, axis=0)
         X = s[:, None] * s[None, :] * M2 / (mixture.sigma_ij * M3)
         phi = np.asarray(mixture.phi)
-        return 1 / (1 - phi) + 1.5 * phi / (1 - phi) ** 2 * X + 0.5 * phi**2 / (1 - phi) ** 3 * X**2
+        a = 1 / (1 - phi)
+        b = 1.5 * phi * a * a
+        c = 0.5 * (phi * a) ** 2 * a
+        return a + X * (b + c * X)

@@ -31,4 +31,5 @@ class JenkinsMancini(PairCorrelation):
         M2 = np.sum(x * s**2, axis=0)
         X = s[:, None] * s[None, :] * M1 / (mixture.sigma_ij * M2)
         phi = np.asarray(mixture.phi)
-        return 1 / (1 - phi) + (9 / 16) * phi / (1 - phi) ** 2 * X
+        a = 1 / (1 - phi)
+        return a + ((9 / 16) * phi * a * a) * X
