@@ -76,6 +76,14 @@ def finite_float(field: str, text) -> float:
     return value
 
 
+def integer(field: str, text) -> int:
+    """``int(text)`` for a finite whole number, else a :class:`ParameterError` naming ``field``."""
+    value = finite_float(field, text)
+    if not value.is_integer():
+        raise ParameterError(field, text, "an integer")
+    return int(value)
+
+
 def dimension(text, field: str = "dim") -> int:
     """The dimension, 2 (disks) or 3 (spheres)."""
     allowed = "2 (disks) or 3 (spheres)"

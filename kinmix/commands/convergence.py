@@ -15,13 +15,6 @@ HELP = ("ESMC standard error of eta*, eta_c* against wall time (steady and trans
 _POINTS = ("benchmark", "fig1", "fig2", "fig3", "fig4", "fig5")
 
 
-def _integer(field, text):
-    value = finite_float(field, text)
-    if not value.is_integer():
-        raise ParameterError(field, text, "an integer")
-    return int(value)
-
-
 def add_arguments(parser) -> None:
     parser.add_argument("point", nargs="?", default="benchmark", metavar="POINT",
                         help="the mixture: benchmark (default: x1=1/2, sigma1/sigma2=1/2, m1/m2=10, phi=0.2, "
@@ -130,9 +123,9 @@ def run(args) -> int:
     start = finite_float("start", args.start)
     if start <= 0:
         raise ParameterError("start", args.start, "> 0 collisions per particle")
-    settings = {"budget_s": budget, "particles": _integer("particles", args.particles),
-                "replicas": _integer("replicas", args.replicas), "start_collisions": start,
-                "seed": _integer("seed", args.seed), "workers": _integer("workers", args.workers),
+    settings = {"budget_s": budget, "particles": _common.integer("particles", args.particles),
+                "replicas": _common.integer("replicas", args.replicas), "start_collisions": start,
+                "seed": _common.integer("seed", args.seed), "workers": _common.integer("workers", args.workers),
                 "steady_shear_rates": list(conv.STEADY_SHEAR_RATES),
                 "transient_shear_rate": conv.TRANSIENT_SHEAR_RATE, "point": args.point, "grow": args.grow}
     paths = conv.check_outputs(args.out, conv.OUTPUT_FILES, force=args.force)

@@ -17,13 +17,6 @@ HELP = "ESMC simulation of the heated simple shear flow: measured eta*, eta_k*, 
 QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
 
 
-def _integer(field, text):
-    value = finite_float(field, text)
-    if not value.is_integer():
-        raise ParameterError(field, text, "an integer")
-    return int(value)
-
-
 def add_arguments(parser) -> None:
     theory.add_arguments(parser)
     run = parser.add_argument_group("simulation (run lengths in collisions per particle, never seconds)")
@@ -55,16 +48,16 @@ def build_config(args):
     rates = args.shear_rates or (["0.2"] if protocol == "transient" else ["0.05", "0.1"])
     try:
         return RunConfig(
-            particles=_integer("particles", args.particles),
-            replicas=_integer("replicas", args.replicas),
-            seed=_integer("seed", args.seed),
+            particles=_common.integer("particles", args.particles),
+            replicas=_common.integer("replicas", args.replicas),
+            seed=_common.integer("seed", args.seed),
             protocol=protocol,
             shear_rates=tuple(finite_float("shear-rate", r) for r in rates),
             collisions_per_particle=finite_float("collisions-per-particle", args.collisions_per_particle),
             warmup=None if args.warmup is None else finite_float("warmup", args.warmup),
             time_step=finite_float("time-step", args.time_step),
             sample_every=finite_float("sample-every", args.sample_every),
-            workers=_integer("workers", args.workers) if args.workers is not None else (os.cpu_count() or 1),
+            workers=_common.integer("workers", args.workers) if args.workers is not None else (os.cpu_count() or 1),
         )
     except ParameterError as exc:
         raise ParameterError(exc.field.replace("_", "-").replace("shear-rates", "shear-rate"), exc.value,
