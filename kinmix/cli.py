@@ -23,7 +23,7 @@ from .commands._common import UsageError
 from .errors import KinmixError, ParameterError
 
 #: command modules in :mod:`kinmix.commands`, in the order ``kinmix --help`` lists them
-COMMANDS = ["theory", "simulate", "convergence", "stability", "plugins"]
+COMMANDS = ["theory", "simulate", "reproduce", "run", "convergence", "stability", "plugins"]
 
 
 class _Parser(argparse.ArgumentParser):

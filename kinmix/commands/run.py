@@ -1,0 +1,248 @@
+"""``kinmix run SCENE.toml``: run a scene file and write its CSV, JSON and figures.
+
+The options shared with ``kinmix reproduce`` and the whole run (preflight,
+study, outputs, interrupt) live here; ``reproduce`` only picks a shipped scene.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import shlex
+import signal
+import sys
+import time
+from pathlib import Path
+
+from ..errors import Interrupted, ParameterError
+from . import _common
+
+NAME = "run"
+HELP = "run a scene file (TOML): theory curves, ESMC points, CSV, JSON and figures"
+
+#: a Dask scheduler address
+SCHEDULER = re.compile(r"(tcp|tls|ucx|inproc|ws|wss)://[^\s]+")
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("scene", metavar="SCENE.toml", help="the scene file (see docs/scenes.md)")
+    add_run_options(parser)
+
+
+def add_run_options(parser) -> None:
+    """The options of ``kinmix run`` and ``kinmix reproduce``."""
+    parser.add_argument("--quick", action="store_true",
+                        help="apply the scene's [quick] overrides (a short run: about two minutes per figure "
+                             "on two cores)")
+    parser.add_argument("--out", metavar="DIR", help="output directory (default ./kinmix-out/<scene name>/)")
+    parser.add_argument("--force", action="store_true", help="overwrite existing output files")
+    parser.add_argument("--workers", metavar="N",
+                        help="simulation processes on this machine (default: every CPU)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run the simulation tasks on this Dask scheduler's workers")
+    parser.add_argument("--theory-only", action="store_true",
+                        help="evaluate the theories only; no simulation even if the scene has one")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
+
+
+# ---------------------------------------------------------------- options
+def _workers(text):
+    if text is None:
+        return None
+    value = _common.finite_float("workers", text)
+    if not value.is_integer() or value < 1 or value > 4096:
+        raise ParameterError("workers", text, "an integer in [1, 4096]")
+    return int(value)
+
+
+def _scheduler(text):
+    if text is None:
+        return None
+    if not SCHEDULER.fullmatch(text):
+        raise ParameterError("scheduler", text, "a Dask scheduler address such as tcp://HOST:PORT")
+    return text
+
+
+def default_out(name: str) -> Path:
+    return Path("kinmix-out") / name
+
+
+# --------------------------------------------------------------- progress
+class _StopFlag:
+    """Set by SIGTERM; the sweep polls it between tasks (Ctrl-C raises KeyboardInterrupt instead)."""
+
+    def __init__(self):
+        self.raised = None
+
+    def __call__(self):
+        return self.raised is not None
+
+    def install(self):
+        previous = {}
+        try:
+            previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, self._handler)
+        except (ValueError, OSError, AttributeError):  # not the main thread, or no SIGTERM
+            pass
+        return previous
+
+    def _handler(self, signum, frame):
+        self.raised = signum
+
+
+def _progress(quiet: bool, label: str):
+    if quiet or not getattr(sys.stderr, "isatty", lambda: False)():
+        return None, None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None, None
+    bar = tqdm(total=0, unit="task", desc=label, file=sys.stderr, leave=False, dynamic_ncols=True)
+
+    def update(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+    return bar, update
+
+
+# -------------------------------------------------------------------- run
+def _stored(store) -> str:
+    try:
+        from ..sweep import count_stored
+        tasks, points = count_stored(store)
+        return f"{points} finished points ({tasks} tasks)"
+    except Exception:  # noqa: BLE001 - only a message
+        return "the finished points"
+
+
+def _interrupted(store) -> int:
+    where = f" are kept in {store}" if store is not None else ""
+    sys.stderr.write(_common.error_line(f"interrupted; {_stored(store) if store else 'finished points'}{where}; "
+                                        "run the same command again to continue") + "\n")
+    sys.stderr.flush()
+    return _common.EXIT_INTERRUPTED
+
+
+def provenance(scene, result, args, paths, wall: float) -> dict:
+    from .. import __version__
+    import numpy
+
+    return {
+        "kinmix_version": __version__,
+        "command_line": " ".join(shlex.quote(a) for a in getattr(args, "_argv", None) or sys.argv),
+        "command": args.command,
+        "options": {"quick": bool(args.quick), "out": str(paths["out"]), "force": bool(args.force),
+                    "workers": args.workers, "scheduler": args.scheduler, "theory_only": bool(args.theory_only)},
+        "quick": bool(args.quick),
+        "scene": scene.as_dict(),
+        "scene_document": scene.document,
+        "simulated": result.simulated,
+        "store": result.store,
+        "columns": list(result.columns),
+        "points": result.points,
+        "comparison": _comparison(result),
+        "timings": {**result.timings, "wall_s": wall},
+        "total_wall_time_s": wall,
+        "total_collisions": sum(int(p.get("collisions") or 0) for p in result.points),
+        "platform": {"python": platform.python_version(), "numpy": numpy.__version__,
+                     "machine": platform.machine(), "system": platform.system(), "cpus": os.cpu_count()},
+        "files": {k: str(v) for k, v in paths.items() if k != "out"},
+    }
+
+
+def _comparison(result):
+    from ..study import comparison
+    return comparison(result) if result.simulated else []
+
+
+def _summary(result) -> str:
+    """A table of the plotted quantity at every ESMC point: ESMC +- err, the theories, deviations."""
+    rows = _comparison(result)
+    if not rows:
+        return ""
+    scene = result.scene
+    axes = list(scene.varied) or ["phi"]
+    if scene.plot["quantity"] == "eta_ratio_vs_astar2":
+        axes = ["a0"]
+    theories = [t for t in scene.theories if any(t in r["theories"] for r in rows)]
+    headers = axes + [f"ESMC {rows[0]['quantity']}", "+-"] + [h for t in theories for h in (t, f"{t} dev%")]
+    body = []
+    for r in rows:
+        line = [r.get(a) if a != "alpha" else r["alpha"] for a in axes] + [r["esmc"], r["esmc_err"] or "-"]
+        for t in theories:
+            th = r["theories"].get(t)
+            line += ([th["value"], f"{100 * th['deviation']:+.1f}"] if th and th["deviation"] is not None
+                     else ["-", "-"])
+        body.append(line)
+    return _common.table(headers, body)
+
+
+def execute(scene, args) -> int:
+    """Run ``scene`` with the options of :func:`add_run_options`; write the outputs."""
+    from .. import outputs, study
+
+    start = time.perf_counter()
+    workers = _workers(args.workers)
+    scheduler = _scheduler(args.scheduler)
+    out_dir = Path(args.out) if args.out is not None else default_out(scene.name)
+    simulate = scene.simulates and not args.theory_only
+    store = out_dir / ".store" if simulate else None
+    kinds = [k for k in outputs.SUFFIXES if scene.outputs.get(k)]
+    paths = outputs.planned(out_dir, scene.name, kinds)
+
+    # everything that can fail on the outputs fails here, before any simulation time is spent
+    outputs.check_overwrite(paths.values(), args.force)
+    outputs.preflight(out_dir, store, study.estimated_store_bytes(scene) if simulate else 0)
+    if "png" in kinds or "pdf" in kinds:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise ParameterError("outputs", "png/pdf", "possible: install matplotlib (pip install 'kinmix[plot]'),"
+                                 " or set png = false and pdf = false in [outputs]") from None
+
+    stop = _StopFlag()
+    previous = stop.install() if simulate else {}
+    bar, update = _progress(args.quiet, scene.name) if simulate else (None, None)
+    try:
+        result = study.run(scene, store, simulate=simulate, scheduler=scheduler, workers=workers,
+                           progress=update, should_stop=stop)
+    except (KeyboardInterrupt, Interrupted):
+        if bar is not None:
+            bar.close()
+        return _interrupted(store)
+    finally:
+        if bar is not None:
+            bar.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    blobs = {}
+    if "csv" in kinds:
+        blobs["csv"] = outputs.csv_bytes(result.rows, result.columns)
+    figures = [k for k in ("png", "pdf") if k in kinds]
+    if figures:
+        from .. import figures as fig
+        blobs.update(fig.render(result, figures))
+    wall = time.perf_counter() - start
+    if "json" in kinds:
+        blobs["json"] = outputs.json_bytes(provenance(scene, result, args, {"out": out_dir, **paths}, wall))
+    for kind in kinds:  # CSV, JSON, PNG, PDF: each one atomically
+        outputs.write_file(paths[kind], blobs[kind])
+    if not args.quiet:
+        table = _summary(result)
+        if table:
+            print(table)
+        for kind in kinds:
+            print(f"wrote {paths[kind]}")
+        print(f"{scene.name}: {'quick, ' if scene.quick else ''}{'theory only' if not result.simulated else ''}"
+              f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}, "
+              f"{wall:.1f} s")
+    return _common.EXIT_OK
+
+
+def run(args) -> int:
+    from .. import scene as scenes
+
+    loaded = scenes.load(args.scene, quick=args.quick)
+    return execute(loaded, args)

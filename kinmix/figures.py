@@ -1,0 +1,258 @@
+"""Figures of a scene run, drawn like the paper's: theory lines, ESMC symbols with error bars.
+
+matplotlib is imported only here, and only when a figure is drawn; the figure
+is built on the Agg canvas directly (no pyplot, no global backend switch).
+Everything is drawn from the tidy rows of :class:`kinmix.study.StudyResult`,
+the same rows the CSV holds.
+
+Styles (``plot.style`` of the scene): theories are told apart by line style
+(GDH solid, SM dashed, Maxwellian dotted) and series (e.g. the mass ratios) by
+colour and marker; ``series_dash`` swaps the roles (series by line style,
+theories by colour: GDH black, SM red), as in the paper's Fig. 4; ``auto``
+uses line styles for the series when there is a single theory.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+THEORY_LABELS = {"gdh": "GDH", "sm": "SM", "maxwellian": "Maxwellian"}
+THEORY_DASHES = {"gdh": "-", "sm": "--", "maxwellian": ":"}
+THEORY_COLORS = {"gdh": "black", "sm": "#d62728", "maxwellian": "#1f77b4"}
+SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
+SERIES_DASHES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
+DEFAULT_MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
+
+AXIS_LABELS = {"alpha": r"$\alpha$", "alpha11": r"$\alpha_{11}$", "alpha22": r"$\alpha_{22}$",
+               "alpha12": r"$\alpha_{12}$", "phi": r"$\phi$", "mass_ratio": r"$m_1/m_2$",
+               "diameter_ratio": r"$\sigma_1/\sigma_2$", "x1": r"$x_1$"}
+QUANTITY_LABELS = {"eta": r"$\eta^*$", "eta_k": r"$\eta_k^*$", "eta_c": r"$\eta_c^*$",
+                   "eta_c_ratio": r"$\eta_c^*(\alpha)/\eta_c^*(1)$", "temperature_ratio": r"$T_1/T_2$",
+                   "zeta": r"$\zeta^*$", "eta_ratio_vs_astar2": r"$\eta^*(a^*)/\eta_\mathrm{E}^*$"}
+
+RC = {"font.size": 9, "axes.labelsize": 10, "legend.fontsize": 7.5, "xtick.labelsize": 8.5,
+      "ytick.labelsize": 8.5, "mathtext.fontset": "stix", "font.family": "STIXGeneral",
+      "axes.linewidth": 0.8, "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True,
+      "ytick.right": True, "legend.frameon": False, "lines.linewidth": 1.2, "savefig.dpi": 300,
+      "pdf.fonttype": 42}
+SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
+
+
+def _g(x) -> str:
+    return f"{x:g}"
+
+
+def y_label(scene) -> str:
+    quantity = scene.plot["quantity"]
+    if quantity == "eta_c_ratio" and scene.plot.get("x") == "phi":
+        return r"$\eta_c^*(\alpha,\phi)/\eta_c^*(1,\phi)$"
+    return QUANTITY_LABELS[quantity]
+
+
+def series_label(scene, key: tuple) -> str:
+    return ", ".join(f"{AXIS_LABELS[a]}$\\,=\\,${_g(v)}" for a, v in zip(scene.series_axes, key))
+
+
+def _series_of(scene, row) -> tuple:
+    values = {a: row[a] for a in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha11", "alpha22", "alpha12")}
+    values["alpha"] = row["alpha"]
+    return tuple(values[a] for a in scene.series_axes)
+
+
+def _series_keys(scene) -> list:
+    from .study import series_key
+    keys = []
+    for point in scene.grid():
+        key = series_key(scene, point)
+        if key not in keys:
+            keys.append(key)
+    return keys
+
+
+def _x_of(scene, row):
+    x = scene.plot["x"]
+    return row["alpha"] if x == "alpha" else row[x]
+
+
+def _styles(scene):
+    style = scene.plot.get("style", "auto")
+    if style == "auto":
+        style = "series_dash" if len(scene.theories) == 1 else "theory_dash"
+    return style
+
+
+def draw(result):
+    """The :class:`matplotlib.figure.Figure` of a study result."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    with matplotlib.rc_context(RC):
+        fig = Figure(figsize=SIZE, layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        if result.scene.plot["quantity"] == "eta_ratio_vs_astar2":
+            _draw_series(ax, result)
+        else:
+            _draw_grid(ax, result)
+        _finish_axes(ax, result.scene)
+    return fig
+
+
+def _finish_axes(ax, scene):
+    plot = scene.plot
+    ax.set_xscale(plot.get("xscale", "linear"))
+    ax.set_yscale(plot.get("yscale", "linear"))
+    if "xlim" in plot:
+        ax.set_xlim(*plot["xlim"])
+    if "ylim" in plot:
+        ax.set_ylim(*plot["ylim"])
+    if plot.get("xscale") == "log":
+        from matplotlib.ticker import FuncFormatter
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    x = "astar2" if plot["quantity"] == "eta_ratio_vs_astar2" else plot["x"]
+    ax.set_xlabel(plot.get("xlabel") or (r"$a^{*2}$" if x == "astar2" else AXIS_LABELS[x]))
+    ax.set_ylabel(plot.get("ylabel") or y_label(scene))
+    ax.minorticks_on()
+    ax.tick_params(which="both", direction="in", top=True, right=True)
+
+
+def _legend(ax, scene, handles, title=None):
+    loc = scene.plot.get("legend", "best")
+    if loc != "none" and handles:
+        ax.legend(handles=handles, loc=loc, handlelength=2.4, borderaxespad=0.4, labelspacing=0.3,
+                  title=title, title_fontsize=RC["legend.fontsize"])
+
+
+def _draw_grid(ax, result):
+    from matplotlib.lines import Line2D
+
+    scene = result.scene
+    quantity = scene.plot["quantity"]
+    style = _styles(scene)
+    keys = _series_keys(scene)
+    markers = scene.plot.get("markers") or DEFAULT_MARKERS
+    skip_trivial = quantity == "eta_c_ratio"
+
+    def series_style(i):
+        return {"color": SERIES_COLORS[i % len(SERIES_COLORS)], "dash": SERIES_DASHES[i % len(SERIES_DASHES)],
+                "marker": markers[i % len(markers)]}
+
+    def line_style(theory, i):
+        s = series_style(i)
+        if style == "series_dash":
+            return {"color": THEORY_COLORS.get(theory, "gray"), "linestyle": s["dash"]}
+        return {"color": s["color"], "linestyle": THEORY_DASHES.get(theory, "-.")}
+
+    curve_kind = "curve" if scene.curve is not None else "point"
+    for i, key in enumerate(keys):
+        for theory in scene.theories:
+            pts = sorted((_x_of(scene, r), r["value"]) for r in result.rows
+                         if r["kind"] == curve_kind and r["source"] == theory and r["quantity"] == quantity
+                         and _series_of(scene, r) == key)
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], **line_style(theory, i), zorder=2)
+        esmc = sorted((_x_of(scene, r), r["value"], r["err"]) for r in result.rows
+                      if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == quantity
+                      and _series_of(scene, r) == key
+                      and not (skip_trivial and r["alpha11"] == r["alpha22"] == r["alpha12"] == 1.0))
+        if esmc:
+            s = series_style(i)
+            color = "black" if style == "series_dash" else s["color"]
+            ax.errorbar([p[0] for p in esmc], [p[1] for p in esmc],
+                        yerr=[p[2] if p[2] is not None and math.isfinite(p[2]) else 0.0 for p in esmc],
+                        fmt=s["marker"], color=color, mfc="white", mec=color, ms=4.5, mew=1.0,
+                        elinewidth=0.9, capsize=2.0, zorder=3, linestyle="none")
+
+    handles = []
+    if len(keys) > 1 or scene.series_axes:
+        for i, key in enumerate(keys):
+            s = series_style(i)
+            if style == "series_dash":
+                h = Line2D([], [], color="black", linestyle=s["dash"], marker=s["marker"] if result.simulated else None,
+                           mfc="white", ms=4.5)
+            else:
+                h = Line2D([], [], color=s["color"], linestyle="-", marker=s["marker"] if result.simulated else None,
+                           mfc="white", ms=4.5)
+            h.set_label(series_label(scene, key))
+            handles.append(h)
+    if len(scene.theories) > 1 or not handles:
+        for theory in scene.theories:
+            if style == "series_dash":
+                h = Line2D([], [], color=THEORY_COLORS.get(theory, "gray"), linestyle="-")
+            else:
+                h = Line2D([], [], color="dimgray" if len(keys) > 1 else SERIES_COLORS[0],
+                           linestyle=THEORY_DASHES.get(theory, "-."))
+            h.set_label(THEORY_LABELS.get(theory, theory))
+            handles.append(h)
+    title = None
+    if len(scene.theories) == 1 and handles and (len(keys) > 1 or scene.series_axes):
+        # the series take the line styles: say once what lines and symbols are
+        name = THEORY_LABELS.get(scene.theories[0], scene.theories[0])
+        title = f"lines: {name}" + ("; symbols: ESMC" if result.simulated else "")
+    elif result.simulated:
+        h = Line2D([], [], color="gray", marker="o", mfc="white", linestyle="none", ms=4.5)
+        h.set_label("ESMC")
+        handles.append(h)
+    _legend(ax, scene, handles, title)
+
+
+def _draw_series(ax, result):
+    from matplotlib.lines import Line2D
+
+    scene = result.scene
+    reference = scene.plot["reference"]
+    ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
+    handles = [Line2D([], [], color="black", linestyle="-", linewidth=0.9,
+                      label=f"{THEORY_LABELS.get(reference, reference)} (Navier–Stokes)")]
+    sim = scene.simulation
+    a0s = list(sim["shear_rates"]) if sim else []
+    letters = "abcdefghij"
+    xmax = max([a * a for a in a0s], default=0.16)
+    for i, a0 in enumerate(a0s):
+        color = SERIES_COLORS[(i + 1) % len(SERIES_COLORS)] if i else SERIES_COLORS[0]
+        rows = sorted((r["astar2"], r["value"], r["err"]) for r in result.rows
+                      if r["kind"] == "series" and r["a0"] == a0)
+        if not rows:
+            continue
+        x = [r[0] for r in rows]
+        y = [r[1] for r in rows]
+        ax.plot(x, y, color=color, linewidth=0.9, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)], zorder=2)
+        errs = [r[2] for r in rows]
+        if all(e is not None for e in errs):
+            ax.fill_between(x, [v - e for v, e in zip(y, errs)], [v + e for v, e in zip(y, errs)],
+                            color=color, alpha=0.15, linewidth=0, zorder=1)
+        ns = [r for r in result.rows if r["kind"] == "point" and r["source"] == "esmc"
+              and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0]
+        marker = DEFAULT_MARKERS[i % len(DEFAULT_MARKERS)]
+        for r in ns:
+            ax.errorbar([0.0], [r["value"]], yerr=[r["err"] or 0.0], fmt=marker, color=color, mfc="white",
+                        mec=color, ms=4.5, capsize=2.0, elinewidth=0.9, zorder=3, clip_on=False)
+        handles.append(Line2D([], [], color=color, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)],
+                              marker=marker if ns else None, mfc="white", ms=4.5,
+                              label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${_g(a0)}"))
+    if "xlim" not in scene.plot:
+        ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
+    if "ylim" not in scene.plot and a0s:
+        ax.set_ylim(0.6, 1.1)
+    _legend(ax, scene, handles)
+
+
+def render(result, kinds=("png", "pdf")) -> dict:
+    """``{kind: bytes}`` of the figure in each of ``kinds`` (``png``, ``pdf``)."""
+    fig = draw(result)
+    out = {}
+    import matplotlib
+    with matplotlib.rc_context(RC):
+        for kind in kinds:
+            buffer = io.BytesIO()
+            metadata = {"Creator": "kinmix"}
+            if kind == "pdf":
+                metadata["CreationDate"] = None
+            fig.savefig(buffer, format=kind, metadata=metadata)
+            out[kind] = buffer.getvalue()
+    return out
+
+
+__all__ = ["draw", "render", "y_label"]

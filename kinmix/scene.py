@@ -1,0 +1,681 @@
+"""Scenes: small TOML files that name what a study needs, validated strictly.
+
+A scene names a mixture (or a grid of mixtures: any parameter may be a list),
+the kinetic theories to evaluate (optionally along a dense curve over one
+parameter), whether and how to simulate with ESMC, the quantity to plot, and
+which output files to write.  ``[quick]`` holds overrides applied by
+``--quick``.  The format, key by key, is in ``docs/scenes.md``; the figures of
+the paper ship as built-in scenes (``kinmix/scenes/fig1.toml`` ...).
+
+Every problem with a scene file is a :class:`~kinmix.errors.ParameterError`
+whose field is the key path (``simulation.particles``, ``mixture.alpha[2]``,
+``quick.simulation.replicas``), so the command line reports it in one line::
+
+    simulation.particles: -5 is not allowed; must be an integer in [200, 5000000]
+
+Loading a scene imports only the standard library and the plugin registry
+(to check names): never numba, scipy or matplotlib.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import math
+import re
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import attrs
+
+from .errors import ParameterError
+
+#: a scene name becomes file names: letters, digits, '_' and '-' only
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
+#: mixture parameters that may be given as a number or a list (grid axes), in grid order
+AXES = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
+ALPHAS = ("alpha11", "alpha22", "alpha12")
+
+#: (low, high) inclusive bounds of each axis; phi's upper bound is the pair correlation's limit
+BOUNDS = {
+    "x1": (1e-3, 1 - 1e-3),
+    "mass_ratio": (1e-4, 1e4),
+    "diameter_ratio": (0.1, 10.0),
+    "phi": (1e-8, None),
+    "alpha": (0.01, 1.0),
+    "alpha11": (0.01, 1.0),
+    "alpha22": (0.01, 1.0),
+    "alpha12": (0.01, 1.0),
+}
+
+#: quantities a scene can plot
+QUANTITIES = ("eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2")
+PROTOCOLS = ("steady", "transient")
+SCALES = ("linear", "log")
+LEGEND_LOCATIONS = ("best", "upper left", "upper right", "lower left", "lower right", "upper center",
+                    "lower center", "center left", "center right", "none")
+OUTPUTS = ("csv", "json", "png", "pdf")
+
+MAX_LIST = 200
+MAX_THEORY_POINTS = 20000
+MAX_SIMULATION_POINTS = 500
+MAX_TEXT = 2000
+MIN_PER_SPECIES = 100
+
+#: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
+SIMULATION_DEFAULTS = {"enabled": True, "protocol": "steady", "particles": 20000, "replicas": 4, "seed": 0,
+                       "shear_rates": [0.05, 0.1], "collisions_per_particle": 200.0}
+
+TOP_KEYS = ("name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
+            "outputs", "quick")
+MIXTURE_KEYS = ("dim",) + AXES
+THEORY_KEYS = ("names", "curve")
+CURVE_KEYS = ("parameter", "start", "stop", "points", "scale")
+SIMULATION_KEYS = ("enabled", "protocol", "particles", "replicas", "reference_replicas", "seed", "shear_rates",
+                   "collisions_per_particle", "warmup", "time_step", "sample_every", "bin_collisions")
+PLOT_KEYS = ("quantity", "x", "reference", "xscale", "yscale", "xlim", "ylim", "xlabel", "ylabel", "legend", "style",
+             "markers")
+#: how curves are told apart: "auto" (one theory: series by line style; several: theories by line style),
+#: "theory_dash" (theories by line style, series by colour) or "series_dash" (series by line style, theories
+#: by colour)
+STYLES = ("auto", "theory_dash", "series_dash")
+MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
+QUICK_KEYS = ("mixture", "theory", "simulation", "plot", "outputs")
+
+
+# ------------------------------------------------------------------ errors
+def _shown(value):
+    """The value as an error message shows it (long strings and containers shortened)."""
+    if isinstance(value, str) and len(value) > 80:
+        return value[:77] + "..."
+    if isinstance(value, (dict, list)):
+        text = repr(value)
+        return text if len(text) <= 80 else text[:77] + "..."
+    return value
+
+
+class _Missing:
+    """Stands for a key that is not there (shown as ``(missing)`` in messages)."""
+
+    def __repr__(self):
+        return "(missing)"
+
+
+MISSING = _Missing()
+
+
+def _fail(path: str, value, allowed: str):
+    raise ParameterError(path, _shown(value), allowed)
+
+
+def _join(path: str, key) -> str:
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else str(key)
+
+
+# ----------------------------------------------------------------- values
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _number(path, value, low=None, high=None, *, low_open=False, high_open=False, allowed=None) -> float:
+    """A finite number within the bounds, as float."""
+    if not _is_number(value):
+        _fail(path, value, allowed or "a number")
+    try:
+        number = float(value)
+    except OverflowError:
+        _fail(path, value, allowed or "a finite number")
+    if not math.isfinite(number):
+        _fail(path, value, allowed or "a finite number")
+    too_low = low is not None and (number <= low if low_open else number < low)
+    too_high = high is not None and (number >= high if high_open else number > high)
+    if too_low or too_high:
+        lo = "(" if low_open else "["
+        hi = ")" if high_open else "]"
+        _fail(path, value, allowed or f"in {lo}{_g(low)}, {_g(high)}{hi}")
+    return number
+
+
+def _g(x) -> str:
+    return "-inf" if x is None else f"{x:g}"
+
+
+def _integer(path, value, low, high) -> int:
+    allowed = f"an integer in [{low}, {high}]"
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and math.isfinite(value) and value.is_integer() and low <= value <= high:
+            return int(value)
+        _fail(path, value, allowed)
+    if value < low or value > high:
+        _fail(path, value, allowed)
+    return int(value)
+
+
+def _boolean(path, value) -> bool:
+    if not isinstance(value, bool):
+        _fail(path, value, "true or false")
+    return value
+
+
+def _text(path, value, max_len=MAX_TEXT, pattern=None, allowed=None) -> str:
+    if not isinstance(value, str):
+        _fail(path, value, allowed or "a string")
+    if "\x00" in value:
+        _fail(path, value, allowed or "a string without NUL characters")
+    if len(value) > max_len:
+        _fail(path, value, allowed or f"a string of at most {max_len} characters")
+    if pattern is not None and not pattern.fullmatch(value):
+        _fail(path, value, allowed)
+    return value
+
+
+def _choice(path, value, choices) -> str:
+    if not isinstance(value, str) or value not in choices:
+        _fail(path, value, "one of: " + ", ".join(choices))
+    return value
+
+
+def _table(path, value, keys) -> dict:
+    if not isinstance(value, dict):
+        _fail(path, value, "a table")
+    for key in value:
+        if key not in keys:
+            _fail(_join(path, key), value[key], "a known key (one of: " + ", ".join(keys) + ")")
+    return value
+
+
+def _values(path, value, check, max_len=MAX_LIST, distinct=True) -> list:
+    """A number or a list of numbers, each passed through ``check(path, v)``; always a list."""
+    if isinstance(value, list):
+        if not value:
+            _fail(path, value, "a number or a non-empty list of numbers")
+        if len(value) > max_len:
+            _fail(path, f"a list of {len(value)} values", f"at most {max_len} values")
+        out = [check(_join(path, i), v) for i, v in enumerate(value)]
+        if distinct and len(set(out)) != len(out):
+            _fail(path, value, "distinct values")
+        return out
+    return [check(path, value)]
+
+
+def _plugin_name(path, value, kind) -> str:
+    from . import registry
+
+    name = _text(path, value, max_len=100)
+    available = registry.names(kind)
+    if name not in available:
+        _fail(path, name, "one of: " + ", ".join(available))
+    return name
+
+
+# ------------------------------------------------------------------ parsing
+def parse_bytes(data: bytes, source: str) -> dict:
+    """The TOML document in ``data`` (UTF-8), or a one-line :class:`ParameterError` on ``scene``."""
+    if not data.strip():
+        _fail("scene", source, "a non-empty TOML document")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        _fail("scene", source, f"UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start} is not)")
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if "\x00" in text:
+        _fail("scene", source, "a TOML document without NUL characters")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        _fail("scene", source, f"valid TOML ({' '.join(str(exc).split())})")
+    except RecursionError:
+        _fail("scene", source, "valid TOML (nested too deeply)")
+    if not doc:
+        _fail("scene", source, "a TOML document with at least a name and a [mixture] table")
+    return doc
+
+
+def _merge(base: dict, overrides: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+# --------------------------------------------------------------- the scene
+@attrs.frozen(eq=False)
+class Scene:
+    """A validated scene (plain Python values; lists for every grid axis).
+
+    ``mixture`` maps each given axis of :data:`AXES` to a tuple of values
+    (``alpha`` expanded into ``alpha11, alpha22, alpha12`` where those are not
+    given); ``simulation`` is ``None`` when the scene does not simulate.
+    """
+
+    name: str
+    title: str
+    description: str
+    dim: int
+    chi: str
+    thermostat: str
+    mixture: dict
+    theories: tuple
+    curve: dict | None
+    simulation: dict | None
+    plot: dict
+    outputs: dict
+    quick: bool
+    source: str
+    sha256: str
+    document: dict
+
+    # ------------------------------------------------------------- grid
+    @property
+    def axes(self) -> tuple:
+        """Grid axes in grid order: the mixture parameters that were given, as they were named."""
+        return tuple(a for a in AXES if a in self.mixture)
+
+    @property
+    def varied(self) -> tuple:
+        """Axes with more than one value."""
+        return tuple(a for a in self.axes if len(self.mixture[a]) > 1)
+
+    @property
+    def series_axes(self) -> tuple:
+        """The varied axes other than the plotted one: each combination is one curve."""
+        return tuple(a for a in self.varied if a != self.plot.get("x"))
+
+    def grid(self) -> list[dict]:
+        """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`."""
+        axes = self.axes
+        return [dict(zip(axes, combo)) for combo in itertools.product(*(self.mixture[a] for a in axes))]
+
+    @staticmethod
+    def ratios(point: dict) -> dict:
+        """``Mixture.from_ratios`` keyword arguments of a grid point (``alpha`` expanded)."""
+        out = {k: point[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")}
+        for name in ALPHAS:
+            out[name] = point[name] if name in point else point["alpha"]
+        return out
+
+    @property
+    def simulates(self) -> bool:
+        return self.simulation is not None and bool(self.simulation["enabled"])
+
+    def as_dict(self) -> dict:
+        """The scene as loaded (after ``[quick]`` overrides): plain JSON types."""
+        return {"name": self.name, "title": self.title, "description": self.description, "dim": self.dim,
+                "chi": self.chi, "thermostat": self.thermostat,
+                "mixture": {k: list(v) for k, v in self.mixture.items()},
+                "theory": {"names": list(self.theories), "curve": self.curve},
+                "simulation": self.simulation, "plot": self.plot, "outputs": self.outputs,
+                "quick": self.quick, "source": self.source, "sha256": self.sha256}
+
+
+# ------------------------------------------------------------- validation
+def _validate_mixture(path, table, partial=False) -> dict:
+    _table(path, table, MIXTURE_KEYS)
+    out = {}
+    if "dim" in table:
+        out["dim"] = _integer(_join(path, "dim"), table["dim"], 2, 3)
+    for axis in AXES:
+        if axis not in table:
+            continue
+        low, high = BOUNDS[axis]
+        if axis == "phi":
+            out[axis] = _values(_join(path, axis), table[axis],
+                                lambda p, v: _number(p, v, low, 0.8, high_open=True))
+        else:
+            out[axis] = _values(_join(path, axis), table[axis], lambda p, v, lo=low, hi=high: _number(p, v, lo, hi))
+    if partial:
+        return out
+    for axis in ("x1", "mass_ratio", "diameter_ratio", "phi"):
+        if axis not in out:
+            _fail(_join(path, axis), MISSING, "given (a number or a list of numbers)")
+    missing = [a for a in ALPHAS if a not in out]
+    if "alpha" not in out and missing:
+        _fail(_join(path, "alpha"), MISSING, "given (or all of alpha11, alpha22, alpha12)")
+    if "alpha" in out and not missing:
+        _fail(_join(path, "alpha"), out["alpha"], "left out when alpha11, alpha22 and alpha12 are all given")
+    return out
+
+
+def _validate_curve(path, table, partial=False) -> dict:
+    _table(path, table, CURVE_KEYS)
+    out = {}
+    if "parameter" in table:
+        out["parameter"] = _choice(_join(path, "parameter"), table["parameter"], AXES)
+    for key in ("start", "stop"):
+        if key in table:
+            out[key] = _number(_join(path, key), table[key])
+    if "points" in table:
+        out["points"] = _integer(_join(path, "points"), table["points"], 2, 5000)
+    if "scale" in table:
+        out["scale"] = _choice(_join(path, "scale"), table["scale"], SCALES)
+    if not partial:
+        for key in ("start", "stop"):
+            if key not in out:
+                _fail(_join(path, key), MISSING, "given (a number)")
+        out.setdefault("points", 101)
+        out.setdefault("scale", "linear")
+    return out
+
+
+def _validate_theory(path, table, partial=False) -> dict:
+    _table(path, table, THEORY_KEYS)
+    out = {}
+    if "names" in table:
+        names = table["names"]
+        if not isinstance(names, list):
+            _fail(_join(path, "names"), names, "a list of registered theory names")
+        if len(names) > 10:
+            _fail(_join(path, "names"), names, "at most 10 theory names")
+        out["names"] = [_plugin_name(_join(_join(path, "names"), i), n, "theory") for i, n in enumerate(names)]
+        if len(set(out["names"])) != len(out["names"]):
+            _fail(_join(path, "names"), names, "distinct theory names")
+    if "curve" in table:
+        out["curve"] = _validate_curve(_join(path, "curve"), table["curve"], partial)
+    return out
+
+
+def _validate_simulation(path, table, partial=False) -> dict:
+    _table(path, table, SIMULATION_KEYS)
+    out = {}
+    j = lambda key: _join(path, key)  # noqa: E731
+    if "enabled" in table:
+        out["enabled"] = _boolean(j("enabled"), table["enabled"])
+    if "protocol" in table:
+        out["protocol"] = _choice(j("protocol"), table["protocol"], PROTOCOLS)
+    if "particles" in table:
+        out["particles"] = _integer(j("particles"), table["particles"], 2 * MIN_PER_SPECIES, 5_000_000)
+    if "replicas" in table:
+        out["replicas"] = _integer(j("replicas"), table["replicas"], 1, 1000)
+    if "reference_replicas" in table:
+        out["reference_replicas"] = _integer(j("reference_replicas"), table["reference_replicas"], 1, 1000)
+    if "seed" in table:
+        out["seed"] = _integer(j("seed"), table["seed"], 0, 2**32 - 1)
+    if "shear_rates" in table:
+        out["shear_rates"] = _values(j("shear_rates"), table["shear_rates"],
+                                     lambda p, v: _number(p, v, 0.001, 0.9), max_len=10)
+    if "collisions_per_particle" in table:
+        out["collisions_per_particle"] = _number(j("collisions_per_particle"), table["collisions_per_particle"],
+                                                 1.0, 1e5)
+    if "warmup" in table:
+        out["warmup"] = _number(j("warmup"), table["warmup"], 0.0, 1e5)
+    if "time_step" in table:
+        out["time_step"] = _number(j("time_step"), table["time_step"], 0.0, 0.5, low_open=True)
+    if "sample_every" in table:
+        out["sample_every"] = _number(j("sample_every"), table["sample_every"], 0.01, 1000.0)
+    if "bin_collisions" in table:
+        out["bin_collisions"] = _number(j("bin_collisions"), table["bin_collisions"], 0.01, 1e5)
+    if partial:
+        return out
+    for key, value in SIMULATION_DEFAULTS.items():
+        out.setdefault(key, copy.deepcopy(value))
+    cpp = out["collisions_per_particle"]
+    if "warmup" in out and out["protocol"] == "steady" and out["warmup"] >= cpp:
+        _fail(j("warmup"), out["warmup"], f"< collisions_per_particle ({cpp:g})")
+    if "warmup" in out and out["protocol"] == "transient" and out["warmup"] != 0:
+        _fail(j("warmup"), out["warmup"], "0 or left out for the transient protocol")
+    if out.get("sample_every", 0.5) > cpp:
+        _fail(j("sample_every"), out["sample_every"], f"<= collisions_per_particle ({cpp:g})")
+    if "bin_collisions" in out:
+        if out["protocol"] != "transient":
+            _fail(j("bin_collisions"), out["bin_collisions"], "left out for the steady protocol (it bins the "
+                  "transient time series)")
+        if not out.get("sample_every", 0.5) <= out["bin_collisions"] <= cpp:
+            _fail(j("bin_collisions"), out["bin_collisions"],
+                  f"between sample_every ({out.get('sample_every', 0.5):g}) and collisions_per_particle ({cpp:g})")
+    return out
+
+
+def _validate_plot(path, table, partial=False) -> dict:
+    _table(path, table, PLOT_KEYS)
+    out = {}
+    j = lambda key: _join(path, key)  # noqa: E731
+    if "quantity" in table:
+        out["quantity"] = _choice(j("quantity"), table["quantity"], QUANTITIES)
+    if "x" in table:
+        out["x"] = _choice(j("x"), table["x"], AXES)
+    if "reference" in table:
+        out["reference"] = _text(j("reference"), table["reference"], max_len=100)
+    for key in ("xscale", "yscale"):
+        if key in table:
+            out[key] = _choice(j(key), table[key], SCALES)
+    for key in ("xlim", "ylim"):
+        if key in table:
+            value = table[key]
+            if not isinstance(value, list) or len(value) != 2:
+                _fail(j(key), value, "a list [low, high] of two numbers")
+            lo, hi = (_number(_join(j(key), i), v) for i, v in enumerate(value))
+            if not lo < hi:
+                _fail(j(key), value, "[low, high] with low < high")
+            out[key] = [lo, hi]
+    for key in ("xlabel", "ylabel"):
+        if key in table:
+            out[key] = _text(j(key), table[key], max_len=200)
+    if "legend" in table:
+        out["legend"] = _choice(j("legend"), table["legend"], LEGEND_LOCATIONS)
+    if "style" in table:
+        out["style"] = _choice(j("style"), table["style"], STYLES)
+    if "markers" in table:
+        value = table["markers"]
+        if not isinstance(value, list) or not 1 <= len(value) <= 20:
+            _fail(j("markers"), value, "a list of 1 to 20 marker names (" + ", ".join(MARKERS) + ")")
+        out["markers"] = [_choice(_join(j("markers"), i), m, MARKERS) for i, m in enumerate(value)]
+    if not partial:
+        if "quantity" not in out:
+            _fail(j("quantity"), MISSING, "given (one of: " + ", ".join(QUANTITIES) + ")")
+        out.setdefault("xscale", "linear")
+        out.setdefault("yscale", "linear")
+        out.setdefault("legend", "best")
+        out.setdefault("style", "auto")
+    return out
+
+
+def _validate_outputs(path, table, partial=False) -> dict:
+    _table(path, table, OUTPUTS)
+    out = {k: _boolean(_join(path, k), table[k]) for k in OUTPUTS if k in table}
+    if not partial:
+        for k in OUTPUTS:
+            out.setdefault(k, True)
+        if not any(out.values()):
+            _fail(path, table, "a table that keeps at least one of: " + ", ".join(OUTPUTS))
+    return out
+
+
+_SECTIONS = {"mixture": _validate_mixture, "theory": _validate_theory, "simulation": _validate_simulation,
+             "plot": _validate_plot, "outputs": _validate_outputs}
+
+
+def _validate_quick(table) -> dict:
+    _table("quick", table, QUICK_KEYS)
+    for key, value in table.items():
+        _SECTIONS[key](_join("quick", key), value, partial=True)
+    return table
+
+
+def _check_plugins(doc, dim):
+    from . import registry
+
+    chi = _plugin_name("chi", doc["chi"], "chi") if "chi" in doc else registry.default_chi(dim)
+    thermostat = _plugin_name("thermostat", doc["thermostat"], "thermostat") if "thermostat" in doc else "gaussian"
+    return chi, thermostat
+
+
+def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256: str = "") -> Scene:
+    """A :class:`Scene` from a parsed TOML document (``quick``: apply its ``[quick]`` table)."""
+    from . import registry
+
+    _table("", doc, TOP_KEYS)
+    if "name" not in doc:
+        _fail("name", MISSING, "given: letters, digits, '_' or '-' (1 to 64 characters)")
+    name = _text("name", doc["name"], max_len=64, pattern=NAME_PATTERN,
+                 allowed="letters, digits, '_' or '-' (1 to 64 characters; it names the output files)")
+    title = _text("title", doc["title"], max_len=200) if "title" in doc else name
+    description = _text("description", doc["description"]) if "description" in doc else ""
+    overrides = _validate_quick(doc["quick"]) if "quick" in doc else {}
+    for key in ("mixture", "theory", "simulation", "plot", "outputs"):
+        if key in doc and not isinstance(doc[key], dict):
+            _fail(key, doc[key], "a table")
+    if "mixture" not in doc:
+        _fail("mixture", MISSING, "given (a [mixture] table)")
+    if "plot" not in doc:
+        _fail("plot", MISSING, "given (a [plot] table with at least quantity)")
+    effective = {k: v for k, v in doc.items() if k != "quick"}
+    if quick and overrides:
+        effective = _merge(effective, overrides)
+
+    mixture = _validate_mixture("mixture", effective["mixture"])
+    dim = mixture.pop("dim", 3)
+    chi, thermostat = _check_plugins(effective, dim)
+    chi_plugin = registry.get("chi", chi)
+    if dim not in chi_plugin.dims:
+        _fail("chi", chi, f"a pair correlation for d={dim}")
+    phi_max = chi_plugin.phi_max(dim)
+    for i, phi in enumerate(mixture["phi"]):
+        if phi >= phi_max:
+            field = "mixture.phi" if len(mixture["phi"]) == 1 else f"mixture.phi[{i}]"
+            _fail(field, phi, f"< {phi_max:g} (the limit of pair correlation {chi!r}, d={dim})")
+
+    theory = _validate_theory("theory", effective.get("theory", {}))
+    theories = tuple(theory.get("names", ["gdh"]))
+    for i, t in enumerate(theories):
+        if dim not in registry.get_class("theory", t).dims:
+            _fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
+    plot = _validate_plot("plot", effective["plot"])
+    outputs = _validate_outputs("outputs", effective.get("outputs", {}))
+    simulation = _validate_simulation("simulation", effective["simulation"]) if "simulation" in effective else None
+    if simulation is not None and not simulation["enabled"]:
+        simulation = None
+
+    varied = [a for a in AXES if a in mixture and len(mixture[a]) > 1]
+    quantity = plot["quantity"]
+    if quantity == "eta_ratio_vs_astar2":
+        if varied:
+            _fail(f"mixture.{varied[0]}", mixture[varied[0]], "a single value for eta_ratio_vs_astar2 "
+                  "(one mixture, one curve per initial shear rate)")
+        reference = plot.setdefault("reference", "gdh")
+        if reference not in theories:
+            _fail("plot.reference", reference, "one of theory.names (" + ", ".join(theories) + ")")
+        if "x" in plot:
+            _fail("plot.x", plot["x"], "left out for eta_ratio_vs_astar2 (the x axis is a*^2)")
+        if simulation is not None and simulation["protocol"] != "transient":
+            _fail("simulation.protocol", simulation["protocol"], "transient for eta_ratio_vs_astar2")
+        if "curve" in theory:
+            _fail("theory.curve", theory["curve"], "left out for eta_ratio_vs_astar2")
+    else:
+        if "reference" in plot:
+            _fail("plot.reference", plot["reference"], "left out unless plot.quantity is eta_ratio_vs_astar2")
+        if "x" not in plot:
+            if len(varied) == 1:
+                plot["x"] = varied[0]
+            elif "curve" in theory and "parameter" in theory["curve"]:
+                plot["x"] = theory["curve"]["parameter"]
+            else:
+                _fail("plot.x", MISSING, "given: the parameter on the x axis (the scene varies "
+                      + (", ".join(varied) if varied else "no parameter") + ")")
+        if plot["x"] not in mixture:
+            _fail("plot.x", plot["x"], "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture)
+                  + ")")
+        if simulation is not None and simulation["protocol"] == "transient" and len(simulation["shear_rates"]) != 1:
+            _fail("simulation.shear_rates", simulation["shear_rates"],
+                  "a single initial a* for the transient protocol (several only for eta_ratio_vs_astar2)")
+    if simulation is not None and "reference_replicas" in simulation and quantity != "eta_c_ratio":
+        _fail("simulation.reference_replicas", simulation["reference_replicas"],
+              "left out unless plot.quantity is eta_c_ratio (it sizes the elastic reference runs)")
+    if quantity == "eta_c_ratio" and not any(a in mixture for a in ("alpha",) + ALPHAS):
+        _fail("mixture.alpha", MISSING, "given for eta_c_ratio")
+
+    curve = theory.get("curve")
+    if curve is not None:
+        curve = dict(curve)
+        parameter = curve.setdefault("parameter", plot.get("x"))
+        if parameter != plot.get("x"):
+            _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
+        if parameter not in mixture:
+            _fail("theory.curve.parameter", parameter, "a parameter given in [mixture]")
+        low, high = BOUNDS[parameter]
+        if parameter == "phi":
+            high = phi_max
+        for key in ("start", "stop"):
+            value = curve[key]
+            if value < low or (parameter == "phi" and value >= high) or (parameter != "phi" and value > high):
+                _fail(f"theory.curve.{key}", value, f"within the range of {parameter} "
+                      f"([{low:g}, {high:g}{')' if parameter == 'phi' else ']'})")
+        if not curve["start"] < curve["stop"]:
+            _fail("theory.curve.stop", curve["stop"], f"> theory.curve.start ({curve['start']:g})")
+        if curve["scale"] == "log" and curve["start"] <= 0:
+            _fail("theory.curve.start", curve["start"], "> 0 for a log-spaced curve")
+
+    # expand alpha into the individual coefficients that were not given
+    grid_size = math.prod(len(v) for v in mixture.values())
+    if grid_size > MAX_THEORY_POINTS:
+        _fail("mixture", f"a grid of {grid_size} points", f"at most {MAX_THEORY_POINTS} points")
+    if curve is not None:
+        others = grid_size // len(mixture[curve["parameter"]])
+        if others * curve["points"] > MAX_THEORY_POINTS:
+            _fail("theory.curve.points", curve["points"], f"at most {MAX_THEORY_POINTS // max(others, 1)} "
+                  f"for {others} curves")
+    if simulation is not None:
+        n_sim = grid_size * (len(simulation["shear_rates"]) if simulation["protocol"] == "transient" else 1)
+        if n_sim > MAX_SIMULATION_POINTS:
+            _fail("mixture", f"a grid of {n_sim} simulations", f"at most {MAX_SIMULATION_POINTS} simulated points")
+        n = simulation["particles"]
+        for x1 in mixture["x1"]:
+            n1 = int(round(x1 * n))
+            if min(n1, n - n1) < MIN_PER_SPECIES:
+                _fail("simulation.particles", n, f"enough for >= {MIN_PER_SPECIES} particles of each species at "
+                      f"x1={x1:g} (N1={n1}, N2={n - n1})")
+    return Scene(name=name, title=title, description=description, dim=dim, chi=chi, thermostat=thermostat,
+                 mixture={k: tuple(v) for k, v in mixture.items()}, theories=theories, curve=curve,
+                 simulation=simulation,
+                 plot=plot, outputs=outputs, quick=bool(quick), source=source, sha256=sha256, document=doc)
+
+
+# ----------------------------------------------------------------- loading
+def loads(data: bytes | str, *, quick: bool = False, source: str = "<scene>") -> Scene:
+    """A :class:`Scene` from the bytes (or text) of a TOML document."""
+    if isinstance(data, str):
+        data = data.encode("utf-8", errors="surrogatepass")
+    doc = parse_bytes(data, source)
+    return validate(doc, quick=quick, source=source, sha256=hashlib.sha256(data).hexdigest())
+
+
+def load(path, *, quick: bool = False) -> Scene:
+    """A :class:`Scene` from a TOML file; any problem is a one-line :class:`ParameterError`."""
+    shown = str(path)
+    try:
+        p = Path(path)
+        if p.is_dir():
+            _fail("scene", shown, "a TOML file, not a directory")
+        data = p.read_bytes()
+    except ParameterError:
+        raise
+    except (OSError, ValueError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        _fail("scene", shown, f"a readable file ({reason})")
+    return loads(data, quick=quick, source=shown)
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenes shipped with kinmix (``fig1`` ... ``fig5``)."""
+    folder = resources.files("kinmix") / "scenes"
+    return sorted(f.name[:-5] for f in folder.iterdir() if f.name.endswith(".toml"))
+
+
+def load_builtin(name: str, *, quick: bool = False) -> Scene:
+    """The shipped scene ``name`` (see :func:`builtin_names`)."""
+    names = builtin_names()
+    if name not in names:
+        _fail("scene", name, "one of: " + ", ".join(names))
+    data = (resources.files("kinmix") / "scenes" / f"{name}.toml").read_bytes()
+    return loads(data, quick=quick, source=f"kinmix:scenes/{name}.toml")
+
+
+__all__ = ["Scene", "load", "loads", "load_builtin", "builtin_names", "validate", "AXES", "QUANTITIES"]
