@@ -244,7 +244,7 @@ def count_stored(store) -> tuple[int, int]:
 
 
 def _write_json(path: Path, obj) -> str:
-    from .esmc.checkpoint import atomic_write_bytes
+    from .outputs import atomic_write_bytes
     text = json.dumps(obj, indent=1)
     atomic_write_bytes(path, (text + "\n").encode())
     return text
@@ -372,7 +372,7 @@ class _Recorder:
             self.progress(self.done, self.total)
 
     def record(self, plan: _Plan, a: int, r: int, arrays: dict) -> None:
-        from .esmc.checkpoint import atomic_write_bytes
+        from .outputs import atomic_write_bytes
         buffer = io.BytesIO()
         np.savez(buffer, **arrays)
         atomic_write_bytes(plan.directory / _task_name(a, r), buffer.getvalue())

@@ -72,19 +72,11 @@ def _writable_file(field, path) -> Path:
     directory = p.parent if str(p.parent) else Path(".")
     if not directory.is_dir():
         raise ParameterError(field, str(path), "a path in an existing directory")
-    probe = directory / f".{p.name}.probe-{os.getpid()}"
+    from ..outputs import probe
     try:
-        with open(probe, "wb") as fh:
-            fh.write(b"\0" * 4096)
-            fh.flush()
-            os.fsync(fh.fileno())
+        probe(directory)
     except OSError as exc:
         raise ParameterError(field, str(path), f"in a writable directory with free space ({exc.strerror})") from None
-    finally:
-        try:
-            probe.unlink()
-        except OSError:
-            pass
     return p
 
 
