@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import sys
 
 from ..errors import KinmixError, ParameterError
@@ -169,3 +170,53 @@ def table(headers, rows) -> str:
         parts = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:], widths[1:])]
         lines.append("  ".join(parts).rstrip())
     return "\n".join(lines)
+
+
+# ------------------------------------------------------- long runs: stop, progress
+class StopFlag:
+    """Set by the given signals; long runs poll it between segments or tasks.
+
+    ``install()`` returns the previous handlers, ``restore(previous)`` puts them back.
+    """
+
+    def __init__(self, signals=(signal.SIGINT, signal.SIGTERM)):
+        self.signals = tuple(signals)
+        self.raised = None
+
+    def __call__(self):
+        return self.raised is not None
+
+    def install(self):
+        previous = {}
+        for sig in self.signals:
+            try:
+                previous[sig] = signal.signal(sig, self._handler)
+            except (ValueError, OSError, AttributeError):  # not the main thread, or no such signal
+                pass
+        return previous
+
+    @staticmethod
+    def restore(previous):
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    def _handler(self, signum, frame):
+        self.raised = signum
+
+
+def progress_bar(quiet: bool, **tqdm_options):
+    """``(bar, update)``: a tqdm bar on stderr and its ``update(done, total)``; ``(None, None)``
+    with ``quiet``, when stderr is not a terminal, or without tqdm."""
+    if quiet or not getattr(sys.stderr, "isatty", lambda: False)():
+        return None, None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None, None
+    bar = tqdm(file=sys.stderr, leave=False, dynamic_ncols=True, **tqdm_options)
+
+    def update(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+    return bar, update

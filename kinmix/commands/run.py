@@ -68,44 +68,6 @@ def default_out(name: str) -> Path:
     return Path("kinmix-out") / name
 
 
-# --------------------------------------------------------------- progress
-class _StopFlag:
-    """Set by SIGTERM; the sweep polls it between tasks (Ctrl-C raises KeyboardInterrupt instead)."""
-
-    def __init__(self):
-        self.raised = None
-
-    def __call__(self):
-        return self.raised is not None
-
-    def install(self):
-        previous = {}
-        try:
-            previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, self._handler)
-        except (ValueError, OSError, AttributeError):  # not the main thread, or no SIGTERM
-            pass
-        return previous
-
-    def _handler(self, signum, frame):
-        self.raised = signum
-
-
-def _progress(quiet: bool, label: str):
-    if quiet or not getattr(sys.stderr, "isatty", lambda: False)():
-        return None, None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None, None
-    bar = tqdm(total=0, unit="task", desc=label, file=sys.stderr, leave=False, dynamic_ncols=True)
-
-    def update(done, total):
-        bar.total = total
-        bar.n = done
-        bar.refresh()
-    return bar, update
-
-
 # -------------------------------------------------------------------- run
 def _stored(store) -> str:
     try:
@@ -196,14 +158,16 @@ def execute(scene, args) -> int:
     outputs.preflight(out_dir, store, study.estimated_store_bytes(scene) if simulate else 0)
     if "png" in kinds or "pdf" in kinds:
         try:
-            import matplotlib  # noqa: F401
+            import matplotlib  # noqa: F401  (only whether it is there)
         except ImportError:
             raise ParameterError("outputs", "png/pdf", "possible: install matplotlib (pip install 'kinmix[plot]'),"
                                  " or set png = false and pdf = false in [outputs]") from None
 
-    stop = _StopFlag()
+    # SIGTERM stops between tasks; Ctrl-C raises KeyboardInterrupt, which the sweep handles
+    stop = _common.StopFlag(signals=(signal.SIGTERM,))
     previous = stop.install() if simulate else {}
-    bar, update = _progress(args.quiet, scene.name) if simulate else (None, None)
+    bar, update = (_common.progress_bar(args.quiet, total=0, unit="task", desc=scene.name) if simulate
+                   else (None, None))
     try:
         result = study.run(scene, store, simulate=simulate, scheduler=scheduler, workers=workers,
                            progress=update, should_stop=stop)
@@ -214,8 +178,7 @@ def execute(scene, args) -> int:
     finally:
         if bar is not None:
             bar.close()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore(previous)
 
     blobs = {}
     if "csv" in kinds:

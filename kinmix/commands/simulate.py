@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 import sys
 from pathlib import Path
 
@@ -80,45 +79,6 @@ def _writable_file(field, path) -> Path:
     return p
 
 
-class _StopFlag:
-    """Set by SIGINT/SIGTERM; the simulator polls it between segments."""
-
-    def __init__(self):
-        self.raised = None
-
-    def __call__(self):
-        return self.raised is not None
-
-    def install(self):
-        previous = {}
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            try:
-                previous[sig] = signal.signal(sig, self._handler)
-            except (ValueError, OSError):  # not the main thread
-                pass
-        return previous
-
-    def _handler(self, signum, frame):
-        self.raised = signum
-
-
-def _progress_bar(quiet: bool):
-    if quiet or not sys.stderr.isatty():
-        return None, None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None, None
-    bar = tqdm(total=1.0, unit="coll/particle", file=sys.stderr, delay=2.0, leave=False,
-               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} collisions per particle [{elapsed}<{remaining}]")
-
-    def update(done, total):
-        bar.total = total
-        bar.n = done
-        bar.refresh()
-    return bar, update
-
-
 def run(args) -> int:
     from ..esmc import Simulator
 
@@ -143,9 +103,11 @@ def run(args) -> int:
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
     config.species_counts(float(mixture.x1))
 
-    stop = _StopFlag()
+    stop = _common.StopFlag()
     previous = stop.install()
-    bar, update = _progress_bar(args.quiet)
+    bar, update = _common.progress_bar(
+        args.quiet, total=1.0, unit="coll/particle", delay=2.0,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} collisions per particle [{elapsed}<{remaining}]")
     try:
         result = sim.run(config, progress=update, checkpoint=checkpoint, checkpoint_interval=interval,
                          resume=resume, should_stop=stop)
@@ -155,8 +117,7 @@ def run(args) -> int:
     finally:
         if bar is not None:
             bar.close()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore(previous)
 
     out = result.as_dict()
     payload = {"mixture": mixture.as_dict(), "chi": sim.pair_correlation.name, "thermostat": sim.thermostat.name,
