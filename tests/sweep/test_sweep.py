@@ -266,9 +266,12 @@ def test_missing_dask_is_a_parameter_error(tmp_path, monkeypatch):
 
 
 _CHILD_POOL = """
-import json, sys, time
+import json, signal, sys, time
 from kinmix.sweep import Point, run_sweep
 if __name__ == "__main__":
+    # a process started with SIGINT ignored (nohup, a background job of a script) keeps it ignored:
+    # restore Python's KeyboardInterrupt handler, as an interactive terminal would have it
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     points = [Point(**d) for d in json.loads(sys.argv[1])]
     try:
         run_sweep(points, sys.argv[2], workers=2, progress=lambda done, total: time.sleep(0.3))
@@ -297,21 +300,9 @@ def _ctrl_c_once(store):
 
 
 def test_ctrl_c_stops_the_local_workers_quietly(tmp_path):
-    """SIGINT to the whole process group (a terminal's Ctrl-C): the workers ignore it, the parent stops them.
-
-    Once in a clean-clone CI run the sweep finished normally (exit 0) although the signal was
-    sent after its first stored task; the cause is not yet understood. Such an attempt must at
-    least have completed every task (nothing lost), and the interruption is tried again, up to
-    three times, in a fresh store.
-    """
-    for attempt in range(3):
-        store = tmp_path / f"store{attempt}"
-        status, out, err = _ctrl_c_once(store)
-        assert b"Traceback" not in err, err.decode()
-        if status == 0:
-            assert count_stored(store)[0] == N_TASKS, "a sweep that exits 0 has every task stored"
-            continue
-        assert (status, out) == (130, b"interrupted\n"), err.decode()
-        assert 1 <= count_stored(store)[0] < N_TASKS
-        return
-    pytest.fail("three SIGINTs sent mid-sweep did not interrupt it")
+    """SIGINT to the whole process group (a terminal's Ctrl-C): the workers ignore it, the parent stops them."""
+    store = tmp_path / "store"
+    status, out, err = _ctrl_c_once(store)
+    assert (status, out) == (130, b"interrupted\n"), err.decode()
+    assert b"Traceback" not in err, err.decode()
+    assert 1 <= count_stored(store)[0] < N_TASKS
