@@ -4,6 +4,8 @@ import numpy as np
 
 from kinmix.interfaces import PairCorrelation
 
+from ._contact import size_factor
+
 
 class GrundkeHenderson(PairCorrelation):
     """``chi_ij = 1/(1-phi) + (3/2) phi/(1-phi)^2 X_ij + (1/2) phi^2/(1-phi)^3 X_ij^2``,
@@ -25,10 +27,7 @@ class GrundkeHenderson(PairCorrelation):
         return 0.494
 
     def contact_values(self, mixture):
-        x, s = mixture.x, mixture.diameters
-        M2 = np.sum(x * s**2, axis=0)
-        M3 = np.sum(x * s**3, axis=0)
-        X = s[:, None] * s[None, :] * M2 / (mixture.sigma_ij * M3)
+        X = size_factor(mixture, 2)
         phi = np.asarray(mixture.phi)
         a = 1 / (1 - phi)
         b = 1.5 * phi * a * a

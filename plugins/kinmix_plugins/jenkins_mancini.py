@@ -4,6 +4,8 @@ import numpy as np
 
 from kinmix.interfaces import PairCorrelation
 
+from ._contact import size_factor
+
 
 class JenkinsMancini(PairCorrelation):
     """``chi_ij = 1/(1-phi) + (9/16) phi/(1-phi)^2 X_ij``, ``X_ij = sigma_i sigma_j M1/(sigma_ij M2)``,
@@ -26,10 +28,7 @@ class JenkinsMancini(PairCorrelation):
         return 0.70
 
     def contact_values(self, mixture):
-        x, s = mixture.x, mixture.diameters
-        M1 = np.sum(x * s, axis=0)
-        M2 = np.sum(x * s**2, axis=0)
-        X = s[:, None] * s[None, :] * M1 / (mixture.sigma_ij * M2)
+        X = size_factor(mixture, 1)
         phi = np.asarray(mixture.phi)
         a = 1 / (1 - phi)
         return a + ((9 / 16) * phi * a * a) * X

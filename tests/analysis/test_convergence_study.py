@@ -1,27 +1,19 @@
 """Error against run time: the study, its analysis and the ``convergence`` command."""
 
-import contextlib
 import csv
-import io
 import json
 import math
 
 import pytest
 
-from kinmix.cli import main
 from kinmix.convergence import (BENCHMARK, COLUMNS, OUTPUT_FILES, POINTS, analyse, convergence_study,
                                 point_mixture, sample_every, write_atomic)
 from kinmix.errors import ParameterError
+from support import invoke
 
 REQUIRED = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",
             "eta_c", "eta_c_err", "gdh_eta", "gdh_eta_c", "abs_dev_eta")
 
-
-def invoke(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = main([str(a) for a in args])
-    return status, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture(scope="module")

@@ -1,25 +1,17 @@
 """The stability map: every theory over an extreme grid, nothing silently non-finite."""
 
-import contextlib
-import io
 import warnings
 
 import numpy as np
 import pytest
 
 from kinmix import registry
-from kinmix.cli import main
 from kinmix.cooling import _MAX_ITER
 from kinmix.stability import AXES, OUTPUT_FILES, THEORIES, evaluate_grid, grid_axes, markdown_summary, stability_map
+from support import invoke
 
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
 
-
-def invoke(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = main([str(a) for a in args])
-    return status, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,5 @@
 """The ``kinmix`` command line: ``theory``, ``plugins``, exit codes, errors and warnings."""
 
-import contextlib
 import io
 import json
 import os
@@ -16,20 +15,14 @@ from hypothesis import strategies as st
 
 import kinmix
 from kinmix import Mixture, evaluate
-from kinmix.cli import COMMANDS, load_command, main
+from kinmix.cli import COMMANDS, load_command
 from kinmix.commands import _common
 from kinmix.errors import PhysicsWarning
+from support import invoke
 
 BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1"]
 VALUES = {"--x1": "0.5", "--mass-ratio": "4", "--diameter-ratio": "2", "--phi": "0.1", "--alpha": "0.8"}
 
-
-def invoke(*args):
-    """``(status, stdout, stderr)`` of ``main(args)`` run in this process."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = main(list(args))
-    return status, out.getvalue(), err.getvalue()
 
 
 def theory_args(**overrides):

@@ -7,7 +7,6 @@ package would make it visible.
 """
 
 import contextlib
-import io
 import json
 import os
 import subprocess
@@ -17,7 +16,8 @@ import textwrap
 import pytest
 
 from kinmix import Mixture, evaluate, registry
-from kinmix.cli import main
+
+from support import invoke
 
 BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
 
@@ -120,12 +120,6 @@ def broken(tmp_path, monkeypatch):
     with on_path(monkeypatch, tmp_path) as root:
         yield root
 
-
-def invoke(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = main(list(args))
-    return status, out.getvalue(), err.getvalue()
 
 
 def reference_gdh(thermostat="gaussian"):

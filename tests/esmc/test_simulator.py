@@ -9,8 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from kinmix import Mixture, evaluate
-from kinmix.cooling import homogeneous_state
+from kinmix import Mixture
 from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc.replica import COL

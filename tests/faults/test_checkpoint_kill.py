@@ -1,7 +1,6 @@
 """Checkpoints survive SIGKILL at any moment; resumed runs are bitwise identical."""
 
 import json
-import os
 import random
 import signal
 import subprocess

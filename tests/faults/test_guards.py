@@ -2,7 +2,6 @@
 and leaves its last good checkpoint untouched."""
 
 import io
-import json
 import subprocess
 import sys
 
@@ -11,7 +10,7 @@ import pytest
 
 from kinmix import Mixture
 from kinmix.errors import SimulationError
-from kinmix.esmc import RunConfig, Simulator, checkpoint
+from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc import replica as replica_module
 
 MIX = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)

@@ -1,7 +1,6 @@
 """The same sweep on a real Dask distributed cluster (loopback only) gives the local results."""
 
 import logging
-import math
 import socket
 import time
 
@@ -12,6 +11,7 @@ distributed = pytest.importorskip("distributed")
 from kinmix import sweep  # noqa: E402
 from kinmix.errors import ParameterError  # noqa: E402
 from kinmix.sweep import Point, count_stored, run_sweep  # noqa: E402
+from support import same_json as _same
 
 MIX = dict(x1=0.4, m1=3.0, m2=1.0, sigma1=1.3, sigma2=1.0, phi=0.15, alpha11=0.85, alpha22=0.9, alpha12=0.8, dim=3)
 POINTS = [
@@ -24,15 +24,6 @@ POINTS = [
 ]
 N_TASKS = 6
 
-
-def _same(a, b) -> bool:
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    if a is None or b is None or isinstance(a, str) or isinstance(b, str):
-        return a == b
-    return float(a) == float(b) or (math.isnan(float(a)) and math.isnan(float(b)))
 
 
 def _strip(results):

@@ -1,7 +1,6 @@
 """Sweeps of independent single-replica tasks: identical to whole runs, restartable, validated up front."""
 
 import json
-import math
 import os
 import shutil
 import signal
@@ -15,6 +14,7 @@ from kinmix import Mixture, sweep
 from kinmix.errors import Interrupted, ParameterError, UnknownPluginError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.sweep import Point, count_stored, run_sweep
+from support import same_json as _same
 
 MIX = dict(x1=0.5, m1=2.0, m2=1.0, sigma1=1.2, sigma2=1.0, phi=0.1, alpha11=0.9, alpha22=0.9, alpha12=0.9, dim=3)
 
@@ -36,17 +36,6 @@ def _points():
 
 N_TASKS = 8  # 2 x 2 + 2 + 2
 
-
-def _same(a, b) -> bool:
-    """Exact equality of JSON-like values (NaN equals NaN; tuples equal lists; numpy scalars equal floats)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    if a is None or b is None or isinstance(a, str) or isinstance(b, str):
-        return a == b
-    a, b = float(a), float(b)
-    return a == b or (math.isnan(a) and math.isnan(b))
 
 
 def _without_wall_time(d: dict) -> dict:
