@@ -24,14 +24,24 @@ of exactly the same operations and random draws, used to test this kernel.
 
 One time step
 -------------
+The step is split symmetrically (Strang): half the streaming, the collisions, the
+other half of the streaming, then the thermostat (a uniform rescaling, which commutes
+with streaming). The collision stage itself is symmetric: each ordered species pair
+gets its candidates for ``dt/2`` in the order (0,0), (0,1), (1,0), (1,1), then for
+another ``dt/2`` in the reverse order. Both make the step's splitting error second
+order in ``dt``; the kinetic tensors are averaged exactly over the streaming and the
+collision-stage quantities reduced by that stage's temperature (step 7), so that the
+accumulated observables are second-order accurate too (docs/simulation.md, "Time
+step", has the measured convergence and the first-order bias this replaced).
+
 1. ``E_start`` = kinetic energy ``(1/2) sum m V^2``.
-2. Streaming ``b += a dt``.
-3. Collisions, ordered pairs (0,0), (0,1), (1,0), (1,1). With the per-species
-   temperatures ``T_s = tr(sum_s m V V^T)/(d N_s)`` measured after streaming,
-   ``u_ij = sqrt(T_i/m_i + T_j/m_j)`` and the majorant
+2. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is kept.
+3. Collisions, eight sub-stages as above, each of duration ``dt/2``. With the
+   per-species temperatures ``T_s = tr(sum_s m V V^T)/(d N_s)`` measured after the
+   half-streaming, ``u_ij = sqrt(T_i/m_i + T_j/m_j)`` and the majorant
    ``W_max = B_d kappa_ij u_ij + S_d a sigma_ij / 2``, the pair gets
    ``floor(x)`` candidates with
-   ``x = 0.5 N_i n_j chi_ij sigma_ij^(d-1) W_max dt + remainder_ij`` (the fractional
+   ``x = 0.25 N_i n_j chi_ij sigma_ij^(d-1) W_max dt + remainder_ij`` (the fractional
    part is carried in ``remainder``). The candidates come in blocks of ``BLOCK``
    (64): first, for each candidate of the block in turn, the two uniforms of (a) and
    the stage-1 uniform of (c) are drawn; then the block's candidates are processed
@@ -63,11 +73,12 @@ One time step
       ``V_l += (J/m_j) s``; accumulate ``J sigma_ij s s^T`` (collisional transfer,
       eq. 5.9 with the prefactor ``n/(N dt)`` of ERRATA item 6) and the inelastic loss
       ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (ERRATA item 7).
-4. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
+4. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is added.
+5. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
    ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
    thermostat compensating the inelastic loss only; ``(1, 1)``: total energy held
    (steady state); ``(0, 0)``: no thermostat.
-5. Fold: if ``|b| > 0.5`` or ``c`` is outside ``[0.5, 2]``, set ``v <- V``,
+6. Fold: if ``|b| > 0.5`` or ``c`` is outside ``[0.5, 2]``, set ``v <- V``,
    ``c = 1, b = 0``, subtract the centre-of-mass velocity ``sum m V / sum m`` from
    every particle and recompute the moments exactly. This changes ``V`` only by
    round-off, but the recentering is essential: collisions conserve the total momentum,
@@ -79,7 +90,11 @@ One time step
    stored momentum is conserved and the physical one is ``c (I - b E)`` times it, so
    its amplification is bounded by ``max c / min c <= 4``. The reference mirrors the
    fold schedule with two bookkeeping scalars so that it recenters at the same steps.
-6. Reduced accumulators, see the ``ACC_*`` slot constants below.
+7. Reduced accumulators, see the ``ACC_*`` slot constants below: kinetic tensors
+   averaged over the two half-streamings (exactly: they are quadratic in the shear
+   displacement), each reduced by the temperature of that same average; collisional
+   transfer, inelastic loss and the shear rate reduced by the temperature of the
+   collision stage, ``T_c = (T_pre + T_post)/2`` (just before and after it).
 
 All jitted functions take arrays and scalars only and mutate only the arrays of the
 replica passed in; with ``nogil=True`` several replicas can run in parallel threads.
@@ -117,17 +132,17 @@ __all__ = [
 # ---------------------------------------------------------------------------
 ACC_TIME = 0          #: sum of dt
 ACC_STEPS = 1         #: number of completed steps
-ACC_PK = 2            #: 9 slots: sum dt * P^k/(nT) = dt * sum_all m V V^T / (N T)
-ACC_PC = 11           #: 9 slots: sum over accepted collisions J sigma s s^T / (N T);
+ACC_PK = 2            #: 9 slots: sum dt * <sum_all m V V^T>_step / (N <T>_step)
+ACC_PC = 11           #: 9 slots: sum over accepted collisions J sigma s s^T / (N T_c);
 #                        time average P^c/(nT) = acc[ACC_PC:+9] / acc[ACC_TIME]
-ACC_TS = 20           #: 2 slots: sum dt * T_s / T
-ACC_ZETA = 22         #: sum loss / ((d/2) N T nu); time average zeta* = this / time
-ACC_ASTAR = 23        #: sum dt * a / nu
+ACC_TS = 20           #: 2 slots: sum dt * <T_s>_step / <T>_step
+ACC_ZETA = 22         #: sum loss / ((d/2) N T_c nu(T_c)); time average zeta* = this / time
+ACC_ASTAR = 23        #: sum dt * a / nu(T_c)
 ACC_ACCEPTED = 24     #: 4 slots: accepted collisions per ordered pair
 ACC_CANDIDATES = 28   #: 4 slots: candidates per ordered pair
 ACC_EXCEEDANCES = 32  #: 4 slots: majorant exceedances per ordered pair
 ACC_LOSS = 36         #: sum of the raw inelastic energy loss (simulation units)
-ACC_INT_T = 37        #: sum dt * T (T = 2E/(dN) at the end of each step)
+ACC_INT_T = 37        #: sum dt * <T>_step
 ACC_FOLDS = 38        #: number of frame folds
 ACC_SIZE = 39
 
@@ -611,6 +626,72 @@ def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, star
 
 
 @njit(nogil=True, cache=True)
+def _stream_mean_into(P, delta, weight, out):
+    """Mean of the kinetic tensors over a streaming of shear displacement ``delta``.
+
+    Streaming maps ``V_x -> V_x - tau V_y`` with ``tau`` rising linearly from 0 to
+    ``delta = a dt/2``; ``P[s] = sum_s m V V^T`` at its start. The mean over ``tau``
+    (``<tau> = delta/2``, ``<tau^2> = delta^2/3``) is exact:
+    ``P_xx - delta P_xy + delta^2 P_yy / 3``, ``P_xy - delta P_yy / 2``,
+    ``P_xz - delta P_yz / 2``; the rest is unchanged. ``out = weight * out + mean / 2``
+    (``weight = 0`` starts the step's average, ``1`` adds its second half).
+    """
+    d = P.shape[1]
+    for s in range(2):
+        for p in range(d):
+            for q in range(d):
+                m = P[s, p, q]
+                if p == 0 and q == 0:
+                    m = m - delta * P[s, 0, 1] + delta * delta * P[s, 1, 1] / 3.0
+                elif p == 0:
+                    m = m - 0.5 * delta * P[s, 1, q]
+                elif q == 0:
+                    m = m - 0.5 * delta * P[s, p, 1]
+                out[s, p, q] = weight * out[s, p, q] + 0.5 * m
+
+
+@njit(nogil=True, cache=True)
+def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1):
+    """Step 7: add one step's reduced observables to ``acc`` (see the ``ACC_*`` slots).
+
+    Kinetic tensors are the step's time averages ``Pbar`` (both half-streams), each
+    reduced by the temperature of that same average. Collisional transfer, loss and
+    the shear rate belong to the collision stage, and are reduced by its temperature
+    ``T_c = (T_pre + T_post)/2`` (just before and after it): with the streaming split
+    symmetrically around the collisions, the step is then accurate to second order in
+    ``dt`` (docs/simulation.md, "Time step").
+    """
+    d = Pbar.shape[1]
+    n = n0 + n1
+    tr0 = 0.0
+    tr1 = 0.0
+    for p in range(d):
+        tr0 += Pbar[0, p, p]
+        tr1 += Pbar[1, p, p]
+    T = (tr0 + tr1) / (d * n)
+    NT = n * T
+    for p in range(d):
+        for q in range(d):
+            acc[ACC_PK + 3 * p + q] += dt * (Pbar[0, p, q] + Pbar[1, p, q]) / NT
+    if n0 > 0:
+        acc[ACC_TS] += dt * (tr0 / (d * n0)) / T
+    if n1 > 0:
+        acc[ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
+    t_c = 0.5 * (t_pre + t_post)
+    NTc = n * t_c
+    for p in range(9):
+        acc[ACC_PC + p] += pc[p] / NTc
+    if nu_coef > 0.0:
+        nu = nu_coef * math.sqrt(t_c)
+        acc[ACC_ZETA] += loss / ((d / 2.0) * NTc * nu)
+        acc[ACC_ASTAR] += dt * a / nu
+    acc[ACC_LOSS] += loss
+    acc[ACC_INT_T] += dt * T
+    acc[ACC_TIME] += dt
+    acc[ACC_STEPS] += 1.0
+
+
+@njit(nogil=True, cache=True)
 def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
                alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc):
     d = v.shape[1]
@@ -634,6 +715,8 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
     since_exact = 0
+    Pbar = np.empty((2, d, d), dtype=np.float64)
+    half = 0.5 * a * dt
     for step in range(nsteps):
         c = frame[0]
         b = frame[1]
@@ -647,21 +730,25 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
         e_start = 0.5 * (tr0 + tr1)
         if not (np.isfinite(e_start) and e_start > 0.0):
             return STATUS_BAD_ENERGY, step
-        # 2. streaming
-        b = b + a * dt
+        # 2. first half of the streaming, b += a dt/2; the kinetic tensor's mean over it
+        _stream_mean_into(P, half, 0.0, Pbar)
+        b = b + half
         frame[1] = b
-        # species temperatures after streaming
+        # species temperatures after the half-stream
         _phys_moments_into(moments, c, b, P)
         for s in range(2):
             tr = 0.0
             for p in range(d):
                 tr += P[s, p, p]
             Ts[s] = tr / (d * ns_arr[s]) if ns_arr[s] > 0 else 0.0
+        t_pre = (Ts[0] * ns_arr[0] + Ts[1] * ns_arr[1]) / n
         # 3. collisions
         for p in range(9):
             pc[p] = 0.0
         loss = 0.0
-        for pair in range(4):
+        for stage in range(8):
+            # the ordered pairs (0,0), (0,1), (1,0), (1,1) for dt/2 each, then in reverse
+            pair = stage if stage < 4 else 7 - stage
             i = pair // 2
             j = pair % 2
             n_i = ns_arr[i]
@@ -675,7 +762,7 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
             shear = sd * a * sig / 2.0
             wmax = bd * kappa[i, j] * u_ij + shear
             sigp = sig if d == 2 else sig * sig
-            x = 0.5 * n_i * n_dens[j] * chi[i, j] * sigp * wmax * dt + remainder[i, j]
+            x = 0.25 * n_i * n_dens[j] * chi[i, j] * sigp * wmax * dt + remainder[i, j]
             if not (np.isfinite(x) and x < _MAX_CAND):
                 return STATUS_BAD_CANDIDATES, step
             ncand = int(math.floor(x))
@@ -688,7 +775,17 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
             acc[ACC_CANDIDATES + pair] += ncand
             acc[ACC_EXCEEDANCES + pair] += nexc
             since_exact += nacc
-        # 4. thermostat
+        # 4. second half of the streaming
+        _phys_moments_into(moments, c, b, P)
+        tr = 0.0
+        for s in range(2):
+            for p in range(d):
+                tr += P[s, p, p]
+        t_post = tr / (d * n)
+        _stream_mean_into(P, half, 1.0, Pbar)
+        b = b + half
+        frame[1] = b
+        # 5. thermostat
         _phys_moments_into(moments, c, b, P)
         tr = 0.0
         for s in range(2):
@@ -705,44 +802,18 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
         frame[0] = c
         if not (np.isfinite(c) and c > 0.0 and np.isfinite(b)):
             return STATUS_BAD_FRAME, step
-        # 5. fold / exact moments
+        # 6. fold / exact moments
         if abs(b) > 0.5 or c < 0.5 or c > 2.0:
             _fold_into(v, frame, masses, n0, True)
             _exact_moments_into(v, masses, n0, moments)
             since_exact = 0
             acc[ACC_FOLDS] += 1.0
-            c = 1.0
-            b = 0.0
         elif since_exact >= EXACT_EVERY:
             _exact_moments_into(v, masses, n0, moments)
             since_exact = 0
-        # 6. reduced accumulators (end-of-step state)
-        _phys_moments_into(moments, c, b, P)
-        tr0 = 0.0
-        tr1 = 0.0
-        for p in range(d):
-            tr0 += P[0, p, p]
-            tr1 += P[1, p, p]
-        T = (tr0 + tr1) / (d * n)
-        NT = n * T
-        for p in range(d):
-            for q in range(d):
-                acc[ACC_PK + 3 * p + q] += dt * (P[0, p, q] + P[1, p, q]) / NT
-        for p in range(3):
-            for q in range(3):
-                acc[ACC_PC + 3 * p + q] += pc[3 * p + q] / NT
-        if n0 > 0:
-            acc[ACC_TS] += dt * (tr0 / (d * n0)) / T
-        if n1 > 0:
-            acc[ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
-        if nu_coef > 0.0:
-            nu = nu_coef * math.sqrt(T)
-            acc[ACC_ZETA] += loss / ((d / 2.0) * NT * nu)
-            acc[ACC_ASTAR] += dt * a / nu
-        acc[ACC_LOSS] += loss
-        acc[ACC_INT_T] += dt * T
-        acc[ACC_TIME] += dt
-        acc[ACC_STEPS] += 1.0
+        # 7. reduced accumulators: kinetic tensors averaged over the step's streaming,
+        # the collisional ones and the rates at the temperature of the collision stage
+        _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1)
     return STATUS_OK, nsteps
 
 

@@ -36,6 +36,23 @@ def _kinetic_energy(V, masses, n0):
                   + masses[1] * float(np.sum(V[n0:] ** 2)))
 
 
+def _species_tensors(V, masses, n0):
+    """Per-species ``sum m V V^T``, shape (2, d, d)."""
+    return np.stack([masses[0] * V[:n0].T @ V[:n0], masses[1] * V[n0:].T @ V[n0:]])
+
+
+def _stream_mean(P, delta):
+    """Mean of the tensors ``P`` (2, d, d) over a streaming ``V_x -= tau V_y``, tau in [0, delta].
+
+    Written out from ``V_x(tau) = V_x - tau V_y``, ``<tau> = delta/2``, ``<tau^2> = delta^2/3``.
+    """
+    out = P.copy()
+    out[:, 0, 0] = P[:, 0, 0] - 2.0 * (delta / 2.0) * P[:, 0, 1] + (delta * delta / 3.0) * P[:, 1, 1]
+    out[:, 0, 1:] = P[:, 0, 1:] - (delta / 2.0) * P[:, 1, 1:]
+    out[:, 1:, 0] = P[:, 1:, 0] - (delta / 2.0) * P[:, 1:, 1]
+    return out
+
+
 def _direction(gen, d, w, wn, W, bd):
     """Draw sigma_hat with density proportional to max(0, w.s) + a sigma/2 (norm. W)."""
     wx, wy, wz = w
@@ -148,16 +165,21 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
             e_start = _kinetic_energy(V, masses, n0)
             if not (math.isfinite(e_start) and e_start > 0.0):
                 return _k.STATUS_BAD_ENERGY, step
-            # 2. streaming, eq (5.4.0): V_x -= a V_y dt for every particle
-            V[:, 0] -= a * V[:, 1] * dt
-            tracker[1] = tracker[1] + a * dt
-            # species temperatures after streaming
+            # 2. first half of the streaming, eq (5.4.0): V_x -= a V_y dt/2 for every
+            # particle; the kinetic tensors are averaged over it
+            half = 0.5 * a * dt
+            Pbar = 0.5 * _stream_mean(_species_tensors(V, masses, n0), half)
+            V[:, 0] -= half * V[:, 1]
+            tracker[1] = tracker[1] + half
+            # species temperatures after the half-stream
             T_s = [masses[0] * float(np.sum(V[:n0] ** 2)) / (d * n0),
                    masses[1] * float(np.sum(V[n0:] ** 2)) / (d * n1)]
+            t_pre = (T_s[0] * n0 + T_s[1] * n1) / n
             # 3. collisions
             loss = 0.0
             pc = np.zeros((3, 3))
-            for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)):
+            # the ordered pairs for dt/2 each, then again for dt/2 in reverse order
+            for i, j in ((0, 0), (0, 1), (1, 0), (1, 1), (1, 1), (1, 0), (0, 1), (0, 0)):
                 n_i, n_j = counts[i], counts[j]
                 if n_i < 1 or n_j < 1 or (i == j and n_i < 2):
                     continue
@@ -166,7 +188,7 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
                 shear = sd * a * sig / 2.0
                 wmax = bd * float(kappa[i, j]) * u_ij + shear
                 sigp = sig if d == 2 else sig * sig
-                x = (0.5 * n_i * float(n_dens[j]) * float(chi[i, j]) * sigp * wmax * dt
+                x = (0.25 * n_i * float(n_dens[j]) * float(chi[i, j]) * sigp * wmax * dt
                      + float(remainder[i, j]))
                 if not (math.isfinite(x) and x < _k._MAX_CAND):
                     return _k.STATUS_BAD_CANDIDATES, step
@@ -177,7 +199,12 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
                                             kappa, a, sig, masses, float(alpha[i, j]), bd,
                                             shear, acc, pc)
                 loss += ploss
-            # 4. thermostat: V -> lambda V
+            # 4. second half of the streaming
+            t_post = 2.0 * _kinetic_energy(V, masses, n0) / (d * n)
+            Pbar = Pbar + 0.5 * _stream_mean(_species_tensors(V, masses, n0), half)
+            V[:, 0] -= half * V[:, 1]
+            tracker[1] = tracker[1] + half
+            # 5. thermostat: V -> lambda V
             e_after = _kinetic_energy(V, masses, n0)
             if not (math.isfinite(e_after) and e_after > 0.0):
                 return _k.STATUS_BAD_ENERGY, step
@@ -187,30 +214,30 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
             lam = math.sqrt(e_target / e_after)
             V *= lam
             tracker[0] = tracker[0] * lam
-            # 5. centre-of-mass recentering on the kernel's fold schedule
+            # 6. centre-of-mass recentering on the kernel's fold schedule
             if abs(tracker[1]) > 0.5 or tracker[0] < 0.5 or tracker[0] > 2.0:
                 mtot = masses[0] * n0 + masses[1] * n1
                 U = (masses[0] * V[:n0].sum(axis=0) + masses[1] * V[n0:].sum(axis=0)) / mtot
                 V -= U
                 tracker[0] = 1.0
                 tracker[1] = 0.0
-            # 6. accumulators from the end-of-step velocities
-            P0 = masses[0] * V[:n0].T @ V[:n0]
-            P1 = masses[1] * V[n0:].T @ V[n0:]
-            tr0 = float(np.trace(P0))
-            tr1 = float(np.trace(P1))
+            # 7. accumulators: kinetic tensors averaged over the streaming, the rest at
+            # the temperature of the collision stage
+            tr0 = float(np.trace(Pbar[0]))
+            tr1 = float(np.trace(Pbar[1]))
             T = (tr0 + tr1) / (d * n)
             NT = n * T
-            P = P0 + P1
+            P = Pbar[0] + Pbar[1]
             for p in range(d):
                 for q in range(d):
                     acc[_k.ACC_PK + 3 * p + q] += dt * P[p, q] / NT
-            acc[_k.ACC_PC:_k.ACC_PC + 9] += (pc / NT).ravel()
             acc[_k.ACC_TS] += dt * (tr0 / (d * n0)) / T
             acc[_k.ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
+            t_c = 0.5 * (t_pre + t_post)
+            acc[_k.ACC_PC:_k.ACC_PC + 9] += (pc / (n * t_c)).ravel()
             if nu_coef > 0.0:
-                nu = nu_coef * math.sqrt(T)
-                acc[_k.ACC_ZETA] += loss / ((d / 2.0) * NT * nu)
+                nu = nu_coef * math.sqrt(t_c)
+                acc[_k.ACC_ZETA] += loss / ((d / 2.0) * n * t_c * nu)
                 acc[_k.ACC_ASTAR] += dt * a / nu
             acc[_k.ACC_LOSS] += loss
             acc[_k.ACC_INT_T] += dt * T
