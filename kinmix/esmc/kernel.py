@@ -18,7 +18,7 @@ step. Each time step therefore costs O(collisions), not O(N). When ``|b| > 0.5``
 moments are recomputed exactly; they are also recomputed exactly every
 ``EXACT_EVERY`` (2**20) accepted collisions within one :func:`run_steps` call.
 
-The Markov chain is the paper's (Sec. V) with the corrections of ERRATA items 2, 6
+The Markov chain is the paper's (Sec. V) with the corrections of errata items 2, 6 (docs/errata.md)
 and 7; :mod:`kinmix.esmc.reference` is a plain, eager, step-by-step implementation
 of exactly the same operations and random draws, used to test this kernel.
 
@@ -68,11 +68,11 @@ step", has the measured convergence and the first-order bias this replaced).
       s_y e_x``, the Lagrangian-frame relative velocity) and accept iff ``gs > 0`` and
       ``u (max(0, w.s) + a sigma_ij/2) < gs`` (the ``u`` is drawn in any case). The
       accepted density of ``s`` is ``max(0, g.s) / W_max``: the Enskog rate
-      ``n_j chi_ij sigma_ij^(d-1) max(0, g.s)`` (ERRATA item 2).
+      ``n_j chi_ij sigma_ij^(d-1) max(0, g.s)`` (errata item 2).
    e. Accepted: ``J = m_ij (1 + alpha_ij) gs``, ``V_k -= (J/m_i) s``,
       ``V_l += (J/m_j) s``; accumulate ``J sigma_ij s s^T`` (collisional transfer,
-      eq. 5.9 with the prefactor ``n/(N dt)`` of ERRATA item 6) and the inelastic loss
-      ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (ERRATA item 7).
+      eq. 5.9 with the prefactor ``n/(N dt)`` of errata item 6) and the inelastic loss
+      ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (errata item 7).
 4. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is added.
 5. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
    ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
@@ -634,7 +634,9 @@ def _stream_mean_into(P, delta, weight, out):
     (``<tau> = delta/2``, ``<tau^2> = delta^2/3``) is exact:
     ``P_xx - delta P_xy + delta^2 P_yy / 3``, ``P_xy - delta P_yy / 2``,
     ``P_xz - delta P_yz / 2``; the rest is unchanged. ``out = weight * out + mean / 2``
-    (``weight = 0`` starts the step's average, ``1`` adds its second half).
+    (``weight = 0`` starts the step's average -- ``out`` is then overwritten, never
+    multiplied, so that uninitialised memory cannot leak in as ``0 * NaN`` -- and
+    ``1`` adds its second half).
     """
     d = P.shape[1]
     for s in range(2):
@@ -647,7 +649,10 @@ def _stream_mean_into(P, delta, weight, out):
                     m = m - 0.5 * delta * P[s, 1, q]
                 elif q == 0:
                     m = m - 0.5 * delta * P[s, p, 1]
-                out[s, p, q] = weight * out[s, p, q] + 0.5 * m
+                if weight == 0.0:
+                    out[s, p, q] = 0.5 * m
+                else:
+                    out[s, p, q] = weight * out[s, p, q] + 0.5 * m
 
 
 @njit(nogil=True, cache=True)
@@ -715,7 +720,7 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
     since_exact = 0
-    Pbar = np.empty((2, d, d), dtype=np.float64)
+    Pbar = np.zeros((2, d, d), dtype=np.float64)
     half = 0.5 * a * dt
     for step in range(nsteps):
         c = frame[0]

@@ -5,7 +5,7 @@
   round-off), d = 2 and 3;
 * folding, incremental moments, status codes, thread independence;
 * seeded statistical checks at equilibrium (a = 0, alpha = 1): the collision
-  frequencies and the collisional pressure of eq. (3.11) (ERRATA items 2 and 6).
+  frequencies and the collisional pressure of eq. (3.11) (errata items 2 and 6).
 """
 
 import math
