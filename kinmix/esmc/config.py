@@ -67,7 +67,9 @@ class RunConfig:
     collisions_per_particle : float
         Length of each run (per replica and, for ``steady``, per shear rate).
     warmup : float
-        Collisions per particle discarded at the start of a steady run.
+        Collisions per particle discarded at least at the start of a steady run;
+        beyond it the warm-up is detected from the data, replica by replica
+        (:mod:`kinmix.esmc.estimate`). Default 0.
     time_step : float
         Time step as a fraction of the shortest mean free time of any species pair.
     sample_every : float
@@ -89,8 +91,7 @@ class RunConfig:
 
     def __attrs_post_init__(self):
         if self.warmup is None:
-            object.__setattr__(self, "warmup", min(20.0, 0.2 * self.collisions_per_particle)
-                               if self.protocol == "steady" else 0.0)
+            object.__setattr__(self, "warmup", 0.0)
         w = self.warmup
         if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
             raise ParameterError("warmup", w, "a finite number >= 0 (collisions per particle)")

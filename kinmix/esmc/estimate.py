@@ -1,30 +1,67 @@
-"""From recorded samples to Navier-Stokes estimates with standard errors.
+"""From recorded samples to Navier-Stokes estimates with calibrated errors.
 
-* Within one run the samples are time-weighted; the error of a single replica
-  comes from batch means (``BATCHES`` batches).
-* Across replicas the estimate is the mean and the error the standard error of
-  the replica values (independent streams).
-* Several steady shear rates are extrapolated linearly in ``a*^2 -> 0`` by
-  weighted least squares.
-* A transient run is fitted, per replica, by ``y(a*) = y0 + c a*^2`` over the
-  samples after ``TRANSIENT_SKIP`` of its length.
+Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
+
+* **Warm-up from the data.** In each replica the start of the production part is
+  the latest of the starts that :func:`~kinmix.esmc.timeseries.detect_equilibration`
+  finds for the observables in :data:`FOLLOWED` (never before ``min_warmup``), so it
+  follows the slowest relaxation -- the temperature ratio at large mass ratios, the
+  kinetic stress of heavy species.
+* **Errors from the correlations.** Per replica the time-weighted mean and its
+  error ``sqrt(C(0) g/(N - g))``, with the statistical inefficiency ``g`` pooled over
+  the replicas and summed over Sokal's window ``M``; the replicas are combined with weights ``N_r``. With two or more
+  replicas their scatter is a second, independent estimate of the same variance; the
+  two are pooled by their degrees of freedom (``sum N_r/(2M + 1)`` for the
+  autocorrelation estimate summed over ``M`` lags, ``R - 1`` for the scatter), and the
+  reported error is the half-width of the 68.27 % Student-t interval with those
+  degrees of freedom, so that ``value +- err`` covers the true mean 68 % of the time.
+* **Checks.** A result is flagged (a warning line each, see :func:`steady`) when a
+  replica's production part is shorter than :data:`MIN_PRODUCTION_SAMPLES`, when the
+  pooled production is shorter than :data:`MIN_LENGTH_OVER_G` statistical
+  inefficiencies, when the equilibration search ends at half the run, when the two
+  halves of the production differ by more than :data:`DRIFT_Z` errors, or when the
+  replicas disagree beyond their errors (chi-square p < :data:`REPLICA_P`).
+
+Several steady shear rates are extrapolated in ``a*^2 -> 0`` by weighted least
+squares (errors propagated). A transient run is fitted per replica by
+``y(a*) = y0 + c a*^2`` over the samples after ``TRANSIENT_SKIP`` of its length; its
+error is the Student-t interval of the replica scatter alone (docs/simulation.md says
+what that is and is not).
 """
 
 from __future__ import annotations
+
+import math
 
 import attrs
 import numpy as np
 
 from .replica import COL
+from .timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
-BATCHES = 10
 TRANSIENT_SKIP = 0.25
 QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
+#: the observables whose relaxation sets the warm-up (the slowest of them wins)
+FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
+#: a replica's production part must have at least this many samples
+MIN_PRODUCTION_SAMPLES = 100
+#: the pooled production must span this many statistical inefficiencies
+MIN_LENGTH_OVER_G = 50.0
+#: first and second halves of the production differing by more than this many errors: drift
+DRIFT_Z = 4.0
+#: replicas whose scatter has a chi-square p-value below this disagree
+REPLICA_P = 1e-6
+#: one standard deviation of a normal distribution covers this probability
+ONE_SIGMA = 0.6826894921370859
 
 
 @attrs.frozen
 class Estimate:
-    """A value with its standard error (``err`` is ``None`` where it cannot be estimated)."""
+    """A value with its error (``err`` is ``None`` where it cannot be estimated).
+
+    ``err`` is the half-width of the 68.27 % interval (one standard error, Student-t
+    corrected for the degrees of freedom of the error estimate itself).
+    """
 
     value: float | None
     err: float | None
@@ -49,69 +86,188 @@ def sample_observables(table: np.ndarray, dim: int) -> dict:
     }
 
 
+def _series(obs: dict, q: str) -> np.ndarray:
+    """The series whose mean estimates ``q``: stresses for the viscosities (eta = <stress>/<a*>)."""
+    if q.startswith("eta"):
+        return obs[q] * obs["astar"]
+    return obs[q]
+
+
 def _weighted_mean(values, weights):
     return float(np.sum(values * weights) / np.sum(weights))
 
 
-def run_means(table: np.ndarray, dim: int) -> tuple[dict, dict]:
-    """Time-weighted means and batch-means errors of each observable over a steady run."""
-    obs = sample_observables(table, dim)
-    w = table[:, COL["duration"]]
-    # eta from the ratio of mean stress to mean shear rate (not the mean of ratios)
-    mean_a = _weighted_mean(obs["astar"], w)
-    means, errs = {}, {}
+def student_factor(dof: float) -> float:
+    """``t_dof`` quantile of the central 68.27 % interval (1 for infinite ``dof``)."""
+    if not math.isfinite(dof):
+        return 1.0
+    from scipy.stats import t
+    return float(t.ppf(0.5 + ONE_SIGMA / 2, max(dof, 1.0)))
+
+
+@attrs.frozen
+class SteadyRate:
+    """The analysis of one steady shear rate: estimates, warm-ups, warnings."""
+
+    estimates: dict
+    warmup: tuple          # collisions per particle discarded, per replica
+    warnings: tuple
+
+
+def _equilibration(obs: dict, cpp: np.ndarray, min_warmup: float) -> tuple[int, list]:
+    start = int(np.searchsorted(cpp, min_warmup, side="right"))
+    t0, edges = start, []
+    for q in FOLLOWED:
+        y = _series(obs, q)
+        if not np.all(np.isfinite(y[start:])):
+            continue
+        t, at_edge = detect_equilibration(y, start)
+        t0 = max(t0, t)
+        if at_edge:
+            edges.append(q)
+    return t0, edges
+
+
+def _combine(values, series) -> tuple[Estimate, float, list]:
+    """Pool replicas: the estimate, the pooled g (Sokal window M), per-replica errors."""
+    g, m = statistical_inefficiency(series, with_window=True)
+    errs = [mean_error(s, g) for s in series]
+    n = np.array([len(s) for s in series], dtype=float)
+    v = np.asarray(values, dtype=float)
+    w = n / n.sum()
+    value = float(np.sum(w * v))
+    var_w = float(np.sum(w ** 2 * np.asarray(errs) ** 2))
+    dof_w = float(n.sum() / (2 * m + 1))
+    var, dof = var_w, dof_w
+    if len(v) >= 2:
+        var_b = float(np.sum(w * (v - value) ** 2) / (len(v) - 1))
+        dof_b = float(len(v) - 1)
+        var = (dof_w * var_w + dof_b * var_b) / (dof_w + dof_b)
+        dof = dof_w + dof_b
+    err = math.sqrt(var) * student_factor(dof) if var > 0 else 0.0
+    return Estimate(value, err), g, errs
+
+
+def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
+    """Estimates at one steady shear rate from the replicas' sample tables."""
+    label = "" if astar is None else f" at a* = {astar:g}"
+    obs, weights, t0s, edges = [], [], [], []
+    for table in tables:
+        o = sample_observables(table, dim)
+        t0, e = _equilibration(o, table[:, COL["cpp"]], min_warmup)
+        t0s.append(t0)
+        edges.append(set(e))
+        obs.append({k: v[t0:] for k, v in o.items()})
+        weights.append(table[t0:, COL["duration"]])
+    warmup = tuple(float(t[t0 - 1, COL["cpp"]]) if t0 > 0 else 0.0 for t, t0 in zip(tables, t0s))
+    lengths = [len(w) for w in weights]
+    warnings = []
+    if len(edges) >= 2 and all(edges):
+        names = sorted(set().union(*edges))
+        warnings.append(f"not steady{label}: {', '.join(names)} still relaxing at half the run in every "
+                        "replica (run longer)")
+    if min(lengths) < MIN_PRODUCTION_SAMPLES:
+        warnings.append(f"production too short{label}: {min(lengths)} samples after the warm-up in a replica, "
+                        f"need >= {MIN_PRODUCTION_SAMPLES} (run longer)")
+    estimates, short, drift, disagree = {}, [], [], []
     for q in QUANTITIES:
-        if q.startswith("eta"):
-            if mean_a <= 0:
-                means[q], errs[q] = None, None
-                continue
-            stress = obs[q] * obs["astar"]
-            means[q] = _weighted_mean(stress, w) / mean_a
-            errs[q] = _batch_error(stress / mean_a, w)
-        else:
-            means[q] = _weighted_mean(obs[q], w)
-            errs[q] = _batch_error(obs[q], w)
-    means["astar"] = mean_a
-    return means, errs
+        mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
+        if q.startswith("eta") and min(mean_a) <= 0:
+            estimates[q] = Estimate(None, None)
+            continue
+        if min(lengths) < 2:
+            estimates[q] = Estimate(None, None)
+            continue
+        values, series = [], []
+        for o, w in zip(obs, weights):
+            # a time average is a ratio of means, sum(w y)/sum(w) (and eta* is
+            # <stress>/<a*>); its error is that of the mean of the linearised residual
+            # (w/<w>)(y - value), which gives the short samples at segment ends their
+            # small weight and removes what the stress and a* share
+            y = _series(o, q)
+            if q.startswith("eta"):
+                den = _weighted_mean(o["astar"], w)
+                v = _weighted_mean(y, w) / den
+                r = (w / w.mean()) * (y - v * o["astar"]) / den
+            else:
+                v = _weighted_mean(y, w)
+                r = (w / w.mean()) * (y - v)
+            values.append(v)
+            series.append(r)
+        est, g, errs = _combine(values, series)
+        estimates[q] = est
+        if q not in FOLLOWED or not est.err:
+            continue
+        if sum(lengths) < MIN_LENGTH_OVER_G * g:
+            short.append(f"{q} ({sum(lengths)} samples, g = {g:.1f})")
+        halves = [(r[:len(r) // 2], r[len(r) // 2:]) for r in series]
+        if min(len(h[0]) for h in halves) >= 2:
+            means = []
+            for part in (0, 1):
+                parts = [h[part] for h in halves]
+                n = np.array([len(p) for p in parts], dtype=float)
+                gp = statistical_inefficiency(parts)
+                m = est.value + float(np.sum(n * [np.mean(p) for p in parts]) / n.sum())
+                e = math.sqrt(float(np.sum(n ** 2 * np.array([mean_error(p, gp) for p in parts]) ** 2))) / n.sum()
+                means.append((m, e))
+            (m1, e1), (m2, e2) = means
+            if math.hypot(e1, e2) > 0 and abs(m1 - m2) > DRIFT_Z * math.hypot(e1, e2):
+                drift.append(f"{q} ({m1:.4g} then {m2:.4g})")
+        if len(values) >= 2 and all(e > 0 for e in errs):
+            chi2 = float(np.sum(((np.asarray(values) - est.value) / np.asarray(errs)) ** 2))
+            from scipy.stats import chi2 as chi2_dist
+            if chi2_dist.sf(chi2, len(values) - 1) < REPLICA_P:
+                disagree.append(f"{q} (chi2 = {chi2:.1f} for {len(values) - 1} dof)")
+    if short:
+        warnings.append(f"too few independent samples for a trustworthy error{label}: {', '.join(short)}; "
+                        f"need >= {MIN_LENGTH_OVER_G:g} g (run longer or add replicas)")
+    if drift:
+        warnings.append(f"drift{label}: the two halves of the production differ by > {DRIFT_Z:g} errors in "
+                        f"{', '.join(drift)} (run longer)")
+    if disagree:
+        warnings.append(f"replicas disagree beyond their errors{label}: {', '.join(disagree)}")
+    return SteadyRate(estimates=estimates, warmup=warmup, warnings=tuple(warnings))
 
 
-def _batch_error(values, weights):
-    n = len(values)
-    if n < 2 * BATCHES:
-        return None
-    edges = np.linspace(0, n, BATCHES + 1).astype(int)
-    batch = np.array([_weighted_mean(values[a:b], weights[a:b]) for a, b in zip(edges[:-1], edges[1:])])
-    return float(batch.std(ddof=1) / np.sqrt(BATCHES))
-
-
-def combine_replicas(values: list, batch_errors: list) -> Estimate:
-    """Mean over replicas; the error from their scatter (or batch means for one replica)."""
-    if any(v is None for v in values):
+def combine_replicas(values: list) -> Estimate:
+    """Mean over independent replica values; the error is the Student-t 68.27 % half-width."""
+    if not values or any(v is None for v in values):
         return Estimate(None, None)
     vals = np.asarray(values, dtype=float)
-    if len(vals) >= 2:
-        return Estimate(float(vals.mean()), float(vals.std(ddof=1) / np.sqrt(len(vals))))
-    err = batch_errors[0]
-    return Estimate(float(vals[0]), None if err is None else float(err))
+    if len(vals) < 2:
+        return Estimate(float(vals[0]), None)
+    sem = float(vals.std(ddof=1) / np.sqrt(len(vals)))
+    return Estimate(float(vals.mean()), sem * student_factor(len(vals) - 1))
 
 
-def extrapolate(shear_rates, estimates: list) -> Estimate:
-    """Weighted least-squares line in ``a*^2`` through the estimates, read at ``a* = 0``."""
+def extrapolate(shear_rates, estimates: list) -> tuple[Estimate, str | None]:
+    """Weighted least-squares line in ``a*^2`` through the estimates, read at ``a* = 0``.
+
+    Returns the estimate and, with three or more rates whose residuals are
+    improbable (chi-square p < :data:`REPLICA_P`), a warning.
+    """
     pts = [(a, e) for a, e in zip(shear_rates, estimates) if e.value is not None]
     if not pts:
-        return Estimate(None, None)
+        return Estimate(None, None), None
     if len(pts) == 1:
-        return pts[0][1]
+        return pts[0][1], None
     x = np.array([a * a for a, _ in pts])
     y = np.array([e.value for _, e in pts])
     errs = np.array([np.nan if e.err is None else e.err for _, e in pts])
     errs = np.maximum(errs, 1e-9 * np.max(np.abs(y)))  # exactly held quantities (p_k in steady runs)
-    w = 1.0 / errs**2 if np.all(np.isfinite(errs)) and np.all(errs > 0) else np.ones_like(x)
+    known = bool(np.all(np.isfinite(errs)) and np.all(errs > 0))
+    w = 1.0 / errs**2 if known else np.ones_like(x)
     A = np.stack([np.ones_like(x), x], axis=1)
     cov = np.linalg.inv(A.T @ (w[:, None] * A))
     beta = cov @ (A.T @ (w * y))
-    err = float(np.sqrt(cov[0, 0])) if np.all(np.isfinite(errs)) else None
-    return Estimate(float(beta[0]), err)
+    err = float(np.sqrt(cov[0, 0])) if known else None
+    warning = None
+    if known and len(pts) >= 3:
+        chi2 = float(np.sum(w * (y - A @ beta) ** 2))
+        from scipy.stats import chi2 as chi2_dist
+        if chi2_dist.sf(chi2, len(pts) - 2) < REPLICA_P:
+            warning = f"not linear in a*^2 (chi2 = {chi2:.1f} for {len(pts) - 2} dof)"
+    return Estimate(float(beta[0]), err), warning
 
 
 def transient_fit(table: np.ndarray, dim: int, quantity: str) -> float | None:

@@ -23,7 +23,7 @@ import numpy as np
 from .. import registry, units
 from ..errors import Interrupted, ParameterError
 from .config import RunConfig
-from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, run_means, transient_fit
+from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
 from .replica import KernelParams, Replica, ReplicaOutcome, outcome
 
 
@@ -46,6 +46,12 @@ class SimulationResult:
     collisions: int
     wall_time_s: float
     final_velocities: list | None = None
+    #: False when an observable has not reached a steady state or the production part
+    #: is too short for a trustworthy error; ``warnings`` then says why (one line each)
+    converged: bool = True
+    warnings: tuple = ()
+    #: steady protocol: collisions per particle discarded, per shear rate and replica
+    warmup: tuple = ()
 
     def as_dict(self) -> dict:
         out = {}
@@ -60,6 +66,9 @@ class SimulationResult:
                                   **{q + "_err": e.err for q, e in est.items()}}
                                  for a, est in self.per_shear_rate]
         out["theory"] = self.theories
+        out["warmup"] = [list(w) for w in self.warmup]
+        out["converged"] = self.converged
+        out["warnings"] = list(self.warnings)
         return out
 
 
@@ -214,22 +223,28 @@ class Simulator:
         """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
         (ordered as :meth:`prepare` makes them)."""
         dim = self.mixture.dim
-        per_rate = []
+        per_rate, warnings, warmups = [], [], []
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
         for a, reps in groups:
             tables = [r.sample_table() for r in reps]
             if config.protocol == "steady":
-                post = [t[t[:, 0] > config.warmup] for t in tables]
-                stats = [run_means(t, dim) for t in post]
-                est = {q: combine_replicas([s[0][q] for s in stats], [s[1][q] for s in stats]) for q in QUANTITIES}
+                analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None)
+                est = analysis.estimates
+                warnings.extend(analysis.warnings)
+                warmups.append(analysis.warmup)
             else:
-                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables], [None] * len(tables))
-                       for q in QUANTITIES}
+                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in QUANTITIES}
                 if a == 0:
                     est.update({q: Estimate(None, None) for q in ("eta", "eta_k", "eta_c")})
+                if len(tables) < 2:
+                    warnings.append("no error estimate: the transient protocol needs >= 2 replicas")
             per_rate.append((a, est))
         if config.protocol == "steady" and len(config.shear_rates) > 1:
-            estimates = {q: extrapolate(config.shear_rates, [e[q] for _, e in per_rate]) for q in QUANTITIES}
+            estimates = {}
+            for q in QUANTITIES:
+                estimates[q], bad_fit = extrapolate(config.shear_rates, [e[q] for _, e in per_rate])
+                if bad_fit and q in ("eta", "eta_k", "eta_c"):
+                    warnings.append(f"{q} {bad_fit}: use smaller shear rates")
         else:
             estimates = dict(per_rate[0][1])
         velocities = None
@@ -239,7 +254,8 @@ class Simulator:
         return SimulationResult(mixture=self.mixture, config=config, estimates=estimates, per_shear_rate=per_rate,
                                 samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
                                 theories=self.theory_values(), collisions=int(sum(r.accepted for r in replicas)),
-                                wall_time_s=wall_time_s, final_velocities=velocities)
+                                wall_time_s=wall_time_s, final_velocities=velocities,
+                                converged=not warnings, warnings=tuple(warnings), warmup=tuple(warmups))
 
 
 #: samples per segment: replicas synchronise (and may checkpoint) at segment boundaries

@@ -1,0 +1,109 @@
+"""Correlated time series: statistical inefficiency and automatic equilibration detection.
+
+The methods are the standard ones of molecular simulation, written here in a few
+lines of numpy (see ``ARCHITECTURE.md`` for why no library is imported for them):
+
+* the **statistical inefficiency** ``g = 1 + 2 sum_t rho(t)`` (``g/2`` is the
+  integrated autocorrelation time in samples) from the FFT autocorrelation, summed
+  over Sokal's automatic window: the smallest ``M`` with ``M >= WINDOW_C g(M)``
+  (as ``emcee.autocorr.integrated_time``, ``c = 5``). Several replicas of the same
+  process are pooled lag by lag, each about its own mean.
+* **equilibration detection** as in ``pymbar.timeseries.detect_equilibration``
+  (Chodera 2016): the start ``t0`` that maximises the number of effectively
+  independent samples ``(N - t0)/g(t0)`` of what is left.
+
+The variance of a mean of ``N`` correlated samples is ``C(0) g / (N - g)``: the
+``N - g`` undoes, to first order, the bias of ``C(0)`` measured about the sample
+mean.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Sokal's window constant: sum the autocorrelation up to lag M with M >= WINDOW_C g(M)
+WINDOW_C = 5.0
+#: the smallest statistical inefficiency reported (anticorrelated series have g < 1)
+G_FLOOR = 0.05
+#: candidate starts tried by :func:`detect_equilibration`
+EQUILIBRATION_GRID = 24
+
+
+def _autocovariance_sums(x: np.ndarray) -> np.ndarray:
+    """``sum_i (x_i - m)(x_{i+t} - m)`` for every lag ``t`` (FFT, zero-padded)."""
+    y = np.asarray(x, dtype=float) - np.mean(x)
+    n = len(y)
+    size = 1 << int(2 * n - 1).bit_length()
+    f = np.fft.rfft(y, size)
+    return np.fft.irfft(f * np.conj(f), size)[:n]
+
+
+def _windowed(rho: np.ndarray, length: float, window: int | None = None) -> tuple[float, int]:
+    """``(g, M)``: ``g = 1 + 2 sum_{t=1}^{M} rho(t)`` with Sokal's window ``M`` (or ``window``).
+
+    Measured about the sample mean of ``N = length`` samples, ``C(t)`` is low by about
+    ``C(0) g/N`` at every lag and ``C(0)`` by the same amount, so the windowed sum
+    comes out low by ``(2M - g) g/N``; ``g / (1 - (2M - g)/N)`` undoes it to first
+    order (tests/esmc/test_timeseries.py measures what remains).
+    """
+    g = 2.0 * np.cumsum(rho) - 1.0
+    if window is None:
+        lags = np.arange(len(rho))
+        inside = lags < WINDOW_C * np.maximum(g, 1.0)
+        m = int(np.argmin(inside)) if not inside.all() else len(rho) - 1
+    else:
+        m = min(int(window), len(rho) - 1)
+    shrink = max(0.5, 1.0 - (2.0 * m - g[m]) / length)
+    return float(max(G_FLOOR, g[m] / shrink)), m
+
+
+def statistical_inefficiency(series, window: int | None = None, with_window: bool = False):
+    """Pooled statistical inefficiency ``g`` of one or several series of one process.
+
+    ``series`` is a 1-D array or a sequence of them (replicas, possibly of different
+    lengths); each is taken about its own mean and the autocovariances are pooled
+    lag by lag. A constant series has ``g = 1``.
+    """
+    if isinstance(series, np.ndarray) and series.ndim == 1:
+        series = [series]
+    series = [np.asarray(s, dtype=float) for s in series if len(s) > 1]
+    if not series:
+        return (1.0, 0) if with_window else 1.0
+    n_max = max(len(s) for s in series)
+    total = np.zeros(n_max)
+    for s in series:
+        total[:len(s)] += _autocovariance_sums(s)
+    if not total[0] > 0.0:
+        return (1.0, 0) if with_window else 1.0
+    g, m = _windowed(total / total[0], sum(len(s) for s in series) / len(series), window)
+    return (g, m) if with_window else g
+
+
+def mean_error(series, g: float) -> float:
+    """Standard error of the mean of ``series`` with statistical inefficiency ``g``."""
+    x = np.asarray(series, dtype=float)
+    n = len(x)
+    if n < 2:
+        return float("nan")
+    c0 = float(np.mean((x - x.mean()) ** 2))
+    return float(np.sqrt(c0 * g / max(n - g, 1.0)))
+
+
+def detect_equilibration(series, start: int = 0) -> tuple[int, bool]:
+    """``(t0, at_edge)``: the start maximising ``(N - t0)/g(t0)``, searched in ``[start, N/2]``.
+
+    ``at_edge`` is true when the best start is the last one tried (half the series):
+    the series is still relaxing, or too short to tell.
+    """
+    x = np.asarray(series, dtype=float)
+    n = len(x)
+    stop = max(start, n // 2)
+    if n - start < 4:
+        return start, True
+    candidates = np.unique(np.linspace(start, stop, EQUILIBRATION_GRID).astype(int))
+    best, best_neff = start, -1.0
+    for t in candidates:
+        neff = (n - t) / statistical_inefficiency(x[t:])
+        if neff > best_neff:
+            best, best_neff = int(t), neff
+    return best, bool(len(candidates) > 1 and best == candidates[-1])
