@@ -5,7 +5,8 @@ Every subcommand is a module of :mod:`kinmix.commands` named in
 
 Exit status: 0 success, 1 a run that failed, 2 bad input (a
 :class:`~kinmix.errors.ParameterError` or a malformed command line),
-130 interrupted.  Every error is one ``kinmix: error: ...`` line on stderr
+3 a simulation that finished but is not converged (its results are still
+printed or written, flagged), 130 interrupted.  Every error is one ``kinmix: error: ...`` line on stderr
 and every warning one ``kinmix: warning: ...`` line; no tracebacks
 (set ``KINMIX_TRACEBACK=1`` to see one for an unexpected internal error).
 """

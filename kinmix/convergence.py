@@ -59,7 +59,7 @@ TRANSIENT_SHEAR_RATE = 0.2
 #: columns of the table, in order
 COLUMNS = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",
            "eta_c", "eta_c_err", "gdh_eta", "gdh_eta_c", "abs_dev_eta", "abs_dev_eta_c", "cpu_time_s",
-           "sample_every", "seed")
+           "sample_every", "seed", "converged")
 
 #: output files of the ``convergence`` command, in the folder given
 OUTPUT_FILES = ("convergence.csv", "convergence.json", "convergence.png", "convergence.pdf")
@@ -164,7 +164,10 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
     -------
     list of dict
         Rows with the keys of :data:`COLUMNS` (reduced units, eq. 5.1.1; seconds),
-        interleaved by length: the shortest of each protocol first.
+        interleaved by length: the shortest of each protocol first.  ``converged``
+        and ``warnings`` are the run's own (:class:`~kinmix.esmc.SimulationResult`):
+        the short runs are expected to fail the checks, and they stay in the study
+        (and the analysis), marked.
     """
     from .esmc import Simulator
 
@@ -210,7 +213,8 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
                    "eta": est["eta"].value, "eta_err": est["eta"].err,
                    "eta_c": est["eta_c"].value, "eta_c_err": est["eta_c"].err,
                    "gdh_eta": float(gdh["eta"]), "gdh_eta_c": float(gdh["eta_c"]),
-                   "cpu_time_s": float(cpu), "sample_every": config.sample_every, "seed": run_seed}
+                   "cpu_time_s": float(cpu), "sample_every": config.sample_every, "seed": run_seed,
+                   "converged": bool(result.converged), "warnings": list(result.warnings)}
             for q in QUANTITIES:
                 v = row[q]
                 row["abs_dev_" + q] = None if v is None else abs(float(v) - row["gdh_" + q])
@@ -411,6 +415,8 @@ def write_atomic(path, data, force: bool = False) -> Path:
 def _cell(value):
     if value is None:
         return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, float):
         return repr(value)
     return str(value)
@@ -450,7 +456,8 @@ def plot_convergence(rows, analysis, title: str = ""):
     markers) and that run's own ``|ESMC - GDH|`` (open markers); the dashed line
     is GDH's deviation from the best ESMC value (the reference of :func:`analyse`),
     the stars where each protocol's standard error falls below it; the grey line
-    is a ``1/sqrt(t)`` guide.
+    is a ``1/sqrt(t)`` guide.  A black cross marks the standard error of each run
+    that is not converged (``converged`` false: too short for a trustworthy error).
     """
     from matplotlib.figure import Figure
     from matplotlib.ticker import NullFormatter
@@ -459,6 +466,7 @@ def plot_convergence(rows, analysis, title: str = ""):
     axes = fig.subplots(1, 2)
     for ax, q in zip(axes, QUANTITIES):
         t_all, c_all = [], []
+        crossed = False
         ref = analysis["reference"].get(q)
         for p, fits in analysis["protocols"].items():
             fit = fits[q]
@@ -475,6 +483,11 @@ def plot_convergence(rows, analysis, title: str = ""):
             ax.plot(t, e, "-", marker=_MARKERS[p], color=c, label=f"{p}: standard error")
             ax.plot(t, np.maximum(dev, 1e-12), ":", marker=_MARKERS[p], mfc="none", color=c,
                     label=f"{p}: |ESMC - GDH| of the run")
+            bad = np.array([r.get("converged", True) is False for r in runs])
+            if bad.any():
+                ax.plot(t[bad], e[bad], "x", color="k", ms=7, mew=1.2, zorder=4, linestyle="none",
+                        label=None if crossed else "x: run not converged (too short)")
+                crossed = True
             if fit["crossing_time_s"] is not None:
                 ax.plot([fit["crossing_time_s"]], [ref["deviation"]], marker="*", ms=16, color=c, mec="k",
                         zorder=5, label=f"{p}: error < GDH's deviation from {fit['crossing_time_s']:.3g} s")
@@ -505,10 +518,19 @@ def write_plot(stem, rows, analysis, title: str = "", force: bool = False) -> li
     return [write_atomic(stem.with_suffix("." + fmt), figure_bytes(fig, fmt), force=force) for fmt in ("png", "pdf")]
 
 
+def run_flags(rows) -> list[dict]:
+    """Per run: which one it is, whether it converged and, if not, why (the simulator's warnings)."""
+    return [{"protocol": r["protocol"], "collisions_per_particle": r["collisions_per_particle"],
+             "replicas": r["replicas"], "seed": r["seed"], "converged": bool(r.get("converged", True)),
+             "warnings": list(r.get("warnings") or [])} for r in rows]
+
+
 def write_summary(path, mixture, rows, analysis, settings: dict, force: bool = False, extra=None) -> Path:
-    """A JSON summary: the mixture, the settings, the analysis (crossings, fits, comparison)
-    and whatever ``extra`` holds (e.g. the analysis on the CPU clock)."""
+    """A JSON summary: the mixture, the settings, the analysis (crossings, fits, comparison),
+    each run's convergence flag and warnings (``runs``) and whatever ``extra`` holds (e.g.
+    the analysis on the CPU clock)."""
     payload = {"mixture": mixture.as_dict(), "settings": settings, "analysis": analysis,
+               "runs": run_flags(rows),
                "total_wall_time_s": sum(r["wall_time_s"] for r in rows),
                "total_cpu_time_s": sum(r["cpu_time_s"] for r in rows), **(extra or {})}
     return write_atomic(path, json.dumps(payload, indent=2, allow_nan=False) + "\n", force=force)

@@ -10,6 +10,10 @@ Styles (``plot.style`` of the scene): theories are told apart by line style
 colour and marker; ``series_dash`` swaps the roles (series by line style,
 theories by colour: GDH black, SM red), as in the paper's Fig. 4; ``auto``
 uses line styles for the series when there is a single theory.
+
+ESMC points are filled symbols; a point whose run is not converged (``converged``
+false in its row) is an open symbol, and the legend (or, without a legend, a note
+in the corner) says "open symbols: not converged".
 """
 
 from __future__ import annotations
@@ -37,6 +41,8 @@ RC = {"font.size": 9, "axes.labelsize": 10, "legend.fontsize": 7.5, "xtick.label
       "ytick.right": True, "legend.frameon": False, "lines.linewidth": 1.2, "savefig.dpi": 300,
       "pdf.fonttype": 42}
 SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
+#: the legend entry (or corner note) of a figure with unconverged ESMC points
+UNCONVERGED_NOTE = "open symbols: not converged"
 
 
 def _g(x) -> str:
@@ -118,8 +124,35 @@ def _finish_axes(ax, scene):
     ax.tick_params(which="both", direction="in", top=True, right=True)
 
 
-def _legend(ax, scene, handles, title=None):
+def _unconverged(row) -> bool:
+    return row.get("converged") is False
+
+
+def _errorbars(ax, points, marker, color, **style):
+    """ESMC ``(x, value, err, converged)`` points: filled symbols, open where not converged."""
+    for converged in (True, False):
+        pts = [p for p in points if bool(p[3]) is converged]
+        if not pts:
+            continue
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
+                    yerr=[p[2] if p[2] is not None and math.isfinite(p[2]) else 0.0 for p in pts],
+                    fmt=marker, color=color, mfc=color if converged else "white", mec=color, **style)
+
+
+def _note_handle(color="gray"):
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], color=color, marker="o", mfc="white", linestyle="none", ms=4.5, label=UNCONVERGED_NOTE)
+
+
+def _legend(ax, scene, handles, title=None, unconverged=False):
     loc = scene.plot.get("legend", "best")
+    if unconverged:
+        if loc != "none":
+            handles = list(handles) + [_note_handle()]
+        else:
+            ax.text(0.02, 0.02, UNCONVERGED_NOTE, transform=ax.transAxes, ha="left", va="bottom",
+                    fontsize=RC["legend.fontsize"], color="dimgray")
     if loc != "none" and handles:
         ax.legend(handles=handles, loc=loc, handlelength=2.4, borderaxespad=0.4, labelspacing=0.3,
                   title=title, title_fontsize=RC["legend.fontsize"])
@@ -146,6 +179,7 @@ def _draw_grid(ax, result):
         return {"color": s["color"], "linestyle": THEORY_DASHES.get(theory, "-.")}
 
     curve_kind = "curve" if scene.curve is not None else "point"
+    unconverged = False
     for i, key in enumerate(keys):
         for theory in scene.theories:
             pts = sorted((_x_of(scene, r), r["value"]) for r in result.rows
@@ -153,17 +187,16 @@ def _draw_grid(ax, result):
                          and _series_of(scene, r) == key)
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], **line_style(theory, i), zorder=2)
-        esmc = sorted((_x_of(scene, r), r["value"], r["err"]) for r in result.rows
+        esmc = sorted((_x_of(scene, r), r["value"], r["err"], not _unconverged(r)) for r in result.rows
                       if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == quantity
                       and _series_of(scene, r) == key
                       and not (skip_trivial and r["alpha11"] == r["alpha22"] == r["alpha12"] == 1.0))
         if esmc:
             s = series_style(i)
             color = "black" if style == "series_dash" else s["color"]
-            ax.errorbar([p[0] for p in esmc], [p[1] for p in esmc],
-                        yerr=[p[2] if p[2] is not None and math.isfinite(p[2]) else 0.0 for p in esmc],
-                        fmt=s["marker"], color=color, mfc="white", mec=color, ms=4.5, mew=1.0,
-                        elinewidth=0.9, capsize=2.0, zorder=3, linestyle="none")
+            _errorbars(ax, esmc, s["marker"], color, ms=4.5, mew=1.0, elinewidth=0.9, capsize=2.0, zorder=3,
+                       linestyle="none")
+            unconverged = unconverged or not all(p[3] for p in esmc)
 
     handles = []
     if len(keys) > 1 or scene.series_axes:
@@ -171,10 +204,10 @@ def _draw_grid(ax, result):
             s = series_style(i)
             if style == "series_dash":
                 h = Line2D([], [], color="black", linestyle=s["dash"], marker=s["marker"] if result.simulated else None,
-                           mfc="white", ms=4.5)
+                           mfc="black", ms=4.5)
             else:
                 h = Line2D([], [], color=s["color"], linestyle="-", marker=s["marker"] if result.simulated else None,
-                           mfc="white", ms=4.5)
+                           mfc=s["color"], ms=4.5)
             h.set_label(series_label(scene, key))
             handles.append(h)
     if len(scene.theories) > 1 or not handles:
@@ -192,10 +225,10 @@ def _draw_grid(ax, result):
         name = THEORY_LABELS.get(scene.theories[0], scene.theories[0])
         title = f"lines: {name}" + ("; symbols: ESMC" if result.simulated else "")
     elif result.simulated:
-        h = Line2D([], [], color="gray", marker="o", mfc="white", linestyle="none", ms=4.5)
+        h = Line2D([], [], color="gray", marker="o", mfc="gray", linestyle="none", ms=4.5)
         h.set_label("ESMC")
         handles.append(h)
-    _legend(ax, scene, handles, title)
+    _legend(ax, scene, handles, title, unconverged)
 
 
 def _draw_series(ax, result):
@@ -210,6 +243,7 @@ def _draw_series(ax, result):
     a0s = list(sim["shear_rates"]) if sim else []
     letters = "abcdefghij"
     xmax = max([a * a for a in a0s], default=0.16)
+    unconverged = False
     for i, a0 in enumerate(a0s):
         color = SERIES_COLORS[(i + 1) % len(SERIES_COLORS)] if i else SERIES_COLORS[0]
         rows = sorted((r["astar2"], r["value"], r["err"]) for r in result.rows
@@ -226,17 +260,17 @@ def _draw_series(ax, result):
         ns = [r for r in result.rows if r["kind"] == "point" and r["source"] == "esmc"
               and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0]
         marker = DEFAULT_MARKERS[i % len(DEFAULT_MARKERS)]
-        for r in ns:
-            ax.errorbar([0.0], [r["value"]], yerr=[r["err"] or 0.0], fmt=marker, color=color, mfc="white",
-                        mec=color, ms=4.5, capsize=2.0, elinewidth=0.9, zorder=3, clip_on=False)
+        _errorbars(ax, [(0.0, r["value"], r["err"], not _unconverged(r)) for r in ns], marker, color,
+                   ms=4.5, capsize=2.0, elinewidth=0.9, zorder=3, clip_on=False)
+        unconverged = unconverged or any(_unconverged(r) for r in ns)
         handles.append(Line2D([], [], color=color, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)],
-                              marker=marker if ns else None, mfc="white", ms=4.5,
+                              marker=marker if ns else None, mfc=color, ms=4.5,
                               label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${_g(a0)}"))
     if "xlim" not in scene.plot:
         ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
     if "ylim" not in scene.plot and a0s:
         ax.set_ylim(0.6, 1.1)
-    _legend(ax, scene, handles)
+    _legend(ax, scene, handles, unconverged=unconverged)
 
 
 def render(result, kinds=("png", "pdf")) -> dict:

@@ -8,14 +8,18 @@ and a rerun continues where it stopped.
 
 The result is a list of tidy rows, one per (point, source, quantity)::
 
-    dim x1 mass_ratio diameter_ratio phi alpha alpha11 alpha22 alpha12 kind source quantity value err
+    dim x1 mass_ratio diameter_ratio phi alpha alpha11 alpha22 alpha12 kind source quantity value err converged
 
 ``kind`` is ``point`` (a value at a grid point of the scene), ``curve`` (a
 theory evaluated along the dense curve of ``[theory.curve]``) or ``series``
 (the binned transient time series of ``eta_ratio_vs_astar2``, with the extra
 columns ``a0``, ``astar2`` and ``collisions_per_particle``).  ``source`` is a
 theory name (``gdh``, ``sm``, ``maxwellian`` ...) or ``esmc``; ``err`` is the
-standard error of an ESMC value and empty (``None``) for theories.
+standard error of an ESMC value and empty (``None``) for theories.  ``converged``
+is ``True``/``False`` for an ESMC row (whether its run passed the simulator's
+convergence checks; a derived ratio needs both its runs converged) and ``None``
+for theories; an unconverged point's reasons are in its provenance
+(``StudyResult.points[i]["warnings"]``).
 
 Derived quantities
 ------------------
@@ -53,7 +57,7 @@ from .scene import ALPHAS, Scene
 
 #: the columns of every row, in the CSV's order
 COLUMNS = ("dim", "x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12",
-           "kind", "source", "quantity", "value", "err")
+           "kind", "source", "quantity", "value", "err", "converged")
 #: extra columns of an ``eta_ratio_vs_astar2`` scene
 SERIES_COLUMNS = ("a0", "astar2", "collisions_per_particle")
 #: quantities reported for every theory and every ESMC point
@@ -84,6 +88,11 @@ class StudyResult:
             return COLUMNS + SERIES_COLUMNS
         return COLUMNS
 
+    @property
+    def unconverged(self) -> list:
+        """The provenance of every simulated point whose result is not converged."""
+        return [p for p in self.points if not p.get("converged", True)]
+
     def select(self, **where) -> list:
         """Rows whose fields equal every ``where`` item."""
         return [r for r in self.rows if all(r.get(k) == v for k, v in where.items())]
@@ -102,7 +111,8 @@ def _row(scene: Scene, params: dict, kind: str, source: str, quantity: str, valu
            "alpha": alphas[0] if alphas.count(alphas[0]) == 3 else None,
            **{a: params[a] for a in ALPHAS},
            "kind": kind, "source": source, "quantity": quantity,
-           "value": None if value is None else float(value), "err": None if err is None else float(err)}
+           "value": None if value is None else float(value), "err": None if err is None else float(err),
+           "converged": None}
     row.update(extra)
     return row
 
@@ -323,6 +333,11 @@ def _call_sweep(points, store, scheduler, workers, progress, should_stop):
     return run_sweep(points, store, **kwargs)
 
 
+def _converged(result: dict) -> bool:
+    """Whether a point's result passed the simulator's convergence checks (the sweep always says)."""
+    return bool(result.get("converged", True))
+
+
 def _estimate(result: dict, q: str):
     value = result.get(q)
     err = result.get(q + "_err")
@@ -409,6 +424,8 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                            "seed": pp.seed, "mixture": pp.point.mixture, "config": pp.point.config,
                            "chi": scene.chi, "thermostat": scene.thermostat,
                            "collisions": res.get("collisions"), "wall_time_s": res.get("wall_time_s"),
+                           "converged": _converged(res), "warnings": list(res.get("warnings") or []),
+                           "warmup": res.get("warmup"),
                            "estimates": {q: {"value": res.get(q), "err": res.get(q + "_err")} for q in BASIC},
                            "per_shear_rate": res.get("per_shear_rate")})
     series = quantity == "eta_ratio_vs_astar2"
@@ -416,13 +433,14 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
         if pp.role != "grid":
             continue
         res = results[pp.point.key]
+        converged = _converged(res)
         extra = {"a0": pp.a0, "astar2": 0.0 if series else None} if series else {}
         for q in BASIC:
             value, err = _estimate(res, q)
             if value is None:
                 continue
             _check_finite(f"ESMC {q} at point {pp.point.key}", value)
-            rows.append(_row(scene, pp.params, "point", "esmc", q, value, err, **extra))
+            rows.append(_row(scene, pp.params, "point", "esmc", q, value, err, converged=converged, **extra))
         if quantity == "eta_c_ratio":
             ref = by_params.get((json.dumps(_elastic(pp.params), sort_keys=True), pp.a0))
             if ref is None:
@@ -434,7 +452,8 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                 value, err = _ratio(num, den, num_err, den_err)
             if value is not None:
                 _check_finite(f"ESMC eta_c_ratio at point {pp.point.key}", value)
-                rows.append(_row(scene, pp.params, "point", "esmc", "eta_c_ratio", value, err))
+                rows.append(_row(scene, pp.params, "point", "esmc", "eta_c_ratio", value, err,
+                                 converged=converged and _converged(ref)))
         if series:
             rows.extend(_series_rows(scene, pp, res, store))
     return rows, provenance
@@ -449,19 +468,20 @@ def _series_rows(scene: Scene, pp: PlannedPoint, res: dict, store) -> list:
     sim = scene.simulation
     eta_e = _reference_eta(scene, pp.params)
     tables = stored_tables(store, pp.point.key, sim["replicas"])
+    converged = _converged(res)
     rows = []
     bins = binned_series(tables, scene.dim, sim.get("bin_collisions", 5.0))
     for b in bins:
         err = None if b["eta_err"] is None else b["eta_err"] / eta_e
         rows.append(_row(scene, pp.params, "series", "esmc", "eta_ratio", b["eta"] / eta_e, err, a0=pp.a0,
-                         astar2=b["astar2"], collisions_per_particle=b["cpp"]))
+                         astar2=b["astar2"], collisions_per_particle=b["cpp"], converged=converged))
     value, err = _estimate(res, "eta")
     if value is not None:
         rows.append(_row(scene, pp.params, "point", "esmc", "eta_ns_ratio", value / eta_e,
-                         None if err is None else err / eta_e, a0=pp.a0, astar2=0.0))
+                         None if err is None else err / eta_e, a0=pp.a0, astar2=0.0, converged=converged))
     tail, tail_err, tail_a2 = tail_ratio(tables, scene.dim, eta_e)
     rows.append(_row(scene, pp.params, "point", "esmc", "eta_ratio_tail", tail, tail_err, a0=pp.a0,
-                     astar2=tail_a2))
+                     astar2=tail_a2, converged=converged))
     return rows
 
 
@@ -502,7 +522,8 @@ def run(scene: Scene, store=None, *, simulate: bool = True, scheduler=None, work
 def comparison(result: StudyResult) -> list[dict]:
     """For the plotted quantity at every ESMC point: ESMC +- err, each theory, relative deviations.
 
-    ``deviation`` is ``theory/esmc - 1``; ``sigmas`` is ``(theory - esmc)/err``.
+    ``deviation`` is ``theory/esmc - 1``; ``sigmas`` is ``(theory - esmc)/err``;
+    ``converged`` is the ESMC row's flag.
     """
     scene = result.scene
     quantity = scene.plot["quantity"]
@@ -520,7 +541,8 @@ def comparison(result: StudyResult) -> list[dict]:
                                    "alpha12")}
         if "a0" in r:
             entry["a0"] = r["a0"]
-        entry.update({"quantity": quantity, "esmc": r["value"], "esmc_err": r["err"], "theories": {}})
+        entry.update({"quantity": quantity, "esmc": r["value"], "esmc_err": r["err"],
+                      "converged": r.get("converged"), "theories": {}})
         for name in scene.theories:
             t = theory.get((_param_key(r), name))
             if t is None:

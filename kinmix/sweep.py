@@ -11,6 +11,8 @@ The store is a directory::
     STORE/<key>/point.json      the point's definition (written before any task runs)
     STORE/<key>/a<A>_r<R>.npz   one finished task (shear rate A, replica R)
     STORE/<key>/result.json     the point's SimulationResult.as_dict(), once all tasks are in
+                                (with ``converged`` and ``warnings``; one written without them
+                                is estimated again from the stored tasks)
 
 Every file is written atomically (temporary file, fsync, rename), so a sweep
 killed at any instant and started again recomputes none of its finished tasks.
@@ -336,10 +338,15 @@ def _load_stored(plan: _Plan) -> None:
     result_path = plan.directory / "result.json"
     if result_path.is_file():
         try:
-            plan.result = json.loads(result_path.read_text())
-            return
+            result = json.loads(result_path.read_text())
         except (OSError, ValueError) as exc:
             warnings.warn(f"{result_path}: unreadable ({exc}); estimating it again", stacklevel=3)
+        else:
+            if isinstance(result, dict) and "converged" in result:
+                plan.result = result
+                return
+            # written before results carried their convergence flag: estimate it again
+            # from the stored tasks (no task runs again)
     for a, r in plan.tasks:
         path = plan.directory / _task_name(a, r)
         if not path.is_file():
@@ -428,6 +435,8 @@ def run_sweep(points, store, scheduler=None, workers=None, progress=None, *, sho
     dict
         ``{point.key: SimulationResult.as_dict()}`` (JSON types) for every point, in
         the order given; ``wall_time_s`` is the sum of the point's task wall times.
+        ``converged`` and ``warnings`` say whether each point's estimate can be
+        trusted, exactly as for a whole run (:meth:`Simulator.estimate` makes both).
     """
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ParameterError("workers", workers, "an integer >= 1 (or None for every CPU)")

@@ -19,6 +19,9 @@ from ..errors import KinmixError, ParameterError
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
+#: the run finished and its results were written, but an ESMC result is not converged
+#: (an observable still relaxing, or a production part too short for a trustworthy error)
+EXIT_UNCONVERGED = 3
 EXIT_INTERRUPTED = 130
 
 PROG = "kinmix"
@@ -44,6 +47,30 @@ def error_line(message) -> str:
 
 def warning_line(message) -> str:
     return f"{PROG}: warning: {one_line(message)}"
+
+
+def write_warnings(messages, stream=None) -> int:
+    """Write one ``kinmix: warning:`` line per message on stderr; return how many were written.
+
+    For results that carry their own warnings (an unconverged ESMC run): they are
+    part of the result, so they are written as they are, not through Python's
+    warning filters, and the command's exit status says so (:data:`EXIT_UNCONVERGED`).
+    """
+    stream = stream if stream is not None else sys.stderr
+    messages = list(messages)
+    if stream is None or not messages:
+        return 0
+    try:
+        sys.stdout.flush()  # the result first, then what is wrong with it
+    except (OSError, ValueError, AttributeError):
+        pass
+    try:
+        for message in messages:
+            stream.write(warning_line(message) + "\n")
+        stream.flush()
+    except (OSError, ValueError):
+        pass
+    return len(messages)
 
 
 def show_warning(message, category, filename, lineno, file=None, line=None):

@@ -1,4 +1,9 @@
-"""``kinmix convergence``: ESMC error against run time for both protocols, and where it beats GDH's."""
+"""``kinmix convergence``: ESMC error against run time for both protocols, and where it beats GDH's.
+
+Its short runs are meant to be short: a run that fails the simulator's
+convergence checks is marked (``converged`` in the table, the CSV and the JSON,
+a cross in the plot) but the exit status stays 0.
+"""
 
 from __future__ import annotations
 
@@ -142,9 +147,14 @@ def run(args) -> int:
     conv.write_plot(png_path.with_suffix(""), rows, analysis, title=title.replace("mixture: ", ""), force=args.force)
     print(title)
     print(_common.table(["protocol", "coll/particle", "replicas", "wall s", "cpu s", "eta*", "err", "eta_c*", "err",
-                         "|eta*-GDH|"],
+                         "|eta*-GDH|", "converged"],
                         [[r["protocol"], r["collisions_per_particle"], r["replicas"], r["wall_time_s"], r["cpu_time_s"],
-                          r["eta"], r["eta_err"], r["eta_c"], r["eta_c_err"], r["abs_dev_eta"]] for r in rows]))
+                          r["eta"], r["eta_err"], r["eta_c"], r["eta_c_err"], r["abs_dev_eta"],
+                          "yes" if r["converged"] else "no"] for r in rows]))
+    unconverged = [r for r in rows if not r["converged"]]
+    if unconverged:
+        print(f"not converged: {len(unconverged)} of {len(rows)} runs (too short for a trustworthy error; "
+              "expected of the short ones, their reasons are in the JSON's runs)")
     print(f"GDH: eta*={_common.fmt(rows[0]['gdh_eta'])} eta_c*={_common.fmt(rows[0]['gdh_eta_c'])}")
     for line in summary_lines(analysis):
         print(line)

@@ -2,6 +2,11 @@
 
 The options shared with ``kinmix reproduce`` and the whole run (preflight,
 study, outputs, interrupt) live here; ``reproduce`` only picks a shipped scene.
+
+A simulated point whose result is not converged is still written (``converged``
+false in its CSV rows and JSON provenance, an open symbol in the figures); the
+command then prints one ``kinmix: warning:`` line per such point and exits with
+status 3 (:data:`~kinmix.commands._common.EXIT_UNCONVERGED`).
 """
 
 from __future__ import annotations
@@ -102,6 +107,8 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
         "simulated": result.simulated,
         "store": result.store,
         "columns": list(result.columns),
+        "converged": not result.unconverged,
+        "unconverged_points": [p["key"] for p in result.unconverged],
         "points": result.points,
         "comparison": _comparison(result),
         "timings": {**result.timings, "wall_s": wall},
@@ -128,7 +135,8 @@ def _summary(result) -> str:
     if scene.plot["quantity"] == "eta_ratio_vs_astar2":
         axes = ["a0"]
     theories = [t for t in scene.theories if any(t in r["theories"] for r in rows)]
-    headers = axes + [f"ESMC {rows[0]['quantity']}", "+-"] + [h for t in theories for h in (t, f"{t} dev%")]
+    headers = (axes + [f"ESMC {rows[0]['quantity']}", "+-"] + [h for t in theories for h in (t, f"{t} dev%")]
+               + ["converged"])
     body = []
     for r in rows:
         line = [r.get(a) if a != "alpha" else r["alpha"] for a in axes] + [r["esmc"], r["esmc_err"] or "-"]
@@ -136,8 +144,36 @@ def _summary(result) -> str:
             th = r["theories"].get(t)
             line += ([th["value"], f"{100 * th['deviation']:+.1f}"] if th and th["deviation"] is not None
                      else ["-", "-"])
+        line.append("yes" if r.get("converged") is not False else "NO")
         body.append(line)
     return _common.table(headers, body)
+
+
+def _point_label(point) -> str:
+    """A simulated point in a few words: its key, its role and its parameters."""
+    p = point.get("parameters") or {}
+    alphas = [p.get(a) for a in ("alpha11", "alpha22", "alpha12")]
+    alpha = (f"alpha={_common.fmt(alphas[0])}" if alphas.count(alphas[0]) == 3 else
+             " ".join(f"{a}={_common.fmt(v)}" for a, v in zip(("alpha11", "alpha22", "alpha12"), alphas)))
+    words = [f"x1={_common.fmt(p.get('x1'))}", f"m1/m2={_common.fmt(p.get('mass_ratio'))}",
+             f"sigma1/sigma2={_common.fmt(p.get('diameter_ratio'))}", f"phi={_common.fmt(p.get('phi'))}", alpha]
+    if point.get("a0") is not None:
+        words.append(f"a0*={_common.fmt(point['a0'])}")
+    role = "" if point.get("role") == "grid" else f"{point.get('role')} run, "
+    return f"ESMC point {point.get('key')} ({role}{' '.join(words)})"
+
+
+def unconverged_lines(result, json_path=None) -> list[str]:
+    """One line per simulated point that is not converged: the point and its first reason."""
+    lines = []
+    for point in result.unconverged:
+        reasons = list(point.get("warnings") or []) or ["no reason given"]
+        more = ""
+        if len(reasons) > 1:
+            where = f" in {json_path}" if json_path is not None else ""
+            more = f" (and {len(reasons) - 1} more reason{'s' if len(reasons) > 2 else ''}{where})"
+        lines.append(f"{_point_label(point)} not converged: {reasons[0]}{more}")
+    return lines
 
 
 def execute(scene, args) -> int:
@@ -199,8 +235,12 @@ def execute(scene, args) -> int:
         for kind in kinds:
             print(f"wrote {paths[kind]}")
         print(f"{scene.name}: {'quick, ' if scene.quick else ''}{'theory only' if not result.simulated else ''}"
-              f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}, "
+              f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}"
+              f"{', ' + str(len(result.unconverged)) + ' NOT CONVERGED' if result.unconverged else ''}, "
               f"{wall:.1f} s")
+    if result.unconverged:  # the outputs are written; they mark these points (converged = false)
+        _common.write_warnings(unconverged_lines(result, paths.get("json")))
+        return _common.EXIT_UNCONVERGED
     return _common.EXIT_OK
 
 

@@ -124,15 +124,26 @@ def run(args) -> int:
                "config": sim.metadata(config)["config"], **out}
     if args.json:
         _common.emit_json(payload)
+    else:
+        print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
+        print(f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)}, "
+              f"{config.particles} particles x {config.replicas} replicas, {out['collisions']} collisions, "
+              f"{out['wall_time_s']:.1f} s")
+        headers = ["quantity", "ESMC", "+-"] + list(out["theory"])
+        rows = []
+        for q in QUANTITIES:
+            rows.append([q, "-" if out[q] is None else out[q], "-" if out[q + "_err"] is None else out[q + "_err"]]
+                        + [out["theory"][t].get(q, "-") for t in out["theory"]])
+        print(_common.table(headers, rows))
+        if not result.converged:
+            print(f"NOT CONVERGED: {len(result.warnings)} warning(s) on stderr; the values and errors above "
+                  "are not trustworthy")
+    return finish(result)
+
+
+def finish(result) -> int:
+    """The warnings of an unconverged result on stderr, and the exit status: 0, or 3 if not converged."""
+    if result.converged:
         return _common.EXIT_OK
-    print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
-    print(f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)}, "
-          f"{config.particles} particles x {config.replicas} replicas, {out['collisions']} collisions, "
-          f"{out['wall_time_s']:.1f} s")
-    headers = ["quantity", "ESMC", "+-"] + list(out["theory"])
-    rows = []
-    for q in QUANTITIES:
-        rows.append([q, "-" if out[q] is None else out[q], "-" if out[q + "_err"] is None else out[q + "_err"]]
-                    + [out["theory"][t].get(q, "-") for t in out["theory"]])
-    print(_common.table(headers, rows))
-    return _common.EXIT_OK
+    _common.write_warnings(result.warnings or ["not converged"])
+    return _common.EXIT_UNCONVERGED

@@ -35,6 +35,9 @@ def test_rows_have_the_table_columns(doubling_rows):
         assert r["particles"] == 1000 and r["replicas"] == 4 and r["wall_time_s"] > 0
         assert r["abs_dev_eta"] == pytest.approx(abs(r["eta"] - r["gdh_eta"]))
         assert r["sample_every"] == sample_every(r["collisions_per_particle"])
+        assert isinstance(r["converged"], bool) and r["converged"] == (r["warnings"] == [])
+    # the shortest steady run is far too short for a trustworthy error: it stays in the study, flagged
+    assert doubling_rows[0]["converged"] is False and doubling_rows[0]["warnings"]
 
 
 def test_standard_error_decreases_with_run_length(doubling_rows):
@@ -94,18 +97,24 @@ def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     args = ["convergence", "--budget", "0.3", "--particles", "400", "--replicas", "3", "--start", "5",
             "--out", out, "--quiet"]
     status, stdout, stderr = invoke(*args)
-    assert status == 0, stderr
+    assert status == 0, stderr  # unconverged short runs are the point of the study: still exit 0
     assert stderr == ""  # --quiet: no progress lines
     assert "steady" in stdout and "transient" in stdout
     with open(out / "convergence.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert list(rows[0])[:len(REQUIRED)] == list(REQUIRED)
     assert {r["protocol"] for r in rows} == {"steady", "transient"}
+    assert {r["converged"] for r in rows} <= {"true", "false"}
+    assert rows[0]["protocol"] == "steady" and rows[0]["converged"] == "false"  # 5 collisions per particle
+    assert "not converged: " in stdout
     assert (out / "convergence.png").read_bytes()[:4] == b"\x89PNG"
     assert (out / "convergence.pdf").read_bytes()[:4] == b"%PDF"
     summary = json.loads((out / "convergence.json").read_text())
     assert summary["mixture"]["mass_ratio"] == BENCHMARK["mass_ratio"]
     assert set(summary["analysis"]["protocols"]) == {"steady", "transient"}
+    runs = summary["runs"]
+    assert [r["converged"] for r in runs] == [r["converged"] == "true" for r in rows]
+    assert all(bool(r["warnings"]) == (not r["converged"]) for r in runs)
     before = {n: (out / n).read_bytes() for n in OUTPUT_FILES}
     status, stdout, stderr = invoke(*args)
     assert status == 2 and stdout == "" and "--force" in stderr and len(stderr.splitlines()) == 1

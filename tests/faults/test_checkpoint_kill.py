@@ -74,10 +74,12 @@ def test_sigterm_writes_the_checkpoint_and_exits_130(tmp_path):
 
 
 def test_one_and_two_workers_give_identical_json():
+    # 10 collisions per particle: short on purpose (cheap), so not converged: exit 3, the JSON still written
     one = _simulate(["--workers", "1", "--collisions-per-particle", "10"])
     two = _simulate(["--workers", "2", "--collisions-per-particle", "10"])
-    assert one.returncode == 0 and two.returncode == 0
+    assert one.returncode == 3 and two.returncode == 3, (one.stderr, two.stderr)
     assert _strip(one.stdout) == _strip(two.stdout)
+    assert _strip(one.stdout)["converged"] is False and one.stderr == two.stderr
 
 
 def test_different_seeds_give_different_streams():

@@ -245,12 +245,16 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     pytest.importorskip("kinmix.sweep")
     import kinmix.sweep
 
+    # 400 collisions per particle: long enough to pass the convergence checks (exit 0), about a second
     scene = tiny_scene(tmp_path, mixture={"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2,
                                           "alpha": [0.7, 0.9]},
-                       quick={"simulation": {"collisions_per_particle": 20}})
+                       simulation={"protocol": "steady", "particles": 400, "replicas": 2, "shear_rates": [0.1, 0.2],
+                                   "collisions_per_particle": 1000, "warmup": 5, "seed": 3},
+                       quick={"simulation": {"collisions_per_particle": 400}})
     out = tmp_path / "out"
     status, stdout, err = run_cli(capsys, "run", scene, "--quick", "--out", out, "--workers", "1")
     assert status == 0, err
+    assert err == ""
     assert "wrote" in stdout and "ESMC eta_c_ratio" in stdout
     rows = read_csv(out / "tiny.csv")
     esmc = [r for r in rows if r["source"] == "esmc"]
@@ -258,6 +262,8 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     assert len(ratios) == 2
     for r in esmc:
         assert math.isfinite(float(r["value"])) and math.isfinite(float(r["err"])) and float(r["err"]) >= 0
+        assert r["converged"] == "true"
+    assert all(r["converged"] == "" for r in rows if r["source"] != "esmc")
     meta = json.loads((out / "tiny.json").read_text())
     reference = next(p for p in meta["points"] if p["role"] == "reference")["estimates"]["eta_c"]
     for r in ratios:  # eta_c(alpha)/eta_c(1), independent errors added in quadrature
@@ -269,7 +275,10 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
                                                                         reference["err"] / reference["value"]),
                                                 rel=1e-9)
     assert meta["quick"] is True and meta["simulated"] is True
-    assert meta["scene"]["simulation"]["collisions_per_particle"] == 20
+    assert meta["scene"]["simulation"]["collisions_per_particle"] == 400
+    assert meta["converged"] is True and meta["unconverged_points"] == []
+    assert all(p["converged"] is True and p["warnings"] == [] for p in meta["points"])
+    assert all(c["converged"] is True for c in meta["comparison"])
     roles = sorted(p["role"] for p in meta["points"])
     assert roles == ["grid", "grid", "reference"]
     assert len({p["seed"] for p in meta["points"]}) == 3
@@ -285,6 +294,78 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     status, _, err = run_cli(capsys, "run", scene, "--quick", "--out", out, "--workers", "1", "--force", "--quiet")
     assert status == 0, err
     assert read_csv(out / "tiny.csv") == rows
+
+
+def _figure_marks(scene_path, store):
+    """(legend texts, face colours of the ESMC symbols) of the scene's figure, from the stored run."""
+    from matplotlib.colors import to_rgba
+
+    from kinmix import figures, scene as scenes, study
+
+    result = study.run(scenes.load(scene_path), store, workers=1)
+    ax = figures.draw(result).axes[0]
+    legend = ax.get_legend()
+    texts = [t.get_text() for t in legend.get_texts()] if legend is not None else []
+    faces = [to_rgba(line.get_markerfacecolor()) for line in ax.get_lines()
+             if line.get_marker() not in (None, "None", "", " ") and len(line.get_xdata())]
+    return texts, faces
+
+
+def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("kinmix.sweep")
+    import kinmix.sweep
+
+    scene = tiny_scene(tmp_path)  # 30 collisions per particle: too short on purpose
+    out = tmp_path / "out"
+    status, stdout, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1")
+    assert status == 3, err
+    assert "Traceback" not in err and "kinmix: error" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 2 and all(line.startswith("kinmix: warning: ESMC point ") for line in lines), err
+    assert all("not converged: " in line for line in lines)
+    assert "NOT CONVERGED" in stdout and "wrote" in stdout
+    for suffix in ("csv", "json", "png", "pdf"):  # every output is still written
+        assert (out / f"tiny.{suffix}").stat().st_size > 0
+    rows = read_csv(out / "tiny.csv")
+    esmc = [r for r in rows if r["source"] == "esmc"]
+    assert esmc and all(r["converged"] == "false" for r in esmc)
+    assert all(r["converged"] == "" for r in rows if r["source"] != "esmc")
+    meta = json.loads((out / "tiny.json").read_text())
+    assert meta["converged"] is False and len(meta["points"]) == 2  # alpha = 0.7 and its elastic reference
+    assert sorted(meta["unconverged_points"]) == sorted(p["key"] for p in meta["points"])
+    for p in meta["points"]:
+        assert p["converged"] is False and p["warnings"] and all(isinstance(w, str) for w in p["warnings"])
+        assert any(p["key"] in line and p["warnings"][0] in line for line in lines)
+    assert all(c["converged"] is False for c in meta["comparison"])
+
+    # the figure: open symbols, and the legend says what they mean
+    from kinmix.figures import UNCONVERGED_NOTE
+    texts, faces = _figure_marks(scene, out / ".store")
+    assert UNCONVERGED_NOTE in texts
+    assert faces and (1.0, 1.0, 1.0, 1.0) in faces
+
+    # a rerun from the store says the same without simulating
+    def refuse(*args, **kwargs):
+        raise AssertionError("a stored task was run again")
+    monkeypatch.setattr(kinmix.sweep, "run_task", refuse)
+    status, _, err2 = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--force", "--quiet")
+    assert status == 3 and err2 == err
+    assert read_csv(out / "tiny.csv") == rows
+
+
+def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys):
+    pytest.importorskip("kinmix.sweep")
+    scene = tiny_scene(tmp_path, simulation={"protocol": "steady", "particles": 400, "replicas": 2,
+                                             "shear_rates": [0.1, 0.2], "collisions_per_particle": 400,
+                                             "warmup": 5, "seed": 3},
+                       outputs={"png": False, "pdf": False})
+    out = tmp_path / "out"
+    status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet")
+    assert status == 0 and err == "", err
+    from kinmix.figures import UNCONVERGED_NOTE
+    texts, faces = _figure_marks(scene, out / ".store")
+    assert UNCONVERGED_NOTE not in texts
+    assert faces and (1.0, 1.0, 1.0, 1.0) not in faces
 
 
 def test_transient_series_scene_end_to_end(tmp_path, capsys):

@@ -124,6 +124,28 @@ def test_all_tasks_stored_but_no_result_is_estimated_without_running(reference, 
         assert _same(results[key], want), key  # the same tasks: even the wall time sums agree
 
 
+def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again(reference, tmp_path,
+                                                                                 count_tasks):
+    for p in _points():
+        got = reference[1][p.key]
+        assert isinstance(got["converged"], bool) and got["converged"] == (got["warnings"] == [])
+        if p.config["protocol"] == "steady":  # a few collisions per particle: flagged, with its reasons
+            assert got["converged"] is False and all(isinstance(w, str) and w for w in got["warnings"])
+    store = tmp_path / "store"
+    shutil.copytree(reference[0], store)
+    first = _points()[0]
+    path = store / first.key / "result.json"
+    old = json.loads(path.read_text())
+    for name in ("converged", "warnings", "warmup"):  # a result.json written before the flag existed
+        old.pop(name)
+    path.write_text(json.dumps(old))
+    results = run_sweep(_points(), store, workers=1)
+    assert count_tasks == []  # estimated again from the stored tasks, nothing simulated
+    for key, want in reference[1].items():
+        assert _same(results[key], want), key
+    assert _same(json.loads(path.read_text()), reference[1][first.key])
+
+
 _CHILD = """
 import json, sys, time
 from kinmix.sweep import Point, run_sweep

@@ -1,0 +1,70 @@
+"""``kinmix simulate``: an unconverged run is flagged (JSON, stderr warnings, exit status 3).
+
+The runs are small (2000 particles) and short: a second or two each.
+"""
+
+import json
+import subprocess
+import sys
+
+from kinmix.commands._common import EXIT_UNCONVERGED
+from support import invoke
+
+#: Fig. 2's mixture at alpha = 0.7 (the convergence benchmark): slow to relax, m1/m2 = 10
+HEAVY = ["--x1", "0.5", "--mass-ratio", "10", "--diameter-ratio", "0.5", "--phi", "0.2", "--alpha", "0.7"]
+#: Fig. 1's mixture: converges within a few hundred collisions per particle
+LIGHT = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
+SHORT = ["simulate", *HEAVY, "--particles", "2000", "--collisions-per-particle", "10", "--workers", "1", "--quiet"]
+LONG = ["simulate", *LIGHT, "--particles", "2000", "--collisions-per-particle", "400", "--replicas", "2",
+        "--workers", "1", "--quiet"]
+PREFIX = "kinmix: warning: "
+
+
+def warning_lines(err: str) -> list[str]:
+    lines = err.splitlines()
+    assert all(line.startswith(PREFIX) for line in lines), err
+    return [line[len(PREFIX):] for line in lines]
+
+
+def test_exit_status_3_is_its_own():
+    assert EXIT_UNCONVERGED == 3
+
+
+def test_too_short_run_is_flagged_in_json_and_on_stderr_exit_3():
+    status, out, err = invoke(*SHORT, "--json")
+    assert status == 3, err
+    assert "Traceback" not in err and "kinmix: error" not in err
+    payload = json.loads(out)  # the result is still printed, whole
+    assert payload["converged"] is False
+    assert payload["warnings"] and all(isinstance(w, str) and w for w in payload["warnings"])
+    assert any("production too short" in w for w in payload["warnings"])
+    # one stderr line per reason, the same text as in the JSON
+    assert warning_lines(err) == payload["warnings"]
+    assert len(payload["warmup"]) == 2 and all(len(w) == 4 for w in payload["warmup"])  # 2 a*, 4 replicas
+    assert payload["eta"] is not None and payload["eta_err"] is not None
+
+
+def test_too_short_run_table_says_not_converged():
+    status, out, err = invoke(*SHORT)
+    assert status == 3, err
+    assert warning_lines(err)
+    assert "NOT CONVERGED" in out.splitlines()[-1]
+    assert out.splitlines()[2].split()[0] == "quantity"  # the table itself is still there
+
+
+def test_converged_run_exits_0_with_no_warnings():
+    status, out, err = invoke(*LONG, "--json")
+    assert status == 0, err
+    assert err == ""
+    payload = json.loads(out)
+    assert payload["converged"] is True and payload["warnings"] == []
+    status, out, err = invoke(*LONG)
+    assert status == 0 and err == "" and "NOT CONVERGED" not in out
+
+
+def test_process_exit_status_is_3():
+    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", *SHORT, "--json"], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert warning_lines(proc.stderr) == json.loads(proc.stdout)["warnings"]
