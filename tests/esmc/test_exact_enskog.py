@@ -1,0 +1,44 @@
+"""The ESMC at alpha = 1 against the exact Enskog shear viscosity.
+
+The reference values are the revised Enskog theory of a binary hard-sphere
+mixture converged in the Sonine order (pykingas, with kinmix's Grundke-Henderson
+contact values injected), shipped in ``tests/data/enskog_reference.json`` with the
+script that made them (``benchmarks/exact_enskog/``). The default estimator
+(steady, a* = 0.05 and 0.1 extrapolated in a*^2) agrees within 2 standard errors
++ 0.3 % for three mixtures: one with m1/m2 = 10, one with phi = 0.3.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from kinmix import Mixture
+from kinmix.esmc import RunConfig, Simulator
+
+pytestmark = pytest.mark.slow
+
+REFERENCE = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference.json").read_text())
+MIXTURES = {m["name"]: m for m in REFERENCE["mixtures"]}
+
+
+def test_the_reference_covers_the_required_mixtures():
+    assert any(m["mass_ratio"] >= 10 for m in MIXTURES.values())
+    assert any(m["phi"] >= 0.25 for m in MIXTURES.values())
+    for m in MIXTURES.values():
+        assert m["truncation_error"] < 1e-4 * m["eta"]  # converged in the Sonine order
+
+
+@pytest.mark.parametrize("name", sorted(MIXTURES))
+def test_elastic_esmc_matches_exact_enskog(name):
+    ref = MIXTURES[name]
+    mix = Mixture.from_ratios(x1=ref["x1"], mass_ratio=ref["mass_ratio"], diameter_ratio=ref["diameter_ratio"],
+                              phi=ref["phi"], alpha=1.0)
+    sim = Simulator(mix)
+    res = sim.run(RunConfig(particles=20000, replicas=4, collisions_per_particle=1000, workers=2, seed=11))
+    assert res.converged, res.warnings
+    for q in ("eta", "eta_k", "eta_c"):
+        est = res.estimates[q]
+        assert abs(est.value - ref[q]) <= 2 * est.err + 0.003 * ref[q], (name, q, est, ref[q])
