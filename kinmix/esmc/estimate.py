@@ -148,6 +148,40 @@ def _combine(values, series) -> tuple[Estimate, float, list]:
     return Estimate(value, err), g, errs
 
 
+def _time_average(obs: dict, w: np.ndarray, q: str) -> tuple[float, np.ndarray]:
+    """One replica's time average of ``q`` and the residual series that carries its error.
+
+    A time average is a ratio of means, ``sum(w y)/sum(w)`` (and eta* is
+    ``<stress>/<a*>``); its error is that of the mean of the linearised residual
+    ``(w/<w>)(y - value)`` (for eta*, ``(w/<w>)(stress - eta a*)/<a*>``), which gives
+    the short samples at segment ends their small weight and removes what the
+    stress and ``a*`` share.
+    """
+    y = _series(obs, q)
+    if q.startswith("eta"):
+        den = _weighted_mean(obs["astar"], w)
+        value = _weighted_mean(y, w) / den
+        return value, (w / w.mean()) * (y - value * obs["astar"]) / den
+    value = _weighted_mean(y, w)
+    return value, (w / w.mean()) * (y - value)
+
+
+def _halves(series: list, value: float):
+    """``((mean, err), (mean, err))`` of the first and second halves of the production."""
+    halves = [(r[:len(r) // 2], r[len(r) // 2:]) for r in series]
+    if min(len(h[0]) for h in halves) < 2:
+        return None
+    out = []
+    for part in (0, 1):
+        parts = [h[part] for h in halves]
+        n = np.array([len(p) for p in parts], dtype=float)
+        g = statistical_inefficiency(parts)
+        mean = value + float(np.sum(n * [np.mean(p) for p in parts]) / n.sum())
+        err = math.sqrt(float(np.sum(n ** 2 * np.array([mean_error(p, g) for p in parts]) ** 2))) / n.sum()
+        out.append((mean, err))
+    return tuple(out)
+
+
 def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables."""
     label = "" if astar is None else f" at a* = {astar:g}"
@@ -178,39 +212,16 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         if min(lengths) < 2:
             estimates[q] = Estimate(None, None)
             continue
-        values, series = [], []
-        for o, w in zip(obs, weights):
-            # a time average is a ratio of means, sum(w y)/sum(w) (and eta* is
-            # <stress>/<a*>); its error is that of the mean of the linearised residual
-            # (w/<w>)(y - value), which gives the short samples at segment ends their
-            # small weight and removes what the stress and a* share
-            y = _series(o, q)
-            if q.startswith("eta"):
-                den = _weighted_mean(o["astar"], w)
-                v = _weighted_mean(y, w) / den
-                r = (w / w.mean()) * (y - v * o["astar"]) / den
-            else:
-                v = _weighted_mean(y, w)
-                r = (w / w.mean()) * (y - v)
-            values.append(v)
-            series.append(r)
+        values, series = zip(*(_time_average(o, w, q) for o, w in zip(obs, weights)))
         est, g, errs = _combine(values, series)
         estimates[q] = est
         if q not in FOLLOWED or not est.err:
             continue
         if sum(lengths) < MIN_LENGTH_OVER_G * g:
             short.append(f"{q} ({sum(lengths)} samples, g = {g:.1f})")
-        halves = [(r[:len(r) // 2], r[len(r) // 2:]) for r in series]
-        if min(len(h[0]) for h in halves) >= 2:
-            means = []
-            for part in (0, 1):
-                parts = [h[part] for h in halves]
-                n = np.array([len(p) for p in parts], dtype=float)
-                gp = statistical_inefficiency(parts)
-                m = est.value + float(np.sum(n * [np.mean(p) for p in parts]) / n.sum())
-                e = math.sqrt(float(np.sum(n ** 2 * np.array([mean_error(p, gp) for p in parts]) ** 2))) / n.sum()
-                means.append((m, e))
-            (m1, e1), (m2, e2) = means
+        halves = _halves(series, est.value)
+        if halves is not None:
+            (m1, e1), (m2, e2) = halves
             if math.hypot(e1, e2) > 0 and abs(m1 - m2) > DRIFT_Z * math.hypot(e1, e2):
                 drift.append(f"{q} ({m1:.4g} then {m2:.4g})")
         if len(values) >= 2 and all(e > 0 for e in errs):
