@@ -104,16 +104,21 @@ def test_elastic_single_species_viscosity_near_enskog():
     assert est.err < 0.015 * gdh
 
 
-def test_fig1_mixture_within_five_percent_of_gdh():
+def test_fig1_mixture_at_default_settings_is_converged_and_near_gdh():
+    """The default run converges; GDH (first Sonine) within 2 % + 2 sigma.
+
+    2 % is the physics, not the statistics: at alpha = 1 the first Sonine value of
+    this mixture is 1.7 % below the exact Enskog one (tests/data/enskog_reference.json,
+    mixture A); the simulation's own accuracy is tested against exact Enskog
+    (test_exact_enskog.py) and in dt (test_accuracy.py)."""
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
-    result = Simulator(mix, theories=["gdh", "sm"]).run(
-        RunConfig(particles=6000, replicas=4, seed=1, protocol="steady", shear_rates=(0.05, 0.1, 0.15),
-                  collisions_per_particle=120, workers=2))
+    result = Simulator(mix, theories=["gdh", "sm"]).run(RunConfig(workers=2, seed=1))
+    assert result.converged, result.warnings
     gdh = result.theories["gdh"]
     est = result.estimates
-    assert abs(est["eta"].value / gdh["eta"] - 1) < 0.05, est["eta"]
-    assert abs(est["eta_c"].value / gdh["eta_c"] - 1) < 0.05 + 3 * est["eta_c"].err / gdh["eta_c"]
-    assert est["eta"].err < 0.03 * gdh["eta"]
+    for q in ("eta", "eta_k", "eta_c"):
+        assert abs(est[q].value / gdh[q] - 1) < 0.02 + 2 * est[q].err / gdh[q], (q, est[q], gdh[q])
+    assert est["eta"].err < 0.012 * gdh["eta"]
 
 
 def test_results_do_not_depend_on_the_number_of_workers():
@@ -132,6 +137,8 @@ def test_extreme_mass_ratios_run_and_are_finite():
                                            shear_rates=(0.1,), collisions_per_particle=10, warmup=2))
         for q in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta"):
             assert math.isfinite(res.estimates[q].value)
+        # ten collisions per particle: finite, and said to be far too short
+        assert not res.converged and any("production too short" in w for w in res.warnings)
 
 
 @pytest.mark.parametrize("kwargs, field", [
