@@ -1,8 +1,9 @@
 """Exact (revised) Enskog shear viscosities of elastic binary hard-sphere mixtures, d = 3.
 
 Writes ``tests/data/enskog_reference.json``: eta*, eta_k*, eta_c* at Sonine orders N = 1..NMAX for the
-benchmark mixtures A, B, C, in kinmix's units (eta* = nu eta / (n T), nu = sqrt(pi) n sigma_12^2 sqrt(2T/m_12)),
-with kinmix's Grundke-Henderson contact values chi_ij.
+benchmark mixtures A, B, C and D (D: the single-species limit, two identical species), in kinmix's units
+(eta* = nu eta / (n T), nu = sqrt(pi) n sigma_12^2 sqrt(2T/m_12)), with kinmix's Grundke-Henderson contact
+values chi_ij.
 
 Method
 ------
@@ -51,7 +52,9 @@ MIXTURES = [  # name, x1, m1/m2, sigma1/sigma2, phi (exact rationals)
     ("A", Fr(1, 2), Fr(4), Fr(2), Fr(1, 10)),
     ("B", Fr(1, 2), Fr(10), Fr(1, 2), Fr(1, 5)),
     ("C", Fr(3, 10), Fr(2), Fr(3, 2), Fr(3, 10)),
+    ("D", Fr(1, 2), Fr(1), Fr(1), Fr(1, 5)),      # single-species limit: species 1 = species 2
 ]
+F_INF = 1.016034                 # converged dilute Sonine factor eta/eta_[1] (Pekeris-Alterman 1957)
 REFERENCE_A_N4 = 0.8593          # known exact-Enskog value of mixture A at Sonine order 4
 K_B_CPP = 1.38064852e-23         # BOLTZMANN in pykingas' cpp/global_params.h (CODATA 2014)
 
@@ -222,6 +225,47 @@ def orders_table(x1, mr, dr, phi, nmax, chi):
     return {N: ret_viscosity(x1, mr, dr, phi, N, chi) for N in range(1, nmax + 1)}
 
 
+def single_species_closed_form(phi, f):
+    """Single-component Enskog (Chapman-Cowling 16.41, kinmix units) with the Carnahan-Starling chi.
+
+    eta*   = (5/8) f (1 + 8 phi chi/5)^2/chi + 96 phi^2 chi/(5 pi)
+    eta_k* = (5/8) f (1 + 8 phi chi/5)/chi          (b is proportional to K' = 1 + 8 phi chi/5)
+    f = eta_dilute/eta_dilute[first Sonine]; the eta'' term (96/(5 pi)) is exact at every order.
+    """
+    phi = _mpf(phi)
+    chi = (1 - phi / 2) / (1 - phi) ** 3
+    k = 1 + 8 * phi * chi / 5
+    eta_k = mp.mpf(5) / 8 * f * k / chi
+    eta = eta_k * k + 96 * phi**2 * chi / (5 * mp.pi)
+    return {"eta": float(eta), "eta_k": float(eta_k), "eta_c": float(eta - eta_k)}, float(chi)
+
+
+def single_species_limit_checks(phi, table, chi, nmax):
+    """Mixture D (two identical species) against the single-component closed form, order by order."""
+    # dilute Sonine factors at phi = 0 exactly (chi = 1, n = 0): eta*_dilute(N = 1) = 5/8
+    dil = orders_table(Fr(1, 2), Fr(1), Fr(1), Fr(0), nmax, [[1, 1], [1, 1]])
+    f0 = {N: mp.mpf(r["eta"]) * 8 / 5 for N, r in dil.items()}
+    by_order, worst = {}, 0.0
+    for N, r in table.items():
+        cf, chi_cs = single_species_closed_form(phi, f0[N])
+        by_order[str(N)] = {"f_N_dilute": float(f0[N]), **{q: [r[q], cf[q]] for q in ("eta", "eta_k", "eta_c")}}
+        worst = max(worst, *(abs(r[q] / cf[q] - 1) for q in ("eta", "eta_k", "eta_c")))
+    conv, _ = single_species_closed_form(phi, mp.mpf(F_INF))
+    top = table[nmax]
+    return {
+        "formula": "eta*_N = (5/8) f_N (1 + 8 phi chi/5)^2/chi + 96 phi^2 chi/(5 pi); "
+                   "eta_k*_N = (5/8) f_N (1 + 8 phi chi/5)/chi; chi = (1 - phi/2)/(1 - phi)^3 (Carnahan-Starling)",
+        "chi_CS": chi_cs,
+        "chi_rel_diff_kinmix_vs_CS": max(abs(chi[i][j] / chi_cs - 1) for i in range(2) for j in range(2)),
+        "by_order": by_order,
+        "by_order_layout": "[this mixture's exact value, closed form with the dilute f_N at phi = 0]",
+        "by_order_max_rel_diff": worst,
+        "f_inf": F_INF,
+        "converged_closed_form_f_inf": conv,
+        "converged_rel_diff_N{}_vs_f_inf".format(nmax): {q: top[q] / conv[q] - 1 for q in ("eta", "eta_k", "eta_c")},
+    }
+
+
 def single_species_checks(nmax, kinmix_python):
     """x1 -> identical species: dilute Sonine factors and the dense closed form (CS chi)."""
     dil = orders_table(Fr(1, 2), Fr(1), Fr(1), Fr(1, 10**12), nmax, gh_chi(Fr(1, 2), 1, 1, Fr(1, 10**12)))
@@ -291,6 +335,8 @@ def main(argv=None):
         }
         if name == "A":
             entry["checks"]["reference_N4"] = [REFERENCE_A_N4, table[4]["eta"]]
+        if mr == 1 and dr == 1:
+            entry["checks"]["single_component_closed_form"] = single_species_limit_checks(phi, table, chi, args.nmax)
         mixtures.append(entry)
         print(f"{name}: " + "  ".join(f"N={N}:{r['eta']:.7f}" for N, r in table.items()), file=sys.stderr)
 

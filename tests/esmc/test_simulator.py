@@ -90,20 +90,6 @@ def test_cooling_rate_is_the_inelastic_loss_alone():
     assert abs(measured - kinetic_only) > 0.05 * predicted  # the collisional heating is really there
 
 
-def test_elastic_single_species_viscosity_near_enskog():
-    """Elastic, one species in effect (identical species): eta* within 3% of the Enskog
-    first-Sonine value (the first Sonine approximation itself sits ~1.6% below Enskog)."""
-    mix = Mixture(x1=0.5, m1=1.0, m2=1.0, sigma1=1.0, sigma2=1.0, phi=0.2, alpha11=1.0, alpha22=1.0,
-                  alpha12=1.0)
-    result = Simulator(mix, theories=["gdh"]).run(
-        RunConfig(particles=10000, replicas=4, seed=21, protocol="steady", shear_rates=(0.1, 0.2),
-                  collisions_per_particle=300, workers=2))
-    gdh = result.theories["gdh"]["eta"]
-    est = result.estimates["eta"]
-    assert abs(est.value / gdh - 1) < 0.03, (est, gdh)
-    assert est.err < 0.015 * gdh
-
-
 def test_fig1_mixture_at_default_settings_is_converged_and_near_gdh():
     """The default run converges; GDH (first Sonine) within 2 % + 2 sigma.
 

@@ -1,4 +1,4 @@
-"""One test per erratum of shared/ERRATA.md that concerns the theory side.
+"""One test per erratum of docs/errata.md that concerns the theory side.
 
 Each shows that kinmix follows the corrected formula AND that the paper's
 transcription would fail the same check (so the test could fail).  Items 2, 6
