@@ -2,11 +2,12 @@
 
 Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
 
-* **Warm-up from the data.** In each replica the start of the production part is
-  the latest of the starts that :func:`~kinmix.esmc.timeseries.detect_equilibration`
-  finds for the observables in :data:`FOLLOWED` (never before ``min_warmup``), so it
-  follows the slowest relaxation -- the temperature ratio at large mass ratios, the
-  kinetic stress of heavy species.
+* **Warm-up from the data.** The production part, common to the replicas, starts
+  after at least :data:`WARMUP_G` statistical inefficiencies of the slowest
+  observable in :data:`FOLLOWED` (never before ``min_warmup``), and after the
+  relaxation that :func:`~kinmix.esmc.timeseries.detect_equilibration` finds on the
+  replica average of each of them -- so it follows the slowest relaxation: the
+  temperature ratio at large mass ratios, the kinetic stress of heavy species.
 * **Errors from the correlations.** Per replica the time-weighted mean and its
   error ``sqrt(C(0) g/(N - g))``, with the statistical inefficiency ``g`` pooled over
   the replicas and summed over Sokal's window ``M``; the replicas are combined with weights ``N_r``. With two or more
@@ -18,8 +19,7 @@ Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
 * **Checks.** A result is flagged (a warning line each, see :func:`steady`) when a
   replica's production part is shorter than :data:`MIN_PRODUCTION_SAMPLES`, when the
   pooled production is shorter than :data:`MIN_LENGTH_OVER_G` statistical
-  inefficiencies, when the equilibration search ends at half the run, when the two
-  halves of the production differ by more than :data:`DRIFT_Z` errors, or when the
+  inefficiencies, when the two halves of the production differ by more than :data:`DRIFT_Z` errors, or when the
   replicas disagree beyond their errors (chi-square p < :data:`REPLICA_P`).
 
 Several steady shear rates are extrapolated in ``a*^2 -> 0`` by weighted least
@@ -43,6 +43,9 @@ TRANSIENT_SKIP = 0.25
 QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
 #: the observables whose relaxation sets the warm-up (the slowest of them wins)
 FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
+#: the warm-up spans at least this many statistical inefficiencies of the slowest observable
+#: (about 6 exponential relaxation times: the initial deviation decays to 0.25 %)
+WARMUP_G = 3.0
 #: a replica's production part must have at least this many samples
 MIN_PRODUCTION_SAMPLES = 100
 #: the pooled production must span this many statistical inefficiencies
@@ -114,18 +117,34 @@ class SteadyRate:
     warnings: tuple
 
 
-def _equilibration(obs: dict, cpp: np.ndarray, min_warmup: float) -> tuple[int, list]:
-    start = int(np.searchsorted(cpp, min_warmup, side="right"))
-    t0, edges = start, []
+def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
+    """The first production sample, common to all replicas.
+
+    At least ``WARMUP_G`` statistical inefficiencies of the slowest followed
+    observable (the relaxation from the initial state decays like its slowest
+    correlation), and beyond the end of the relaxation that
+    :func:`~kinmix.esmc.timeseries.detect_equilibration` finds on the replica average
+    of each (the replicas start alike, so their mean shows the relaxation with the
+    noise reduced). A start chosen replica by replica, at the maximum of the
+    effective sample count, followed each replica's own fluctuations: measured on
+    200 runs at m1/m2 = 10, the values then scattered 1.12x their errors (1.01x
+    with this rule; docs/simulation.md, "Errors").
+    """
+    n = min(len(c) for c in cpps)
+    start = max(int(np.searchsorted(c, min_warmup, side="right")) for c in cpps)
+    series = {}
     for q in FOLLOWED:
-        y = _series(obs, q)
-        if not np.all(np.isfinite(y[start:])):
-            continue
-        t, at_edge = detect_equilibration(y, start)
-        t0 = max(t0, t)
-        if at_edge:
-            edges.append(q)
-    return t0, edges
+        ys = [_series(o, q)[:n] for o in observables]
+        if all(np.all(np.isfinite(y[start:])) for y in ys):
+            series[q] = ys
+    # the relaxation from the initial state decays like the slowest correlation:
+    # discard at least WARMUP_G statistical inefficiencies of it (measured on the
+    # second half of the run)
+    g_slow = max([statistical_inefficiency([y[n // 2:] for y in ys]) for ys in series.values()], default=1.0)
+    t0 = max(start, int(math.ceil(WARMUP_G * g_slow)))
+    for ys in series.values():
+        t0 = max(t0, detect_equilibration(np.mean(ys, axis=0), min(t0, n // 2)))
+    return t0
 
 
 def _combine(values, series) -> tuple[Estimate, float, list]:
@@ -185,21 +204,13 @@ def _halves(series: list, value: float):
 def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables."""
     label = "" if astar is None else f" at a* = {astar:g}"
-    obs, weights, t0s, edges = [], [], [], []
-    for table in tables:
-        o = sample_observables(table, dim)
-        t0, e = _equilibration(o, table[:, COL["cpp"]], min_warmup)
-        t0s.append(t0)
-        edges.append(set(e))
-        obs.append({k: v[t0:] for k, v in o.items()})
-        weights.append(table[t0:, COL["duration"]])
-    warmup = tuple(float(t[t0 - 1, COL["cpp"]]) if t0 > 0 else 0.0 for t, t0 in zip(tables, t0s))
+    full = [sample_observables(table, dim) for table in tables]
+    t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup)
+    obs = [{k: v[t0:] for k, v in o.items()} for o in full]
+    weights = [table[t0:, COL["duration"]] for table in tables]
+    warmup = tuple(float(t[t0 - 1, COL["cpp"]]) if t0 > 0 else 0.0 for t in tables)
     lengths = [len(w) for w in weights]
     warnings = []
-    if len(edges) >= 2 and all(edges):
-        names = sorted(set().union(*edges))
-        warnings.append(f"not steady{label}: {', '.join(names)} still relaxing at half the run in every "
-                        "replica (run longer)")
     if min(lengths) < MIN_PRODUCTION_SAMPLES:
         warnings.append(f"production too short{label}: {min(lengths)} samples after the warm-up in a replica, "
                         f"need >= {MIN_PRODUCTION_SAMPLES} (run longer)")

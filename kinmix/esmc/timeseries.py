@@ -14,7 +14,11 @@ lines of numpy (see ``ARCHITECTURE.md`` for why no library is imported for them)
 
 The variance of a mean of ``N`` correlated samples is ``C(0) g / (N - g)``: the
 ``N - g`` undoes, to first order, the bias of ``C(0)`` measured about the sample
-mean.
+mean. The windowed sum itself is left uncorrected for that mean: a first-order
+correction (``g / (1 - (2M - g)/N)``) was measured and dropped -- it made the ESMC's
+errors 4 % more conservative where they already were (Fig. 1 mixture) while
+helping only runs near the shortest length the checks accept (docs/simulation.md,
+"Errors").
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ import numpy as np
 WINDOW_C = 5.0
 #: the smallest statistical inefficiency reported (anticorrelated series have g < 1)
 G_FLOOR = 0.05
+#: the earliest start whose effective sample count is within this fraction of the best
+EQUILIBRATION_TOLERANCE = 0.25
 #: candidate starts tried by :func:`detect_equilibration`
 EQUILIBRATION_GRID = 24
 
@@ -38,14 +44,8 @@ def _autocovariance_sums(x: np.ndarray) -> np.ndarray:
     return np.fft.irfft(f * np.conj(f), size)[:n]
 
 
-def _windowed(rho: np.ndarray, length: float, window: int | None = None) -> tuple[float, int]:
-    """``(g, M)``: ``g = 1 + 2 sum_{t=1}^{M} rho(t)`` with Sokal's window ``M`` (or ``window``).
-
-    Measured about the sample mean of ``N = length`` samples, ``C(t)`` is low by about
-    ``C(0) g/N`` at every lag and ``C(0)`` by the same amount, so the windowed sum
-    comes out low by ``(2M - g) g/N``; ``g / (1 - (2M - g)/N)`` undoes it to first
-    order (tests/esmc/test_timeseries.py measures what remains).
-    """
+def _windowed(rho: np.ndarray, window: int | None = None) -> tuple[float, int]:
+    """``(g, M)``: ``g = 1 + 2 sum_{t=1}^{M} rho(t)`` with Sokal's window ``M`` (or ``window``)."""
     g = 2.0 * np.cumsum(rho) - 1.0
     if window is None:
         lags = np.arange(len(rho))
@@ -53,8 +53,7 @@ def _windowed(rho: np.ndarray, length: float, window: int | None = None) -> tupl
         m = int(np.argmin(inside)) if not inside.all() else len(rho) - 1
     else:
         m = min(int(window), len(rho) - 1)
-    shrink = max(0.5, 1.0 - (2.0 * m - g[m]) / length)
-    return float(max(G_FLOOR, g[m] / shrink)), m
+    return float(max(G_FLOOR, g[m])), m
 
 
 def statistical_inefficiency(series, window: int | None = None, with_window: bool = False):
@@ -75,7 +74,7 @@ def statistical_inefficiency(series, window: int | None = None, with_window: boo
         total[:len(s)] += _autocovariance_sums(s)
     if not total[0] > 0.0:
         return (1.0, 0) if with_window else 1.0
-    g, m = _windowed(total / total[0], sum(len(s) for s in series) / len(series), window)
+    g, m = _windowed(total / total[0], window)
     return (g, m) if with_window else g
 
 
@@ -89,21 +88,25 @@ def mean_error(series, g: float) -> float:
     return float(np.sqrt(c0 * g / max(n - g, 1.0)))
 
 
-def detect_equilibration(series, start: int = 0) -> tuple[int, bool]:
-    """``(t0, at_edge)``: the start maximising ``(N - t0)/g(t0)``, searched in ``[start, N/2]``.
+def detect_equilibration(series, start: int = 0) -> int:
+    """``t0``: where the relaxation ends, searched in ``[start, N/2]``.
 
-    ``at_edge`` is true when the best start is the last one tried (half the series):
-    the series is still relaxing, or too short to tell.
+    ``Neff(t) = (N - t)/g(t)`` is the number of effectively independent samples left
+    after discarding ``t`` (Chodera 2016, as ``pymbar.timeseries``, maximises it). Once the relaxation is over
+    ``Neff`` is flat but noisy, and its maximum lands wherever the noise puts it --
+    late in the run, where the start then follows the series' own fluctuations (on
+    ESMC runs this made the values scatter 11 % more than their errors). kinmix takes
+    the earliest start whose ``Neff`` is within :data:`EQUILIBRATION_TOLERANCE` of
+    the maximum: the end of the relaxation, not the noise's choice. (A series still
+    relaxing at half its length is caught by the drift test of
+    :func:`kinmix.esmc.estimate.steady`, not here.)
     """
     x = np.asarray(series, dtype=float)
     n = len(x)
     stop = max(start, n // 2)
     if n - start < 4:
-        return start, True
+        return start
     candidates = np.unique(np.linspace(start, stop, EQUILIBRATION_GRID).astype(int))
-    best, best_neff = start, -1.0
-    for t in candidates:
-        neff = (n - t) / statistical_inefficiency(x[t:])
-        if neff > best_neff:
-            best, best_neff = int(t), neff
-    return best, bool(len(candidates) > 1 and best == candidates[-1])
+    neff = np.array([(n - t) / statistical_inefficiency(x[t:]) for t in candidates])
+    first = int(np.argmax(neff >= (1.0 - EQUILIBRATION_TOLERANCE) * neff.max()))
+    return int(candidates[first])

@@ -25,20 +25,20 @@ def ar1(phi, n, rng, burn=1000):
 def test_statistical_inefficiency_of_ar1_is_exact_on_average(phi):
     rng = np.random.default_rng(1)
     exact = (1 + phi) / (1 - phi)
-    # 100 series of 200 g each (at least 2000 samples): the mean estimate is at most 3 %
-    # low and 10 % high (the first-order mean correction errs on the safe side)
+    # 100 series of 200 g each (at least 2000 samples): the mean estimate within 3 %
     n = max(2000, int(200 * exact))
     est = [statistical_inefficiency(ar1(phi, n, rng)) for _ in range(100)]
-    assert 0.97 * exact <= np.mean(est) <= 1.10 * exact
+    assert np.mean(est) == pytest.approx(exact, rel=0.03)
 
 
-def test_short_series_are_corrected_for_the_mean():
-    """At 100 g per series the plain windowed sum is 10 % low; the corrected one is not low."""
+def test_short_series_are_a_little_low():
+    """At 100 g per series the windowed sum is ~4 % low (the mean was subtracted); the
+    ESMC's checks ask for >= 50 g pooled, and its calibration test measures the rest."""
     rng = np.random.default_rng(2)
     phi = 0.9
     exact = (1 + phi) / (1 - phi)
     est = [statistical_inefficiency(ar1(phi, int(100 * exact), rng)) for _ in range(200)]
-    assert 0.97 * exact <= np.mean(est) <= 1.12 * exact
+    assert 0.92 * exact <= np.mean(est) <= exact
 
 
 def test_mean_error_is_calibrated_on_ar1():
@@ -47,7 +47,7 @@ def test_mean_error_is_calibrated_on_ar1():
     g_exact = (1 + phi) / (1 - phi)
     means, errs = [], []
     for _ in range(400):
-        x = ar1(phi, 60 * int(g_exact), rng)
+        x = ar1(phi, 150 * int(g_exact), rng)
         means.append(x.mean())
         errs.append(mean_error(x, statistical_inefficiency(x)))
     ratio = np.std(means, ddof=1) / np.mean(errs)
@@ -67,14 +67,6 @@ def test_equilibration_detection_finds_an_initial_transient():
     rng = np.random.default_rng(5)
     x = ar1(0.8, 4000, rng)
     x[:400] += np.linspace(20.0, 0.0, 400)  # a relaxation over the first 10 %
-    t0, at_edge = detect_equilibration(x)
-    assert 300 <= t0 <= 800 and not at_edge
-    stationary, at_edge = detect_equilibration(ar1(0.8, 4000, rng))
-    assert stationary <= 400 and not at_edge
-
-
-def test_a_series_still_relaxing_is_at_the_edge():
-    rng = np.random.default_rng(6)
-    x = ar1(0.5, 1000, rng) + np.linspace(30.0, 0.0, 1000)
-    t0, at_edge = detect_equilibration(x)
-    assert at_edge and t0 == 500
+    assert 300 <= detect_equilibration(x) <= 800
+    # a stationary series: the earliest start within 25 % of the best, not the noise's pick
+    assert detect_equilibration(ar1(0.8, 4000, rng)) <= 400
