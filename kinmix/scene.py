@@ -67,7 +67,7 @@ MIN_PER_SPECIES = 100
 
 #: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
 SIMULATION_DEFAULTS = {"enabled": True, "protocol": "steady", "particles": 20000, "replicas": 4, "seed": 0,
-                       "shear_rates": [0.05, 0.1], "collisions_per_particle": 200.0}
+                       "shear_rates": [0.05, 0.1], "collisions_per_particle": 500.0}
 
 TOP_KEYS = ("name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
             "outputs", "quick")

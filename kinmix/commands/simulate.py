@@ -27,8 +27,8 @@ def add_arguments(parser) -> None:
     run.add_argument("--shear-rate", dest="shear_rates", action="append", metavar="A",
                      help="reduced shear rate a*; repeatable for steady (default 0.05 and 0.1); the initial a* "
                           "for transient (default 0.2); 0 runs the unsheared state")
-    run.add_argument("--collisions-per-particle", default="200", metavar="C",
-                     help="run length per replica and shear rate (default 200)")
+    run.add_argument("--collisions-per-particle", default="500", metavar="C",
+                     help="run length per replica and shear rate (default 500)")
     run.add_argument("--warmup", default=None, metavar="C", help="collisions per particle discarded (steady)")
     run.add_argument("--time-step", default="0.02", metavar="F", help="time step / shortest mean free time")
     run.add_argument("--sample-every", default="0.5", metavar="C", help="collisions per particle per sample")

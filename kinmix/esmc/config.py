@@ -83,7 +83,7 @@ class RunConfig:
     seed: int = attrs.field(default=0, validator=_int_at_least(0, "an integer >= 0"))
     protocol: str = attrs.field(default="steady", validator=_protocol)
     shear_rates: tuple = attrs.field(default=(0.05, 0.1), converter=_shear_rates)
-    collisions_per_particle: float = attrs.field(default=200.0, validator=_finite_positive)
+    collisions_per_particle: float = attrs.field(default=500.0, validator=_finite_positive)
     warmup: float = attrs.field(default=None)
     time_step: float = attrs.field(default=0.02, validator=_finite_positive)
     sample_every: float = attrs.field(default=0.5, validator=_finite_positive)
