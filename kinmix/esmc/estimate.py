@@ -127,7 +127,7 @@ def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
     of each (the replicas start alike, so their mean shows the relaxation with the
     noise reduced). A start chosen replica by replica, at the maximum of the
     effective sample count, followed each replica's own fluctuations: measured on
-    200 runs at m1/m2 = 10, the values then scattered 1.12x their errors (1.01x
+    200 runs at m1/m2 = 10, the values then scattered 1.12x their errors (1.08x
     with this rule; docs/simulation.md, "Errors").
     """
     n = min(len(c) for c in cpps)
