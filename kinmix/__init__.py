@@ -8,7 +8,7 @@ from .errors import ParameterError, PhysicsWarning, SimulationError
 from .mixture import Mixture
 from .theory import evaluate, zeroth_order
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
 
 __all__ = ["Mixture", "evaluate", "zeroth_order", "ParameterError", "PhysicsWarning", "SimulationError",
            "__version__"]
