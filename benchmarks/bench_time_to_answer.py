@@ -1,7 +1,7 @@
 """Core-seconds to a 1 % error on eta* and eta_c*: kinmix's default estimator against the plain baseline.
 
-Both measured in one run on the Fig. 1 mixture (x1 = 1/2, m1/m2 = 4, sigma1/sigma2 = 2,
-phi = 0.1, alpha = 0.8), N = 2e4, dt = 0.02 of the shortest mean free time:
+Both measured in one run, per mixture (:data:`MIXTURES`: a point of each figure and
+two stiff ones), N = 2e4, dt = 0.02 of the shortest mean free time:
 
 * **plain**: :mod:`plain_esmc` -- an O(N)-per-step numba ESMC, the paper's transient
   protocol from a0* = 0.4, per-replica fit c0 + c2 a*^2, 200 collisions per particle;
@@ -10,7 +10,7 @@ phi = 0.1, alpha = 0.8), N = 2e4, dt = 0.02 of the shortest mean free time:
   a* = 0.05 and 0.1 extrapolated, 4 replicas x 500 collisions per particle); core-s
   to 1 % = (CPU s of the run) x (reported calibrated error / (0.01 value))^2.
 
-    python benchmarks/bench_time_to_answer.py [--replicas 12]
+    python benchmarks/bench_time_to_answer.py [--replicas 12] [--mixtures fig1,fig2|all]
 
 The ratio plain / kinmix is the figure of the ESMC speed goal (30x).
 """
@@ -30,10 +30,20 @@ from kinmix import Mixture  # noqa: E402
 from kinmix.esmc import RunConfig, Simulator  # noqa: E402
 
 QUANTITIES = ("eta", "eta_c")
+#: the five figure mixtures (a representative point of each) and two stiff ones
+MIXTURES = {
+    "fig1": dict(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8),
+    "fig2": dict(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=0.7),
+    "fig3": dict(x1=0.5, mass_ratio=10, diameter_ratio=2, phi=0.25, alpha=0.5),
+    "fig4": dict(x1=0.5, mass_ratio=4, diameter_ratio=1, phi=0.3, alpha=0.8),
+    "fig5": dict(x1=0.5, mass_ratio=10, diameter_ratio=1, phi=0.1, alpha=0.7),
+    "mass-ratio-50": dict(x1=0.5, mass_ratio=50, diameter_ratio=1, phi=0.1, alpha=0.8),
+    "phi-0.4": dict(x1=0.5, mass_ratio=4, diameter_ratio=1, phi=0.4, alpha=0.8),
+}
 
 
-def kinmix_core_seconds(seed: int = 0) -> dict:
-    sim = Simulator(Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8))
+def kinmix_core_seconds(mixture: dict, seed: int = 0) -> dict:
+    sim = Simulator(Mixture.from_ratios(**mixture))
     sim.run(RunConfig(particles=2000, replicas=1, collisions_per_particle=5, shear_rates=(0.1,)))  # compile
     cpu = time.process_time()
     res = sim.run(RunConfig(particles=20000, workers=1, seed=seed))
@@ -48,20 +58,22 @@ def kinmix_core_seconds(seed: int = 0) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--replicas", type=int, default=12, help="plain transient replicas (default 12)")
+    ap.add_argument("--mixtures", default="fig1", help="comma-separated, of: " + ", ".join(MIXTURES) + " or all")
     args = ap.parse_args()
-    plain = P.time_to_error(P.FIG1, quantity=QUANTITIES, N=20000, a0=0.4, cpp=200.0, dt=0.02,
-                            replicas=args.replicas, seed=1000)
-    mine = kinmix_core_seconds()
-    print(f"plain : {plain['collisions_per_cpu_s']:.3g} accepted collisions per CPU s, "
-          f"{plain['cpu_per_replica_s']:.1f} CPU s per replica, {plain['replicas']} replicas")
-    print(f"kinmix: {mine['collisions'] / mine['cpu_s']:.3g} accepted collisions per CPU s end to end, "
-          f"{mine['cpu_s']:.1f} CPU s, converged={mine['converged']}")
-    print("| quantity | plain: value, core-s to 1 % | kinmix: value +- err, core-s to 1 % | plain / kinmix |")
-    print("|---|---|---|---|")
-    for q in QUANTITIES:
-        p, k = plain[q], mine[q]
-        print(f"| {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {k['value']:.4f} +- {k['err']:.4f}, "
-              f"{k['core_s']:.1f} | {p['core_s'] / k['core_s']:.2f}x |")
+    names = list(MIXTURES) if args.mixtures == "all" else args.mixtures.split(",")
+    print("| mixture | quantity | plain: value, core-s to 1 % | kinmix: value +- err, core-s to 1 % | plain / kinmix |")
+    print("|---|---|---|---|---|")
+    for name in names:
+        plain = P.time_to_error(MIXTURES[name], quantity=QUANTITIES, N=20000, a0=0.4, cpp=200.0, dt=0.02,
+                                replicas=args.replicas, seed=1000)
+        mine = kinmix_core_seconds(MIXTURES[name])
+        for q in QUANTITIES:
+            p, k = plain[q], mine[q]
+            print(f"| {name} | {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {k['value']:.4f} +- {k['err']:.4f}, "
+                  f"{k['core_s']:.1f}{'' if mine['converged'] else ' (NOT CONVERGED)'} | "
+                  f"{p['core_s'] / k['core_s']:.2f}x |")
+        print(f"|  | throughput | {plain['collisions_per_cpu_s']:.3g} /CPU s | "
+              f"{mine['collisions'] / mine['cpu_s']:.3g} /CPU s end to end | |", flush=True)
 
 
 if __name__ == "__main__":
