@@ -115,7 +115,7 @@ def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, tra
 
 def _compile_kernels(sim, protocols, steady_rates, transient_rate):
     """One tiny run per protocol, so that no timed run pays for numba's compilation."""
-    from .esmc.config import MIN_PER_SPECIES
+    from .limits import MIN_PER_SPECIES
 
     x1 = float(sim.mixture.x1)
     n = int(math.ceil(MIN_PER_SPECIES / min(x1, 1 - x1))) + 2

@@ -31,6 +31,7 @@ from pathlib import Path
 import attrs
 
 from .errors import ParameterError
+from .limits import MAX_PARTICLES, MAX_REPLICAS, MIN_PER_SPECIES
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -63,7 +64,6 @@ MAX_LIST = 200
 MAX_THEORY_POINTS = 20000
 MAX_SIMULATION_POINTS = 500
 MAX_TEXT = 2000
-MIN_PER_SPECIES = 100
 
 #: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
 SIMULATION_DEFAULTS = {"enabled": True, "protocol": "steady", "particles": 20000, "replicas": 4, "seed": 0,
@@ -392,11 +392,11 @@ def _validate_simulation(path, table, partial=False) -> dict:
     if "protocol" in table:
         out["protocol"] = _choice(j("protocol"), table["protocol"], PROTOCOLS)
     if "particles" in table:
-        out["particles"] = _integer(j("particles"), table["particles"], 2 * MIN_PER_SPECIES, 5_000_000)
+        out["particles"] = _integer(j("particles"), table["particles"], 2 * MIN_PER_SPECIES, MAX_PARTICLES)
     if "replicas" in table:
-        out["replicas"] = _integer(j("replicas"), table["replicas"], 1, 1000)
+        out["replicas"] = _integer(j("replicas"), table["replicas"], 1, MAX_REPLICAS)
     if "reference_replicas" in table:
-        out["reference_replicas"] = _integer(j("reference_replicas"), table["reference_replicas"], 1, 1000)
+        out["reference_replicas"] = _integer(j("reference_replicas"), table["reference_replicas"], 1, MAX_REPLICAS)
     if "seed" in table:
         out["seed"] = _integer(j("seed"), table["seed"], 0, 2**32 - 1)
     if "shear_rates" in table:

@@ -102,6 +102,7 @@ def run(args) -> int:
         from ..esmc import checkpoint as ckpt
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
     config.species_counts(float(mixture.x1))
+    config.check_fits_in_memory(mixture.dim)
 
     stop = _common.StopFlag()
     previous = stop.install()

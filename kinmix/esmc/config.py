@@ -11,15 +11,17 @@ import math
 import attrs
 
 from ..errors import ParameterError
+from ..limits import MAX_PARTICLES, MAX_REPLICAS, MEMORY_FRACTION, MIN_PER_SPECIES, available_memory_bytes
 
 PROTOCOLS = ("transient", "steady")
-MIN_PER_SPECIES = 100
 
 
-def _int_at_least(minimum, allowed=None):
+def _int_at_least(minimum, allowed=None, maximum=None):
     def check(instance, attribute, value):
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise ParameterError(attribute.name, value, allowed or f"an integer >= {minimum}")
+        if (isinstance(value, bool) or not isinstance(value, int) or value < minimum
+                or (maximum is not None and value > maximum)):
+            default = f"an integer in [{minimum}, {maximum}]" if maximum is not None else f"an integer >= {minimum}"
+            raise ParameterError(attribute.name, value, allowed or default)
     return check
 
 
@@ -53,7 +55,7 @@ class RunConfig:
     ----------
     particles : int
         Total number of simulated particles ``N = N1 + N2`` (``N1 = round(x1 N)``),
-        at least 100 of each species.
+        at least 100 of each species, at most 5e6 (:mod:`kinmix.limits`).
     replicas : int
         Independent replicas (each with its own random stream).
     seed : int
@@ -78,8 +80,8 @@ class RunConfig:
         Replicas run concurrently (threads; results do not depend on it).
     """
 
-    particles: int = attrs.field(default=20000, validator=_int_at_least(2 * MIN_PER_SPECIES))
-    replicas: int = attrs.field(default=4, validator=_int_at_least(1))
+    particles: int = attrs.field(default=20000, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
+    replicas: int = attrs.field(default=4, validator=_int_at_least(1, maximum=MAX_REPLICAS))
     seed: int = attrs.field(default=0, validator=_int_at_least(0, "an integer >= 0"))
     protocol: str = attrs.field(default="steady", validator=_protocol)
     shear_rates: tuple = attrs.field(default=(0.05, 0.1), converter=_shear_rates)
@@ -101,6 +103,20 @@ class RunConfig:
             raise ParameterError("time_step", self.time_step, "<= 0.5 (fraction of the shortest mean free time)")
         if self.protocol == "transient" and len(self.shear_rates) != 1:
             raise ParameterError("shear_rate", list(self.shear_rates), "a single initial a* for the transient protocol")
+
+    def memory_bytes(self, dim: int) -> int:
+        """Memory of the run's velocity arrays: every (shear rate, replica) is held at once."""
+        return 8 * dim * self.particles * (len(self.shear_rates) * self.replicas + 1)
+
+    def check_fits_in_memory(self, dim: int) -> None:
+        """Refuse, before anything is allocated, a run whose arrays cannot fit in memory."""
+        need = self.memory_bytes(dim)
+        have = available_memory_bytes()
+        if have is not None and need > MEMORY_FRACTION * have:
+            raise ParameterError("particles", self.particles,
+                                 f"a run that fits in memory: {len(self.shear_rates)} shear rate(s) x "
+                                 f"{self.replicas} replicas x {self.particles} particles need about "
+                                 f"{need / 1e9:.1f} GB, {have / 1e9:.1f} GB are available")
 
     def species_counts(self, x1: float) -> tuple[int, int]:
         """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach 100."""

@@ -190,6 +190,7 @@ class Simulator:
         """
         from . import checkpoint as ckpt
         start = time.perf_counter()
+        config.check_fits_in_memory(self.mixture.dim)
         replicas = self.prepare(config)
         meta = self.metadata(config)
         if resume is not None:

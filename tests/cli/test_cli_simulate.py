@@ -68,3 +68,21 @@ def test_process_exit_status_is_3():
     assert proc.returncode == 3, proc.stderr
     assert "Traceback" not in proc.stderr
     assert warning_lines(proc.stderr) == json.loads(proc.stdout)["warnings"]
+
+
+import pytest  # noqa: E402
+
+
+@pytest.mark.parametrize("sizes, field, words", [
+    (["--particles", "1e99"], "particles", "[200, 5000000]"),
+    (["--replicas", "5000"], "replicas", "[1, 1000]"),
+    # 2 shear rates x 1000 replicas x 4e6 particles x 3 x 8 bytes = 192 GB
+    (["--particles", "4000000", "--replicas", "1000"], "particles", "fits in memory"),
+])
+def test_a_run_too_big_is_refused_before_anything_is_allocated(sizes, field, words):
+    import time
+    t = time.perf_counter()
+    status, out, err = invoke("simulate", *LIGHT, *sizes, "--quiet")
+    assert time.perf_counter() - t < 5.0
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith(f"kinmix: error: {field}: ") and words in err, err

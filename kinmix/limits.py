@@ -1,0 +1,28 @@
+"""Bounds of the run sizes, shared by the library, the command line and the scenes.
+
+No numba here, so the theory-only paths (scenes, the CLI's argument checks) can
+import it without loading the simulator.
+"""
+
+from __future__ import annotations
+
+#: each species has at least this many simulated particles
+MIN_PER_SPECIES = 100
+#: the largest number of particles of one replica
+MAX_PARTICLES = 5_000_000
+#: the largest number of replicas of one run
+MAX_REPLICAS = 1000
+#: a run whose estimated memory exceeds this fraction of the available memory is refused
+MEMORY_FRACTION = 0.8
+
+
+def available_memory_bytes() -> int | None:
+    """``MemAvailable`` of ``/proc/meminfo`` (Linux), else ``None`` (no check)."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
