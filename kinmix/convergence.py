@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import limits
 from .errors import ParameterError
 
 #: the issue's benchmark: Fig. 2's mixture at alpha = 0.7
@@ -53,8 +54,8 @@ POINTS = {
 }
 
 PROTOCOLS = ("steady", "transient")
-STEADY_SHEAR_RATES = (0.05, 0.1)
-TRANSIENT_SHEAR_RATE = 0.2
+STEADY_SHEAR_RATES = limits.DEFAULT_STEADY_SHEAR_RATES
+TRANSIENT_SHEAR_RATE = limits.DEFAULT_TRANSIENT_SHEAR_RATE
 
 #: columns of the table, in order
 COLUMNS = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",

@@ -1,10 +1,23 @@
-"""Bounds of the run sizes, shared by the library, the command line and the scenes.
+"""Run defaults and bounds, declared once for the library, the command line and the scenes.
 
 No numba here, so the theory-only paths (scenes, the CLI's argument checks) can
 import it without loading the simulator.
 """
 
 from __future__ import annotations
+
+#: the run settings' defaults (``RunConfig``, ``kinmix simulate``, a scene's ``[simulation]``)
+DEFAULT_PARTICLES = 20000
+DEFAULT_REPLICAS = 4
+DEFAULT_SEED = 0
+DEFAULT_PROTOCOL = "steady"
+#: steady: the reduced shear rates a* extrapolated in a*^2 -> 0
+DEFAULT_STEADY_SHEAR_RATES = (0.05, 0.1)
+#: transient: the initial a*
+DEFAULT_TRANSIENT_SHEAR_RATE = 0.2
+DEFAULT_COLLISIONS_PER_PARTICLE = 500.0
+DEFAULT_TIME_STEP = 0.02
+DEFAULT_SAMPLE_EVERY = 0.5
 
 #: each species has at least this many simulated particles
 MIN_PER_SPECIES = 100

@@ -31,6 +31,7 @@ from pathlib import Path
 import attrs
 
 from .errors import ParameterError
+from . import limits as L
 from .limits import MAX_PARTICLES, MAX_REPLICAS, MIN_PER_SPECIES
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
@@ -66,8 +67,10 @@ MAX_SIMULATION_POINTS = 500
 MAX_TEXT = 2000
 
 #: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
-SIMULATION_DEFAULTS = {"enabled": True, "protocol": "steady", "particles": 20000, "replicas": 4, "seed": 0,
-                       "shear_rates": [0.05, 0.1], "collisions_per_particle": 500.0}
+SIMULATION_DEFAULTS = {"enabled": True, "protocol": L.DEFAULT_PROTOCOL, "particles": L.DEFAULT_PARTICLES,
+                       "replicas": L.DEFAULT_REPLICAS, "seed": L.DEFAULT_SEED,
+                       "shear_rates": list(L.DEFAULT_STEADY_SHEAR_RATES),
+                       "collisions_per_particle": L.DEFAULT_COLLISIONS_PER_PARTICLE}
 
 TOP_KEYS = ("name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
             "outputs", "quick")

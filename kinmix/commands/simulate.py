@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+from .. import limits as L
 from ..errors import Interrupted, ParameterError
 from . import _common, theory
 from ._common import finite_float
@@ -19,19 +20,26 @@ QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k"
 def add_arguments(parser) -> None:
     theory.add_arguments(parser)
     run = parser.add_argument_group("simulation (run lengths in collisions per particle, never seconds)")
-    run.add_argument("--particles", default="20000", metavar="N", help="total particles N1 + N2 (>= 100 of each)")
-    run.add_argument("--replicas", default="4", metavar="R", help="independent replicas (default 4)")
-    run.add_argument("--seed", default="0", metavar="S", help="root seed (default 0)")
-    run.add_argument("--protocol", default="steady", metavar="P",
+    run.add_argument("--particles", default=str(L.DEFAULT_PARTICLES), metavar="N",
+                     help=f"total particles N1 + N2 (>= {L.MIN_PER_SPECIES} of each; default {L.DEFAULT_PARTICLES})")
+    run.add_argument("--replicas", default=str(L.DEFAULT_REPLICAS), metavar="R",
+                     help=f"independent replicas (default {L.DEFAULT_REPLICAS})")
+    run.add_argument("--seed", default=str(L.DEFAULT_SEED), metavar="S", help=f"root seed (default {L.DEFAULT_SEED})")
+    run.add_argument("--protocol", default=L.DEFAULT_PROTOCOL, metavar="P",
                      help="steady (a* held, extrapolated in a*^2) or transient (the paper's: a* decays)")
     run.add_argument("--shear-rate", dest="shear_rates", action="append", metavar="A",
-                     help="reduced shear rate a*; repeatable for steady (default 0.05 and 0.1); the initial a* "
-                          "for transient (default 0.2); 0 runs the unsheared state")
-    run.add_argument("--collisions-per-particle", default="500", metavar="C",
-                     help="run length per replica and shear rate (default 500)")
-    run.add_argument("--warmup", default=None, metavar="C", help="collisions per particle discarded (steady)")
-    run.add_argument("--time-step", default="0.02", metavar="F", help="time step / shortest mean free time")
-    run.add_argument("--sample-every", default="0.5", metavar="C", help="collisions per particle per sample")
+                     help="reduced shear rate a*; repeatable for steady (default "
+                          f"{' and '.join(f'{a:g}' for a in L.DEFAULT_STEADY_SHEAR_RATES)}); the initial a* "
+                          f"for transient (default {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}); 0 runs the unsheared state")
+    run.add_argument("--collisions-per-particle", default=f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g}", metavar="C",
+                     help=f"run length per replica and shear rate (default {L.DEFAULT_COLLISIONS_PER_PARTICLE:g})")
+    run.add_argument("--warmup", default=None, metavar="C",
+                     help="collisions per particle discarded at least (steady; beyond it the warm-up is "
+                          "detected from the data)")
+    run.add_argument("--time-step", default=f"{L.DEFAULT_TIME_STEP:g}", metavar="F",
+                     help=f"time step / shortest mean free time (default {L.DEFAULT_TIME_STEP:g})")
+    run.add_argument("--sample-every", default=f"{L.DEFAULT_SAMPLE_EVERY:g}", metavar="C",
+                     help=f"collisions per particle per sample (default {L.DEFAULT_SAMPLE_EVERY:g})")
     run.add_argument("--workers", default=None, metavar="N", help="replicas run at once (default: all cores)")
     safety = parser.add_argument_group("checkpoints")
     safety.add_argument("--checkpoint", metavar="FILE", help="save the full state here periodically and on SIGINT/SIGTERM")
@@ -44,7 +52,8 @@ def build_config(args):
     from ..esmc import RunConfig
 
     protocol = args.protocol
-    rates = args.shear_rates or (["0.2"] if protocol == "transient" else ["0.05", "0.1"])
+    rates = args.shear_rates or [str(a) for a in ((L.DEFAULT_TRANSIENT_SHEAR_RATE,) if protocol == "transient"
+                                                   else L.DEFAULT_STEADY_SHEAR_RATES)]
     try:
         return RunConfig(
             particles=_common.integer("particles", args.particles),

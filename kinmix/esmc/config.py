@@ -11,6 +11,7 @@ import math
 import attrs
 
 from ..errors import ParameterError
+from .. import limits as L
 from ..limits import MAX_PARTICLES, MAX_REPLICAS, MEMORY_FRACTION, MIN_PER_SPECIES, available_memory_bytes
 
 PROTOCOLS = ("transient", "steady")
@@ -80,15 +81,15 @@ class RunConfig:
         Replicas run concurrently (threads; results do not depend on it).
     """
 
-    particles: int = attrs.field(default=20000, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
-    replicas: int = attrs.field(default=4, validator=_int_at_least(1, maximum=MAX_REPLICAS))
-    seed: int = attrs.field(default=0, validator=_int_at_least(0, "an integer >= 0"))
-    protocol: str = attrs.field(default="steady", validator=_protocol)
-    shear_rates: tuple = attrs.field(default=(0.05, 0.1), converter=_shear_rates)
-    collisions_per_particle: float = attrs.field(default=500.0, validator=_finite_positive)
+    particles: int = attrs.field(default=L.DEFAULT_PARTICLES, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
+    replicas: int = attrs.field(default=L.DEFAULT_REPLICAS, validator=_int_at_least(1, maximum=MAX_REPLICAS))
+    seed: int = attrs.field(default=L.DEFAULT_SEED, validator=_int_at_least(0, "an integer >= 0"))
+    protocol: str = attrs.field(default=L.DEFAULT_PROTOCOL, validator=_protocol)
+    shear_rates: tuple = attrs.field(default=L.DEFAULT_STEADY_SHEAR_RATES, converter=_shear_rates)
+    collisions_per_particle: float = attrs.field(default=L.DEFAULT_COLLISIONS_PER_PARTICLE, validator=_finite_positive)
     warmup: float = attrs.field(default=None)
-    time_step: float = attrs.field(default=0.02, validator=_finite_positive)
-    sample_every: float = attrs.field(default=0.5, validator=_finite_positive)
+    time_step: float = attrs.field(default=L.DEFAULT_TIME_STEP, validator=_finite_positive)
+    sample_every: float = attrs.field(default=L.DEFAULT_SAMPLE_EVERY, validator=_finite_positive)
     workers: int = attrs.field(default=1, validator=_int_at_least(1))
 
     def __attrs_post_init__(self):

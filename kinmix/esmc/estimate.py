@@ -215,8 +215,8 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         warnings.append(f"production too short{label}: {min(lengths)} samples after the warm-up in a replica, "
                         f"need >= {MIN_PRODUCTION_SAMPLES} (run longer)")
     estimates, short, drift, disagree = {}, [], [], []
+    mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
     for q in QUANTITIES:
-        mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue

@@ -44,24 +44,21 @@ def _autocovariance_sums(x: np.ndarray) -> np.ndarray:
     return np.fft.irfft(f * np.conj(f), size)[:n]
 
 
-def _windowed(rho: np.ndarray, window: int | None = None) -> tuple[float, int]:
-    """``(g, M)``: ``g = 1 + 2 sum_{t=1}^{M} rho(t)`` with Sokal's window ``M`` (or ``window``)."""
+def _windowed(rho: np.ndarray) -> tuple[float, int]:
+    """``(g, M)``: ``g = 1 + 2 sum_{t=1}^{M} rho(t)`` with Sokal's window ``M``."""
     g = 2.0 * np.cumsum(rho) - 1.0
-    if window is None:
-        lags = np.arange(len(rho))
-        inside = lags < WINDOW_C * np.maximum(g, 1.0)
-        m = int(np.argmin(inside)) if not inside.all() else len(rho) - 1
-    else:
-        m = min(int(window), len(rho) - 1)
+    inside = np.arange(len(rho)) < WINDOW_C * np.maximum(g, 1.0)
+    m = int(np.argmin(inside)) if not inside.all() else len(rho) - 1
     return float(max(G_FLOOR, g[m])), m
 
 
-def statistical_inefficiency(series, window: int | None = None, with_window: bool = False):
+def statistical_inefficiency(series, with_window: bool = False):
     """Pooled statistical inefficiency ``g`` of one or several series of one process.
 
     ``series`` is a 1-D array or a sequence of them (replicas, possibly of different
     lengths); each is taken about its own mean and the autocovariances are pooled
-    lag by lag. A constant series has ``g = 1``.
+    lag by lag. A constant series has ``g = 1``; an anticorrelated one ``g < 1`` (not
+    below :data:`G_FLOOR`). ``with_window`` returns ``(g, M)`` with Sokal's window ``M``.
     """
     if isinstance(series, np.ndarray) and series.ndim == 1:
         series = [series]
@@ -74,7 +71,7 @@ def statistical_inefficiency(series, window: int | None = None, with_window: boo
         total[:len(s)] += _autocovariance_sums(s)
     if not total[0] > 0.0:
         return (1.0, 0) if with_window else 1.0
-    g, m = _windowed(total / total[0], window)
+    g, m = _windowed(total / total[0])
     return (g, m) if with_window else g
 
 

@@ -58,8 +58,10 @@ def test_pooled_replicas_and_constant_series():
     rng = np.random.default_rng(4)
     phi = 0.7
     exact = (1 + phi) / (1 - phi)
-    series = [ar1(phi, 2000 + 300 * k, rng) for k in range(4)]  # unequal lengths
-    assert statistical_inefficiency(series) == pytest.approx(exact, rel=0.1)
+    # 8 series of unequal lengths, 3.4e5 samples in all: the pooled estimate's own
+    # scatter is about 2 %, so 5 % is 2.5 of its standard deviations
+    series = [ar1(phi, 40000 + 1000 * k, rng) for k in range(8)]
+    assert statistical_inefficiency(series) == pytest.approx(exact, rel=0.05)
     assert statistical_inefficiency(np.ones(100)) == 1.0
 
 
