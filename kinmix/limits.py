@@ -11,13 +11,18 @@ DEFAULT_PARTICLES = 20000
 DEFAULT_REPLICAS = 4
 DEFAULT_SEED = 0
 DEFAULT_PROTOCOL = "steady"
-#: steady: the reduced shear rates a* extrapolated in a*^2 -> 0
-DEFAULT_STEADY_SHEAR_RATES = (0.05, 0.1)
+#: steady: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates (kinmix.esmc.design)
+DEFAULT_WEISSENBERG = (0.1, 0.2, 0.3)
+#: steady, before the design (kinmix 0.1): a* = 0.05 and 0.1, extrapolated linearly in a*^2 (kinmix convergence compares)
+LEGACY_STEADY_SHEAR_RATES = (0.05, 0.1)
 #: transient: the initial a*
 DEFAULT_TRANSIENT_SHEAR_RATE = 0.2
 DEFAULT_COLLISIONS_PER_PARTICLE = 500.0
 DEFAULT_TIME_STEP = 0.02
 DEFAULT_SAMPLE_EVERY = 0.5
+#: with a target error: the first round's length, and the most a run may reach by default
+TARGET_PILOT_COLLISIONS = 100.0
+MAX_TARGET_COLLISIONS_PER_PARTICLE = 1e5
 
 #: each species has at least this many simulated particles
 MIN_PER_SPECIES = 100

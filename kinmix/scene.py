@@ -69,7 +69,6 @@ MAX_TEXT = 2000
 #: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
 SIMULATION_DEFAULTS = {"enabled": True, "protocol": L.DEFAULT_PROTOCOL, "particles": L.DEFAULT_PARTICLES,
                        "replicas": L.DEFAULT_REPLICAS, "seed": L.DEFAULT_SEED,
-                       "shear_rates": list(L.DEFAULT_STEADY_SHEAR_RATES),
                        "collisions_per_particle": L.DEFAULT_COLLISIONS_PER_PARTICLE}
 
 TOP_KEYS = ("name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
@@ -420,6 +419,8 @@ def _validate_simulation(path, table, partial=False) -> dict:
         return out
     for key, value in SIMULATION_DEFAULTS.items():
         out.setdefault(key, copy.deepcopy(value))
+    if out["protocol"] == "transient":
+        out.setdefault("shear_rates", [L.DEFAULT_TRANSIENT_SHEAR_RATE])
     cpp = out["collisions_per_particle"]
     if "warmup" in out and out["protocol"] == "steady" and out["warmup"] >= cpp:
         _fail(j("warmup"), out["warmup"], f"< collisions_per_particle ({cpp:g})")

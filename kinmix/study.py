@@ -52,6 +52,7 @@ from pathlib import Path
 import attrs
 import numpy as np
 
+from . import limits as L
 from .errors import KinmixError, ParameterError
 from .scene import ALPHAS, Scene
 
@@ -254,8 +255,9 @@ def _point_mixture(scene: Scene, params: dict) -> dict:
 
 def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
     config = {"particles": sim["particles"], "replicas": int(replicas), "seed": seed,
-              "protocol": sim["protocol"], "shear_rates": [float(a) for a in shear_rates],
-              "collisions_per_particle": float(sim["collisions_per_particle"])}
+              "protocol": sim["protocol"], "collisions_per_particle": float(sim["collisions_per_particle"])}
+    if shear_rates is not None:  # else designed (kinmix.esmc.design)
+        config["shear_rates"] = [float(a) for a in shear_rates]
     for key in ("warmup", "time_step", "sample_every"):
         if key in sim:
             config[key] = float(sim[key])
@@ -282,7 +284,7 @@ def plan(scene: Scene) -> list[PlannedPoint]:
     ratio = scene.plot["quantity"] == "eta_c_ratio"
 
     def add(params, role, a0=None):
-        rates = [a0] if a0 is not None else sim["shear_rates"]
+        rates = [a0] if a0 is not None else sim.get("shear_rates")
         seed = point_seed(sim["seed"], params, sim["protocol"], a0)
         elastic = all(params[a] == 1.0 for a in ALPHAS)
         replicas = sim.get("reference_replicas", sim["replicas"]) if ratio and elastic else sim["replicas"]
@@ -315,7 +317,7 @@ def estimated_store_bytes(scene: Scene) -> int:
     sim = scene.simulation
     samples = sim["collisions_per_particle"] / sim.get("sample_every", 0.5) + 2
     per_task = samples * 18 * 8 + 4096
-    n_rates = 1 if sim["protocol"] == "transient" else len(sim["shear_rates"])
+    n_rates = 1 if sim["protocol"] == "transient" else len(sim.get("shear_rates") or L.DEFAULT_WEISSENBERG)
     n_points = len(scene.grid()) * (len(sim["shear_rates"]) if sim["protocol"] == "transient" else 1)
     replicas = sim["replicas"]
     if scene.plot["quantity"] == "eta_c_ratio":

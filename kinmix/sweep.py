@@ -140,7 +140,9 @@ class Point:
             raise _unknown_config(self.config) from None
         settings = attrs.asdict(config)
         settings.pop("workers")
-        settings["shear_rates"] = [float(a) for a in settings["shear_rates"]]
+        for key in ("shear_rates", "lengths", "weissenberg"):
+            if settings[key] is not None:
+                settings[key] = [float(a) for a in settings[key]]
         for name in _INT_CONFIG:
             settings[name] = int(settings[name])
         for name in _FLOAT_CONFIG:
@@ -212,6 +214,7 @@ def build(point: Point):
     except TypeError:
         raise _unknown_config(point.config) from None
     sim = Simulator(mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
+    config = sim.resolve(config)
     config.species_counts(float(mixture.x1))
     sim.thermostat_weights(config.protocol)
     return sim, config

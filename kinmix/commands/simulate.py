@@ -28,11 +28,22 @@ def add_arguments(parser) -> None:
     run.add_argument("--protocol", default=L.DEFAULT_PROTOCOL, metavar="P",
                      help="steady (a* held, extrapolated in a*^2) or transient (the paper's: a* decays)")
     run.add_argument("--shear-rate", dest="shear_rates", action="append", metavar="A",
-                     help="reduced shear rate a*; repeatable for steady (default "
-                          f"{' and '.join(f'{a:g}' for a in L.DEFAULT_STEADY_SHEAR_RATES)}); the initial a* "
-                          f"for transient (default {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}); 0 runs the unsheared state")
-    run.add_argument("--collisions-per-particle", default=f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g}", metavar="C",
-                     help=f"run length per replica and shear rate (default {L.DEFAULT_COLLISIONS_PER_PARTICLE:g})")
+                     help="reduced shear rate a*; repeatable for steady, extrapolated linearly in a*^2 (default: "
+                          "designed from the Weissenberg numbers Wi = a* eta_k* = "
+                          f"{', '.join(f'{w:g}' for w in L.DEFAULT_WEISSENBERG)} and a quadratic in a*^2); the "
+                          f"initial a* for transient (default {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}); 0 runs the "
+                          "unsheared state")
+    run.add_argument("--collisions-per-particle", default=None, metavar="C",
+                     help="run length per replica and shear rate, on average over the shear rates (default "
+                          f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g}; with --target-error the most it may reach, "
+                          f"default {L.MAX_TARGET_COLLISIONS_PER_PARTICLE:g})")
+    run.add_argument("--target-error", default=None, metavar="E",
+                     help="run (steady) until the calibrated relative error of --quantity is at most E, e.g. 0.01; "
+                          "exit status 3 if it is not reached")
+    run.add_argument("--quantity", default="eta", metavar="Q",
+                     help="the quantity of --target-error: eta (default), eta_k, eta_c, temperature_ratio, zeta")
+    run.add_argument("--max-time", default=None, metavar="SECONDS",
+                     help="with --target-error: stop after this many seconds (the result is then flagged)")
     run.add_argument("--warmup", default=None, metavar="C",
                      help="collisions per particle discarded at least (steady; beyond it the warm-up is "
                           "detected from the data)")
@@ -52,24 +63,27 @@ def build_config(args):
     from ..esmc import RunConfig
 
     protocol = args.protocol
-    rates = args.shear_rates or [str(a) for a in ((L.DEFAULT_TRANSIENT_SHEAR_RATE,) if protocol == "transient"
-                                                   else L.DEFAULT_STEADY_SHEAR_RATES)]
+    rates = args.shear_rates
+    cpp = args.collisions_per_particle
     try:
         return RunConfig(
             particles=_common.integer("particles", args.particles),
             replicas=_common.integer("replicas", args.replicas),
             seed=_common.integer("seed", args.seed),
             protocol=protocol,
-            shear_rates=tuple(finite_float("shear-rate", r) for r in rates),
-            collisions_per_particle=finite_float("collisions-per-particle", args.collisions_per_particle),
+            shear_rates=None if rates is None else tuple(finite_float("shear-rate", r) for r in rates),
+            collisions_per_particle=None if cpp is None else finite_float("collisions-per-particle", cpp),
+            target_error=None if args.target_error is None else finite_float("target-error", args.target_error),
+            target_quantity=args.quantity,
+            max_time=None if args.max_time is None else finite_float("max-time", args.max_time),
             warmup=None if args.warmup is None else finite_float("warmup", args.warmup),
             time_step=finite_float("time-step", args.time_step),
             sample_every=finite_float("sample-every", args.sample_every),
             workers=_common.integer("workers", args.workers) if args.workers is not None else (os.cpu_count() or 1),
         )
     except ParameterError as exc:
-        raise ParameterError(exc.field.replace("_", "-").replace("shear-rates", "shear-rate"), exc.value,
-                             exc.allowed) from None
+        flag = {"shear_rates": "shear-rate", "target_quantity": "quantity"}.get(exc.field, exc.field.replace("_", "-"))
+        raise ParameterError(flag, exc.value, exc.allowed) from None
 
 
 def _writable_file(field, path) -> Path:
@@ -107,6 +121,7 @@ def run(args) -> int:
     if checkpoint is not None:
         checkpoint = _writable_file("checkpoint", checkpoint)
     sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=theories)
+    config = sim.resolve(config)
     if resume is not None:
         from ..esmc import checkpoint as ckpt
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
@@ -136,9 +151,15 @@ def run(args) -> int:
         _common.emit_json(payload)
     else:
         print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
-        print(f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)}, "
-              f"{config.particles} particles x {config.replicas} replicas, {out['collisions']} collisions, "
-              f"{out['wall_time_s']:.1f} s")
+        lengths = ", ".join(f"{c:.0f}" for c in result.lengths)
+        print(f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)} "
+              f"({lengths} collisions per particle), {config.particles} particles x {config.replicas} replicas, "
+              f"{out['collisions']} collisions, {out['wall_time_s']:.1f} s")
+        if result.target is not None:
+            t = result.target
+            reached = "-" if t.relative_error is None else f"{100 * t.relative_error:.3g} %"
+            print(f"target: {t.quantity} to {100 * t.target_error:g} %: reached {reached} in {t.rounds} round(s), "
+                  f"{'met' if t.met else 'NOT MET (' + t.stopped + ')'}")
         headers = ["quantity", "ESMC", "+-"] + list(out["theory"])
         rows = []
         for q in QUANTITIES:

@@ -262,11 +262,15 @@ def combine_replicas(values: list) -> Estimate:
     return Estimate(float(vals.mean()), sem * student_factor(len(vals) - 1))
 
 
-def extrapolate(shear_rates, estimates: list) -> tuple[Estimate, str | None]:
-    """Weighted least-squares line in ``a*^2`` through the estimates, read at ``a* = 0``.
+def extrapolate(shear_rates, estimates: list, degree: int = 1) -> tuple[Estimate, str | None]:
+    """Weighted least-squares polynomial of ``degree`` in ``a*^2`` through the estimates, read at ``a* = 0``.
 
-    Returns the estimate and, with three or more rates whose residuals are
-    improbable (chi-square p < :data:`REPLICA_P`), a warning.
+    ``degree = 1`` is a line in ``a*^2``; the design (:mod:`kinmix.esmc.design`) uses
+    a quadratic through three points (then an interpolation, whose value at 0 is
+    ``sum_k L_k y_k`` with the Lagrange weights ``L_k``). The error is propagated
+    from the points' errors. Returns the estimate and, when the points outnumber
+    the coefficients and their residuals are improbable (chi-square p <
+    :data:`REPLICA_P`), a warning.
     """
     pts = [(a, e) for a, e in zip(shear_rates, estimates) if e.value is not None]
     if not pts:
@@ -274,21 +278,24 @@ def extrapolate(shear_rates, estimates: list) -> tuple[Estimate, str | None]:
     if len(pts) == 1:
         return pts[0][1], None
     x = np.array([a * a for a, _ in pts])
+    degree = max(1, min(int(degree), len(set(x.tolist())) - 1))
     y = np.array([e.value for _, e in pts])
     errs = np.array([np.nan if e.err is None else e.err for _, e in pts])
     errs = np.maximum(errs, 1e-9 * np.max(np.abs(y)))  # exactly held quantities (p_k in steady runs)
     known = bool(np.all(np.isfinite(errs)) and np.all(errs > 0))
     w = 1.0 / errs**2 if known else np.ones_like(x)
-    A = np.stack([np.ones_like(x), x], axis=1)
+    A = np.vander(x, degree + 1, increasing=True)
     cov = np.linalg.inv(A.T @ (w[:, None] * A))
     beta = cov @ (A.T @ (w * y))
     err = float(np.sqrt(cov[0, 0])) if known else None
     warning = None
-    if known and len(pts) >= 3:
+    dof = len(pts) - (degree + 1)
+    if known and dof >= 1:
         chi2 = float(np.sum(w * (y - A @ beta) ** 2))
         from scipy.stats import chi2 as chi2_dist
-        if chi2_dist.sf(chi2, len(pts) - 2) < REPLICA_P:
-            warning = f"not linear in a*^2 (chi2 = {chi2:.1f} for {len(pts) - 2} dof)"
+        if chi2_dist.sf(chi2, dof) < REPLICA_P:
+            shape = "linear" if degree == 1 else f"a polynomial of degree {degree}"
+            warning = f"not {shape} in a*^2 (chi2 = {chi2:.1f} for {dof} dof)"
     return Estimate(float(beta[0]), err), warning
 
 

@@ -23,8 +23,9 @@ import numpy as np
 from .. import registry, units
 from ..errors import Interrupted, ParameterError
 from .config import RunConfig
+from ..limits import TARGET_PILOT_COLLISIONS
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
-from .replica import KernelParams, Replica, ReplicaOutcome, outcome
+from .replica import COL, KernelParams, Replica, ReplicaOutcome, outcome
 
 
 @attrs.frozen(eq=False)
@@ -52,6 +53,14 @@ class SimulationResult:
     warnings: tuple = ()
     #: steady protocol: collisions per particle discarded, per shear rate and replica
     warmup: tuple = ()
+    #: with a target error: how the run ended (:class:`TargetOutcome`)
+    target: object = None
+
+    @property
+    def lengths(self) -> tuple:
+        """Collisions per particle each shear rate's replicas ran (the longest of them)."""
+        return tuple(max((float(t[-1, COL["cpp"]]) for t in tables if len(t)), default=0.0)
+                     for _, tables in self.samples)
 
     def as_dict(self) -> dict:
         out = {}
@@ -62,11 +71,15 @@ class SimulationResult:
         out["wall_time_s"] = self.wall_time_s
         out["protocol"] = self.config.protocol
         out["shear_rates"] = list(self.config.shear_rates)
+        out["lengths"] = list(self.lengths)
+        out["fit_degree"] = self.config.fit_degree
         out["per_shear_rate"] = [{"astar": a, **{q: e.value for q, e in est.items()},
                                   **{q + "_err": e.err for q, e in est.items()}}
                                  for a, est in self.per_shear_rate]
         out["theory"] = self.theories
         out["warmup"] = [list(w) for w in self.warmup]
+        if self.target is not None:
+            out["target"] = self.target.as_dict()
         out["converged"] = self.converged
         out["warnings"] = list(self.warnings)
         return out
@@ -126,12 +139,39 @@ class Simulator:
         return out
 
     # ------------------------------------------------------------------ run
+    def design(self, config: RunConfig):
+        """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
+        from ..cooling import homogeneous_state
+        from .design import design
+        state = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
+        eta_k = float(registry.get("theory", "gdh").evaluate(state).eta_k)
+        if not (math.isfinite(eta_k) and eta_k > 0):
+            raise ParameterError("shear_rates", None, "given explicitly: GDH gives no finite eta_k* for this mixture "
+                                 f"({eta_k}) to design them from")
+        return design(eta_k, config.weissenberg)
+
+    def resolve(self, config: RunConfig) -> RunConfig:
+        """``config`` with its shear rates, their lengths and the fit's degree filled in.
+
+        A steady config without shear rates gets :meth:`design`'s; anything already
+        given is kept. Idempotent.
+        """
+        if not config.designed:
+            return config
+        d = self.design(config)
+        return attrs.evolve(config, shear_rates=d.shear_rates, lengths=d.lengths,
+                            fit_degree=config.fit_degree if config.fit_degree is not None else d.degree)
+
     def metadata(self, config: RunConfig) -> dict:
         """What identifies a run (everything but the number of workers)."""
         from .. import __version__
+        config = self.resolve(config)
         settings = attrs.asdict(config)
         settings.pop("workers")
-        settings["shear_rates"] = list(settings["shear_rates"])
+        settings.pop("max_time")
+        for key in ("shear_rates", "lengths", "weissenberg"):
+            if settings[key] is not None:
+                settings[key] = list(settings[key])
         return {"kinmix_version": __version__, "mixture": self.mixture.as_dict(),
                 "chi": self.pair_correlation.name, "thermostat": self.thermostat.name, "config": settings}
 
@@ -144,6 +184,7 @@ class Simulator:
         each time so nothing depends on the order in which replicas are prepared.
         """
         from . import kernel as K
+        config = self.resolve(config)
         n1, n2 = config.species_counts(float(self.mixture.x1))
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, n1, n2)
@@ -163,8 +204,14 @@ class Simulator:
         ``Simulator.estimate(config, outcomes)`` combines the outcomes of every
         ``(shear_rate_index, replica_index)`` into the result :meth:`run` gives.
         """
+        config = self.resolve(config)
+        if config.target_error is not None:
+            raise ParameterError("target_error", config.target_error,
+                                 "None for a run split into tasks (each task has a fixed length)")
         rep = self.prepare(config, only=(shear_rate_index, replica_index))[0]
-        _advance_in_segments(rep, config)
+        goal = config.run_lengths()[shear_rate_index]
+        while rep.collisions_per_particle < goal:
+            _advance_segment(rep, config, goal)
         return outcome(rep)
 
     def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
@@ -190,39 +237,90 @@ class Simulator:
         """
         from . import checkpoint as ckpt
         start = time.perf_counter()
+        config = self.resolve(config)
         config.check_fits_in_memory(self.mixture.dim)
         replicas = self.prepare(config)
         meta = self.metadata(config)
         if resume is not None:
             replicas = ckpt.load(resume, meta, replicas)
-        total = config.collisions_per_particle * len(replicas)
-        last_save = time.monotonic()
-        with ThreadPoolExecutor(max_workers=config.workers) as pool:
-            while True:
-                pending = [r for r in replicas if r.collisions_per_particle < config.collisions_per_particle]
-                if progress is not None:
-                    progress(sum(min(r.collisions_per_particle, config.collisions_per_particle) for r in replicas),
-                             total)
-                if not pending:
-                    break
-                list(pool.map(lambda rep: _advance_segment(rep, config), pending))
-                if checkpoint is not None and time.monotonic() - last_save >= checkpoint_interval:
-                    ckpt.save(checkpoint, meta, replicas)
-                    last_save = time.monotonic()
-                if should_stop is not None and should_stop():
-                    if checkpoint is not None:
+        rate_index = {a: k for k, a in enumerate(config.shear_rates)}
+        state = {"last_save": time.monotonic()}
+
+        def advance_to(goals, total):
+            """Advance every replica to its shear rate's goal; False if the time ran out."""
+            with ThreadPoolExecutor(max_workers=config.workers) as pool:
+                while True:
+                    pending = [r for r in replicas if r.collisions_per_particle < goals[rate_index[r.astar]]]
+                    if progress is not None:
+                        progress(sum(min(r.collisions_per_particle, goals[rate_index[r.astar]]) for r in replicas),
+                                 total)
+                    if not pending:
+                        return True
+                    list(pool.map(lambda rep: _advance_segment(rep, config, goals[rate_index[rep.astar]]), pending))
+                    if checkpoint is not None and time.monotonic() - state["last_save"] >= checkpoint_interval:
                         ckpt.save(checkpoint, meta, replicas)
-                    raise Interrupted("stopped on request" + (f"; checkpoint {checkpoint} is up to date, "
-                                                              "continue with --resume" if checkpoint else ""))
+                        state["last_save"] = time.monotonic()
+                    if should_stop is not None and should_stop():
+                        if checkpoint is not None:
+                            ckpt.save(checkpoint, meta, replicas)
+                        raise Interrupted("stopped on request" + (
+                            f"; checkpoint {checkpoint} is up to date, continue with --resume" if checkpoint else ""))
+                    if config.max_time is not None and time.perf_counter() - start > config.max_time:
+                        return False
+
+        target = None
+        if config.target_error is None:
+            goals = config.run_lengths()
+            advance_to(goals, sum(goals[rate_index[r.astar]] for r in replicas))
+        else:
+            target = self._run_to_target(config, replicas, advance_to)
         if checkpoint is not None:
             ckpt.save(checkpoint, meta, replicas)
         return self.estimate(config, replicas, wall_time_s=time.perf_counter() - start,
-                             keep_velocities=keep_velocities)
+                             keep_velocities=keep_velocities, target=target)
+
+    def _run_to_target(self, config: RunConfig, replicas: list, advance_to) -> "TargetOutcome":
+        """Rounds of growing length until ``config.target_error`` is reached (see :func:`next_length`).
+
+        Each round's length is a function of the samples recorded up to the previous
+        round's end, so a run resumed from a checkpoint replays the same rounds
+        (:func:`_round_lengths`) and ends as an uninterrupted one would.
+        """
+        lengths = _round_lengths(self, config, replicas)
+        while True:
+            mean_length = lengths[-1]
+            goals = config.run_lengths(mean_length)
+            in_time = advance_to(goals, sum(_goals_per_replica(config, replicas, mean_length)))
+            err, warm = self._relative_error(config, replicas, mean_length)
+            met = err is not None and err <= config.target_error
+            nxt = next_length(config, mean_length, err, warm)
+            if met or not in_time or nxt is None:
+                return TargetOutcome(quantity=config.target_quantity, target_error=config.target_error,
+                                     relative_error=err, met=met, rounds=len(lengths),
+                                     collisions_per_particle=mean_length,
+                                     stopped=("target reached" if met else "time limit" if not in_time
+                                              else "collisions_per_particle limit"))
+            lengths.append(nxt)
+
+    def _relative_error(self, config: RunConfig, replicas: list, mean_length: float) -> tuple:
+        """``(relative error, warm-up fraction)`` of the target quantity from the samples up to ``mean_length``.
+
+        The error is None without an estimate and inf for an unconverged one; the
+        warm-up fraction is the largest share of a run the analysis discarded.
+        """
+        res = self.estimate(config, _truncated(config, replicas, mean_length), theories=False)
+        goals = config.run_lengths(mean_length)
+        warm = max((max(w) / g for w, g in zip(res.warmup, goals) if w), default=0.0)
+        e = res.estimates[config.target_quantity]
+        if e.value is None or e.err is None or e.value == 0:
+            return None, warm
+        return (abs(e.err / e.value) if res.converged else math.inf), warm
 
     def estimate(self, config: RunConfig, replicas: list, wall_time_s: float = 0.0,
-                 keep_velocities: bool = False) -> SimulationResult:
+                 keep_velocities: bool = False, target=None, theories: bool = True) -> SimulationResult:
         """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
         (ordered as :meth:`prepare` makes them)."""
+        config = self.resolve(config)
         dim = self.mixture.dim
         per_rate, warnings, warmups = [], [], []
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
@@ -243,20 +341,28 @@ class Simulator:
         if config.protocol == "steady" and len(config.shear_rates) > 1:
             estimates = {}
             for q in QUANTITIES:
-                estimates[q], bad_fit = extrapolate(config.shear_rates, [e[q] for _, e in per_rate])
+                estimates[q], bad_fit = extrapolate(config.shear_rates, [e[q] for _, e in per_rate],
+                                                    degree=config.fit_degree or 1)
                 if bad_fit and q in ("eta", "eta_k", "eta_c"):
                     warnings.append(f"{q} {bad_fit}: use smaller shear rates")
         else:
             estimates = dict(per_rate[0][1])
+        if target is not None and not target.met:
+            warnings.append(f"target error not met: {target.quantity} to {100 * target.target_error:g} %, reached "
+                            + ("no error estimate" if target.relative_error is None
+                               else f"{100 * target.relative_error:.3g} %")
+                            + f" at {target.collisions_per_particle:g} collisions per particle ({target.stopped})")
         velocities = None
         if keep_velocities:
             from . import kernel as K
             velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in groups[0][1]]
         return SimulationResult(mixture=self.mixture, config=config, estimates=estimates, per_shear_rate=per_rate,
                                 samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
-                                theories=self.theory_values(), collisions=int(sum(r.accepted for r in replicas)),
+                                theories=self.theory_values() if theories else {},
+                                collisions=int(sum(r.accepted for r in replicas)),
                                 wall_time_s=wall_time_s, final_velocities=velocities,
-                                converged=not warnings, warnings=tuple(warnings), warmup=tuple(warmups))
+                                converged=not warnings, warnings=tuple(warnings), warmup=tuple(warmups),
+                                target=target)
 
 
 #: samples per segment: replicas synchronise (and may checkpoint) at segment boundaries
@@ -267,12 +373,97 @@ def _segment_length(config: RunConfig) -> float:
     return SEGMENT_SAMPLES * config.sample_every
 
 
-def _advance_segment(rep: Replica, config: RunConfig) -> None:
+def _advance_segment(rep: Replica, config: RunConfig, goal: float) -> None:
     seg = _segment_length(config)
-    target = min(config.collisions_per_particle, (math.floor(rep.collisions_per_particle / seg) + 1) * seg)
+    target = min(goal, (math.floor(rep.collisions_per_particle / seg) + 1) * seg)
     rep.advance(target, config.time_step, config.sample_every)
 
 
-def _advance_in_segments(rep: Replica, config: RunConfig) -> None:
-    while rep.collisions_per_particle < config.collisions_per_particle:
-        _advance_segment(rep, config)
+@attrs.frozen
+class TargetOutcome:
+    """How a run with a target error ended."""
+
+    quantity: str
+    target_error: float
+    relative_error: float | None    #: the calibrated relative error reached (None: no estimate)
+    met: bool
+    rounds: int
+    collisions_per_particle: float  #: the mean run length per shear rate reached
+    stopped: str                    #: "target reached", "time limit" or "collisions_per_particle limit"
+
+    def as_dict(self) -> dict:
+        return attrs.asdict(self)
+
+
+#: a round at least this much longer than the last (and at most ROUND_GROWTH_MAX)
+ROUND_GROWTH_MIN = 1.25
+ROUND_GROWTH_MAX = 4.0
+#: the predicted length is lengthened by this factor, so the target is usually met in one more round
+ROUND_MARGIN = 1.1
+
+
+def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fraction: float) -> float | None:
+    """The next round's mean length per shear rate, or None at the ``collisions_per_particle`` cap.
+
+    The error of a time average falls like ``1/sqrt(production)``; the production is
+    the length ``L`` less the warm-up ``w`` (conservatively the largest share of a
+    run the analysis discarded, ``warm_fraction``). So the length that meets the
+    target is ``w + (L - w) (err/target)^2``, lengthened by :data:`ROUND_MARGIN` and
+    kept within [:data:`ROUND_GROWTH_MIN`, :data:`ROUND_GROWTH_MAX`] times ``L``;
+    without a trustworthy error yet (too short, or flagged), it doubles.
+    """
+    cap = config.collisions_per_particle
+    if length >= cap:
+        return None
+    if rel_err is None or not math.isfinite(rel_err):
+        want = 2.0 * length
+    else:
+        warm = min(warm_fraction, 0.9) * length
+        want = warm + (length - warm) * (rel_err / config.target_error) ** 2 * ROUND_MARGIN
+        want = min(max(want, ROUND_GROWTH_MIN * length), ROUND_GROWTH_MAX * length)
+    seg = _segment_length(config)
+    return float(min(cap, math.ceil(want / seg) * seg))
+
+
+def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
+    """Each replica's samples up to its shear rate's goal at ``mean_length`` (as outcomes)."""
+    goals = dict(zip(config.shear_rates, config.run_lengths(mean_length)))
+    out = []
+    for r in replicas:
+        table = r.sample_table()
+        # up to the sample that reached the goal (a run ends a fraction of a step past it)
+        end = int(np.searchsorted(table[:, COL["cpp"]], goals[r.astar] * (1 - 1e-12), side="left")) + 1
+        out.append(ReplicaOutcome(astar=r.astar, index=r.index, accepted=float(table[:end, COL["accepted"]].sum()),
+                                  samples=table[:end]))
+    return out
+
+
+def _round_lengths(sim: "Simulator", config: RunConfig, replicas: list) -> list:
+    """The rounds' mean lengths so far: the pilot, then each from the samples up to the one before.
+
+    In the pilot the shortest shear rate runs ``TARGET_PILOT_COLLISIONS``: about the
+    least that passes the checks of a trustworthy error (100 samples after the
+    warm-up per replica, 50 statistical inefficiencies pooled).
+
+    A fresh run returns the pilot alone; a resumed one replays the rounds its
+    samples have passed, so it continues with the round it was in.
+    """
+    seg = _segment_length(config)
+    pilot = TARGET_PILOT_COLLISIONS / min(config.lengths or (1.0,))  # the shortest rate runs the pilot length
+    lengths = [float(min(config.collisions_per_particle, math.ceil(pilot / seg) * seg))]
+    goals_done = lambda L: all(r.collisions_per_particle >= g * (1 - 1e-12)  # noqa: E731
+                               for r, g in zip(replicas, _goals_per_replica(config, replicas, L)))
+    while goals_done(lengths[-1]):
+        err, warm = sim._relative_error(config, replicas, lengths[-1])
+        if err is not None and err <= config.target_error:
+            break
+        nxt = next_length(config, lengths[-1], err, warm)
+        if nxt is None:
+            break
+        lengths.append(nxt)
+    return lengths
+
+
+def _goals_per_replica(config: RunConfig, replicas: list, mean_length: float) -> list:
+    goals = dict(zip(config.shear_rates, config.run_lengths(mean_length)))
+    return [goals[r.astar] for r in replicas]

@@ -40,7 +40,8 @@ def test_too_short_run_is_flagged_in_json_and_on_stderr_exit_3():
     assert any("production too short" in w for w in payload["warnings"])
     # one stderr line per reason, the same text as in the JSON
     assert warning_lines(err) == payload["warnings"]
-    assert len(payload["warmup"]) == 2 and all(len(w) == 4 for w in payload["warmup"])  # 2 a*, 4 replicas
+    # the designed a* (three by default), 4 replicas each
+    assert len(payload["warmup"]) == len(payload["shear_rates"]) == 3 and all(len(w) == 4 for w in payload["warmup"])
     assert payload["eta"] is not None and payload["eta_err"] is not None
 
 
@@ -86,3 +87,32 @@ def test_a_run_too_big_is_refused_before_anything_is_allocated(sizes, field, wor
     assert time.perf_counter() - t < 5.0
     assert status == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith(f"kinmix: error: {field}: ") and words in err, err
+
+
+@pytest.mark.parametrize("extra, flag", [
+    (["--target-error", "2"], "target-error:"),
+    (["--target-error", "nan"], "target-error:"),
+    (["--max-time", "5"], "max-time:"),  # without a target
+    (["--target-error", "0.01", "--quantity", "pressure_k"], "quantity:"),
+    (["--target-error", "0.01", "--protocol", "transient"], "target-error:"),
+])
+def test_bad_target_settings_are_one_line_exit_2(extra, flag):
+    status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", *extra, "--quiet")
+    assert status == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("kinmix: error: " + flag) and "Traceback" not in err
+
+
+def test_target_error_is_reported_and_an_unmet_target_exits_3():
+    status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", "--workers", "1", "--target-error", "0.05",
+                              "--json", "--quiet")
+    assert status == 0, err
+    payload = json.loads(out)
+    assert payload["target"]["met"] and payload["target"]["relative_error"] <= 0.05
+    assert abs(payload["eta_err"] / payload["eta"]) <= 0.05
+    status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", "--workers", "1", "--target-error", "0.001",
+                              "--max-time", "1", "--json", "--quiet")
+    assert status == EXIT_UNCONVERGED
+    payload = json.loads(out)
+    assert not payload["target"]["met"] and payload["target"]["stopped"] == "time limit"
+    assert any(w.startswith("target error not met") for w in warning_lines(err))

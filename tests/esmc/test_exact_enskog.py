@@ -4,10 +4,11 @@ The reference values are the revised Enskog theory of a binary hard-sphere
 mixture converged in the Sonine order (pykingas, with kinmix's Grundke-Henderson
 contact values injected), shipped in ``tests/data/enskog_reference.json`` with the
 script that made them (``benchmarks/exact_enskog/``). The default estimator
-(steady, a* = 0.05 and 0.1 extrapolated in a*^2) agrees within 2 standard errors
-+ 0.3 % for four mixtures: one with m1/m2 = 10, one with phi = 0.3, and the
-single-species limit (two identical species), which replaced a 3 % test against
-the first Sonine value.
+(steady, three shear rates designed from the Weissenberg number, a quadratic in
+a*^2 extrapolated to 0; kinmix.esmc.design) agrees within 2 standard errors + 0.3 %
+for four mixtures: one with m1/m2 = 10, one with phi = 0.3, and the single-species
+limit (two identical species), which replaced a 3 % test against the first Sonine
+value.
 """
 
 from __future__ import annotations
