@@ -3,10 +3,14 @@
 :func:`convergence_study` runs one mixture with run lengths (collisions per
 particle) doubling from ``start_collisions``, for each protocol:
 
-* ``steady``: a* held at 0.05 and 0.1, the two values extrapolated in
-  ``a*^2 -> 0`` (the simulator's own estimator);
+* ``steady``: the simulator's own estimator (three shear rates designed from the
+  Weissenberg number, a quadratic in ``a*^2`` extrapolated to 0;
+  :mod:`kinmix.esmc.design`);
 * ``transient``: the paper's protocol, constant shear rate from ``a0* = 0.2``,
-  the late part of the run fitted by ``y0 + c a*^2``.
+  the late part of the run fitted by ``y0 + c a*^2``;
+* ``steady-0.1``: kinmix 0.1's estimator, a* held at 0.05 and 0.1 and the two
+  values extrapolated linearly in ``a*^2`` -- so that one run measures what the
+  design gained (``analysis["comparison_legacy"]``).
 
 Each length runs ``replicas`` independent replicas; the standard error is the
 replicas' scatter.  Lengths double until the next one would not fit the
@@ -53,8 +57,10 @@ POINTS = {
     "fig5": {"x1": 0.5, "mass_ratio": 10.0, "diameter_ratio": 1.0, "phi": 0.1, "alpha": 0.7, "dim": 3},
 }
 
-PROTOCOLS = ("steady", "transient")
-STEADY_SHEAR_RATES = limits.DEFAULT_STEADY_SHEAR_RATES
+PROTOCOLS = ("steady", "transient", "steady-0.1")
+#: None: designed (kinmix.esmc.design)
+STEADY_SHEAR_RATES = None
+LEGACY_SHEAR_RATES = limits.LEGACY_STEADY_SHEAR_RATES
 TRANSIENT_SHEAR_RATE = limits.DEFAULT_TRANSIENT_SHEAR_RATE
 
 #: columns of the table, in order
@@ -109,8 +115,14 @@ def sample_every(cpp: float) -> float:
 def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, transient_rate):
     from .esmc import RunConfig
 
-    rates = tuple(steady_rates) if protocol == "steady" else (float(transient_rate),)
-    return RunConfig(particles=particles, replicas=replicas, seed=seed, protocol=protocol, shear_rates=rates,
+    if protocol == "steady":
+        rates = None if steady_rates is None else tuple(steady_rates)
+    elif protocol == "steady-0.1":
+        rates = LEGACY_SHEAR_RATES
+    else:
+        rates = (float(transient_rate),)
+    return RunConfig(particles=particles, replicas=replicas, seed=seed, shear_rates=rates,
+                     protocol="transient" if protocol == "transient" else "steady",
                      collisions_per_particle=float(cpp), workers=workers, sample_every=sample_every(cpp))
 
 
@@ -140,7 +152,7 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
         share and stops doubling when the next length (predicted to cost twice the
         last) would exceed its share.  The shortest length always runs.
     protocols : sequence of str
-        ``"steady"`` and/or ``"transient"``.
+        Any of ``"steady"``, ``"transient"``, ``"steady-0.1"``.
     particles, replicas, workers : int
         Per run (see :class:`~kinmix.esmc.RunConfig`); with ``workers=1`` the wall
         times are single-core times.
@@ -150,7 +162,8 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
     seed : int
         Root seed; every (protocol, length) gets its own stream derived from it.
     steady_shear_rates, transient_shear_rate
-        The reduced shear rates a* of the two protocols.
+        The reduced shear rates a* of the steady protocol (None: designed) and the
+        initial one of the transient.
     max_lengths : int
         At most this many lengths per protocol.
     grow : str
@@ -354,7 +367,9 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
 
     ``comparison[q]``: ``time_ratio_steady_over_transient = (c_steady/c_transient)^2``,
     ``target_time_ratio_steady_over_transient`` (measured, per target) and
-    ``efficiency_ratio_steady_over_transient``.
+    ``efficiency_ratio_steady_over_transient``; ``comparison_legacy[q]`` the same
+    for kinmix 0.1's estimator against the design (``..._legacy_over_steady``: how
+    many times longer 0.1 takes for the same error), when both ran.
 
     ``clock``: ``"wall_time_s"`` (default) or ``"cpu_time_s"`` (the process's CPU
     time, which other load on the machine does not inflate).  Times in the result
@@ -381,6 +396,15 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
                 a, b = s["time_to_target_s"][key], tr["time_to_target_s"][key]
                 comp["target_time_ratio_steady_over_transient"][key] = a / b if a and b else None
             out["comparison"][q] = comp
+        if "steady" in fits and "steady-0.1" in fits:
+            s, old = fits["steady"], fits["steady-0.1"]
+            comp = {"time_ratio_legacy_over_steady": (old["prefactor"] / s["prefactor"]) ** 2,
+                    "efficiency_ratio_legacy_over_steady": old["efficiency_longest"] / s["efficiency_longest"],
+                    "target_time_ratio_legacy_over_steady": {}}
+            for key in s["time_to_target_s"]:
+                a, b = old["time_to_target_s"][key], s["time_to_target_s"][key]
+                comp["target_time_ratio_legacy_over_steady"][key] = a / b if a and b else None
+            out.setdefault("comparison_legacy", {})[q] = comp
     return out
 
 
@@ -445,8 +469,8 @@ def figure_bytes(fig, fmt: str, tight: bool = True, dpi: int = 150) -> bytes:
     return buf.getvalue()
 
 
-_COLOURS = {"steady": "tab:blue", "transient": "tab:orange"}
-_MARKERS = {"steady": "o", "transient": "s"}
+_COLOURS = {"steady": "tab:blue", "transient": "tab:orange", "steady-0.1": "tab:grey"}
+_MARKERS = {"steady": "o", "transient": "s", "steady-0.1": "D"}
 _LABELS = {"eta": r"$\eta^*$", "eta_c": r"$\eta_c^*$"}
 
 

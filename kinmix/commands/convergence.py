@@ -114,6 +114,12 @@ def summary_lines(analysis) -> list[str]:
         lines.append(f"{q}*: time steady/transient for the same error: "
                      f"fit {c['time_ratio_steady_over_transient']:.3g}, "
                      f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}, measured at targets {ratios}")
+    for q, c in analysis.get("comparison_legacy", {}).items():
+        ratios = ", ".join(f"{float(k):.0%}: {'n/a' if v is None else format(v, '.3g')}"
+                           for k, v in c["target_time_ratio_legacy_over_steady"].items())
+        lines.append(f"{q}*: time kinmix 0.1's estimator / the design for the same error: "
+                     f"fit {c['time_ratio_legacy_over_steady']:.3g}, "
+                     f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}, measured at targets {ratios}")
     return lines
 
 
@@ -131,7 +137,8 @@ def run(args) -> int:
     settings = {"budget_s": budget, "particles": _common.integer("particles", args.particles),
                 "replicas": _common.integer("replicas", args.replicas), "start_collisions": start,
                 "seed": _common.integer("seed", args.seed), "workers": _common.integer("workers", args.workers),
-                "steady_shear_rates": list(conv.STEADY_SHEAR_RATES),
+                "steady_shear_rates": None if conv.STEADY_SHEAR_RATES is None else list(conv.STEADY_SHEAR_RATES),
+                "legacy_shear_rates": list(conv.LEGACY_SHEAR_RATES),
                 "transient_shear_rate": conv.TRANSIENT_SHEAR_RATE, "point": args.point, "grow": args.grow}
     paths = conv.check_outputs(args.out, conv.OUTPUT_FILES, force=args.force)
     rows = conv.convergence_study(mixture, budget, particles=settings["particles"], replicas=settings["replicas"],
@@ -163,5 +170,10 @@ def run(args) -> int:
         print("on the CPU clock: " + "; ".join(
             f"{q}* steady/transient fit {c['time_ratio_steady_over_transient']:.3g}, "
             f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}" for q, c in cpu.items()))
+    cpu = analysis_cpu.get("comparison_legacy", {})
+    if cpu:
+        print("on the CPU clock: " + "; ".join(
+            f"{q}* 0.1/design fit {c['time_ratio_legacy_over_steady']:.3g}, "
+            f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}" for q, c in cpu.items()))
     print("wrote " + ", ".join(str(p) for p in paths))
     return _common.EXIT_OK

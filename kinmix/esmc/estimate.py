@@ -144,7 +144,7 @@ def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
     t0 = max(start, int(math.ceil(WARMUP_G * g_slow)))
     for ys in series.values():
         t0 = max(t0, detect_equilibration(np.mean(ys, axis=0), min(t0, n // 2)))
-    return t0
+    return min(t0, n)  # a run too short for any production keeps none (and is flagged)
 
 
 def _combine(values, series) -> tuple[Estimate, float, list]:

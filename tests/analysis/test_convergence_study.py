@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from kinmix.convergence import (BENCHMARK, COLUMNS, OUTPUT_FILES, POINTS, analyse, convergence_study,
+from kinmix.convergence import (BENCHMARK, COLUMNS, OUTPUT_FILES, POINTS, PROTOCOLS, analyse, convergence_study,
                                 point_mixture, sample_every, write_atomic)
 from kinmix.errors import ParameterError
 from support import invoke
@@ -29,7 +29,7 @@ def doubling_rows():
 
 
 def test_rows_have_the_table_columns(doubling_rows):
-    assert [r["protocol"] for r in doubling_rows] == ["steady", "transient"] * 5
+    assert [r["protocol"] for r in doubling_rows] == list(PROTOCOLS) * 5
     for r in doubling_rows:
         assert set(COLUMNS) <= set(r)
         assert r["particles"] == 1000 and r["replicas"] == 4 and r["wall_time_s"] > 0
@@ -41,7 +41,7 @@ def test_rows_have_the_table_columns(doubling_rows):
 
 
 def test_standard_error_decreases_with_run_length(doubling_rows):
-    for protocol in ("steady", "transient"):
+    for protocol in PROTOCOLS:
         runs = [r for r in doubling_rows if r["protocol"] == protocol]
         assert [r["collisions_per_particle"] for r in runs] == [10, 20, 40, 80, 160]
         for q in ("eta", "eta_c"):
@@ -59,12 +59,13 @@ def test_same_seed_same_rows():
 def test_budget_stops_the_doubling():
     mix = point_mixture("fig1")
     rows = convergence_study(mix, budget_s=1e-9, particles=400, replicas=2, start_collisions=4, seed=1)
-    assert [(r["protocol"], r["collisions_per_particle"]) for r in rows] == [("steady", 4.0), ("transient", 4.0)]
+    assert [(r["protocol"], r["collisions_per_particle"]) for r in rows] == [(p, 4.0) for p in PROTOCOLS]
 
 
-def _synthetic(c_steady, c_transient, eta=2.0, gdh=2.2):
+def _synthetic(c_steady, c_transient, eta=2.0, gdh=2.2, c_legacy=None):
     rows = []
-    for p, c in (("steady", c_steady), ("transient", c_transient)):
+    pairs = (("steady", c_steady), ("transient", c_transient)) + ((("steady-0.1", c_legacy),) if c_legacy else ())
+    for p, c in pairs:
         for k in range(6):
             t = 0.1 * 2**k
             err = c / math.sqrt(t)
@@ -90,6 +91,15 @@ def test_analysis_on_exact_power_laws():
     assert steady["time_to_target_s"]["0.1"] == pytest.approx((0.2 / 0.22) ** 2)
     assert a["comparison"]["eta"]["target_time_ratio_steady_over_transient"]["0.1"] == pytest.approx(4.0)
     assert steady["time_to_target_s"]["0.01"] is None  # not reached by the longest run
+    assert "comparison_legacy" not in a
+
+
+def test_analysis_compares_the_design_with_the_estimator_of_0_1():
+    a = analyse(_synthetic(0.1, 0.2, c_legacy=0.3), targets=(0.1,))
+    legacy = a["comparison_legacy"]["eta"]
+    assert legacy["time_ratio_legacy_over_steady"] == pytest.approx(9.0)
+    assert legacy["efficiency_ratio_legacy_over_steady"] == pytest.approx(9.0)
+    assert legacy["target_time_ratio_legacy_over_steady"]["0.1"] == pytest.approx(9.0)
 
 
 def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
@@ -103,7 +113,7 @@ def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     with open(out / "convergence.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert list(rows[0])[:len(REQUIRED)] == list(REQUIRED)
-    assert {r["protocol"] for r in rows} == {"steady", "transient"}
+    assert {r["protocol"] for r in rows} == set(PROTOCOLS)
     assert {r["converged"] for r in rows} <= {"true", "false"}
     assert rows[0]["protocol"] == "steady" and rows[0]["converged"] == "false"  # 5 collisions per particle
     assert "not converged: " in stdout
@@ -111,7 +121,7 @@ def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     assert (out / "convergence.pdf").read_bytes()[:4] == b"%PDF"
     summary = json.loads((out / "convergence.json").read_text())
     assert summary["mixture"]["mass_ratio"] == BENCHMARK["mass_ratio"]
-    assert set(summary["analysis"]["protocols"]) == {"steady", "transient"}
+    assert set(summary["analysis"]["protocols"]) == set(PROTOCOLS)
     runs = summary["runs"]
     assert [r["converged"] for r in runs] == [r["converged"] == "true" for r in rows]
     assert all(bool(r["warnings"]) == (not r["converged"]) for r in runs)
