@@ -33,6 +33,10 @@ def add_arguments(parser) -> None:
                           f"{', '.join(f'{w:g}' for w in L.DEFAULT_WEISSENBERG)} and a quadratic in a*^2); the "
                           f"initial a* for transient (default {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}); 0 runs the "
                           "unsheared state")
+    run.add_argument("--weissenberg", default=None, metavar="W1,W2,...",
+                     help="steady without --shear-rate: the Weissenberg numbers Wi = a* eta_k* of the designed "
+                          f"shear rates (default {','.join(f'{w:g}' for w in L.DEFAULT_WEISSENBERG)}; larger: "
+                          "smaller errors for the same run, a larger a*^6 bias; docs/simulation.md)")
     run.add_argument("--collisions-per-particle", default=None, metavar="C",
                      help="run length per replica and shear rate, on average over the shear rates (default "
                           f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g}; with --target-error the most it may reach, "
@@ -75,6 +79,8 @@ def build_config(args):
             collisions_per_particle=None if cpp is None else finite_float("collisions-per-particle", cpp),
             target_error=None if args.target_error is None else finite_float("target-error", args.target_error),
             target_quantity=args.quantity,
+            **({} if args.weissenberg is None else
+               {"weissenberg": tuple(finite_float("weissenberg", w) for w in args.weissenberg.split(","))}),
             max_time=None if args.max_time is None else finite_float("max-time", args.max_time),
             warmup=None if args.warmup is None else finite_float("warmup", args.warmup),
             time_step=finite_float("time-step", args.time_step),

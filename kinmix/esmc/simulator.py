@@ -127,11 +127,34 @@ class Simulator:
             w_heat = 1.0
         return float(w_loss), float(w_heat)
 
+    def homogeneous_state(self):
+        """The zeroth-order state (:func:`kinmix.cooling.homogeneous_state`), computed once."""
+        if getattr(self, "_homogeneous", None) is None:
+            from ..cooling import homogeneous_state
+            self._homogeneous = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
+        return self._homogeneous
+
+    def initial_temperatures(self, config: RunConfig, n1: int, n2: int) -> tuple[float, float]:
+        """The species temperatures a replica starts from (simulation units, ``(N1 T1 + N2 T2)/N = 1``).
+
+        Steady: the homogeneous state's ratio ``T1/T2`` (eq. 3.5.0), which the sheared
+        steady state departs from only at order ``a*^2`` (at m1/m2 = 50, alpha = 0.8:
+        7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from 36 to
+        28 collisions per particle). Transient: equal temperatures, the paper's initial
+        state.
+        """
+        if config.protocol != "steady":
+            return 1.0, 1.0
+        ratio = float(self.homogeneous_state().temperature_ratio)
+        if not (math.isfinite(ratio) and ratio > 0):
+            return 1.0, 1.0
+        t2 = (n1 + n2) / (n1 * ratio + n2)
+        return ratio * t2, t2
+
     def theory_values(self) -> dict:
         if not self.theories:
             return {}
-        from ..cooling import homogeneous_state
-        state = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
+        state = self.homogeneous_state()
         out = {}
         for t in self.theories:
             r = t.evaluate(state).as_dict()
@@ -141,10 +164,8 @@ class Simulator:
     # ------------------------------------------------------------------ run
     def design(self, config: RunConfig):
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
-        from ..cooling import homogeneous_state
         from .design import design
-        state = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
-        eta_k = float(registry.get("theory", "gdh").evaluate(state).eta_k)
+        eta_k = float(registry.get("theory", "gdh").evaluate(self.homogeneous_state()).eta_k)
         if not (math.isfinite(eta_k) and eta_k > 0):
             raise ParameterError("shear_rates", None, "given explicitly: GDH gives no finite eta_k* for this mixture "
                                  f"({eta_k}) to design them from")
@@ -192,8 +213,11 @@ class Simulator:
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
-        return [Replica(params=params, state=K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0,
-                                                          np.random.SeedSequence(config.seed, spawn_key=(r, a))),
+        temperatures = self.initial_temperatures(config, n1, n2)
+        return [Replica(params=params, state=_start(K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0,
+                                                                 np.random.SeedSequence(config.seed,
+                                                                                        spawn_key=(r, a))),
+                                                    params, temperatures),
                         shear_rate=config.shear_rates[a] * nu_coef, weights=weights, astar=config.shear_rates[a],
                         index=r)
                 for a, r in jobs]
@@ -363,6 +387,23 @@ class Simulator:
                                 wall_time_s=wall_time_s, final_velocities=velocities,
                                 converged=not warnings, warnings=tuple(warnings), warmup=tuple(warmups),
                                 target=target)
+
+
+def _start(state, params: KernelParams, temperatures):
+    """Rescale each species of a fresh Maxwellian state to exactly its temperature.
+
+    The draw's own temperature scatters by ``sqrt(2/(d N_s))`` (1.3 % at N = 4000); in
+    the steady protocol, which holds the energy, that would leave each replica at a
+    different ``a*`` (seen as replicas disagreeing on zeta* at a* = 0.49, phi = 0.4).
+    """
+    from . import kernel as K
+    v = state.v
+    for s, (lo, hi) in enumerate(((0, params.n0), (params.n0, params.particles))):
+        blk = v[lo:hi]
+        now = params.masses[s] * float(np.sum(blk * blk)) / (params.dim * (hi - lo))
+        blk *= math.sqrt(temperatures[s] / now)
+    state.moments[...] = K.exact_moments(v, params.masses, params.n0)
+    return state
 
 
 #: samples per segment: replicas synchronise (and may checkpoint) at segment boundaries
