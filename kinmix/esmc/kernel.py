@@ -120,8 +120,10 @@ __all__ = [
     "ACC_INT_T", "ACC_FOLDS",
     "STATUS_OK", "STATUS_BAD_ENERGY", "STATUS_BAD_TARGET", "STATUS_BAD_FRAME",
     "STATUS_BAD_CANDIDATES", "STATUS_NAMES", "EXACT_EVERY",
+    "SAMPLE_COLUMNS", "SAMPLES_DONE", "SAMPLES_FULL", "SAMPLES_STEP_FAILED",
+    "SAMPLES_NON_FINITE", "SAMPLES_EXCEEDED",
     "sphere_area", "hemisphere_flux", "sincos2pi", "BLOCK",
-    "new_accumulators", "run_steps", "physical_velocities", "exact_moments",
+    "new_accumulators", "run_steps", "run_samples", "physical_velocities", "exact_moments",
     "physical_moments", "fold", "init_state", "ReplicaState",
 ]
 
@@ -159,6 +161,19 @@ STATUS_NAMES = {
     STATUS_BAD_FRAME: "non-finite frame scalar (c or b)",
     STATUS_BAD_CANDIDATES: "non-finite or overflowing candidate count",
 }
+
+#: the columns of one sample row written by run_samples (time averages over the sample)
+SAMPLE_COLUMNS = ("cpp", "duration", "T", "astar", "pk_xx", "pk_yy", "pk_zz", "pk_xy",
+                  "pc_xx", "pc_yy", "pc_zz", "pc_xy", "t1", "t2", "zeta", "accepted",
+                  "candidates", "exceedances")
+_NCOL = len(SAMPLE_COLUMNS)
+
+# why run_samples returned
+SAMPLES_DONE = 0         #: the target collisions per particle were reached
+SAMPLES_FULL = 1         #: the row buffer is full (call again to go on)
+SAMPLES_STEP_FAILED = 2  #: a time step failed: see the run_steps status and step
+SAMPLES_NON_FINITE = 3   #: the next row (written, not counted) has a non-finite entry
+SAMPLES_EXCEEDED = 4     #: the majorant exceedance limit was passed (the row counted)
 
 EXACT_EVERY = 1 << 20  #: exact moment recomputation period (accepted collisions, per call)
 _MAX_CAND = 1e15
@@ -822,6 +837,122 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
     return STATUS_OK, nsteps
 
 
+@njit(nogil=True, cache=True)
+def _temperatures_into(moments, c, b, n0, n1, P, ts):
+    """Partial temperatures ``ts[s] = tr(P_s)/(d N_s)`` of the physical moments (into
+    ``P``); returns the total ``T``. Summed in the order numpy sums them."""
+    d = moments.shape[1]
+    _phys_moments_into(moments, c, b, P)
+    tr0 = P[0, 0, 0]
+    tr1 = P[1, 0, 0]
+    for p in range(1, d):
+        tr0 += P[0, p, p]
+        tr1 += P[1, p, p]
+    ts[0] = tr0 / (d * n0)
+    ts[1] = tr1 / (d * n1)
+    return (tr0 + tr1) / (d * (n0 + n1))
+
+
+@njit(nogil=True, cache=True)
+def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
+                 alpha, a, w_loss, w_heat, nu_coef, n0, n1, rate_coef, speed_coef,
+                 time_step, sample_every, target_cpp, counters, min_exceed, max_exceed_frac,
+                 rows):
+    n = n0 + n1
+    x0 = n0 / n
+    x1 = n1 / n
+    P = np.empty((2, v.shape[1], v.shape[1]), dtype=np.float64)
+    ts = np.empty(2, dtype=np.float64)
+    rates = np.empty((2, 2), dtype=np.float64)
+    acc = np.empty(ACC_SIZE, dtype=np.float64)
+    accepted = counters[0]
+    steps = counters[1]
+    total_cand = counters[2]
+    total_exceed = counters[3]
+    nrows = 0
+    reason = SAMPLES_DONE
+    status = STATUS_OK
+    fail_step = 0
+    while 2.0 * accepted / n < target_cpp:
+        if nrows == rows.shape[0]:
+            reason = SAMPLES_FULL
+            break
+        # the time step from the current partial temperatures and the Maxwellian
+        # pair rates nu_ij = rate_coef_ij * mean relative speed
+        _temperatures_into(moments, frame[0], frame[1], n0, n1, P, ts)
+        rmax = -np.inf
+        for i in range(2):
+            for j in range(2):
+                u = math.sqrt(ts[i] / masses[i] + ts[j] / masses[j])
+                r = rate_coef[i, j] * (u * speed_coef[0] * speed_coef[1] / speed_coef[2])
+                rates[i, j] = r
+                rmax = max(rmax, r)
+        dt = time_step / rmax
+        per_particle = x0 * rates[0, 0] + x0 * rates[0, 1] + x1 * rates[1, 0] + x1 * rates[1, 1]
+        want = min(sample_every, target_cpp - 2.0 * accepted / n)
+        ratio = want / (per_particle * dt)
+        if not (np.isfinite(dt) and dt > 0.0 and np.isfinite(ratio) and ratio < _MAX_CAND):
+            reason = SAMPLES_STEP_FAILED
+            status = STATUS_BAD_ENERGY
+            break
+        nsteps = max(1, int(math.ceil(ratio)))
+        acc[:] = 0.0
+        status, fail_step = _run_steps(v, frame, moments, kappa, remainder, rng, masses,
+                                       sigma, n_dens, chi, alpha, a, dt, nsteps, w_loss,
+                                       w_heat, nu_coef, n0, n1, acc)
+        if status != STATUS_OK:
+            reason = SAMPLES_STEP_FAILED
+            break
+        steps += nsteps
+        # the sample's row
+        time = acc[ACC_TIME]
+        nacc = acc[ACC_ACCEPTED] + acc[ACC_ACCEPTED + 1] + acc[ACC_ACCEPTED + 2] \
+            + acc[ACC_ACCEPTED + 3]
+        ncand = acc[ACC_CANDIDATES] + acc[ACC_CANDIDATES + 1] + acc[ACC_CANDIDATES + 2] \
+            + acc[ACC_CANDIDATES + 3]
+        nexc = acc[ACC_EXCEEDANCES] + acc[ACC_EXCEEDANCES + 1] \
+            + acc[ACC_EXCEEDANCES + 2] + acc[ACC_EXCEEDANCES + 3]
+        accepted += nacc
+        row = rows[nrows]
+        row[0] = 2.0 * accepted / n
+        row[1] = time
+        row[2] = _temperatures_into(moments, frame[0], frame[1], n0, n1, P, ts)
+        row[3] = acc[ACC_ASTAR] / time
+        row[4] = acc[ACC_PK] / time
+        row[5] = acc[ACC_PK + 4] / time
+        row[6] = acc[ACC_PK + 8] / time
+        row[7] = acc[ACC_PK + 1] / time
+        row[8] = acc[ACC_PC] / time
+        row[9] = acc[ACC_PC + 4] / time
+        row[10] = acc[ACC_PC + 8] / time
+        row[11] = acc[ACC_PC + 1] / time
+        row[12] = acc[ACC_TS] / time
+        row[13] = acc[ACC_TS + 1] / time
+        row[14] = acc[ACC_ZETA] / time
+        row[15] = nacc
+        row[16] = ncand
+        row[17] = nexc
+        finite = True
+        for q in range(_NCOL):
+            if not np.isfinite(row[q]):
+                finite = False
+        if not finite:
+            reason = SAMPLES_NON_FINITE
+            break
+        nrows += 1
+        total_exceed += nexc
+        total_cand += ncand
+        if total_exceed > min_exceed and total_exceed > max_exceed_frac * total_cand:
+            reason = SAMPLES_EXCEEDED
+            break
+    counters[0] = accepted
+    counters[1] = steps
+    counters[2] = total_cand
+    counters[3] = total_exceed
+    return reason, status, fail_step, nrows
+
+
+
 # ---------------------------------------------------------------------------
 # public API
 # ---------------------------------------------------------------------------
@@ -850,6 +981,48 @@ def run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, c
                               float(w_loss), float(w_heat), float(nu_coef), int(n0),
                               int(n1), acc)
     return int(status), int(step)
+
+
+def run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
+                alpha, a, w_loss, w_heat, nu_coef, n0, n1, time_step, sample_every,
+                target_cpp, counters, rows, min_exceedances, max_exceedance_fraction):
+    """Advance one replica sample by sample up to ``target_cpp`` collisions per particle.
+
+    State and parameters as :func:`run_steps`. One sample: the time step
+    ``dt = time_step / max_ij nu_ij`` from the Maxwellian pair rates at the current
+    partial temperatures, ``nu_ij = n_j chi_ij sigma_ij^(d-1) B_d <|g_ij|>`` with the
+    mean relative speed ``<|g_ij|> = sqrt(2) Gamma((d+1)/2)/Gamma(d/2) u_ij``; then
+    ``max(1, ceil(want / (nu dt)))`` steps (``nu = sum_ij x_i nu_ij``, ``want = min(
+    sample_every, target_cpp - cpp)``); then one row of :data:`SAMPLE_COLUMNS` (time
+    averages over the sample, ``T`` at its end) is written into ``rows`` (float64,
+    (R, 18)), while ``cpp = 2 accepted / N < target_cpp``.
+
+    ``counters`` float64 ``[accepted, steps, candidates, exceedances]``, the replica's
+    running totals, are updated in place. After each row the exceedance limit is
+    checked: more than ``min_exceedances`` exceedances and more than
+    ``max_exceedance_fraction`` of all candidates stops the run.
+
+    Returns ``(reason, status, step, nrows)``: ``nrows`` rows written; ``reason`` one
+    of ``SAMPLES_*``. With ``SAMPLES_STEP_FAILED``, ``status``/``step`` are those of
+    :func:`run_steps` for the failed sample (``STATUS_BAD_ENERGY``, step 0, also when
+    the temperatures give no finite time step); with ``SAMPLES_NON_FINITE`` the
+    offending row is ``rows[nrows]`` (its steps and accepted collisions counted, its
+    candidates and exceedances not). Releases the GIL.
+    """
+    d = v.shape[1]
+    masses = np.ascontiguousarray(masses, dtype=np.float64)
+    sigma = np.ascontiguousarray(sigma, dtype=np.float64)
+    n_dens = np.ascontiguousarray(n_dens, dtype=np.float64)
+    chi = np.ascontiguousarray(chi, dtype=np.float64)
+    rate_coef = np.ascontiguousarray(n_dens[None, :] * chi * sigma ** (d - 1)
+                                     * hemisphere_flux(d))
+    speed_coef = np.array([math.sqrt(2), math.gamma((d + 1) / 2), math.gamma(d / 2)])
+    reason, status, step, nrows = _run_samples(
+        v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha,
+        float(a), float(w_loss), float(w_heat), float(nu_coef), int(n0), int(n1),
+        rate_coef, speed_coef, float(time_step), float(sample_every), float(target_cpp),
+        counters, float(min_exceedances), float(max_exceedance_fraction), rows)
+    return int(reason), int(status), int(step), int(nrows)
 
 
 def physical_velocities(v, frame) -> np.ndarray:

@@ -17,14 +17,15 @@ import numpy as np
 from ..errors import SimulationError
 from . import kernel as K
 
-COLUMNS = ("cpp", "duration", "T", "astar", "pk_xx", "pk_yy", "pk_zz", "pk_xy",
-           "pc_xx", "pc_yy", "pc_zz", "pc_xy", "t1", "t2", "zeta", "accepted", "candidates", "exceedances")
+COLUMNS = K.SAMPLE_COLUMNS
 COL = {name: i for i, name in enumerate(COLUMNS)}
 
 #: a majorant exceeded by more than this fraction of the run's candidates stops it ...
 MAX_EXCEEDANCE_FRACTION = 1e-3
 #: ... once more than this many exceedances have occurred in the run
 MIN_EXCEEDANCES = 50
+#: at most this many samples per call into the kernel
+MAX_BATCH = 4096
 
 
 @attrs.frozen(eq=False)
@@ -92,53 +93,41 @@ class Replica:
         return ts, float(tr.sum() / (d * self.params.particles))
 
     def advance(self, target_cpp: float, time_step: float, sample_every: float, on_sample=None):
-        """Run until ``target_cpp`` collisions per particle, recording a sample each ``sample_every``."""
+        """Run until ``target_cpp`` collisions per particle, recording a sample each ``sample_every``.
+
+        The samples are run and recorded inside the kernel (:func:`kernel.run_samples`),
+        in batches of rows; ``on_sample(self)``, if given, is called after each sample.
+        """
         p, s = self.params, self.state
-        x = np.array([p.n0, p.n1]) / p.particles
+        counters = np.array([self.accepted, self.steps, self.candidates, self.exceedances], dtype=np.float64)
         while self.collisions_per_particle < target_cpp:
-            ts, _ = self.temperatures()
-            rates = p.pair_rates(ts)
-            dt = time_step / float(rates.max())
-            per_particle = float(np.sum(x[:, None] * rates))
-            want = min(sample_every, target_cpp - self.collisions_per_particle)
-            nsteps = max(1, int(math.ceil(want / (per_particle * dt))))
-            acc = K.new_accumulators()
-            status, step = K.run_steps(s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng,
-                                       p.masses, p.sigma, p.densities, p.chi, p.alpha,
-                                       self.shear_rate, dt, nsteps, self.weights[0], self.weights[1],
-                                       p.nu_coef, p.n0, p.n1, acc)
-            if status != K.STATUS_OK:
+            if on_sample is not None:
+                capacity = 1
+            else:
+                left = (target_cpp - self.collisions_per_particle) / sample_every
+                capacity = int(min(MAX_BATCH, math.ceil(left) + 1))
+            rows = np.empty((capacity, len(COLUMNS)))
+            reason, status, step, nrows = K.run_samples(
+                s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng, p.masses, p.sigma, p.densities, p.chi,
+                p.alpha, self.shear_rate, self.weights[0], self.weights[1], p.nu_coef, p.n0, p.n1, time_step,
+                sample_every, target_cpp, counters, rows, MIN_EXCEEDANCES, MAX_EXCEEDANCE_FRACTION)
+            self.accepted = float(counters[0])
+            self.steps = int(counters[1])
+            self.candidates = float(counters[2])
+            self.exceedances = float(counters[3])
+            self.samples.extend(rows[:nrows].copy())
+            if reason == K.SAMPLES_STEP_FAILED:
                 raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step "
                                       f"{self.steps + step}")
-            self.steps += nsteps
-            self._record(acc)
-            if on_sample is not None:
+            if reason == K.SAMPLES_NON_FINITE:
+                bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
+                raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
+            if reason == K.SAMPLES_EXCEEDED:
+                raise SimulationError(f"replica {self.index}: collision majorant exceeded by "
+                                      f"{int(self.exceedances)} of {int(self.candidates)} candidates "
+                                      f"(> {MAX_EXCEEDANCE_FRACTION:g}) by step {self.steps}")
+            if on_sample is not None and nrows:
                 on_sample(self)
-
-    def _record(self, acc):
-        time = acc[K.ACC_TIME]
-        accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
-        candidates = acc[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum()
-        exceed = acc[K.ACC_EXCEEDANCES:K.ACC_EXCEEDANCES + 4].sum()
-        self.accepted += accepted
-        pk = acc[K.ACC_PK:K.ACC_PK + 9].reshape(3, 3) / time
-        pc = acc[K.ACC_PC:K.ACC_PC + 9].reshape(3, 3) / time
-        ts = acc[K.ACC_TS:K.ACC_TS + 2] / time
-        _, T = self.temperatures()
-        row = np.array([self.collisions_per_particle, time, T, acc[K.ACC_ASTAR] / time,
-                        pk[0, 0], pk[1, 1], pk[2, 2], pk[0, 1], pc[0, 0], pc[1, 1], pc[2, 2], pc[0, 1],
-                        ts[0], ts[1], acc[K.ACC_ZETA] / time, accepted, candidates, exceed])
-        if not np.all(np.isfinite(row)):
-            bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(row))]
-            raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
-        self.samples.append(row)
-        self.exceedances += exceed
-        self.candidates += candidates
-        total_exceed, total_candidates = self.exceedances, self.candidates
-        if total_exceed > MIN_EXCEEDANCES and total_exceed > MAX_EXCEEDANCE_FRACTION * total_candidates:
-            raise SimulationError(f"replica {self.index}: collision majorant exceeded by {int(total_exceed)} of "
-                                  f"{int(total_candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) "
-                                  f"by step {self.steps}")
 
     def sample_table(self) -> np.ndarray:
         return np.array(self.samples).reshape(-1, len(COLUMNS))
