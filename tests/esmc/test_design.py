@@ -123,3 +123,25 @@ def test_run_lengths_follow_the_design():
     assert cfg.run_lengths() == pytest.approx(tuple(200 * f for f in cfg.lengths))
     res = Simulator(FIG1).run(RunConfig(particles=400, replicas=1, collisions_per_particle=16, sample_every=0.5))
     assert res.lengths == pytest.approx(res.config.run_lengths(), abs=0.5)
+
+
+@pytest.mark.slow
+def test_designed_errors_are_calibrated_seed_to_seed():
+    """80 independent default-design runs: their scatter matches their reported errors.
+
+    The reported error is the one the quadratic propagates from the three points'
+    calibrated errors; the z-scores' standard deviation from 80 runs is known to
+    about 8 %, so the band [0.8, 1.25] is about 2.5 sigma wide and a 1.3x
+    miscalibration fails it. The mean is also checked against the long-run value
+    of the Fig. 1 mixture (0.934 +- 0.003, docs/simulation.md) -- a 1 % bias fails.
+    """
+    sim = Simulator(FIG1)
+    runs = [sim.run(RunConfig(particles=1000, replicas=4, collisions_per_particle=300, seed=2000 + s))
+            for s in range(80)]
+    v = np.array([r.estimates["eta"].value for r in runs])
+    e = np.array([r.estimates["eta"].err for r in runs])
+    assert all(r.converged for r in runs)
+    z = (v - v.mean()) / e
+    assert 0.8 <= z.std(ddof=1) <= 1.25, z.std(ddof=1)
+    sem = v.std(ddof=1) / math.sqrt(len(v))
+    assert abs(v.mean() - 0.934) <= 3 * math.hypot(sem, 0.003), (v.mean(), sem)
