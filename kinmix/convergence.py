@@ -95,23 +95,6 @@ def _run_seed(seed: int, protocol_index: int, length_index: int) -> int:
     return int(np.random.SeedSequence([seed, protocol_index, length_index]).generate_state(1)[0])
 
 
-#: at most about this many samples per run: ``sample_every = max(0.5, length / MAX_SAMPLES)``
-MAX_SAMPLES = 256
-
-
-def sample_every(cpp: float) -> float:
-    """Collisions per particle per recorded sample for a run of ``cpp``.
-
-    The simulator's per-sample bookkeeping grows with the number of samples
-    already recorded, so a run of 2 samples per collision per particle costs
-    more than linearly in its length (measured: 1280 collisions per particle took
-    2.7x, not 2x, the time of 640); capping the samples keeps the cost linear.
-    The estimates are time-weighted means and fits, so coarser samples carry the
-    same information.
-    """
-    return max(0.5, float(cpp) / MAX_SAMPLES)
-
-
 def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, transient_rate):
     from .esmc import RunConfig
 
@@ -123,7 +106,7 @@ def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, tra
         rates = (float(transient_rate),)
     return RunConfig(particles=particles, replicas=replicas, seed=seed, shear_rates=rates,
                      protocol="transient" if protocol == "transient" else "steady",
-                     collisions_per_particle=float(cpp), workers=workers, sample_every=sample_every(cpp))
+                     collisions_per_particle=float(cpp), workers=workers)
 
 
 def _compile_kernels(sim, protocols, steady_rates, transient_rate):

@@ -7,8 +7,9 @@ import math
 import pytest
 
 from kinmix.convergence import (BENCHMARK, COLUMNS, OUTPUT_FILES, POINTS, PROTOCOLS, analyse, convergence_study,
-                                point_mixture, sample_every, write_atomic)
+                                point_mixture, write_atomic)
 from kinmix.errors import ParameterError
+from kinmix.limits import DEFAULT_SAMPLE_EVERY
 from support import invoke
 
 REQUIRED = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",
@@ -34,7 +35,7 @@ def test_rows_have_the_table_columns(doubling_rows):
         assert set(COLUMNS) <= set(r)
         assert r["particles"] == 1000 and r["replicas"] == 4 and r["wall_time_s"] > 0
         assert r["abs_dev_eta"] == pytest.approx(abs(r["eta"] - r["gdh_eta"]))
-        assert r["sample_every"] == sample_every(r["collisions_per_particle"])
+        assert r["sample_every"] == DEFAULT_SAMPLE_EVERY  # no cap on the samples: the cost is linear in them
         assert isinstance(r["converged"], bool) and r["converged"] == (r["warnings"] == [])
     # the shortest steady run is far too short for a trustworthy error: it stays in the study, flagged
     assert doubling_rows[0]["converged"] is False and doubling_rows[0]["warnings"]
