@@ -100,7 +100,8 @@ def main():
                                  f"({'met' if tt.met else 'NOT MET'}, {tt.rounds} rounds)")
                 target = "; ".join(cells)
             print(f"| {name} | {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {o['value']:.4f} +- {o['err']:.4f}, "
-                  f"{o['core_s']:.2f}{_flag(old)} | {k['value']:.4f} +- {k['err']:.4f}, {k['core_s']:.2f}{_flag(new)} | "
+                  f"{o['core_s']:.2f}{_flag(old)} | {k['value']:.4f} +- {k['err']:.4f}, "
+                  f"{k['core_s']:.2f}{_flag(new)} | "
                   f"{p['core_s'] / o['core_s']:.1f}x | {p['core_s'] / k['core_s']:.1f}x | {target} |", flush=True)
         print(f"|  | throughput | {plain['collisions_per_cpu_s']:.3g} /CPU s | "
               f"{old['collisions'] / old['cpu_s']:.3g} /CPU s | {new['collisions'] / new['cpu_s']:.3g} /CPU s | | | |",

@@ -116,7 +116,7 @@ def run_steps(V, n0, n1, masses, sigma, dens, chi, alpha, a, dt, nsteps, thermos
     four_pi = 4.0 * math.pi
     two_pi = 2.0 * math.pi
     Ts = np.zeros(2)
-    for step in range(nsteps):
+    for _step in range(nsteps):
         # 1. half stream, partial temperatures
         e0 = 0.0
         for k in range(n0):

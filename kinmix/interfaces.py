@@ -19,7 +19,7 @@ import numpy as np
 from .errors import ParameterError, PhysicsWarning
 
 
-class Plugin(abc.ABC):
+class Plugin(abc.ABC):  # noqa: B024 - an ABC without abstract methods of its own: the base of the three kinds
     """What every plugin tells about itself."""
 
     #: registry name, e.g. ``"gdh"``

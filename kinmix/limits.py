@@ -13,7 +13,8 @@ DEFAULT_SEED = 0
 DEFAULT_PROTOCOL = "steady"
 #: steady: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates (kinmix.esmc.design)
 DEFAULT_WEISSENBERG = (0.1, 0.2, 0.3)
-#: steady, before the design (kinmix 0.1): a* = 0.05 and 0.1, extrapolated linearly in a*^2 (kinmix convergence compares)
+#: steady, before the design (kinmix 0.1): a* = 0.05 and 0.1, extrapolated linearly in a*^2
+#: (kinmix convergence compares)
 LEGACY_STEADY_SHEAR_RATES = (0.05, 0.1)
 #: transient: the initial a*
 DEFAULT_TRANSIENT_SHEAR_RATE = 0.2

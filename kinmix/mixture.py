@@ -136,7 +136,8 @@ class Mixture:
         try:
             np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
         except ValueError:
-            raise ParameterError("parameters", "shapes " + str([np.shape(getattr(self, f)) for f in self.parameter_names()]),
+            shapes = [np.shape(getattr(self, f)) for f in self.parameter_names()]
+            raise ParameterError("parameters", "shapes " + str(shapes),
                                  "arrays that broadcast against each other") from None
 
     @classmethod

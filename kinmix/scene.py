@@ -30,8 +30,8 @@ from pathlib import Path
 
 import attrs
 
-from .errors import ParameterError
 from . import limits as L
+from .errors import ParameterError
 from .limits import MAX_PARTICLES, MAX_REPLICAS, MIN_PER_SPECIES
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
@@ -331,7 +331,7 @@ def _validate_mixture(path, table, partial=False) -> dict:
         low, high = BOUNDS[axis]
         if axis == "phi":
             out[axis] = _values(_join(path, axis), table[axis],
-                                lambda p, v: _number(p, v, low, 0.8, high_open=True))
+                                lambda p, v, lo=low: _number(p, v, lo, 0.8, high_open=True))
         else:
             out[axis] = _values(_join(path, axis), table[axis], lambda p, v, lo=low, hi=high: _number(p, v, lo, hi))
     if partial:

@@ -179,8 +179,9 @@ def native_pykingas(x1, mr, dr, phi, orders, single=False, T=300.0, M2=40.0, s2=
     sqrt(k_py/k_cpp) = 1 + 1.7e-7; ``kB_fixed`` divides that out.  Also returns pykingas' rdf.
     """
     import numpy as np
-    from scipy.constants import Avogadro, Boltzmann as kB
     from pykingas.HardSphere import HardSphere
+    from scipy.constants import Avogadro
+    from scipy.constants import Boltzmann as kB
     x1, mr, dr, phi = float(x1), float(mr), float(dr), float(phi)
     s = np.array([dr * s2, s2])
     if single:
@@ -311,7 +312,9 @@ def main(argv=None):
             table[N]["eta_pykingas_native_kB_fixed"] = nat["kB_fixed"]
         inc = [abs(table[N]["eta"] - table[N - 1]["eta"]) for N in range(2, args.nmax + 1)]
         top = table[args.nmax]
-        rel = lambda a, b: max(abs(a[i][j] - b[i][j]) / abs(b[i][j]) for i in range(2) for j in range(2))
+        def rel(a, b):
+            return max(abs(a[i][j] - b[i][j]) / abs(b[i][j]) for i in range(2) for j in range(2))
+
         ok5 = [N for N in native if N <= 5]
         entry = {
             "name": name, "x1": float(x1), "mass_ratio": float(mr), "diameter_ratio": float(dr),

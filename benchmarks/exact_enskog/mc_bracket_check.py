@@ -92,13 +92,18 @@ def main():
                          for seed in range(1, args.seeds + 1)]) - 1
         mean, sem = runs.mean(0), runs.std(0, ddof=1) / np.sqrt(len(runs))
         for N, e, mu_, se in zip((2, 3), ex, mean, sem):
-            print(f"{label}: eta'_{N}/eta'_1 - 1  exact {e:.6f}  MC {mu_:.6f} +- {se:.6f}  ({(mu_ - e) / se:+.1f} sigma)")
+            print(f"{label}: eta'_{N}/eta'_1 - 1  exact {e:.6f}  MC {mu_:.6f} +- {se:.6f}  "
+                  f"({(mu_ - e) / se:+.1f} sigma)")
         sys.stdout.flush()
 
 
 def _bulk_star(x, m, s, n, chi):
-    mu = lambda i, j: m[i] * m[j] / (m[i] + m[j])
-    sij = lambda i, j: (s[i] + s[j]) / 2
+    def mu(i, j):
+        return m[i] * m[j] / (m[i] + m[j])
+
+    def sij(i, j):
+        return (s[i] + s[j]) / 2
+
     bulk = 4 * n**2 * math.sqrt(2 * math.pi) / 15 * sum(math.sqrt(mu(i, j)) * x[i] * x[j] * sij(i, j) ** 4
                                                         * chi[i][j] for i in range(2) for j in range(2))
     return math.sqrt(math.pi) * sij(0, 1) ** 2 * math.sqrt(2 / mu(0, 1)) * bulk

@@ -92,8 +92,9 @@ def _interrupted(store) -> int:
 
 
 def provenance(scene, result, args, paths, wall: float) -> dict:
-    from .. import __version__
     import numpy
+
+    from .. import __version__
 
     return {
         "kinmix_version": __version__,

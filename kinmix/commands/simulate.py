@@ -57,7 +57,8 @@ def add_arguments(parser) -> None:
                      help=f"collisions per particle per sample (default {L.DEFAULT_SAMPLE_EVERY:g})")
     run.add_argument("--workers", default=None, metavar="N", help="replicas run at once (default: all cores)")
     safety = parser.add_argument_group("checkpoints")
-    safety.add_argument("--checkpoint", metavar="FILE", help="save the full state here periodically and on SIGINT/SIGTERM")
+    safety.add_argument("--checkpoint", metavar="FILE",
+                        help="save the full state here periodically and on SIGINT/SIGTERM")
     safety.add_argument("--checkpoint-interval", default="30", metavar="SECONDS", help="seconds between checkpoints")
     safety.add_argument("--resume", metavar="FILE", help="continue the run saved in FILE")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

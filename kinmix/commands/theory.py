@@ -37,7 +37,8 @@ def add_arguments(parser) -> None:
     models.add_argument("--theory", dest="theories", action="append", metavar="NAME",
                         help="kinetic theory, repeatable (default: gdh sm maxwellian for d=3, gdh maxwellian for d=2)")
     models.add_argument("--chi", metavar="NAME",
-                        help="pair correlation at contact (default: grundke-henderson for d=3, jenkins-mancini for d=2)")
+                        help="pair correlation at contact "
+                             "(default: grundke-henderson for d=3, jenkins-mancini for d=2)")
     models.add_argument("--thermostat", default="gaussian", metavar="NAME",
                         help="driving of the homogeneous state (default: gaussian)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")

@@ -10,8 +10,8 @@ import math
 
 import attrs
 
-from ..errors import ParameterError
 from .. import limits as L
+from ..errors import ParameterError
 from ..limits import MAX_PARTICLES, MAX_REPLICAS, MEMORY_FRACTION, MIN_PER_SPECIES, available_memory_bytes
 
 PROTOCOLS = ("transient", "steady")
@@ -115,7 +115,8 @@ class RunConfig:
         Replicas run concurrently (threads; results do not depend on it).
     """
 
-    particles: int = attrs.field(default=L.DEFAULT_PARTICLES, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
+    particles: int = attrs.field(default=L.DEFAULT_PARTICLES,
+                                 validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
     replicas: int = attrs.field(default=L.DEFAULT_REPLICAS, validator=_int_at_least(1, maximum=MAX_REPLICAS))
     seed: int = attrs.field(default=L.DEFAULT_SEED, validator=_int_at_least(0, "an integer >= 0"))
     protocol: str = attrs.field(default=L.DEFAULT_PROTOCOL, validator=_protocol)

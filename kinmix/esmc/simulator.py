@@ -22,8 +22,8 @@ import numpy as np
 
 from .. import registry, units
 from ..errors import Interrupted, ParameterError
-from .config import RunConfig
 from ..limits import TARGET_PILOT_COLLISIONS
+from .config import RunConfig
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
 from .replica import COL, KernelParams, Replica, ReplicaOutcome, outcome
 

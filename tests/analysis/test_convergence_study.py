@@ -6,8 +6,17 @@ import math
 
 import pytest
 
-from kinmix.convergence import (BENCHMARK, COLUMNS, OUTPUT_FILES, POINTS, PROTOCOLS, analyse, convergence_study,
-                                point_mixture, write_atomic)
+from kinmix.convergence import (
+    BENCHMARK,
+    COLUMNS,
+    OUTPUT_FILES,
+    POINTS,
+    PROTOCOLS,
+    analyse,
+    convergence_study,
+    point_mixture,
+    write_atomic,
+)
 from kinmix.errors import ParameterError
 from kinmix.limits import DEFAULT_SAMPLE_EVERY
 from support import invoke

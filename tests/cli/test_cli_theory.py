@@ -88,7 +88,8 @@ def test_individual_restitution_coefficients_override_alpha():
     status, out, err = invoke(*BASE, "--alpha", "0.8", "--alpha22", "0.7", "--theory", "gdh", "--json")
     assert status == 0, err
     payload = json.loads(out)
-    assert (payload["mixture"]["alpha11"], payload["mixture"]["alpha22"], payload["mixture"]["alpha12"]) == (0.8, 0.7, 0.8)
+    alphas = (payload["mixture"]["alpha11"], payload["mixture"]["alpha22"], payload["mixture"]["alpha12"])
+    assert alphas == (0.8, 0.7, 0.8)
     mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha11=0.8, alpha22=0.7,
                                   alpha12=0.8)
     assert payload["results"] == [evaluate(mixture)[0].as_dict()]

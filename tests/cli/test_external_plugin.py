@@ -16,7 +16,6 @@ import textwrap
 import pytest
 
 from kinmix import Mixture, evaluate, registry
-
 from support import invoke
 
 BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]

@@ -3,8 +3,9 @@
 The step was first order up to kinmix 0.1 (eta_k* -0.8 % at the default dt = 0.02
 and -1.9 % at 0.04 on the Fig. 1 mixture, docs/simulation.md "Time step"); the
 symmetric step is second order. At the default dt and at a quarter of it, the
-same runs (a* = 0.2, where the signal is twice that at 0.1 and the step splits a larger shear) agree within 2 combined standard errors + 0.5 %, and the
-combined error is below 0.25 %, so that a 1 % bias would fail the test.
+same runs (a* = 0.2, where the signal is twice that at 0.1 and the step splits a
+larger shear) agree within 2 combined standard errors + 0.5 %, and the combined
+error is below 0.25 %, so that a 1 % bias would fail the test.
 """
 
 from __future__ import annotations

@@ -14,8 +14,8 @@ from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc.replica import COL
 from kinmix.pressure import pressure_parts
-from kinmix.units import collision_frequency
 from kinmix.theory import zeroth_order
+from kinmix.units import collision_frequency
 
 pytestmark = pytest.mark.slow
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture
-from kinmix.esmc import RunConfig, Simulator, checkpoint
 from kinmix.errors import Interrupted, ParameterError
+from kinmix.esmc import RunConfig, Simulator, checkpoint
 
 ARGS = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8",
         "--particles", "2000", "--replicas", "2", "--seed", "13", "--collisions-per-particle", "60",

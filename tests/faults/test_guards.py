@@ -9,17 +9,18 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture
-from kinmix.errors import SimulationError
+from kinmix.errors import Interrupted, SimulationError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc import replica as replica_module
 
 MIX = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
-CFG = RunConfig(particles=400, replicas=1, seed=3, collisions_per_particle=20, sample_every=0.25, shear_rates=(0.05, 0.1))
+CFG = RunConfig(particles=400, replicas=1, seed=3, collisions_per_particle=20, sample_every=0.25,
+                shear_rates=(0.05, 0.1))
 
 
 def _interrupted_checkpoint(path):
     calls = iter(range(1000))
-    with pytest.raises(Exception):
+    with pytest.raises(Interrupted):
         Simulator(MIX).run(CFG, checkpoint=path, should_stop=lambda: next(calls) == 1)
     return path.read_bytes()
 

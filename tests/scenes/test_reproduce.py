@@ -300,7 +300,8 @@ def _figure_marks(scene_path, store):
     """(legend texts, face colours of the ESMC symbols) of the scene's figure, from the stored run."""
     from matplotlib.colors import to_rgba
 
-    from kinmix import figures, scene as scenes, study
+    from kinmix import figures, study
+    from kinmix import scene as scenes
 
     result = study.run(scenes.load(scene_path), store, workers=1)
     ax = figures.draw(result).axes[0]

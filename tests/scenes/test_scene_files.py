@@ -62,7 +62,8 @@ def test_fig2_to_fig5_are_the_captions():
     f2, f3, f4, f5 = (scenes.load_builtin(n) for n in FIGURES[1:])
     assert (f2.mixture["diameter_ratio"], f2.mixture["phi"], f2.mixture["mass_ratio"]) == ((0.5,), (0.2,), (10.0, 2.0))
     assert f2.plot["quantity"] == "eta_c_ratio" and f2.plot["x"] == "alpha" and f2.theories == ("gdh", "sm")
-    assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"], f3.mixture["alpha"]) == ((2.0,), (10.0,), (0.5, 0.8))
+    assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"],
+            f3.mixture["alpha"]) == ((2.0,), (10.0,), (0.5, 0.8))
     assert f3.plot["quantity"] == "eta_c_ratio" and f3.plot["x"] == "phi"
     assert (f4.mixture["mass_ratio"], f4.mixture["diameter_ratio"], f4.mixture["alpha"]) == ((4.0,), (1.0,),
                                                                                              (0.9, 0.8, 0.7))
