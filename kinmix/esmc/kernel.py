@@ -46,7 +46,9 @@ step", has the measured convergence and the first-order bias this replaced).
    (64): first, for each candidate of the block in turn, the two uniforms of (a) and
    the stage-1 uniform of (c) are drawn; then the block's candidates are processed
    one after the other, (b) to (e), drawing the stage-2 uniforms of (d) as needed.
-   (The block lets the kernel prefetch the rows of a whole block at once.)
+   (The block lets the kernel prefetch the rows of a whole block at once; the kernel
+   evaluates stage 1, then stage 2, for many candidates of a block at a time, which
+   gives bitwise the same result as this order: see :func:`_collide_pair`.)
 
    a. ``k = start_i + int(u N_i)``; ``l = start_j + int(u N_j)`` for ``i != j``, or
       ``l = start_i + int(u (N_i - 1))``, ``l += 1 if l >= k`` for ``i == j``.
@@ -394,16 +396,38 @@ def _fold_into(v, frame, masses, n0, recenter):
 
 
 @njit(nogil=True, cache=True)
-def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, start_i, n_i,
-                  start_j, n_j, ncand, wmax, u_ij, a, sig, m_i, m_j, alpha, bd, shear):
+def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, wbuf, sbuf, dbuf, tbuf,
+                  seen, i, j, start_i, n_i, start_j, n_j, ncand, wmax, u_ij, a, sig,
+                  m_i, m_j, alpha, bd, shear):
     """Process ``ncand`` candidates of ordered pair (i, j) (step 3 of the docstring).
 
     Candidates come in blocks of ``BLOCK``: for each candidate of the block, its pair
     (k, l) and its stage-1 uniform are drawn first (and the rows of k and l are
-    prefetched, so that the block's random gathers overlap in memory); then the
-    block's candidates are processed strictly in order, drawing their stage-2
-    uniforms as needed. ``kbuf`` (int64), ``lbuf`` (int64), ``ubuf`` (float64), each
-    of length ``BLOCK``, are scratch.
+    prefetched, so that the block's random gathers overlap in memory). The block is
+    then processed in sub-blocks, each in three passes that give exactly what
+    processing the candidates one after the other would:
+
+    1. for each candidate in order: ``w``, the majorant check and stage 1, without a
+       branch on its outcome; the candidates that pass are listed with their ``w``.
+       Each candidate also notes the last earlier candidate of the sub-block that
+       shares its k or its l (``seen``, one bit per particle, set for the particles
+       of the sub-block, says when to look; it is all zero again after each
+       sub-block). A candidate that may exceed the majorant ends the sub-block unless
+       it is its first (then the majorant is updated at once, as in order).
+    2. the stage-2 uniforms of all passing candidates, in order (4 each for d = 3,
+       3 for d = 2: a fixed number), then stage 2 for each of them, without branches
+       (the loop is vectorised).
+    3. in order, the accepted collisions are applied. A candidate whose k or l was
+       changed by an earlier accepted collision of the sub-block saw a stale ``w`` in
+       passes 1 and 2: the sub-block ends just before it (the generator is set back
+       to after the draws of the passing candidates before it) and the next sub-block
+       starts there with the current velocities.
+
+    The operations on each candidate are those of the one-by-one order, so the result
+    is bitwise the same. Scratch: ``kbuf``, ``lbuf`` (int64, BLOCK), ``ubuf``
+    (float64, BLOCK), ``wbuf`` (float64, (4, BLOCK)), ``sbuf`` (float64, (5, BLOCK)),
+    ``dbuf`` (float64, (4, BLOCK)), ``tbuf`` (int64, (5, BLOCK)); ``seen`` (uint8,
+    ceil(N/8), all zero).
 
     Returns ``(accepted, exceedances, loss)``; mutates ``v``, ``moments``,
     ``kappa[i, j]``, ``rng`` and adds to ``pc`` (9 slots, sum J sigma s s^T).
@@ -411,6 +435,7 @@ def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, star
     d = v.shape[1]
     three = d == 3
     last = d - 1
+    ndraw = 4 if three else 3
     inv_c = 1.0 / c
     m_red = m_i * m_j / (m_i + m_j)
     jfac = m_red * (1.0 + alpha)
@@ -476,135 +501,236 @@ def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, star
             prefetch(v, k, last)
             prefetch(v, l, 0)
             prefetch(v, l, last)
-        # phase B: the candidates of the block, in order
-        for t in range(nb):
-            k = kbuf[t]
-            l = lbuf[t]
-            okx = v[k, 0]
-            oky = v[k, 1]
-            olx = v[l, 0]
-            oly = v[l, 1]
-            if three:
-                okz = v[k, 2]
-                olz = v[l, 2]
-            else:
-                okz = 0.0
-                olz = 0.0
-            # w = V_k - V_l = c (I - b E)(v_k - v_l)
-            dy = oky - oly
-            wx = c * ((okx - olx) - b * dy)
-            wy = c * dy
-            wz = c * (okz - olz)
-            # majorant check and stage 1 in squared form (no square root for the
-            # candidates that are rejected): W = B_d |w| + shear > W_max iff
-            # B_d^2 |w|^2 > (W_max - shear)^2, and u W_max < W iff thr < 0 or
-            # thr^2 < B_d^2 |w|^2 with thr = u W_max - shear (identical decisions up
-            # to rounding at the boundary)
-            wsq = wx * wx + wy * wy + wz * wz
-            if bd2 * wsq > em2:
-                wn = math.sqrt(wsq)
-                W = bd * wn + shear
-                if W > wmax:
-                    exceed += 1
-                    kappa[i, j] = (W - shear) / bd_u
-                    wmax = W
-                    em2 = (wmax - shear) * (wmax - shear)
-            thr = ubuf[t] * wmax - shear
-            if thr >= 0.0 and thr * thr >= bd2 * wsq:
-                continue
-            wn = math.sqrt(wsq)
-            W = bd * wn + shear
-            # stage 2: sigma_hat with density ~ max(0, w.s) + a sigma / 2
-            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            hemi = wn > 0.0 and u * W < bd * wn
-            if three:
-                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-                ez = 2.0 * u - 1.0
-                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-                cphi, sphi = sincos2pi(u)
-                r = math.sqrt(max(0.0, 1.0 - ez * ez))
-                ex = r * cphi
-                ey = r * sphi
-                if hemi:
-                    # normalize(w_hat + e) = normalize(w + |w| e)
-                    sx = wx + wn * ex
-                    sy = wy + wn * ey
-                    sz = wz + wn * ez
-                    ns = math.sqrt(sx * sx + sy * sy + sz * sz)
-                    if ns > 0.0:
-                        inv_ns = 1.0 / ns
-                    else:
-                        # e = -w_hat (probability zero): take s = w_hat
-                        sx = wx
-                        sy = wy
-                        sz = wz
-                        inv_ns = 1.0 / wn
-                    sx = sx * inv_ns
-                    sy = sy * inv_ns
-                    sz = sz * inv_ns
+        # phase B: sub-blocks [start, end)
+        start = 0
+        while start < nb:
+            end = nb
+            # pass 1: w, majorant check, stage 1; list the passing candidates (m) and
+            # those whose k or l met a passing candidate before (mx)
+            m = 0
+            mx = 0
+            marked = start
+            for t in range(start, nb):
+                k = kbuf[t]
+                l = lbuf[t]
+                # the last earlier candidate of the sub-block with k or l (rare: looked up
+                # only when the particle's bit in ``seen`` is set)
+                pk = -1
+                pl = -1
+                if (seen[k >> 3] >> (k & 7)) & 1:
+                    for q in range(t - 1, start - 1, -1):
+                        if kbuf[q] == k or lbuf[q] == k:
+                            pk = q
+                            break
+                if (seen[l >> 3] >> (l & 7)) & 1:
+                    for q in range(t - 1, start - 1, -1):
+                        if kbuf[q] == l or lbuf[q] == l:
+                            pl = q
+                            break
+                okx = v[k, 0]
+                oky = v[k, 1]
+                olx = v[l, 0]
+                oly = v[l, 1]
+                if three:
+                    okz = v[k, 2]
+                    olz = v[l, 2]
                 else:
-                    sx = ex
-                    sy = ey
-                    sz = ez
-            else:
-                u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-                sz = 0.0
-                if hemi:
-                    inv_wn = 1.0 / wn
+                    okz = 0.0
+                    olz = 0.0
+                # w = V_k - V_l = c (I - b E)(v_k - v_l)
+                dy = oky - oly
+                wx = c * ((okx - olx) - b * dy)
+                wy = c * dy
+                wz = c * (okz - olz)
+                # majorant check and stage 1 in squared form (no square root for the
+                # candidates that are rejected): W = B_d |w| + shear > W_max iff
+                # B_d^2 |w|^2 > (W_max - shear)^2, and u W_max < W iff thr < 0 or
+                # thr^2 < B_d^2 |w|^2 with thr = u W_max - shear (identical decisions up
+                # to rounding at the boundary)
+                wsq = wx * wx + wy * wy + wz * wz
+                if bd2 * wsq > em2:
+                    if t > start:
+                        end = t
+                        break
+                    wn = math.sqrt(wsq)
+                    W = bd * wn + shear
+                    if W > wmax:
+                        exceed += 1
+                        kappa[i, j] = (W - shear) / bd_u
+                        wmax = W
+                        em2 = (wmax - shear) * (wmax - shear)
+                seen[k >> 3] |= np.uint8(1 << (k & 7))
+                seen[l >> 3] |= np.uint8(1 << (l & 7))
+                marked = t + 1
+                thr = ubuf[t] * wmax - shear
+                passed = not ((thr >= 0.0) & (thr * thr >= bd2 * wsq))
+                tbuf[4, t] = 1 if passed else 0
+                tbuf[2, t] = pk
+                tbuf[3, t] = pl
+                met = False
+                if pk >= 0:
+                    met = tbuf[4, pk] != 0
+                if pl >= 0:
+                    met = met or tbuf[4, pl] != 0
+                tbuf[1, mx] = t
+                mx += 1 if met else 0
+                tbuf[0, m] = t
+                wbuf[0, m] = wx
+                wbuf[1, m] = wy
+                wbuf[2, m] = wz
+                wbuf[3, m] = wsq
+                m += 1 if passed else 0
+            # pass 2: the stage-2 uniforms of the passing candidates, then stage 2:
+            # sigma_hat with density ~ max(0, w.s) + a sigma / 2 and the acceptance
+            r0 = s0
+            r1 = s1
+            r2 = s2
+            r3 = s3
+            for p in range(m):
+                for q in range(ndraw):
+                    u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                    dbuf[q, p] = u
+            for p in range(m):
+                wx = wbuf[0, p]
+                wy = wbuf[1, p]
+                wz = wbuf[2, p]
+                wn = math.sqrt(wbuf[3, p])
+                W = bd * wn + shear
+                hemi = (wn > 0.0) & (dbuf[0, p] * W < bd * wn)
+                if three:
+                    ez = 2.0 * dbuf[1, p] - 1.0
+                    cphi, sphi = sincos2pi(dbuf[2, p])
+                    r = math.sqrt(max(0.0, 1.0 - ez * ez))
+                    ex = r * cphi
+                    ey = r * sphi
+                    # normalize(w_hat + e) = normalize(w + |w| e); e = -w_hat
+                    # (probability zero): s = w_hat
+                    hx = wx + wn * ex
+                    hy = wy + wn * ey
+                    hz = wz + wn * ez
+                    ns = math.sqrt(hx * hx + hy * hy + hz * hz)
+                    pos = ns > 0.0
+                    inv_ns = 1.0 / (ns if pos else (wn if wn > 0.0 else 1.0))
+                    hx = (hx if pos else wx) * inv_ns
+                    hy = (hy if pos else wy) * inv_ns
+                    hz = (hz if pos else wz) * inv_ns
+                    sx = hx if hemi else ex
+                    sy = hy if hemi else ey
+                    sz = hz if hemi else ez
+                else:
+                    u = dbuf[1, p]
+                    inv_wn = 1.0 / (wn if wn > 0.0 else 1.0)
                     sp = 2.0 * u - 1.0
                     cp = math.sqrt(max(0.0, 1.0 - sp * sp))
                     hx = wx * inv_wn
                     hy = wy * inv_wn
-                    sx = cp * hx - sp * hy
-                    sy = sp * hx + cp * hy
-                else:
-                    sx, sy = sincos2pi(u)
-            ws = wx * sx + wy * sy + wz * sz
-            gs = ws - a_sig * sx * sy
-            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            if not (gs > 0.0 and u * (max(0.0, ws) + half_as) < gs):
-                continue
-            # accepted: V_k -= (J/m_i) s, V_l += (J/m_j) s, i.e. in stored velocities
-            # v += (1/c)(I + b E) dV
-            accepted += 1
-            tk = fk * gs * inv_c
-            tl = fl * gs * inv_c
-            qx = sx + b * sy
-            nkx = okx - tk * qx
-            nky = oky - tk * sy
-            nlx = olx + tl * qx
-            nly = oly + tl * sy
-            v[k, 0] = nkx
-            v[k, 1] = nky
-            v[l, 0] = nlx
-            v[l, 1] = nly
-            kxx += nkx * nkx - okx * okx
-            kxy += nkx * nky - okx * oky
-            kyy += nky * nky - oky * oky
-            lxx += nlx * nlx - olx * olx
-            lxy += nlx * nly - olx * oly
-            lyy += nly * nly - oly * oly
-            if three:
-                nkz = okz - tk * sz
-                nlz = olz + tl * sz
-                v[k, 2] = nkz
-                v[l, 2] = nlz
-                kxz += nkx * nkz - okx * okz
-                kyz += nky * nkz - oky * okz
-                kzz += nkz * nkz - okz * okz
-                lxz += nlx * nlz - olx * olz
-                lyz += nly * nlz - oly * olz
-                lzz += nlz * nlz - olz * olz
-            # collisional transfer and inelastic loss
-            J = jfac * gs
-            js = J * sig
-            pxx += js * sx * sx
-            pxy += js * sx * sy
-            pxz += js * sx * sz
-            pyy += js * sy * sy
-            pyz += js * sy * sz
-            pzz += js * sz * sz
-            loss += lossfac * gs * gs
+                    ux, uy = sincos2pi(u)
+                    sx = (cp * hx - sp * hy) if hemi else ux
+                    sy = (sp * hx + cp * hy) if hemi else uy
+                    sz = 0.0
+                ws = wx * sx + wy * sy + wz * sz
+                gs = ws - a_sig * sx * sy
+                ok = (gs > 0.0) & (dbuf[ndraw - 1, p] * (max(0.0, ws) + half_as) < gs)
+                sbuf[0, p] = sx
+                sbuf[1, p] = sy
+                sbuf[2, p] = sz
+                sbuf[3, p] = gs
+                sbuf[4, p] = 1.0 if ok else 0.0
+            # pass 3: apply the accepted collisions in order, up to the first candidate
+            # whose k or l an earlier accepted collision of the sub-block changed
+            xi = 0
+            kept = 0
+            for p in range(m):
+                t = tbuf[0, p]
+                while xi < mx and tbuf[1, xi] <= t:
+                    tx = tbuf[1, xi]
+                    xi += 1
+                    pk = tbuf[2, tx]
+                    pl = tbuf[3, tx]
+                    if (pk >= 0 and tbuf[4, pk] == 3) or (pl >= 0 and tbuf[4, pl] == 3):
+                        end = tx
+                        break
+                if t >= end:
+                    break
+                kept += 1
+                if sbuf[4, p] == 0.0:
+                    continue
+                tbuf[4, t] = 3
+                k = kbuf[t]
+                l = lbuf[t]
+                okx = v[k, 0]
+                oky = v[k, 1]
+                olx = v[l, 0]
+                oly = v[l, 1]
+                sx = sbuf[0, p]
+                sy = sbuf[1, p]
+                sz = sbuf[2, p]
+                gs = sbuf[3, p]
+                # accepted: V_k -= (J/m_i) s, V_l += (J/m_j) s, i.e. in stored velocities
+                # v += (1/c)(I + b E) dV
+                accepted += 1
+                tk = fk * gs * inv_c
+                tl = fl * gs * inv_c
+                qx = sx + b * sy
+                nkx = okx - tk * qx
+                nky = oky - tk * sy
+                nlx = olx + tl * qx
+                nly = oly + tl * sy
+                v[k, 0] = nkx
+                v[k, 1] = nky
+                v[l, 0] = nlx
+                v[l, 1] = nly
+                kxx += nkx * nkx - okx * okx
+                kxy += nkx * nky - okx * oky
+                kyy += nky * nky - oky * oky
+                lxx += nlx * nlx - olx * olx
+                lxy += nlx * nly - olx * oly
+                lyy += nly * nly - oly * oly
+                if three:
+                    okz = v[k, 2]
+                    olz = v[l, 2]
+                    nkz = okz - tk * sz
+                    nlz = olz + tl * sz
+                    v[k, 2] = nkz
+                    v[l, 2] = nlz
+                    kxz += nkx * nkz - okx * okz
+                    kyz += nky * nkz - oky * okz
+                    kzz += nkz * nkz - okz * okz
+                    lxz += nlx * nlz - olx * olz
+                    lyz += nly * nlz - oly * olz
+                    lzz += nlz * nlz - olz * olz
+                # collisional transfer and inelastic loss
+                J = jfac * gs
+                js = J * sig
+                pxx += js * sx * sx
+                pxy += js * sx * sy
+                pxz += js * sx * sz
+                pyy += js * sy * sy
+                pyz += js * sy * sz
+                pzz += js * sz * sz
+                loss += lossfac * gs * gs
+            while xi < mx:
+                tx = tbuf[1, xi]
+                xi += 1
+                if tx >= end:
+                    break
+                pk = tbuf[2, tx]
+                pl = tbuf[3, tx]
+                if (pk >= 0 and tbuf[4, pk] == 3) or (pl >= 0 and tbuf[4, pl] == 3):
+                    end = tx
+                    break
+            for t in range(start, marked):
+                seen[kbuf[t] >> 3] = 0
+                seen[lbuf[t] >> 3] = 0
+            if kept < m:
+                # set the generator back to just after the kept candidates' draws
+                s0 = r0
+                s1 = r1
+                s2 = r2
+                s3 = r3
+                for q in range(kept * ndraw):
+                    u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            start = end
     rng[0] = s0
     rng[1] = s1
     rng[2] = s2
@@ -713,7 +839,7 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1):
 
 @njit(nogil=True, cache=True)
 def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
-               alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc):
+               alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc, seen):
     d = v.shape[1]
     n = n0 + n1
     if d == 3:
@@ -734,6 +860,10 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
     kbuf = np.empty(BLOCK, dtype=np.int64)
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
+    wbuf = np.empty((4, BLOCK), dtype=np.float64)
+    sbuf = np.empty((5, BLOCK), dtype=np.float64)
+    dbuf = np.empty((4, BLOCK), dtype=np.float64)
+    tbuf = np.empty((5, BLOCK), dtype=np.int64)
     since_exact = 0
     Pbar = np.zeros((2, d, d), dtype=np.float64)
     half = 0.5 * a * dt
@@ -788,7 +918,8 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
             ncand = int(math.floor(x))
             remainder[i, j] = x - ncand
             nacc, nexc, ploss = _collide_pair(
-                v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, i, j, st_arr[i], n_i,
+                v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, wbuf, sbuf, dbuf, tbuf, seen,
+                i, j, st_arr[i], n_i,
                 st_arr[j], n_j, ncand, wmax, u_ij, a, sig, m_i, m_j, alpha[i, j], bd, shear)
             loss += ploss
             acc[ACC_ACCEPTED + pair] += nacc
@@ -865,6 +996,7 @@ def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens
     ts = np.empty(2, dtype=np.float64)
     rates = np.empty((2, 2), dtype=np.float64)
     acc = np.empty(ACC_SIZE, dtype=np.float64)
+    seen = np.zeros((n + 7) // 8, dtype=np.uint8)
     accepted = counters[0]
     steps = counters[1]
     total_cand = counters[2]
@@ -899,7 +1031,7 @@ def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens
         acc[:] = 0.0
         status, fail_step = _run_steps(v, frame, moments, kappa, remainder, rng, masses,
                                        sigma, n_dens, chi, alpha, a, dt, nsteps, w_loss,
-                                       w_heat, nu_coef, n0, n1, acc)
+                                       w_heat, nu_coef, n0, n1, acc, seen)
         if status != STATUS_OK:
             reason = SAMPLES_STEP_FAILED
             break
@@ -979,7 +1111,7 @@ def run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, c
     status, step = _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma,
                               n_dens, chi, alpha, float(a), float(dt), int(nsteps),
                               float(w_loss), float(w_heat), float(nu_coef), int(n0),
-                              int(n1), acc)
+                              int(n1), acc, np.zeros((v.shape[0] + 7) // 8, dtype=np.uint8))
     return int(status), int(step)
 
 

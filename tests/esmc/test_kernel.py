@@ -151,6 +151,32 @@ def test_kernel_matches_reference(d, n0, n1, a, dt, nsteps, weights, alpha):
     assert np.all(np.abs(acc_k - acc_r)[mask] <= 1e-10 * scale[mask] + 1e-14)
 
 
+@pytest.mark.parametrize("d", [2, 3])
+def test_kernel_matches_reference_with_repeated_particles_and_exceedances(d):
+    """Few particles (a block's candidates share particles all the time, so the kernel's
+    sub-blocks end early) and a majorant far too small (exceedances in every block)."""
+    # (the dense disks amplify the round-off difference of kernel and reference ~1e5-fold
+    # in 10 steps, and by ~20 steps a decision differs: d = 2 runs fewer steps)
+    n0, n1, a, dt, nsteps = 12, 20, 0.4, 0.3, 40 if d == 3 else 8
+    masses, sigma, n_dens, chi, alpha = _params(d, n0, n1, n=20.0)  # ~ BLOCK candidates a stage
+    st = K.init_state(n0, n1, d, masses, 1.0, np.random.SeedSequence([d, 99]), kappa0=0.8)
+    V = K.physical_velocities(st.v, st.frame)
+    kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
+    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, 1.0, 1.0, 0.7, n0, n1)
+    acc_k = K.new_accumulators()
+    acc_r = K.new_accumulators()
+    assert K.run_steps(*st, *args, acc_k) == (K.STATUS_OK, nsteps)
+    assert reference_run_steps(V, kappa, rem, rng, *args, acc_r) == (K.STATUS_OK, nsteps)
+    assert np.array_equal(st.rng, rng)
+    for slot in (K.ACC_ACCEPTED, K.ACC_CANDIDATES, K.ACC_EXCEEDANCES):
+        assert np.array_equal(acc_k[slot:slot + 4], acc_r[slot:slot + 4])
+    assert acc_k[K.ACC_EXCEEDANCES:K.ACC_EXCEEDANCES + 4].sum() >= 20
+    assert acc_k[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum() >= 8 * nsteps * K.BLOCK
+    Vk = K.physical_velocities(st.v, st.frame)
+    assert np.allclose(Vk, V, rtol=0, atol=1e-10 * np.abs(V).max())
+    assert np.allclose(st.kappa, kappa, rtol=1e-12)
+
+
 # ------------------------------------------------------------ frame and moments
 def test_fold_keeps_physical_velocities():
     d, n0, n1 = 3, 300, 500
