@@ -37,6 +37,7 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -361,7 +362,7 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
     if clock not in ("wall_time_s", "cpu_time_s"):
         raise ParameterError("clock", clock, "wall_time_s or cpu_time_s")
     protocols = [p for p in PROTOCOLS if any(r["protocol"] == p for r in rows)]
-    out = {"clock": clock, "reference": {}, "protocols": {p: {} for p in protocols}, "comparison": {},
+    out: dict[str, Any] = {"clock": clock, "reference": {}, "protocols": {p: {} for p in protocols}, "comparison": {},
            "targets": [float(t) for t in targets]}
     for q in QUANTITIES:
         ref = _reference(rows, protocols, q)
@@ -473,7 +474,8 @@ def plot_convergence(rows, analysis, title: str = ""):
     fig = Figure(figsize=(11, 7.2))
     axes = fig.subplots(1, 2)
     for ax, q in zip(axes, QUANTITIES):
-        t_all, c_all = [], []
+        t_all: list[float] = []
+        c_all: list[float] = []
         crossed = False
         ref = analysis["reference"].get(q)
         for p, fits in analysis["protocols"].items():

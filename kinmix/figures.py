@@ -35,11 +35,11 @@ QUANTITY_LABELS = {"eta": r"$\eta^*$", "eta_k": r"$\eta_k^*$", "eta_c": r"$\eta_
                    "eta_c_ratio": r"$\eta_c^*(\alpha)/\eta_c^*(1)$", "temperature_ratio": r"$T_1/T_2$",
                    "zeta": r"$\zeta^*$", "eta_ratio_vs_astar2": r"$\eta^*(a^*)/\eta_\mathrm{E}^*$"}
 
-RC = {"font.size": 9, "axes.labelsize": 10, "legend.fontsize": 7.5, "xtick.labelsize": 8.5,
-      "ytick.labelsize": 8.5, "mathtext.fontset": "stix", "font.family": "STIXGeneral",
-      "axes.linewidth": 0.8, "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True,
-      "ytick.right": True, "legend.frameon": False, "lines.linewidth": 1.2, "savefig.dpi": 300,
-      "pdf.fonttype": 42}
+RC: dict = {"font.size": 9, "axes.labelsize": 10, "legend.fontsize": 7.5, "xtick.labelsize": 8.5,
+            "ytick.labelsize": 8.5, "mathtext.fontset": "stix", "font.family": "STIXGeneral",
+            "axes.linewidth": 0.8, "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True,
+            "ytick.right": True, "legend.frameon": False, "lines.linewidth": 1.2, "savefig.dpi": 300,
+            "pdf.fonttype": 42}
 SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
 #: the legend entry (or corner note) of a figure with unconverged ESMC points
 UNCONVERGED_NOTE = "open symbols: not converged"
@@ -281,7 +281,7 @@ def render(result, kinds=("png", "pdf")) -> dict:
     with matplotlib.rc_context(RC):
         for kind in kinds:
             buffer = io.BytesIO()
-            metadata = {"Creator": "kinmix"}
+            metadata: dict[str, str | None] = {"Creator": "kinmix"}
             if kind == "pdf":
                 metadata["CreationDate"] = None
             fig.savefig(buffer, format=kind, metadata=metadata)

@@ -24,7 +24,7 @@ GROUPS = {
 
 @functools.cache
 def _entry_points(group: str) -> dict:
-    found = {}
+    found: dict = {}
     for ep in entry_points(group=group):
         if ep.name in found and found[ep.name].value != ep.value:
             warnings.warn(f"plugin {ep.name!r} in {group} is registered twice "

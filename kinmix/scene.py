@@ -27,6 +27,7 @@ import re
 import tomllib
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import attrs
 
@@ -322,7 +323,7 @@ class Scene:
 # ------------------------------------------------------------- validation
 def _validate_mixture(path, table, partial=False) -> dict:
     _table(path, table, MIXTURE_KEYS)
-    out = {}
+    out: dict[str, Any] = {}
     if "dim" in table:
         out["dim"] = _integer(_join(path, "dim"), table["dim"], 2, 3)
     for axis in AXES:
@@ -349,7 +350,7 @@ def _validate_mixture(path, table, partial=False) -> dict:
 
 def _validate_curve(path, table, partial=False) -> dict:
     _table(path, table, CURVE_KEYS)
-    out = {}
+    out: dict[str, Any] = {}
     if "parameter" in table:
         out["parameter"] = _choice(_join(path, "parameter"), table["parameter"], AXES)
     for key in ("start", "stop"):
@@ -370,7 +371,7 @@ def _validate_curve(path, table, partial=False) -> dict:
 
 def _validate_theory(path, table, partial=False) -> dict:
     _table(path, table, THEORY_KEYS)
-    out = {}
+    out: dict[str, Any] = {}
     if "names" in table:
         names = table["names"]
         if not isinstance(names, list):
@@ -387,7 +388,7 @@ def _validate_theory(path, table, partial=False) -> dict:
 
 def _validate_simulation(path, table, partial=False) -> dict:
     _table(path, table, SIMULATION_KEYS)
-    out = {}
+    out: dict[str, Any] = {}
     j = lambda key: _join(path, key)  # noqa: E731
     if "enabled" in table:
         out["enabled"] = _boolean(j("enabled"), table["enabled"])
@@ -440,7 +441,7 @@ def _validate_simulation(path, table, partial=False) -> dict:
 
 def _validate_plot(path, table, partial=False) -> dict:
     _table(path, table, PLOT_KEYS)
-    out = {}
+    out: dict[str, Any] = {}
     j = lambda key: _join(path, key)  # noqa: E731
     if "quantity" in table:
         out["quantity"] = _choice(j("quantity"), table["quantity"], QUANTITIES)

@@ -48,6 +48,7 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import attrs
 import numpy as np
@@ -55,6 +56,9 @@ import numpy as np
 from . import limits as L
 from .errors import KinmixError, ParameterError
 from .scene import ALPHAS, Scene
+
+if TYPE_CHECKING:
+    from .sweep import Point
 
 #: the columns of every row, in the CSV's order
 COLUMNS = ("dim", "x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12",
@@ -268,7 +272,7 @@ def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
 class PlannedPoint:
     """A simulated point of the scene: the sweep's point and what it stands for."""
 
-    point: object          # kinmix.sweep.Point
+    point: Point
     params: dict           # the row's parameter columns
     role: str              # "grid" or "reference" (the elastic run of eta_c_ratio)
     a0: float | None       # the initial shear rate (transient series)
@@ -408,9 +412,9 @@ def tail_ratio(tables: list, dim: int, reference: float, fraction: float = 0.25)
         pxy = t[late, COL["pk_xy"]] + t[late, COL["pc_xy"]]
         values.append(-np.sum(w * pxy) / np.sum(w * a) / reference)
         a2.append(np.sum(w * a * a) / np.sum(w))
-    values = np.array(values)
-    err = float(values.std(ddof=1) / math.sqrt(len(values))) if len(values) > 1 else None
-    return float(values.mean()), err, float(np.mean(a2))
+    v = np.array(values)
+    err = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else None
+    return float(v.mean()), err, float(np.mean(a2))
 
 
 def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list, list]:
@@ -503,7 +507,7 @@ def run(scene: Scene, store=None, *, simulate: bool = True, scheduler=None, work
     start = time.perf_counter()
     rows = theory_rows(scene)
     theory_s = time.perf_counter() - start
-    provenance = []
+    provenance: list[dict] = []
     simulated = bool(simulate and scene.simulates)
     sim_s = 0.0
     if simulated:

@@ -37,11 +37,15 @@ import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import attrs
 import numpy as np
 
 from .errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
+
+if TYPE_CHECKING:
+    from .esmc import RunConfig, Simulator
 
 MIXTURE_FIELDS = ("x1", "m1", "m2", "sigma1", "sigma2", "phi", "alpha11", "alpha22", "alpha12", "dim")
 _INT_CONFIG = ("particles", "replicas", "seed")
@@ -148,8 +152,8 @@ class Point:
         for name in _FLOAT_CONFIG:
             settings[name] = float(settings[name])
         mixture = {k: float(self.mixture[k]) for k in MIXTURE_FIELDS[:-1]}
-        mixture["dim"] = int(self.mixture.get("dim", 3))
-        chi = self.chi if self.chi is not None else registry.default_chi(mixture["dim"])
+        mixture["dim"] = dim = int(self.mixture.get("dim", 3))
+        chi = self.chi if self.chi is not None else registry.default_chi(dim)
         return {"kinmix": ".".join(__version__.split(".")[:2]), "mixture": mixture, "chi": chi,
                 "thermostat": self.thermostat, "config": settings, "theories": list(self.theories)}
 
@@ -263,8 +267,8 @@ class _Plan:
     point: Point
     key: str
     canonical: dict
-    sim: object
-    config: object
+    sim: Simulator
+    config: RunConfig
     directory: Path
     arrays: dict = attrs.Factory(dict)   # (a, r) -> outcome arrays
     result: dict | None = None

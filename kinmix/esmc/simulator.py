@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING
 
 import attrs
 import numpy as np
@@ -26,6 +27,9 @@ from ..limits import TARGET_PILOT_COLLISIONS
 from .config import RunConfig
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
 from .replica import COL, KernelParams, Replica, ReplicaOutcome, outcome
+
+if TYPE_CHECKING:
+    from ..mixture import Mixture
 
 
 @attrs.frozen(eq=False)
@@ -38,7 +42,7 @@ class SimulationResult:
     every replica's sample table (see :data:`kinmix.esmc.replica.COLUMNS`).
     """
 
-    mixture: object
+    mixture: Mixture
     config: RunConfig
     estimates: dict
     per_shear_rate: list
@@ -54,7 +58,7 @@ class SimulationResult:
     #: steady protocol: collisions per particle discarded, per shear rate and replica
     warmup: tuple = ()
     #: with a target error: how the run ended (:class:`TargetOutcome`)
-    target: object = None
+    target: TargetOutcome | None = None
 
     @property
     def lengths(self) -> tuple:
@@ -346,7 +350,9 @@ class Simulator:
         (ordered as :meth:`prepare` makes them)."""
         config = self.resolve(config)
         dim = self.mixture.dim
-        per_rate, warnings, warmups = [], [], []
+        per_rate: list = []
+        warnings: list[str] = []
+        warmups: list = []
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
         for a, reps in groups:
             tables = [r.sample_table() for r in reps]
