@@ -1,5 +1,7 @@
 """Evaluate kinetic theories for a mixture: the public entry point of the theory side.
 
+Examples
+--------
 >>> from kinmix import Mixture, evaluate
 >>> mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
 >>> [round(float(r.eta), 4) for r in evaluate(mix, theories=["gdh", "sm"])]

@@ -1,14 +1,16 @@
 """The ESMC simulator: composes a mixture, a pair correlation and a thermostat.
 
+The simulator builds the heavy state (velocities, kernels) only in :meth:`run`;
+constructing it is cheap and validates everything first.
+
+Examples
+--------
 >>> from kinmix import Mixture
 >>> from kinmix.esmc import Simulator, RunConfig
 >>> sim = Simulator(Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8),
 ...                 theories=["gdh", "sm"])
 >>> result = sim.run(RunConfig(particles=2000, replicas=2, collisions_per_particle=20,
 ...                            shear_rates=(0.1,)))  # doctest: +SKIP
-
-The simulator builds the heavy state (velocities, kernels) only in :meth:`run`;
-constructing it is cheap and validates everything first.
 """
 
 from __future__ import annotations

@@ -1,0 +1,84 @@
+# The documentation site: `mkdocs build --strict` (CI builds it into a temporary folder; `mkdocs serve` to browse).
+# The pages are the Markdown files under docs/, which pytest also runs as doctests (--doctest-glob=*.md).
+site_name: kinmix
+site_description: Shear viscosity of moderately dense granular binary mixtures — kinetic theories and Enskog simulation
+docs_dir: docs
+site_dir: site
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [".", "plugins"]
+          options:
+            docstring_style: numpy
+            docstring_options:
+              # attrs classes document their fields as parameters of the generated __init__, which griffe cannot see
+              warn_unknown_params: false
+            members_order: source
+            show_root_heading: true
+            show_root_full_path: true
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            filters: ["!^_"]
+            heading_level: 2
+
+nav:
+  - Home: index.md
+  - Using kinmix:
+      - Command line: cli.md
+      - Scenes: scenes.md
+      - Running on a cluster: cluster.md
+      - Plugins: plugins.md
+  - Physics and methods:
+      - Kinetic theories: theory.md
+      - Reduced units: units.md
+      - The ESMC simulation: simulation.md
+      - Convergence: convergence.md
+      - Stability of the theories: stability.md
+      - Errata: errata.md
+  - The paper's figures:
+      - Fig. 1: figures/fig1.md
+      - Fig. 2: figures/fig2.md
+      - Fig. 3: figures/fig3.md
+      - Fig. 4: figures/fig4.md
+      - Fig. 5: figures/fig5.md
+  - Architecture: architecture.md
+  - API reference:
+      - kinmix: api/index.md
+      - kinmix.mixture: api/mixture.md
+      - kinmix.theory and kinmix.cooling: api/theory.md
+      - kinmix.units and kinmix.pressure: api/units.md
+      - kinmix.esmc: api/esmc.md
+      - kinmix.interfaces: api/interfaces.md
+      - kinmix.registry: api/registry.md
+      - kinmix.errors: api/errors.md
+      - kinmix.limits: api/limits.md
