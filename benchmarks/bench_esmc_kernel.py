@@ -41,7 +41,7 @@ def naive_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha,
     sd = 4.0 * math.pi if d == 3 else 2.0 * math.pi
     cnt = (n0, n1)
     start = (0, n0)
-    for step in range(nsteps):
+    for _ in range(nsteps):
         e_start = 0.0
         for k in range(n):
             m = masses[0] if k < n0 else masses[1]
@@ -178,7 +178,7 @@ def bench_lazy(N, repeats, collisions_per_repeat):
     rows = []
     for _ in range(repeats):
         acc = K.new_accumulators()
-        wall, cpu = timed(lambda: K.run_steps(*st, *args, nsteps, *tail, acc))
+        wall, cpu = timed(lambda acc=acc: K.run_steps(*st, *args, nsteps, *tail, acc))
         accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
         cand = acc[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum()
         rows.append((accepted / wall, accepted / cpu, cand / accepted, wall / nsteps,

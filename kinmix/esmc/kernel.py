@@ -728,7 +728,7 @@ def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, wbuf, sbuf
                 s1 = r1
                 s2 = r2
                 s3 = r3
-                for q in range(kept * ndraw):
+                for _ in range(kept * ndraw):
                     u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
             start = end
     rng[0] = s0
