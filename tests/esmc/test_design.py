@@ -136,7 +136,7 @@ def test_designed_errors_are_calibrated_seed_to_seed():
     of the Fig. 1 mixture (0.934 +- 0.003, docs/simulation.md) -- a 1 % bias fails.
     """
     sim = Simulator(FIG1)
-    runs = [sim.run(RunConfig(particles=1000, replicas=4, collisions_per_particle=300, seed=2000 + s))
+    runs = [sim.run(RunConfig(particles=1000, replicas=4, collisions_per_particle=400, seed=2000 + s))
             for s in range(80)]
     v = np.array([r.estimates["eta"].value for r in runs])
     e = np.array([r.estimates["eta"].err for r in runs])
