@@ -33,8 +33,9 @@ from kinmix.esmc.rng import next_double  # noqa: E402
 
 # --------------------------------------------------------------------------- naive
 @njit(nogil=True, cache=True)
-def naive_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha, a, dt,
-                    nsteps, w_loss, w_heat, n0, n1, acc):
+def naive_run_steps(
+    V, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha, a, dt, nsteps, w_loss, w_heat, n0, n1, acc
+):
     """Eager ESMC steps on physical velocities: O(N) work per step plus collisions."""
     n, d = V.shape
     bd = math.pi if d == 3 else 2.0
@@ -67,8 +68,7 @@ def naive_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha,
             u_ij = math.sqrt(Ts[i] / mi + Ts[j] / mj)
             shear = sd * a * sig / 2.0
             wmax = bd * kappa[i, j] * u_ij + shear
-            x = 0.5 * cnt[i] * n_dens[j] * chi[i, j] * sig ** (d - 1) * wmax * dt \
-                + remainder[i, j]
+            x = 0.5 * cnt[i] * n_dens[j] * chi[i, j] * sig ** (d - 1) * wmax * dt + remainder[i, j]
             ncand = int(math.floor(x))
             remainder[i, j] = x - ncand
             acc[K.ACC_CANDIDATES + pair] += ncand
@@ -155,8 +155,9 @@ def mixture(N):
     lam11 = 1.0 / (math.sqrt(2.0) * math.pi * n_dens[0] * sigma[0, 0] ** 2)
     dt = 5e-3 * lam11 / math.sqrt(2.0 / m[0])
     n0 = int(N * x1)
-    return dict(d=d, masses=m, sigma=sigma, n_dens=n_dens, chi=chi, alpha=alpha, a=a, dt=dt,
-                nu_coef=nu_coef, n0=n0, n1=N - n0)
+    return dict(
+        d=d, masses=m, sigma=sigma, n_dens=n_dens, chi=chi, alpha=alpha, a=a, dt=dt, nu_coef=nu_coef, n0=n0, n1=N - n0
+    )
 
 
 def timed(fn):
@@ -172,17 +173,16 @@ def bench_lazy(N, repeats, collisions_per_repeat):
     tail = (1.0, 1.0, p["nu_coef"], p["n0"], p["n1"])
     acc = K.new_accumulators()
     K.run_steps(*st, *args, 20, *tail, acc)  # compile and settle the majorants
-    per_step = 2.0 * acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum() / (20 * N)
+    per_step = 2.0 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() / (20 * N)
     nsteps = max(1, int(collisions_per_repeat / (0.5 * per_step * N)))
     K.run_steps(*st, *args, nsteps, *tail, K.new_accumulators())
     rows = []
     for _ in range(repeats):
         acc = K.new_accumulators()
         wall, cpu = timed(lambda acc=acc: K.run_steps(*st, *args, nsteps, *tail, acc))
-        accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
-        cand = acc[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum()
-        rows.append((accepted / wall, accepted / cpu, cand / accepted, wall / nsteps,
-                     accepted / nsteps))
+        accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
+        cand = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
+        rows.append((accepted / wall, accepted / cpu, cand / accepted, wall / nsteps, accepted / nsteps))
     return p, st, nsteps, rows, per_step
 
 
@@ -190,12 +190,10 @@ def bench_naive(N, st, p, nsteps):
     V = K.physical_velocities(st.v, st.frame)
     kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
     args = (p["masses"], p["sigma"], p["n_dens"], p["chi"], p["alpha"], p["a"], p["dt"])
-    naive_run_steps(V, kappa, rem, rng, *args, 2, 1.0, 1.0, p["n0"], p["n1"],
-                    K.new_accumulators())
+    naive_run_steps(V, kappa, rem, rng, *args, 2, 1.0, 1.0, p["n0"], p["n1"], K.new_accumulators())
     acc = K.new_accumulators()
-    wall, cpu = timed(lambda: naive_run_steps(V, kappa, rem, rng, *args, nsteps, 1.0, 1.0,
-                                              p["n0"], p["n1"], acc))
-    accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
+    wall, cpu = timed(lambda: naive_run_steps(V, kappa, rem, rng, *args, nsteps, 1.0, 1.0, p["n0"], p["n1"], acc))
+    accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
     return accepted / wall, accepted / cpu, wall / nsteps
 
 
@@ -205,22 +203,29 @@ def main():
     opts = ap.parse_args()
     repeats = 1 if opts.quick else 5
     coll = 5e5 if opts.quick else 3e6
-    print(f"ESMC kernel benchmark -- {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} logical CPUs, load average {os.getloadavg()[0]:.2f}")
+    print(
+        f"ESMC kernel benchmark -- {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} logical CPUs, load average {os.getloadavg()[0]:.2f}"
+    )
     for N in (100_000, 500_000):
         p, st, nsteps, rows, per_step = bench_lazy(N, repeats, coll)
         med = [statistics.median(r[c] for r in rows) for c in range(5)]
-        print(f"\nN = {N:,}: dt = {p['dt']:.4g} (paper's 5e-3 lambda_11/V_01), "
-              f"{2.0 * med[4] / N:.4f} collisions per particle per step, a* = 0.1")
-        print(f"  lazy kernel : {med[0]:.3g} accepted collisions/s (wall), "
-              f"{med[1]:.3g} /s (CPU time), {med[2]:.2f} candidates per accepted "
-              f"[median of {repeats} x {nsteps} steps, {med[4]:.0f} collisions/step]")
+        print(
+            f"\nN = {N:,}: dt = {p['dt']:.4g} (paper's 5e-3 lambda_11/V_01), "
+            f"{2.0 * med[4] / N:.4f} collisions per particle per step, a* = 0.1"
+        )
+        print(
+            f"  lazy kernel : {med[0]:.3g} accepted collisions/s (wall), "
+            f"{med[1]:.3g} /s (CPU time), {med[2]:.2f} candidates per accepted "
+            f"[median of {repeats} x {nsteps} steps, {med[4]:.0f} collisions/step]"
+        )
         nv_steps = max(2, nsteps // 8)
         nw, nc, nstep = bench_naive(N, st, p, nv_steps)
-        print(f"  naive eager : {nw:.3g} accepted collisions/s (wall), {nc:.3g} /s (CPU time) "
-              f"[{nv_steps} steps]")
-        print(f"  speed-up    : {med[0] / nw:.1f}x (wall), {med[1] / nc:.1f}x (CPU); "
-              f"time per step {med[3] * 1e3:.2f} ms vs {nstep * 1e3:.2f} ms")
+        print(f"  naive eager : {nw:.3g} accepted collisions/s (wall), {nc:.3g} /s (CPU time) [{nv_steps} steps]")
+        print(
+            f"  speed-up    : {med[0] / nw:.1f}x (wall), {med[1] / nc:.1f}x (CPU); "
+            f"time per step {med[3] * 1e3:.2f} ms vs {nstep * 1e3:.2f} ms"
+        )
     print("\ntarget: >= 1e7 accepted collisions/s/core")
 
 

@@ -31,25 +31,37 @@ def main():
     # compile once outside the timing
     sim.run(RunConfig(particles=400, replicas=1, collisions_per_particle=2, shear_rates=(0.1,)))
     cpp = args.start
-    print(f"case: x1=0.5 m1/m2=10 sigma1/sigma2=0.5 phi=0.2 alpha=0.7; N={args.particles}, "
-          f"R={args.replicas}, a*={args.shear_rates}, {workers} workers")
+    print(
+        f"case: x1=0.5 m1/m2=10 sigma1/sigma2=0.5 phi=0.2 alpha=0.7; N={args.particles}, "
+        f"R={args.replicas}, a*={args.shear_rates}, {workers} workers"
+    )
     while True:
-        cfg = RunConfig(particles=args.particles, replicas=args.replicas, seed=1, protocol="steady",
-                        shear_rates=tuple(args.shear_rates), collisions_per_particle=cpp, workers=workers)
+        cfg = RunConfig(
+            particles=args.particles,
+            replicas=args.replicas,
+            seed=1,
+            protocol="steady",
+            shear_rates=tuple(args.shear_rates),
+            collisions_per_particle=cpp,
+            workers=workers,
+        )
         t0 = time.perf_counter()
         res = sim.run(cfg)
         wall = time.perf_counter() - t0
         e = res.estimates["eta_c"]
         rel = e.err / e.value
         rate = res.collisions / wall
-        print(f"C={cpp:7.0f} coll/particle  wall={wall:7.2f} s  collisions={res.collisions:.3e} "
-              f"({rate:.3e}/s, {rate / workers:.3e}/s/core)  eta_c*={e.value:.4f} +- {e.err:.4f} "
-              f"({100 * rel:.2f}%)  GDH {res.theories['gdh']['eta_c']:.4f}  SM {res.theories['sm']['eta_c']:.4f}  "
-              f"eta*={res.estimates['eta'].value:.4f} +- {res.estimates['eta'].err:.4f} "
-              f"(GDH {res.theories['gdh']['eta']:.4f})")
+        print(
+            f"C={cpp:7.0f} coll/particle  wall={wall:7.2f} s  collisions={res.collisions:.3e} "
+            f"({rate:.3e}/s, {rate / workers:.3e}/s/core)  eta_c*={e.value:.4f} +- {e.err:.4f} "
+            f"({100 * rel:.2f}%)  GDH {res.theories['gdh']['eta_c']:.4f}  SM {res.theories['sm']['eta_c']:.4f}  "
+            f"eta*={res.estimates['eta'].value:.4f} +- {res.estimates['eta'].err:.4f} "
+            f"(GDH {res.theories['gdh']['eta']:.4f})"
+        )
         if rel < args.target:
-            print(f"RESULT: {100 * args.target:.1f}% standard error on eta_c* reached in {wall:.1f} s "
-                  f"on {workers} cores")
+            print(
+                f"RESULT: {100 * args.target:.1f}% standard error on eta_c* reached in {wall:.1f} s on {workers} cores"
+            )
             break
         cpp *= 2
 

@@ -25,8 +25,7 @@ from __future__ import annotations
 import os
 
 # one core: no threaded BLAS / OpenMP, pinned to a single CPU where the OS allows it
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS",
-             "NUMBA_NUM_THREADS"):
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
@@ -61,10 +60,14 @@ def random_parameters(n, dim, seed):
     phi_max = get("chi", default_chi(dim)).phi_max(dim)
     return dict(
         x1=rng.uniform(1e-3, 1 - 1e-3, n),
-        m1=10 ** rng.uniform(-4, 4, n), m2=np.ones(n),
-        sigma1=10 ** rng.uniform(-1, 1, n), sigma2=np.ones(n),
+        m1=10 ** rng.uniform(-4, 4, n),
+        m2=np.ones(n),
+        sigma1=10 ** rng.uniform(-1, 1, n),
+        sigma2=np.ones(n),
         phi=10 ** rng.uniform(-8, np.log10(phi_max * (1 - 1e-6)), n),
-        alpha11=rng.uniform(0.05, 1.0, n), alpha22=rng.uniform(0.05, 1.0, n), alpha12=rng.uniform(0.05, 1.0, n),
+        alpha11=rng.uniform(0.05, 1.0, n),
+        alpha22=rng.uniform(0.05, 1.0, n),
+        alpha12=rng.uniform(0.05, 1.0, n),
         dim=dim,
     )
 
@@ -109,8 +112,7 @@ def time_temperature_ratio(params, repeat):
 
 def time_single(params, calls):
     """Median latency of evaluate() for one scalar mixture (mixtures built beforehand)."""
-    singles = [Mixture(**{k: (float(v[i]) if k != "dim" else v) for k, v in params.items()})
-               for i in range(calls)]
+    singles = [Mixture(**{k: (float(v[i]) if k != "dim" else v) for k, v in params.items()}) for i in range(calls)]
     evaluate(singles[0], ["gdh"])  # warm-up (imports, registry)
     samples = []
     for mix in singles:
@@ -145,18 +147,26 @@ def main(argv=None):
 
     med_eval, med_build, med_gamma = (statistics.median(t) for t in (t_eval, t_build, t_gamma))
     rate = n / med_eval
-    print(f"kinmix {kinmix.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
-          f"{platform.processor() or platform.machine()}, {pinned}")
+    print(
+        f"kinmix {kinmix.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
+        f"{platform.processor() or platform.machine()}, {pinned}"
+    )
     print(f"{n:.3g} random mixtures, d={args.dim}, median of {args.repeat}")
-    print(f"GDH evaluate (temperature ratio included): {med_eval:8.3f} s  -> {rate:12.4g} evaluations/s "
-          f"[{'meets' if rate >= TARGET else 'below'} target {TARGET:.0e}/s]")
+    print(
+        f"GDH evaluate (temperature ratio included): {med_eval:8.3f} s  -> {rate:12.4g} evaluations/s "
+        f"[{'meets' if rate >= TARGET else 'below'} target {TARGET:.0e}/s]"
+    )
     print(f"  runs: {', '.join(f'{t:.3f}' for t in t_eval)} s")
     print(f"Mixture construction (validation):          {med_build:8.3f} s  -> {n / med_build:12.4g} /s")
-    print(f"temperature ratio alone:                    {med_gamma:8.3f} s  -> {n / med_gamma:12.4g} solves/s "
-          f"(iterations: median {int(np.median(iterations))}, max {int(np.max(iterations))})")
+    print(
+        f"temperature ratio alone:                    {med_gamma:8.3f} s  -> {n / med_gamma:12.4g} solves/s "
+        f"(iterations: median {int(np.median(iterations))}, max {int(np.max(iterations))})"
+    )
     lat = np.array(t_single) * 1e6
-    print(f"single-mixture evaluate latency:            median {np.median(lat):8.1f} us, "
-          f"p10 {np.percentile(lat, 10):.1f} us, p90 {np.percentile(lat, 90):.1f} us ({args.single_calls} calls)")
+    print(
+        f"single-mixture evaluate latency:            median {np.median(lat):8.1f} us, "
+        f"p10 {np.percentile(lat, 10):.1f} us, p90 {np.percentile(lat, 90):.1f} us ({args.single_calls} calls)"
+    )
     return rate
 
 

@@ -115,15 +115,19 @@ def machine_limits(repeats, n_draws, n_gathers, particles=(500_000, 20_000)):
         v = np.random.default_rng(0).standard_normal((n, 3))
         idx = np.random.default_rng(1).integers(0, n, n_gathers)
         _gather_rows(v, idx[:1000], buf)
-        gathers.append(statistics.median(n_gathers / _timed(lambda: _gather_rows(v, idx, buf))[0]
-                                         for _ in range(repeats)))
+
+        def gather(v=v, idx=idx):
+            _gather_rows(v, idx, buf)
+
+        gathers.append(statistics.median(n_gathers / _timed(gather)[0] for _ in range(repeats)))
     return statistics.median(draws), gathers
 
 
 # ------------------------------------------------------------------- the kernel
 def _config(particles, cpp):
-    return RunConfig(particles=int(particles), replicas=1, workers=1, shear_rates=(SHEAR_RATE,),
-                     collisions_per_particle=float(cpp))
+    return RunConfig(
+        particles=int(particles), replicas=1, workers=1, shear_rates=(SHEAR_RATE,), collisions_per_particle=float(cpp)
+    )
 
 
 def kernel_alone(sim, particles, collisions):
@@ -137,19 +141,40 @@ def kernel_alone(sim, particles, collisions):
     dt = cfg.time_step / float(p.pair_rates(rep.temperatures()[0]).max())
 
     def steps(nsteps, acc):
-        K.run_steps(s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng, p.masses, p.sigma, p.densities,
-                    p.chi, p.alpha, rep.shear_rate, dt, nsteps, rep.weights[0], rep.weights[1], p.nu_coef,
-                    p.n0, p.n1, acc)
+        K.run_steps(
+            s.v,
+            s.frame,
+            s.moments,
+            s.kappa,
+            s.remainder,
+            s.rng,
+            p.masses,
+            p.sigma,
+            p.densities,
+            p.chi,
+            p.alpha,
+            rep.shear_rate,
+            dt,
+            nsteps,
+            rep.weights[0],
+            rep.weights[1],
+            p.nu_coef,
+            p.n0,
+            p.n1,
+            acc,
+        )
+
     acc = K.new_accumulators()
     steps(10, acc)
-    nsteps = max(1, int(collisions / (acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum() / 10)))
+    nsteps = max(1, int(collisions / (acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() / 10)))
 
     def one():
         acc = K.new_accumulators()
         wall, cpu = _timed(lambda: steps(nsteps, acc))
-        accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
-        cand = acc[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum()
+        accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
+        cand = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
         return wall / cand * 1e9, wall / accepted * 1e9, cand / accepted, accepted / wall, accepted / cpu
+
     return one
 
 
@@ -166,23 +191,31 @@ def main():
     opts = ap.parse_args()
     repeats = 3 if opts.quick else 5
     e2e_collisions = 5e6 if opts.quick else 3e7
-    print(f"ESMC throughput -- {platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, "
-          f"load average {os.getloadavg()[0]:.2f}")
-    rng_rate, (gather_rate, gather_small) = machine_limits(repeats, 20_000_000 if opts.quick else 100_000_000,
-                                                           4_000_000 if opts.quick else 20_000_000)
-    print(f"\nmachine limits: xoshiro256++ {rng_rate:.3g} uniforms/s ({1e9 / rng_rate:.2f} ns each); random "
-          f"gathers of 24-byte rows, over 5e5 particles {gather_rate:.3g}/s ({1e9 / gather_rate:.2f} ns each), "
-          f"over 2e4 {gather_small:.3g}/s ({1e9 / gather_small:.2f} ns)")
+    print(
+        f"ESMC throughput -- {platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, "
+        f"load average {os.getloadavg()[0]:.2f}"
+    )
+    rng_rate, (gather_rate, gather_small) = machine_limits(
+        repeats, 20_000_000 if opts.quick else 100_000_000, 4_000_000 if opts.quick else 20_000_000
+    )
+    print(
+        f"\nmachine limits: xoshiro256++ {rng_rate:.3g} uniforms/s ({1e9 / rng_rate:.2f} ns each); random "
+        f"gathers of 24-byte rows, over 5e5 particles {gather_rate:.3g}/s ({1e9 / gather_rate:.2f} ns each), "
+        f"over 2e4 {gather_small:.3g}/s ({1e9 / gather_small:.2f} ns)"
+    )
     floor = 3e9 / rng_rate + 2e9 / gather_rate
     floor_small = 3e9 / rng_rate + 2e9 / gather_small
-    print(f"  a candidate's least work (3 uniforms + 2 gathers): {floor:.2f} ns at N = 5e5, "
-          f"{floor_small:.2f} ns at 2e4")
+    print(
+        f"  a candidate's least work (3 uniforms + 2 gathers): {floor:.2f} ns at N = 5e5, {floor_small:.2f} ns at 2e4"
+    )
 
     sim = Simulator(Mixture.from_ratios(**MIXTURE))
     sim.run(_config(2000, 4.0))  # load the compiled kernels
     sizes = (20_000, 100_000, 500_000)
-    print("\n      N   kernel ns/cand  ns/accepted  cand/acc  kernel acc/s (wall, CPU)   end-to-end acc/s "
-          "(wall, CPU)   e2e/kernel")
+    print(
+        "\n      N   kernel ns/cand  ns/accepted  cand/acc  kernel acc/s (wall, CPU)   end-to-end acc/s "
+        "(wall, CPU)   e2e/kernel"
+    )
     for n in sizes:
         kernel = kernel_alone(sim, n, e2e_collisions / 5)
         cpp = 2.0 * e2e_collisions / n
@@ -193,10 +226,14 @@ def main():
         ns_c, ns_a, ratio, k_wall, k_cpu = [statistics.median(r[c] for r in krows) for c in range(5)]
         e_wall = statistics.median(c / w for w, c, _ in runs)
         e_cpu = statistics.median(c / u for _, c, u in runs)
-        print(f"{n:>7}  {ns_c:12.2f}  {ns_a:11.1f}  {ratio:8.2f}  {k_wall:12.3g} {k_cpu:10.3g}   "
-              f"{e_wall:15.3g} {e_cpu:10.3g}   {e_wall / k_wall:10.3f}")
-    print(f"  (the machine's floor per candidate, 3 uniforms + 2 gathers: {floor_small:.2f} ns at 2e4, "
-          f"{floor:.2f} ns at 5e5)")
+        print(
+            f"{n:>7}  {ns_c:12.2f}  {ns_a:11.1f}  {ratio:8.2f}  {k_wall:12.3g} {k_cpu:10.3g}   "
+            f"{e_wall:15.3g} {e_cpu:10.3g}   {e_wall / k_wall:10.3f}"
+        )
+    print(
+        f"  (the machine's floor per candidate, 3 uniforms + 2 gathers: {floor_small:.2f} ns at 2e4, "
+        f"{floor:.2f} ns at 5e5)"
+    )
 
     n0, l0 = (20_000, 100.0) if opts.quick else (100_000, 200.0)
     cases = ((n0, l0), (2 * n0, l0), (n0, 2 * l0))
@@ -205,8 +242,10 @@ def main():
         for c in cases:
             times[c].append(end_to_end(sim, *c)[:2])
     base = statistics.median(w for w, _ in times[cases[0]])
-    print(f"\nscaling (Simulator.run wall_time_s, median of {repeats}):\n"
-          "       N        L   collisions     time s   ratio   ns/collision")
+    print(
+        f"\nscaling (Simulator.run wall_time_s, median of {repeats}):\n"
+        "       N        L   collisions     time s   ratio   ns/collision"
+    )
     for c in cases:
         t = statistics.median(w for w, _ in times[c])
         coll = statistics.median(n for _, n in times[c])

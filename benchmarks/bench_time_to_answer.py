@@ -80,12 +80,15 @@ def main():
     ap.add_argument("--no-target", action="store_true", help="skip the target-error runs")
     args = ap.parse_args()
     names = list(MIXTURES) if args.mixtures == "all" else args.mixtures.split(",")
-    print("| mixture | quantity | plain: value, core-s to 1 % | 0.1: value +- err, core-s | "
-          "kinmix: value +- err, core-s | plain / 0.1 | plain / kinmix | --target-error 0.01: CPU s, reached |")
+    print(
+        "| mixture | quantity | plain: value, core-s to 1 % | 0.1: value +- err, core-s | "
+        "kinmix: value +- err, core-s | plain / 0.1 | plain / kinmix | --target-error 0.01: CPU s, reached |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for name in names:
-        plain = P.time_to_error(MIXTURES[name], quantity=QUANTITIES, N=20000, a0=0.4, cpp=200.0, dt=0.02,
-                                replicas=args.replicas, seed=1000)
+        plain = P.time_to_error(
+            MIXTURES[name], quantity=QUANTITIES, N=20000, a0=0.4, cpp=200.0, dt=0.02, replicas=args.replicas, seed=1000
+        )
         old = kinmix_core_seconds(MIXTURES[name], shear_rates=LEGACY_STEADY_SHEAR_RATES)
         new = kinmix_core_seconds(MIXTURES[name])
         for q in QUANTITIES:
@@ -96,16 +99,23 @@ def main():
                 for n in TARGET_PARTICLES:
                     t = kinmix_core_seconds(MIXTURES[name], seed=1, particles=n, target_error=0.01, target_quantity=q)
                     tt = t["target"]
-                    cells.append(f"N={n}: {t['cpu_s']:.2f}, {100 * tt.relative_error:.2f} % "
-                                 f"({'met' if tt.met else 'NOT MET'}, {tt.rounds} rounds)")
+                    cells.append(
+                        f"N={n}: {t['cpu_s']:.2f}, {100 * tt.relative_error:.2f} % "
+                        f"({'met' if tt.met else 'NOT MET'}, {tt.rounds} rounds)"
+                    )
                 target = "; ".join(cells)
-            print(f"| {name} | {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {o['value']:.4f} +- {o['err']:.4f}, "
-                  f"{o['core_s']:.2f}{_flag(old)} | {k['value']:.4f} +- {k['err']:.4f}, "
-                  f"{k['core_s']:.2f}{_flag(new)} | "
-                  f"{p['core_s'] / o['core_s']:.1f}x | {p['core_s'] / k['core_s']:.1f}x | {target} |", flush=True)
-        print(f"|  | throughput | {plain['collisions_per_cpu_s']:.3g} /CPU s | "
-              f"{old['collisions'] / old['cpu_s']:.3g} /CPU s | {new['collisions'] / new['cpu_s']:.3g} /CPU s | | | |",
-              flush=True)
+            print(
+                f"| {name} | {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {o['value']:.4f} +- {o['err']:.4f}, "
+                f"{o['core_s']:.2f}{_flag(old)} | {k['value']:.4f} +- {k['err']:.4f}, "
+                f"{k['core_s']:.2f}{_flag(new)} | "
+                f"{p['core_s'] / o['core_s']:.1f}x | {p['core_s'] / k['core_s']:.1f}x | {target} |",
+                flush=True,
+            )
+        print(
+            f"|  | throughput | {plain['collisions_per_cpu_s']:.3g} /CPU s | "
+            f"{old['collisions'] / old['cpu_s']:.3g} /CPU s | {new['collisions'] / new['cpu_s']:.3g} /CPU s | | | |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

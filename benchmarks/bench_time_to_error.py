@@ -35,17 +35,34 @@ def main():
     ap.add_argument("--target", type=float, default=0.01)
     args = ap.parse_args()
     warnings.simplefilter("ignore", RuntimeWarning)
-    print(f"plain ESMC, Fig. 1 mixture, N={args.particles}, a0*={args.a0}, dt={args.dt} mft, "
-          f"skip={args.skip}, R={args.replicas}", flush=True)
+    print(
+        f"plain ESMC, Fig. 1 mixture, N={args.particles}, a0*={args.a0}, dt={args.dt} mft, "
+        f"skip={args.skip}, R={args.replicas}",
+        flush=True,
+    )
     for C in args.cpp:
-        res = P.time_to_error(P.FIG1, target=args.target, quantity=("eta", "eta_c", "eta_k"), N=args.particles,
-                              a0=args.a0, cpp=C, dt=args.dt, replicas=args.replicas, seed=args.seed, skip=args.skip)
-        line = (f"C={C:6.0f}: {res['cpu_per_replica_s']:6.2f} core-s/replica "
-                f"({res['collisions_per_cpu_s']:.3e} coll/core-s)")
+        res = P.time_to_error(
+            P.FIG1,
+            target=args.target,
+            quantity=("eta", "eta_c", "eta_k"),
+            N=args.particles,
+            a0=args.a0,
+            cpp=C,
+            dt=args.dt,
+            replicas=args.replicas,
+            seed=args.seed,
+            skip=args.skip,
+        )
+        line = (
+            f"C={C:6.0f}: {res['cpu_per_replica_s']:6.2f} core-s/replica "
+            f"({res['collisions_per_cpu_s']:.3e} coll/core-s)"
+        )
         for q in ("eta", "eta_c", "eta_k"):
             e = res[q]
-            line += (f" | {q}* {e['mean']:.4f}+-{e['sem']:.4f} (/GDH {e['mean'] / GDH[q]:.4f}, "
-                     f"sd {e['scatter']:.4f}, to {100 * args.target:g}%: {e['core_s']:.1f} core-s)")
+            line += (
+                f" | {q}* {e['mean']:.4f}+-{e['sem']:.4f} (/GDH {e['mean'] / GDH[q]:.4f}, "
+                f"sd {e['scatter']:.4f}, to {100 * args.target:g}%: {e['core_s']:.1f} core-s)"
+            )
         print(line, flush=True)
 
 

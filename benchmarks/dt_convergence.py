@@ -37,16 +37,27 @@ def main(argv=None):
     p.add_argument("--mixtures", default="fig1,bench")
     args = p.parse_args(argv)
     cpp = args.cpp or (1000.0 if args.quick else 5000.0)
-    print(f"steady, a* = {args.astar}, N = {args.particles}, {args.replicas} replicas x {cpp:g} "
-          "collisions per particle at every dt; warm-up >= 50")
+    print(
+        f"steady, a* = {args.astar}, N = {args.particles}, {args.replicas} replicas x {cpp:g} "
+        "collisions per particle at every dt; warm-up >= 50"
+    )
     for name in args.mixtures.split(","):
         sim = Simulator(Mixture.from_ratios(**MIXTURES[name]))
         rows = {}
         for dt in TIME_STEPS:
             t = time.perf_counter()
-            res = sim.run(RunConfig(particles=args.particles, replicas=args.replicas, collisions_per_particle=cpp,
-                                    shear_rates=(args.astar,), time_step=dt, warmup=50.0, workers=2,
-                                    seed=int(dt * 1e5)))
+            res = sim.run(
+                RunConfig(
+                    particles=args.particles,
+                    replicas=args.replicas,
+                    collisions_per_particle=cpp,
+                    shear_rates=(args.astar,),
+                    time_step=dt,
+                    warmup=50.0,
+                    workers=2,
+                    seed=int(dt * 1e5),
+                )
+            )
             rows[dt] = res.estimates
             print(f"  {name} dt={dt}: {time.perf_counter() - t:.1f} s", flush=True)
         print(f"\n{name}: {MIXTURES[name]}\n")

@@ -66,8 +66,26 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 # sample columns
-COLUMNS = ("cpp", "duration", "T", "astar", "pk_xx", "pk_yy", "pk_zz", "pk_xy",
-           "pc_xx", "pc_yy", "pc_zz", "pc_xy", "t1", "t2", "zeta", "accepted", "candidates", "exceedances")
+COLUMNS = (
+    "cpp",
+    "duration",
+    "T",
+    "astar",
+    "pk_xx",
+    "pk_yy",
+    "pk_zz",
+    "pk_xy",
+    "pc_xx",
+    "pc_yy",
+    "pc_zz",
+    "pc_xy",
+    "t1",
+    "t2",
+    "zeta",
+    "accepted",
+    "candidates",
+    "exceedances",
+)
 COL = {c: i for i, c in enumerate(COLUMNS)}
 
 # accumulator slots of the kernel (one chunk of steps)
@@ -104,8 +122,7 @@ def maxwellian(n0, n1, masses, T0):
 
 
 @njit
-def run_steps(V, n0, n1, masses, sigma, dens, chi, alpha, a, dt, nsteps, thermostat,
-              kappa, remainder, nu_coef, acc):
+def run_steps(V, n0, n1, masses, sigma, dens, chi, alpha, a, dt, nsteps, thermostat, kappa, remainder, nu_coef, acc):
     """Advance ``nsteps`` plain ESMC steps in place; add the chunk's sums to ``acc``.
 
     Returns 0, or 1 if the kinetic energy became non-finite or non-positive.
@@ -171,8 +188,7 @@ def run_steps(V, n0, n1, masses, sigma, dens, chi, alpha, a, dt, nsteps, thermos
                 sx = r * math.cos(ph)
                 sy = r * math.sin(ph)
                 sz = z
-                gs = ((V[k, 0] - V[l, 0]) * sx + (V[k, 1] - V[l, 1]) * sy
-                      + (V[k, 2] - V[l, 2]) * sz - a * sig * sx * sy)
+                gs = (V[k, 0] - V[l, 0]) * sx + (V[k, 1] - V[l, 1]) * sy + (V[k, 2] - V[l, 2]) * sz - a * sig * sx * sy
                 if gs > W:
                     kappa[i, j] = (gs - shift) / u
                     W = gs
@@ -258,6 +274,7 @@ class Params:
 
     def __init__(self, mixture, N, chi=None):
         from kinmix import Mixture, registry
+
         if isinstance(mixture, dict):
             mixture = Mixture.from_ratios(**mixture)
         if mixture.dim != 3:
@@ -282,16 +299,17 @@ class Params:
         """Maxwellian Enskog frequency of one particle of i colliding with species j."""
         m = self.masses
         u = np.sqrt(Ts[:, None] / m[:, None] + Ts[None, :] / m[None, :])
-        return self.dens[None, :] * self.chi * self.sigma ** 2 * math.pi * math.sqrt(8.0 / math.pi) * u
+        return self.dens[None, :] * self.chi * self.sigma**2 * math.pi * math.sqrt(8.0 / math.pi) * u
 
 
 def partial_temperatures(V, p):
     e = (V * V).sum(axis=1)
-    return np.array([p.masses[0] * e[:p.n0].sum() / (3 * p.n0), p.masses[1] * e[p.n0:].sum() / (3 * p.n1)])
+    return np.array([p.masses[0] * e[: p.n0].sum() / (3 * p.n0), p.masses[1] * e[p.n0 :].sum() / (3 * p.n1)])
 
 
-def run_replica(mixture_params, N=20000, a0=0.4, cpp=200.0, seed=1, dt=0.02, sample_every=0.5,
-                thermostat=True, kappa0=5.0):
+def run_replica(
+    mixture_params, N=20000, a0=0.4, cpp=200.0, seed=1, dt=0.02, sample_every=0.5, thermostat=True, kappa0=5.0
+):
     """One transient replica: Maxwellian at T0 = 1, constant a = a0 nu(T0), ``cpp`` collisions
     per particle (``2 accepted / N``).
 
@@ -315,13 +333,29 @@ def run_replica(mixture_params, N=20000, a0=0.4, cpp=200.0, seed=1, dt=0.02, sam
         Ts = partial_temperatures(V, p)
         rates = p.pair_rates(Ts)
         step = dt / float(rates.max())
-        per_particle = float(np.sum(x[:, None] * rates))   # collisions per particle per unit time
+        per_particle = float(np.sum(x[:, None] * rates))  # collisions per particle per unit time
         want = min(sample_every, cpp - 2.0 * accepted / Nn)
         nsteps = max(1, int(math.ceil(want / (per_particle * step))))
         acc = np.zeros(A_SIZE)
         t0, c0 = time.perf_counter(), time.thread_time()
-        status = run_steps(V, p.n0, p.n1, p.masses, p.sigma, p.dens, p.chi, p.alpha, a, step, nsteps,
-                           bool(thermostat), kappa, remainder, p.nu_coef, acc)
+        status = run_steps(
+            V,
+            p.n0,
+            p.n1,
+            p.masses,
+            p.sigma,
+            p.dens,
+            p.chi,
+            p.alpha,
+            a,
+            step,
+            nsteps,
+            bool(thermostat),
+            kappa,
+            remainder,
+            p.nu_coef,
+            acc,
+        )
         wall += time.perf_counter() - t0
         cpu += time.thread_time() - c0
         if status != 0:
@@ -330,12 +364,30 @@ def run_replica(mixture_params, N=20000, a0=0.4, cpp=200.0, seed=1, dt=0.02, sam
         accepted += acc[A_ACC]
         tt = acc[A_TIME]
         T = float(((V * V).sum(axis=1) * np.where(np.arange(Nn) < p.n0, p.masses[0], p.masses[1])).sum() / (3 * Nn))
-        rows.append([2.0 * accepted / Nn, tt, T, acc[A_ASTAR] / tt,
-                     *(acc[A_PK:A_PK + 4] / tt), *(acc[A_PC:A_PC + 4] / tt),
-                     acc[A_TS] / tt, acc[A_TS + 1] / tt, acc[A_ZETA] / tt,
-                     acc[A_ACC], acc[A_CAND], acc[A_EXC]])
-    return {"samples": np.array(rows), "accepted": accepted, "kernel_s": wall, "cpu_s": cpu, "steps": steps,
-            "kappa": kappa.copy()}
+        rows.append(
+            [
+                2.0 * accepted / Nn,
+                tt,
+                T,
+                acc[A_ASTAR] / tt,
+                *(acc[A_PK : A_PK + 4] / tt),
+                *(acc[A_PC : A_PC + 4] / tt),
+                acc[A_TS] / tt,
+                acc[A_TS + 1] / tt,
+                acc[A_ZETA] / tt,
+                acc[A_ACC],
+                acc[A_CAND],
+                acc[A_EXC],
+            ]
+        )
+    return {
+        "samples": np.array(rows),
+        "accepted": accepted,
+        "kernel_s": wall,
+        "cpu_s": cpu,
+        "steps": steps,
+        "kappa": kappa.copy(),
+    }
 
 
 def observables(samples):
@@ -345,10 +397,16 @@ def observables(samples):
         eta_k = -s[:, COL["pk_xy"]] / a
         eta_c = -s[:, COL["pc_xy"]] / a
         eta = eta_k + eta_c
-    return {"astar": a, "eta_k": eta_k, "eta_c": eta_c, "eta": eta,
-            "pressure_k": s[:, [COL["pk_xx"], COL["pk_yy"], COL["pk_zz"]]].mean(axis=1),
-            "pressure_c": s[:, [COL["pc_xx"], COL["pc_yy"], COL["pc_zz"]]].mean(axis=1),
-            "temperature_ratio": s[:, COL["t1"]] / s[:, COL["t2"]], "zeta": s[:, COL["zeta"]]}
+    return {
+        "astar": a,
+        "eta_k": eta_k,
+        "eta_c": eta_c,
+        "eta": eta,
+        "pressure_k": s[:, [COL["pk_xx"], COL["pk_yy"], COL["pk_zz"]]].mean(axis=1),
+        "pressure_c": s[:, [COL["pc_xx"], COL["pc_yy"], COL["pc_zz"]]].mean(axis=1),
+        "temperature_ratio": s[:, COL["t1"]] / s[:, COL["t2"]],
+        "zeta": s[:, COL["zeta"]],
+    }
 
 
 def fit_c0(samples, quantity="eta", skip=0.25, weighted=False, return_c2=False):
@@ -376,8 +434,21 @@ def warmup():
     run_replica(FIG1, N=400, cpp=1.0, seed=12345)
 
 
-def time_to_error(mixture=FIG1, target=0.01, quantity="eta", N=20000, a0=0.4, cpp=200.0, dt=0.02,
-                  replicas=6, seed=1, skip=0.25, until_reached=False, max_replicas=200, verbose=False):
+def time_to_error(
+    mixture=FIG1,
+    target=0.01,
+    quantity="eta",
+    N=20000,
+    a0=0.4,
+    cpp=200.0,
+    dt=0.02,
+    replicas=6,
+    seed=1,
+    skip=0.25,
+    until_reached=False,
+    max_replicas=200,
+    verbose=False,
+):
     """Core-seconds for the replica mean of ``c0`` (quantity ``eta``, ``eta_c``, ... or a tuple
     of them) to reach relative standard error ``target``.
 
@@ -403,30 +474,44 @@ def time_to_error(mixture=FIG1, target=0.01, quantity="eta", N=20000, a0=0.4, cp
         for q in quantities:
             c0s[q].append(fit_c0(out["samples"], q, skip=skip))
         if verbose:
-            print(f"  replica {r}: " + "  ".join(f"c0[{q}]={c0s[q][-1]:.4f}" for q in quantities)
-                  + f"  cpu {out['cpu_s']:.1f} s  wall {out['kernel_s']:.1f} s  "
-                  f"{out['accepted'] / out['cpu_s']:.3e} coll/cpu-s  a*_end={out['samples'][-1, COL['astar']]:.3f}",
-                  flush=True)
+            print(
+                f"  replica {r}: "
+                + "  ".join(f"c0[{q}]={c0s[q][-1]:.4f}" for q in quantities)
+                + f"  cpu {out['cpu_s']:.1f} s  wall {out['kernel_s']:.1f} s  "
+                f"{out['accepted'] / out['cpu_s']:.3e} coll/cpu-s  a*_end={out['samples'][-1, COL['astar']]:.3f}",
+                flush=True,
+            )
         if r < replicas:
             continue
         if not until_reached or r >= max_replicas:
             break
         vals = np.array(c0s[quantities[0]])
         if vals.std(ddof=1) / math.sqrt(r) < target * abs(vals.mean()) and all(
-                np.std(c0s[q], ddof=1) / math.sqrt(r) < target * abs(np.mean(c0s[q])) for q in quantities):
+            np.std(c0s[q], ddof=1) / math.sqrt(r) < target * abs(np.mean(c0s[q])) for q in quantities
+        ):
             break
     per_rep_cpu = float(np.mean(cpu))
-    res = {"replicas": r, "cpu_per_replica_s": per_rep_cpu, "wall_per_replica_s": float(np.mean(wall)),
-           "accepted_per_replica": float(np.mean(accepted)),
-           "collisions_per_cpu_s": float(np.sum(accepted) / np.sum(cpu)),
-           "collisions_per_wall_s": float(np.sum(accepted) / np.sum(wall))}
+    res = {
+        "replicas": r,
+        "cpu_per_replica_s": per_rep_cpu,
+        "wall_per_replica_s": float(np.mean(wall)),
+        "accepted_per_replica": float(np.mean(accepted)),
+        "collisions_per_cpu_s": float(np.sum(accepted) / np.sum(cpu)),
+        "collisions_per_wall_s": float(np.sum(accepted) / np.sum(wall)),
+    }
     for q in quantities:
         v = np.array(c0s[q])
         mean, sd = float(v.mean()), float(v.std(ddof=1)) if r > 1 else float("nan")
         need = (sd / (target * abs(mean))) ** 2
-        res[q] = {"values": v.tolist(), "mean": mean, "scatter": sd, "sem": sd / math.sqrt(r),
-                  "replicas_needed": need, "core_s": per_rep_cpu * need,
-                  "core_s_run": float(np.sum(cpu))}
+        res[q] = {
+            "values": v.tolist(),
+            "mean": mean,
+            "scatter": sd,
+            "sem": sd / math.sqrt(r),
+            "replicas_needed": need,
+            "core_s": per_rep_cpu * need,
+            "core_s_run": float(np.sum(cpu)),
+        }
     return res
 
 
@@ -440,9 +525,14 @@ def throughput(N, cpp=20.0, a0=0.4, seed=7, repeats=3, mixture=FIG1):
         out = run_replica(p, N=N, a0=a0, cpp=cpp, seed=seed + r)
         cpu_rates.append(out["accepted"] / out["cpu_s"])
         wall_rates.append(out["accepted"] / out["kernel_s"])
-    return {"N": N, "cpu_median": float(np.median(cpu_rates)), "cpu_best": float(max(cpu_rates)),
-            "wall_median": float(np.median(wall_rates)), "wall_best": float(max(wall_rates)),
-            "acceptance": float(out["samples"][:, COL["accepted"]].sum() / out["samples"][:, COL["candidates"]].sum())}
+    return {
+        "N": N,
+        "cpu_median": float(np.median(cpu_rates)),
+        "cpu_best": float(max(cpu_rates)),
+        "wall_median": float(np.median(wall_rates)),
+        "wall_best": float(max(wall_rates)),
+        "acceptance": float(out["samples"][:, COL["accepted"]].sum() / out["samples"][:, COL["candidates"]].sum()),
+    }
 
 
 def equilibrium_pressure(mixture=None, N=20000, cpp=40.0, warm=5.0, seed=3):
@@ -464,8 +554,9 @@ def equilibrium_pressure(mixture=None, N=20000, cpp=40.0, warm=5.0, seed=3):
     mix = p.mixture
     mu_ji = np.swapaxes(mix.mu_ij, 0, 1)
     n = p.dens
-    theory = float((2 * math.pi / 3) * np.sum(p.sigma ** 3 * p.chi * n[:, None] * n[None, :] * mu_ji
-                                              * (1 + p.alpha)) / p.n)
+    theory = float(
+        (2 * math.pi / 3) * np.sum(p.sigma**3 * p.chi * n[:, None] * n[None, :] * mu_ji * (1 + p.alpha)) / p.n
+    )
     return mean, err, theory
 
 
@@ -479,8 +570,13 @@ def main():
     ap.add_argument("--dt", type=float, default=0.02, help="fraction of the shortest mean free time")
     ap.add_argument("--target", type=float, default=0.01)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--throughput-N", type=int, nargs="*", default=None,
-                    help="particle numbers for the throughput figure (default: N and 1e5)")
+    ap.add_argument(
+        "--throughput-N",
+        type=int,
+        nargs="*",
+        default=None,
+        help="particle numbers for the throughput figure (default: N and 1e5)",
+    )
     ap.add_argument("--no-equilibrium", action="store_true")
     args = ap.parse_args()
     if args.quick:
@@ -490,29 +586,53 @@ def main():
     warmup()
     print(f"numba compile + warm-up: {time.perf_counter() - t0:.1f} s")
 
-    sizes = args.throughput_N if args.throughput_N is not None else (
-        [args.particles] if args.quick else [args.particles, 100000])
+    sizes = (
+        args.throughput_N
+        if args.throughput_N is not None
+        else ([args.particles] if args.quick else [args.particles, 100000])
+    )
     for N in sizes:
         tp = throughput(N, cpp=10.0 if args.quick else 20.0, repeats=1 if args.quick else 3)
-        print(f"throughput N={N}: {tp['cpu_median']:.3e} accepted collisions per CPU-second "
-              f"(best {tp['cpu_best']:.3e}; wall {tp['wall_median']:.3e}/s), acceptance {tp['acceptance']:.3f}",
-              flush=True)
+        print(
+            f"throughput N={N}: {tp['cpu_median']:.3e} accepted collisions per CPU-second "
+            f"(best {tp['cpu_best']:.3e}; wall {tp['wall_median']:.3e}/s), acceptance {tp['acceptance']:.3f}",
+            flush=True,
+        )
 
     if not args.no_equilibrium:
         pc, err, th = equilibrium_pressure(N=args.particles, cpp=20.0 if args.quick else 100.0)
-        print(f"equilibrium (a=0, alpha=1): p_c/(nT) = {pc:.5f} +- {err:.5f}   eq. (3.11): {th:.5f}   "
-              f"ratio {pc / th:.5f}", flush=True)
+        print(
+            f"equilibrium (a=0, alpha=1): p_c/(nT) = {pc:.5f} +- {err:.5f}   eq. (3.11): {th:.5f}   "
+            f"ratio {pc / th:.5f}",
+            flush=True,
+        )
 
-    print(f"transient: Fig. 1 mixture {FIG1}, N={args.particles}, a0*={args.a0}, C={args.cpp:g} "
-          f"coll/particle, first 25% discarded, dt={args.dt} mft, {args.replicas} replicas", flush=True)
-    res = time_to_error(FIG1, target=args.target, quantity=("eta", "eta_c", "eta_k"), N=args.particles, a0=args.a0,
-                        cpp=args.cpp, dt=args.dt, replicas=args.replicas, seed=args.seed, verbose=True)
-    print(f"per replica: {res['cpu_per_replica_s']:.2f} core-s ({res['wall_per_replica_s']:.2f} wall-s), "
-          f"{res['accepted_per_replica']:.3e} accepted collisions, {res['collisions_per_cpu_s']:.3e} coll/core-s")
+    print(
+        f"transient: Fig. 1 mixture {FIG1}, N={args.particles}, a0*={args.a0}, C={args.cpp:g} "
+        f"coll/particle, first 25% discarded, dt={args.dt} mft, {args.replicas} replicas",
+        flush=True,
+    )
+    res = time_to_error(
+        FIG1,
+        target=args.target,
+        quantity=("eta", "eta_c", "eta_k"),
+        N=args.particles,
+        a0=args.a0,
+        cpp=args.cpp,
+        dt=args.dt,
+        replicas=args.replicas,
+        seed=args.seed,
+        verbose=True,
+    )
+    print(
+        f"per replica: {res['cpu_per_replica_s']:.2f} core-s ({res['wall_per_replica_s']:.2f} wall-s), "
+        f"{res['accepted_per_replica']:.3e} accepted collisions, {res['collisions_per_cpu_s']:.3e} coll/core-s"
+    )
     theory = {"eta": 0.927266, "eta_c": 0.195947, "eta_k": 0.731318}
     try:
         from kinmix import registry
         from kinmix.cooling import homogeneous_state
+
         mix = Params(FIG1, args.particles).mixture
         st = homogeneous_state(mix, registry.get("chi", "grundke-henderson"), registry.get("thermostat", "gaussian"))
         r = registry.get("theory", "gdh").evaluate(st).as_dict()
@@ -521,13 +641,17 @@ def main():
         print(f"(GDH theory from kinmix failed: {exc}; using stored values)")
     for q in ("eta", "eta_c", "eta_k"):
         e = res[q]
-        print(f"{q + '*':7s} c0 = {e['mean']:.4f} +- {e['sem']:.4f} (scatter {e['scatter']:.4f}, "
-              f"{100 * e['sem'] / e['mean']:.2f}%)  GDH {theory[q]:.4f}  ratio {e['mean'] / theory[q]:.4f}  "
-              f"values " + " ".join(f"{v:.4f}" for v in e["values"]))
+        print(
+            f"{q + '*':7s} c0 = {e['mean']:.4f} +- {e['sem']:.4f} (scatter {e['scatter']:.4f}, "
+            f"{100 * e['sem'] / e['mean']:.2f}%)  GDH {theory[q]:.4f}  ratio {e['mean'] / theory[q]:.4f}  "
+            f"values " + " ".join(f"{v:.4f}" for v in e["values"])
+        )
     for q in ("eta", "eta_c"):
         e = res[q]
-        print(f"RESULT {q}*: {100 * args.target:g}% standard error needs {e['replicas_needed']:.1f} replicas x "
-              f"{res['cpu_per_replica_s']:.2f} core-s = {e['core_s']:.1f} core-s")
+        print(
+            f"RESULT {q}*: {100 * args.target:g}% standard error needs {e['replicas_needed']:.1f} replicas x "
+            f"{res['cpu_per_replica_s']:.2f} core-s = {e['core_s']:.1f} core-s"
+        )
     print(f"total wall time of this script: {time.perf_counter() - t_start:.1f} s")
 
 

@@ -10,5 +10,4 @@ from .theory import evaluate, zeroth_order
 
 __version__ = "0.2.0.dev0"
 
-__all__ = ["Mixture", "evaluate", "zeroth_order", "ParameterError", "PhysicsWarning", "SimulationError",
-           "__version__"]
+__all__ = ["Mixture", "evaluate", "zeroth_order", "ParameterError", "PhysicsWarning", "SimulationError", "__version__"]

@@ -42,9 +42,12 @@ def load_command(name: str):
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = _Parser(prog=_common.PROG, allow_abbrev=False,
-                     description="Shear viscosity of moderately dense granular binary mixtures.",
-                     epilog="Run 'kinmix COMMAND --help' for the options of a command.")
+    parser = _Parser(
+        prog=_common.PROG,
+        allow_abbrev=False,
+        description="Shear viscosity of moderately dense granular binary mixtures.",
+        epilog="Run 'kinmix COMMAND --help' for the options of a command.",
+    )
     parser.add_argument("--version", action="version", version=f"{_common.PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
@@ -101,8 +104,10 @@ def main(argv=None) -> int:
         except Exception as exc:
             if os.environ.get("KINMIX_TRACEBACK"):
                 raise
-            return _report(f"internal error: {type(exc).__name__}: {exc} "
-                           "(set KINMIX_TRACEBACK=1 to see the traceback)", _common.EXIT_FAILED)
+            return _report(
+                f"internal error: {type(exc).__name__}: {exc} (set KINMIX_TRACEBACK=1 to see the traceback)",
+                _common.EXIT_FAILED,
+            )
 
 
 if __name__ == "__main__":

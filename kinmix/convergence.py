@@ -65,9 +65,25 @@ LEGACY_SHEAR_RATES = limits.LEGACY_STEADY_SHEAR_RATES
 TRANSIENT_SHEAR_RATE = limits.DEFAULT_TRANSIENT_SHEAR_RATE
 
 #: columns of the table, in order
-COLUMNS = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",
-           "eta_c", "eta_c_err", "gdh_eta", "gdh_eta_c", "abs_dev_eta", "abs_dev_eta_c", "cpu_time_s",
-           "sample_every", "seed", "converged")
+COLUMNS = (
+    "protocol",
+    "collisions_per_particle",
+    "particles",
+    "replicas",
+    "wall_time_s",
+    "eta",
+    "eta_err",
+    "eta_c",
+    "eta_c_err",
+    "gdh_eta",
+    "gdh_eta_c",
+    "abs_dev_eta",
+    "abs_dev_eta_c",
+    "cpu_time_s",
+    "sample_every",
+    "seed",
+    "converged",
+)
 
 #: output files of the ``convergence`` command, in the folder given
 OUTPUT_FILES = ("convergence.csv", "convergence.json", "convergence.png", "convergence.pdf")
@@ -105,9 +121,15 @@ def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, tra
         rates = LEGACY_SHEAR_RATES
     else:
         rates = (float(transient_rate),)
-    return RunConfig(particles=particles, replicas=replicas, seed=seed, shear_rates=rates,
-                     protocol="transient" if protocol == "transient" else "steady",
-                     collisions_per_particle=float(cpp), workers=workers)
+    return RunConfig(
+        particles=particles,
+        replicas=replicas,
+        seed=seed,
+        shear_rates=rates,
+        protocol="transient" if protocol == "transient" else "steady",
+        collisions_per_particle=float(cpp),
+        workers=workers,
+    )
 
 
 def _compile_kernels(sim, protocols, steady_rates, transient_rate):
@@ -120,11 +142,24 @@ def _compile_kernels(sim, protocols, steady_rates, transient_rate):
         sim.run(_config(protocol, 2.0, n, 1, 0, 1, steady_rates, transient_rate))
 
 
-def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, particles: int = 2000,
-                      replicas: int = 8, start_collisions: float = 10.0, seed: int = 0, workers: int = 1,
-                      steady_shear_rates=STEADY_SHEAR_RATES, transient_shear_rate: float = TRANSIENT_SHEAR_RATE,
-                      max_lengths: int = 20, grow: str = "length", chi=None, thermostat="gaussian",
-                      progress=None) -> list[dict]:
+def convergence_study(
+    mixture,
+    budget_s: float = 120.0,
+    *,
+    protocols=PROTOCOLS,
+    particles: int = 2000,
+    replicas: int = 8,
+    start_collisions: float = 10.0,
+    seed: int = 0,
+    workers: int = 1,
+    steady_shear_rates=STEADY_SHEAR_RATES,
+    transient_shear_rate: float = TRANSIENT_SHEAR_RATE,
+    max_lengths: int = 20,
+    grow: str = "length",
+    chi=None,
+    thermostat="gaussian",
+    progress=None,
+) -> list[dict]:
     """Run ``mixture`` at doubling run lengths for each protocol; one row per (protocol, length).
 
     Parameters
@@ -181,8 +216,9 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
             raise ParameterError("protocol", p, "one of: " + ", ".join(PROTOCOLS))
     # validate every setting before anything runs
     for p in protocols:
-        _config(p, start_collisions, particles, replicas, seed, workers, steady_shear_rates,
-                transient_shear_rate).species_counts(float(mixture.x1))
+        _config(
+            p, start_collisions, particles, replicas, seed, workers, steady_shear_rates, transient_shear_rate
+        ).species_counts(float(mixture.x1))
     sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=["gdh"])
     gdh = sim.theory_values()["gdh"]
     _compile_kernels(sim, protocols, steady_shear_rates, transient_shear_rate)
@@ -200,19 +236,29 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
                 active.remove(p)
                 continue
             run_seed = _run_seed(seed, PROTOCOLS.index(p), k)
-            config = _config(p, cpp, particles, n_rep, run_seed, workers, steady_shear_rates,
-                             transient_shear_rate)
+            config = _config(p, cpp, particles, n_rep, run_seed, workers, steady_shear_rates, transient_shear_rate)
             cpu0 = time.process_time()
             result = sim.run(config)
             cpu = time.process_time() - cpu0
             est = result.estimates
-            row = {"protocol": p, "collisions_per_particle": float(cpp), "particles": int(particles),
-                   "replicas": int(n_rep), "wall_time_s": float(result.wall_time_s),
-                   "eta": est["eta"].value, "eta_err": est["eta"].err,
-                   "eta_c": est["eta_c"].value, "eta_c_err": est["eta_c"].err,
-                   "gdh_eta": float(gdh["eta"]), "gdh_eta_c": float(gdh["eta_c"]),
-                   "cpu_time_s": float(cpu), "sample_every": config.sample_every, "seed": run_seed,
-                   "converged": bool(result.converged), "warnings": list(result.warnings)}
+            row = {
+                "protocol": p,
+                "collisions_per_particle": float(cpp),
+                "particles": int(particles),
+                "replicas": int(n_rep),
+                "wall_time_s": float(result.wall_time_s),
+                "eta": est["eta"].value,
+                "eta_err": est["eta"].err,
+                "eta_c": est["eta_c"].value,
+                "eta_c_err": est["eta_c"].err,
+                "gdh_eta": float(gdh["eta"]),
+                "gdh_eta_c": float(gdh["eta_c"]),
+                "cpu_time_s": float(cpu),
+                "sample_every": config.sample_every,
+                "seed": run_seed,
+                "converged": bool(result.converged),
+                "warnings": list(result.warnings),
+            }
             for q in QUANTITIES:
                 v = row[q]
                 row["abs_dev_" + q] = None if v is None else abs(float(v) - row["gdh_" + q])
@@ -228,11 +274,19 @@ def convergence_study(mixture, budget_s: float = 120.0, *, protocols=PROTOCOLS, 
 
 # ---------------------------------------------------------------- analysis
 def _usable(rows, protocol, quantity, clock="wall_time_s"):
-    out = [r for r in rows if r["protocol"] == protocol and r[quantity] is not None
-           and r[quantity + "_err"] is not None and r[quantity + "_err"] > 0 and r[clock] > 0]
+    out = [
+        r
+        for r in rows
+        if r["protocol"] == protocol
+        and r[quantity] is not None
+        and r[quantity + "_err"] is not None
+        and r[quantity + "_err"] > 0
+        and r[clock] > 0
+    ]
     # by cost: length x replicas (either doubles, see ``grow``)
-    return sorted(out, key=lambda r: (r["collisions_per_particle"] * r.get("replicas", 1),
-                                      r["collisions_per_particle"]))
+    return sorted(
+        out, key=lambda r: (r["collisions_per_particle"] * r.get("replicas", 1), r["collisions_per_particle"])
+    )
 
 
 def _interpolate_crossing(t0, e0, t1, e1, level):
@@ -267,10 +321,23 @@ def _reference(rows, protocols, quantity):
     w = 1 / e**2
     value, err = float(np.sum(w * v) / np.sum(w)), float(1 / np.sqrt(np.sum(w)))
     gdh = float(next(iter(finals.values()))["gdh_" + quantity])
-    out = {"value": value, "err": err, "gdh": gdh, "deviation": abs(value - gdh), "deviation_err": err,
-           "deviation_significant": bool(abs(value - gdh) > 2 * err), "relative_deviation": abs(value - gdh) / abs(gdh),
-           "from": {p: {"value": float(f[quantity]), "err": float(f[quantity + "_err"]),
-                        "collisions_per_particle": float(f["collisions_per_particle"])} for p, f in finals.items()}}
+    out = {
+        "value": value,
+        "err": err,
+        "gdh": gdh,
+        "deviation": abs(value - gdh),
+        "deviation_err": err,
+        "deviation_significant": bool(abs(value - gdh) > 2 * err),
+        "relative_deviation": abs(value - gdh) / abs(gdh),
+        "from": {
+            p: {
+                "value": float(f[quantity]),
+                "err": float(f[quantity + "_err"]),
+                "collisions_per_particle": float(f["collisions_per_particle"]),
+            }
+            for p, f in finals.items()
+        },
+    }
     if len(finals) == 2:
         (a, b) = finals.values()
         out["protocols_z"] = float((a[quantity] - b[quantity]) / math.hypot(a[quantity + "_err"], b[quantity + "_err"]))
@@ -293,18 +360,26 @@ def _protocol_fit(runs, quantity, ref, targets, clock="wall_time_s"):
     while first > 0 and consistent[first - 1]:
         first -= 1
     cross, ci = first_time_below(t, e, dev) if dev > 0 else (None, None)
-    out = {"prefactor": c, "slope": slope, "fit_runs": n_fit,
-           "efficiency_longest": float(e[-1] ** 2 * t[-1]),
-           "final_value": float(v[-1]), "final_err": float(e[-1]), "final_wall_time_s": float(t[-1]),
-           "final_collisions_per_particle": float(runs[-1]["collisions_per_particle"]),
-           "consistent_from_collisions_per_particle":
-               float(runs[first]["collisions_per_particle"]) if first < len(runs) else None,
-           "consistent_from_replicas": int(runs[first].get("replicas", 0)) if first < len(runs) else None,
-           "consistent_runs": int(np.count_nonzero(consistent)), "runs": len(runs),
-           "crossing_time_s": cross,
-           "crossing_collisions_per_particle": None if ci is None else float(runs[ci]["collisions_per_particle"]),
-           "crossing_time_fit_s": (c / dev) ** 2 if dev > 0 else None,
-           "time_to_target_s": {}}
+    out = {
+        "prefactor": c,
+        "slope": slope,
+        "fit_runs": n_fit,
+        "efficiency_longest": float(e[-1] ** 2 * t[-1]),
+        "final_value": float(v[-1]),
+        "final_err": float(e[-1]),
+        "final_wall_time_s": float(t[-1]),
+        "final_collisions_per_particle": float(runs[-1]["collisions_per_particle"]),
+        "consistent_from_collisions_per_particle": float(runs[first]["collisions_per_particle"])
+        if first < len(runs)
+        else None,
+        "consistent_from_replicas": int(runs[first].get("replicas", 0)) if first < len(runs) else None,
+        "consistent_runs": int(np.count_nonzero(consistent)),
+        "runs": len(runs),
+        "crossing_time_s": cross,
+        "crossing_collisions_per_particle": None if ci is None else float(runs[ci]["collisions_per_particle"]),
+        "crossing_time_fit_s": (c / dev) ** 2 if dev > 0 else None,
+        "time_to_target_s": {},
+    }
     for target in targets:
         level = target * abs(ref["gdh"])
         # a run meets the target if its standard error is at most the target and its value lies
@@ -362,8 +437,13 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
     if clock not in ("wall_time_s", "cpu_time_s"):
         raise ParameterError("clock", clock, "wall_time_s or cpu_time_s")
     protocols = [p for p in PROTOCOLS if any(r["protocol"] == p for r in rows)]
-    out: dict[str, Any] = {"clock": clock, "reference": {}, "protocols": {p: {} for p in protocols}, "comparison": {},
-           "targets": [float(t) for t in targets]}
+    out: dict[str, Any] = {
+        "clock": clock,
+        "reference": {},
+        "protocols": {p: {} for p in protocols},
+        "comparison": {},
+        "targets": [float(t) for t in targets],
+    }
     for q in QUANTITIES:
         ref = _reference(rows, protocols, q)
         out["reference"][q] = ref
@@ -373,18 +453,22 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
         fits = {p: out["protocols"][p][q] for p in protocols if out["protocols"][p][q] is not None}
         if "steady" in fits and "transient" in fits:
             s, tr = fits["steady"], fits["transient"]
-            comp = {"time_ratio_steady_over_transient": (s["prefactor"] / tr["prefactor"]) ** 2,
-                    "efficiency_ratio_steady_over_transient": s["efficiency_longest"] / tr["efficiency_longest"],
-                    "target_time_ratio_steady_over_transient": {}}
+            comp = {
+                "time_ratio_steady_over_transient": (s["prefactor"] / tr["prefactor"]) ** 2,
+                "efficiency_ratio_steady_over_transient": s["efficiency_longest"] / tr["efficiency_longest"],
+                "target_time_ratio_steady_over_transient": {},
+            }
             for key in s["time_to_target_s"]:
                 a, b = s["time_to_target_s"][key], tr["time_to_target_s"][key]
                 comp["target_time_ratio_steady_over_transient"][key] = a / b if a and b else None
             out["comparison"][q] = comp
         if "steady" in fits and "steady-0.1" in fits:
             s, old = fits["steady"], fits["steady-0.1"]
-            comp = {"time_ratio_legacy_over_steady": (old["prefactor"] / s["prefactor"]) ** 2,
-                    "efficiency_ratio_legacy_over_steady": old["efficiency_longest"] / s["efficiency_longest"],
-                    "target_time_ratio_legacy_over_steady": {}}
+            comp = {
+                "time_ratio_legacy_over_steady": (old["prefactor"] / s["prefactor"]) ** 2,
+                "efficiency_ratio_legacy_over_steady": old["efficiency_longest"] / s["efficiency_longest"],
+                "target_time_ratio_legacy_over_steady": {},
+            }
             for key in s["time_to_target_s"]:
                 a, b = old["time_to_target_s"][key], s["time_to_target_s"][key]
                 comp["target_time_ratio_legacy_over_steady"][key] = a / b if a and b else None
@@ -491,19 +575,48 @@ def plot_convergence(rows, analysis, title: str = ""):
             c_all.append(fit["prefactor"])
             c = _COLOURS[p]
             ax.plot(t, e, "-", marker=_MARKERS[p], color=c, label=f"{p}: standard error")
-            ax.plot(t, np.maximum(dev, 1e-12), ":", marker=_MARKERS[p], mfc="none", color=c,
-                    label=f"{p}: |ESMC - GDH| of the run")
+            ax.plot(
+                t,
+                np.maximum(dev, 1e-12),
+                ":",
+                marker=_MARKERS[p],
+                mfc="none",
+                color=c,
+                label=f"{p}: |ESMC - GDH| of the run",
+            )
             bad = np.array([r.get("converged", True) is False for r in runs])
             if bad.any():
-                ax.plot(t[bad], e[bad], "x", color="k", ms=7, mew=1.2, zorder=4, linestyle="none",
-                        label=None if crossed else "x: run not converged (too short)")
+                ax.plot(
+                    t[bad],
+                    e[bad],
+                    "x",
+                    color="k",
+                    ms=7,
+                    mew=1.2,
+                    zorder=4,
+                    linestyle="none",
+                    label=None if crossed else "x: run not converged (too short)",
+                )
                 crossed = True
             if fit["crossing_time_s"] is not None:
-                ax.plot([fit["crossing_time_s"]], [ref["deviation"]], marker="*", ms=16, color=c, mec="k",
-                        zorder=5, label=f"{p}: error < GDH's deviation from {fit['crossing_time_s']:.3g} s")
+                ax.plot(
+                    [fit["crossing_time_s"]],
+                    [ref["deviation"]],
+                    marker="*",
+                    ms=16,
+                    color=c,
+                    mec="k",
+                    zorder=5,
+                    label=f"{p}: error < GDH's deviation from {fit['crossing_time_s']:.3g} s",
+                )
         if ref is not None:
-            ax.axhline(ref["deviation"], color="k", lw=1, ls="--",
-                       label=f"GDH's deviation |ESMC - GDH| = {ref['deviation']:.3g} +- {ref['err']:.2g}")
+            ax.axhline(
+                ref["deviation"],
+                color="k",
+                lw=1,
+                ls="--",
+                label=f"GDH's deviation |ESMC - GDH| = {ref['deviation']:.3g} +- {ref['err']:.2g}",
+            )
         if t_all:
             tg = np.geomspace(min(t_all), max(t_all), 50)
             c0 = float(np.exp(np.mean(np.log(c_all))))
@@ -530,17 +643,30 @@ def write_plot(stem, rows, analysis, title: str = "", force: bool = False) -> li
 
 def run_flags(rows) -> list[dict]:
     """Per run: which one it is, whether it converged and, if not, why (the simulator's warnings)."""
-    return [{"protocol": r["protocol"], "collisions_per_particle": r["collisions_per_particle"],
-             "replicas": r["replicas"], "seed": r["seed"], "converged": bool(r.get("converged", True)),
-             "warnings": list(r.get("warnings") or [])} for r in rows]
+    return [
+        {
+            "protocol": r["protocol"],
+            "collisions_per_particle": r["collisions_per_particle"],
+            "replicas": r["replicas"],
+            "seed": r["seed"],
+            "converged": bool(r.get("converged", True)),
+            "warnings": list(r.get("warnings") or []),
+        }
+        for r in rows
+    ]
 
 
 def write_summary(path, mixture, rows, analysis, settings: dict, force: bool = False, extra=None) -> Path:
     """A JSON summary: the mixture, the settings, the analysis (crossings, fits, comparison),
     each run's convergence flag and warnings (``runs``) and whatever ``extra`` holds (e.g.
     the analysis on the CPU clock)."""
-    payload = {"mixture": mixture.as_dict(), "settings": settings, "analysis": analysis,
-               "runs": run_flags(rows),
-               "total_wall_time_s": sum(r["wall_time_s"] for r in rows),
-               "total_cpu_time_s": sum(r["cpu_time_s"] for r in rows), **(extra or {})}
+    payload = {
+        "mixture": mixture.as_dict(),
+        "settings": settings,
+        "analysis": analysis,
+        "runs": run_flags(rows),
+        "total_wall_time_s": sum(r["wall_time_s"] for r in rows),
+        "total_cpu_time_s": sum(r["cpu_time_s"] for r in rows),
+        **(extra or {}),
+    }
     return write_atomic(path, json.dumps(payload, indent=2, allow_nan=False) + "\n", force=force)

@@ -95,8 +95,12 @@ class _Coefficients:
 
     def take(self, index):
         """The coefficients of a subset of the mixtures (flat index or mask)."""
-        return _Coefficients(**{k: np.broadcast_to(v, self.p11.shape).ravel()[index]
-                                for k, v in attrs.asdict(self, recurse=False).items()})
+        return _Coefficients(
+            **{
+                k: np.broadcast_to(v, self.p11.shape).ravel()[index]
+                for k, v in attrs.asdict(self, recurse=False).items()
+            }
+        )
 
 
 def _coefficients(mixture, chi) -> _Coefficients:
@@ -111,8 +115,17 @@ def _coefficients(mixture, chi) -> _Coefficients:
     p21 = C * n[0] * mu[0, 1] * s[0, 1] ** (d - 1) * chi[0, 1] * (1 + a[0, 1])
     q12 = mu[1, 0] * (1 + a[0, 1]) / 2
     q21 = mu[0, 1] * (1 + a[0, 1]) / 2
-    return _Coefficients(p11=p11, p22=p22, a12=p12 * (1 - q12), c12=p12 * q12, b21=p21 * q21,
-                         e21=p21 * (1 - q21), k=m[1] / m[0], s1=2 / m[0], s2=2 / m[1])
+    return _Coefficients(
+        p11=p11,
+        p22=p22,
+        a12=p12 * (1 - q12),
+        c12=p12 * q12,
+        b21=p21 * q21,
+        e21=p21 * (1 - q21),
+        k=m[1] / m[0],
+        s1=2 / m[0],
+        s2=2 / m[1],
+    )
 
 
 def solve_temperature_ratio(mixture, chi):
@@ -210,6 +223,13 @@ def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState
     T2 = 1.0 / (x1 * gamma + (1 - x1))
     temperatures = np.stack([gamma * T2, T2])
     zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
-    return HomogeneousState(mixture=mixture, pair_correlation=pair_correlation, thermostat=thermostat,
-                            chi=chi, temperature_ratio=gamma, temperatures=temperatures,
-                            zeta=zeta, iterations=iterations)
+    return HomogeneousState(
+        mixture=mixture,
+        pair_correlation=pair_correlation,
+        thermostat=thermostat,
+        chi=chi,
+        temperature_ratio=gamma,
+        temperatures=temperatures,
+        zeta=zeta,
+        iterations=iterations,
+    )

@@ -28,18 +28,44 @@ SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b",
 SERIES_DASHES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
 DEFAULT_MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
 
-AXIS_LABELS = {"alpha": r"$\alpha$", "alpha11": r"$\alpha_{11}$", "alpha22": r"$\alpha_{22}$",
-               "alpha12": r"$\alpha_{12}$", "phi": r"$\phi$", "mass_ratio": r"$m_1/m_2$",
-               "diameter_ratio": r"$\sigma_1/\sigma_2$", "x1": r"$x_1$"}
-QUANTITY_LABELS = {"eta": r"$\eta^*$", "eta_k": r"$\eta_k^*$", "eta_c": r"$\eta_c^*$",
-                   "eta_c_ratio": r"$\eta_c^*(\alpha)/\eta_c^*(1)$", "temperature_ratio": r"$T_1/T_2$",
-                   "zeta": r"$\zeta^*$", "eta_ratio_vs_astar2": r"$\eta^*(a^*)/\eta_\mathrm{E}^*$"}
+AXIS_LABELS = {
+    "alpha": r"$\alpha$",
+    "alpha11": r"$\alpha_{11}$",
+    "alpha22": r"$\alpha_{22}$",
+    "alpha12": r"$\alpha_{12}$",
+    "phi": r"$\phi$",
+    "mass_ratio": r"$m_1/m_2$",
+    "diameter_ratio": r"$\sigma_1/\sigma_2$",
+    "x1": r"$x_1$",
+}
+QUANTITY_LABELS = {
+    "eta": r"$\eta^*$",
+    "eta_k": r"$\eta_k^*$",
+    "eta_c": r"$\eta_c^*$",
+    "eta_c_ratio": r"$\eta_c^*(\alpha)/\eta_c^*(1)$",
+    "temperature_ratio": r"$T_1/T_2$",
+    "zeta": r"$\zeta^*$",
+    "eta_ratio_vs_astar2": r"$\eta^*(a^*)/\eta_\mathrm{E}^*$",
+}
 
-RC: dict = {"font.size": 9, "axes.labelsize": 10, "legend.fontsize": 7.5, "xtick.labelsize": 8.5,
-            "ytick.labelsize": 8.5, "mathtext.fontset": "stix", "font.family": "STIXGeneral",
-            "axes.linewidth": 0.8, "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True,
-            "ytick.right": True, "legend.frameon": False, "lines.linewidth": 1.2, "savefig.dpi": 300,
-            "pdf.fonttype": 42}
+RC: dict = {
+    "font.size": 9,
+    "axes.labelsize": 10,
+    "legend.fontsize": 7.5,
+    "xtick.labelsize": 8.5,
+    "ytick.labelsize": 8.5,
+    "mathtext.fontset": "stix",
+    "font.family": "STIXGeneral",
+    "axes.linewidth": 0.8,
+    "xtick.direction": "in",
+    "ytick.direction": "in",
+    "xtick.top": True,
+    "ytick.right": True,
+    "legend.frameon": False,
+    "lines.linewidth": 1.2,
+    "savefig.dpi": 300,
+    "pdf.fonttype": 42,
+}
 SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
 #: the legend entry (or corner note) of a figure with unconverged ESMC points
 UNCONVERGED_NOTE = "open symbols: not converged"
@@ -68,6 +94,7 @@ def _series_of(scene, row) -> tuple:
 
 def _series_keys(scene) -> list:
     from .study import series_key
+
     keys = []
     for point in scene.grid():
         key = series_key(scene, point)
@@ -116,6 +143,7 @@ def _finish_axes(ax, scene):
         ax.set_ylim(*plot["ylim"])
     if plot.get("xscale") == "log":
         from matplotlib.ticker import FuncFormatter
+
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     x = "astar2" if plot["quantity"] == "eta_ratio_vs_astar2" else plot["x"]
     ax.set_xlabel(plot.get("xlabel") or (r"$a^{*2}$" if x == "astar2" else AXIS_LABELS[x]))
@@ -134,9 +162,16 @@ def _errorbars(ax, points, marker, color, **style):
         pts = [p for p in points if bool(p[3]) is converged]
         if not pts:
             continue
-        ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
-                    yerr=[p[2] if p[2] is not None and math.isfinite(p[2]) else 0.0 for p in pts],
-                    fmt=marker, color=color, mfc=color if converged else "white", mec=color, **style)
+        ax.errorbar(
+            [p[0] for p in pts],
+            [p[1] for p in pts],
+            yerr=[p[2] if p[2] is not None and math.isfinite(p[2]) else 0.0 for p in pts],
+            fmt=marker,
+            color=color,
+            mfc=color if converged else "white",
+            mec=color,
+            **style,
+        )
 
 
 def _note_handle(color="gray"):
@@ -151,11 +186,26 @@ def _legend(ax, scene, handles, title=None, unconverged=False):
         if loc != "none":
             handles = list(handles) + [_note_handle()]
         else:
-            ax.text(0.02, 0.02, UNCONVERGED_NOTE, transform=ax.transAxes, ha="left", va="bottom",
-                    fontsize=RC["legend.fontsize"], color="dimgray")
+            ax.text(
+                0.02,
+                0.02,
+                UNCONVERGED_NOTE,
+                transform=ax.transAxes,
+                ha="left",
+                va="bottom",
+                fontsize=RC["legend.fontsize"],
+                color="dimgray",
+            )
     if loc != "none" and handles:
-        ax.legend(handles=handles, loc=loc, handlelength=2.4, borderaxespad=0.4, labelspacing=0.3,
-                  title=title, title_fontsize=RC["legend.fontsize"])
+        ax.legend(
+            handles=handles,
+            loc=loc,
+            handlelength=2.4,
+            borderaxespad=0.4,
+            labelspacing=0.3,
+            title=title,
+            title_fontsize=RC["legend.fontsize"],
+        )
 
 
 def _draw_grid(ax, result):
@@ -169,8 +219,11 @@ def _draw_grid(ax, result):
     skip_trivial = quantity == "eta_c_ratio"
 
     def series_style(i):
-        return {"color": SERIES_COLORS[i % len(SERIES_COLORS)], "dash": SERIES_DASHES[i % len(SERIES_DASHES)],
-                "marker": markers[i % len(markers)]}
+        return {
+            "color": SERIES_COLORS[i % len(SERIES_COLORS)],
+            "dash": SERIES_DASHES[i % len(SERIES_DASHES)],
+            "marker": markers[i % len(markers)],
+        }
 
     def line_style(theory, i):
         s = series_style(i)
@@ -182,20 +235,31 @@ def _draw_grid(ax, result):
     unconverged = False
     for i, key in enumerate(keys):
         for theory in scene.theories:
-            pts = sorted((_x_of(scene, r), r["value"]) for r in result.rows
-                         if r["kind"] == curve_kind and r["source"] == theory and r["quantity"] == quantity
-                         and _series_of(scene, r) == key)
+            pts = sorted(
+                (_x_of(scene, r), r["value"])
+                for r in result.rows
+                if r["kind"] == curve_kind
+                and r["source"] == theory
+                and r["quantity"] == quantity
+                and _series_of(scene, r) == key
+            )
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], **line_style(theory, i), zorder=2)
-        esmc = sorted((_x_of(scene, r), r["value"], r["err"], not _unconverged(r)) for r in result.rows
-                      if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == quantity
-                      and _series_of(scene, r) == key
-                      and not (skip_trivial and r["alpha11"] == r["alpha22"] == r["alpha12"] == 1.0))
+        esmc = sorted(
+            (_x_of(scene, r), r["value"], r["err"], not _unconverged(r))
+            for r in result.rows
+            if r["kind"] == "point"
+            and r["source"] == "esmc"
+            and r["quantity"] == quantity
+            and _series_of(scene, r) == key
+            and not (skip_trivial and r["alpha11"] == r["alpha22"] == r["alpha12"] == 1.0)
+        )
         if esmc:
             s = series_style(i)
             color = "black" if style == "series_dash" else s["color"]
-            _errorbars(ax, esmc, s["marker"], color, ms=4.5, mew=1.0, elinewidth=0.9, capsize=2.0, zorder=3,
-                       linestyle="none")
+            _errorbars(
+                ax, esmc, s["marker"], color, ms=4.5, mew=1.0, elinewidth=0.9, capsize=2.0, zorder=3, linestyle="none"
+            )
             unconverged = unconverged or not all(p[3] for p in esmc)
 
     handles = []
@@ -203,11 +267,25 @@ def _draw_grid(ax, result):
         for i, key in enumerate(keys):
             s = series_style(i)
             if style == "series_dash":
-                h = Line2D([], [], color="black", linestyle=s["dash"], marker=s["marker"] if result.simulated else None,
-                           mfc="black", ms=4.5)
+                h = Line2D(
+                    [],
+                    [],
+                    color="black",
+                    linestyle=s["dash"],
+                    marker=s["marker"] if result.simulated else None,
+                    mfc="black",
+                    ms=4.5,
+                )
             else:
-                h = Line2D([], [], color=s["color"], linestyle="-", marker=s["marker"] if result.simulated else None,
-                           mfc=s["color"], ms=4.5)
+                h = Line2D(
+                    [],
+                    [],
+                    color=s["color"],
+                    linestyle="-",
+                    marker=s["marker"] if result.simulated else None,
+                    mfc=s["color"],
+                    ms=4.5,
+                )
             h.set_label(series_label(scene, key))
             handles.append(h)
     if len(scene.theories) > 1 or not handles:
@@ -215,8 +293,12 @@ def _draw_grid(ax, result):
             if style == "series_dash":
                 h = Line2D([], [], color=THEORY_COLORS.get(theory, "gray"), linestyle="-")
             else:
-                h = Line2D([], [], color="dimgray" if len(keys) > 1 else SERIES_COLORS[0],
-                           linestyle=THEORY_DASHES.get(theory, "-."))
+                h = Line2D(
+                    [],
+                    [],
+                    color="dimgray" if len(keys) > 1 else SERIES_COLORS[0],
+                    linestyle=THEORY_DASHES.get(theory, "-."),
+                )
             h.set_label(THEORY_LABELS.get(theory, theory))
             handles.append(h)
     title = None
@@ -237,8 +319,16 @@ def _draw_series(ax, result):
     scene = result.scene
     reference = scene.plot["reference"]
     ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
-    handles = [Line2D([], [], color="black", linestyle="-", linewidth=0.9,
-                      label=f"{THEORY_LABELS.get(reference, reference)} (Navier–Stokes)")]
+    handles = [
+        Line2D(
+            [],
+            [],
+            color="black",
+            linestyle="-",
+            linewidth=0.9,
+            label=f"{THEORY_LABELS.get(reference, reference)} (Navier–Stokes)",
+        )
+    ]
     sim = scene.simulation
     a0s = list(sim["shear_rates"]) if sim else []
     letters = "abcdefghij"
@@ -246,8 +336,9 @@ def _draw_series(ax, result):
     unconverged = False
     for i, a0 in enumerate(a0s):
         color = SERIES_COLORS[(i + 1) % len(SERIES_COLORS)] if i else SERIES_COLORS[0]
-        rows = sorted((r["astar2"], r["value"], r["err"]) for r in result.rows
-                      if r["kind"] == "series" and r["a0"] == a0)
+        rows = sorted(
+            (r["astar2"], r["value"], r["err"]) for r in result.rows if r["kind"] == "series" and r["a0"] == a0
+        )
         if not rows:
             continue
         x = [r[0] for r in rows]
@@ -255,17 +346,45 @@ def _draw_series(ax, result):
         ax.plot(x, y, color=color, linewidth=0.9, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)], zorder=2)
         errs = [r[2] for r in rows]
         if all(e is not None for e in errs):
-            ax.fill_between(x, [v - e for v, e in zip(y, errs)], [v + e for v, e in zip(y, errs)],
-                            color=color, alpha=0.15, linewidth=0, zorder=1)
-        ns = [r for r in result.rows if r["kind"] == "point" and r["source"] == "esmc"
-              and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0]
+            ax.fill_between(
+                x,
+                [v - e for v, e in zip(y, errs)],
+                [v + e for v, e in zip(y, errs)],
+                color=color,
+                alpha=0.15,
+                linewidth=0,
+                zorder=1,
+            )
+        ns = [
+            r
+            for r in result.rows
+            if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0
+        ]
         marker = DEFAULT_MARKERS[i % len(DEFAULT_MARKERS)]
-        _errorbars(ax, [(0.0, r["value"], r["err"], not _unconverged(r)) for r in ns], marker, color,
-                   ms=4.5, capsize=2.0, elinewidth=0.9, zorder=3, clip_on=False)
+        _errorbars(
+            ax,
+            [(0.0, r["value"], r["err"], not _unconverged(r)) for r in ns],
+            marker,
+            color,
+            ms=4.5,
+            capsize=2.0,
+            elinewidth=0.9,
+            zorder=3,
+            clip_on=False,
+        )
         unconverged = unconverged or any(_unconverged(r) for r in ns)
-        handles.append(Line2D([], [], color=color, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)],
-                              marker=marker if ns else None, mfc=color, ms=4.5,
-                              label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${_g(a0)}"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=color,
+                linestyle=SERIES_DASHES[i % len(SERIES_DASHES)],
+                marker=marker if ns else None,
+                mfc=color,
+                ms=4.5,
+                label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${_g(a0)}",
+            )
+        )
     if "xlim" not in scene.plot:
         ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
     if "ylim" not in scene.plot and a0s:
@@ -278,6 +397,7 @@ def render(result, kinds=("png", "pdf")) -> dict:
     fig = draw(result)
     out = {}
     import matplotlib
+
     with matplotlib.rc_context(RC):
         for kind in kinds:
             buffer = io.BytesIO()

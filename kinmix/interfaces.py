@@ -62,8 +62,12 @@ class PairCorrelation(Plugin):
             raise ParameterError("phi", bad, f"< {limit} for pair correlation {self.name!r} (d={mixture.dim})")
         freeze = self.phi_freeze(mixture.dim)
         if np.any(phi > freeze):
-            warnings.warn(f"phi above {freeze} (freezing, d={mixture.dim}): the fluid may be metastable "
-                          f"and {self.name!r} is an extrapolation there", PhysicsWarning, stacklevel=2)
+            warnings.warn(
+                f"phi above {freeze} (freezing, d={mixture.dim}): the fluid may be metastable "
+                f"and {self.name!r} is an extrapolation there",
+                PhysicsWarning,
+                stacklevel=2,
+            )
         return self.contact_values(mixture)
 
 
@@ -108,9 +112,16 @@ class TheoryResult:
         def plain(v):
             v = np.asarray(v)
             return float(v) if v.ndim == 0 else v.tolist()
-        return {"theory": self.theory, "eta": plain(self.eta), "eta_k": plain(self.eta_k),
-                "eta_c": plain(self.eta_c), "eta_k_species": plain(self.eta_k_species),
-                "temperature_ratio": plain(self.temperature_ratio), "zeta": plain(self.zeta)}
+
+        return {
+            "theory": self.theory,
+            "eta": plain(self.eta),
+            "eta_k": plain(self.eta_k),
+            "eta_c": plain(self.eta_c),
+            "eta_k_species": plain(self.eta_k_species),
+            "temperature_ratio": plain(self.temperature_ratio),
+            "zeta": plain(self.zeta),
+        }
 
 
 class KineticTheory(Plugin):

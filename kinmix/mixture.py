@@ -50,8 +50,12 @@ def _positive(instance, attribute, value):
 
 
 def _open_unit(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v >= X1_MIN) & (v <= 1 - X1_MIN),
-           f"in (0, 1), at least {X1_MIN:g} from either end")
+    _check(
+        attribute.name,
+        value,
+        lambda v: (v >= X1_MIN) & (v <= 1 - X1_MIN),
+        f"in (0, 1), at least {X1_MIN:g} from either end",
+    )
 
 
 def _restitution(instance, attribute, value):
@@ -59,8 +63,12 @@ def _restitution(instance, attribute, value):
 
 
 def _volume_fraction(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v >= PHI_MIN) & (v < 1),
-           f"in [{PHI_MIN:g}, 1) (and below the pair correlation's limit)")
+    _check(
+        attribute.name,
+        value,
+        lambda v: (v >= PHI_MIN) & (v < 1),
+        f"in [{PHI_MIN:g}, 1) (and below the pair correlation's limit)",
+    )
 
 
 def _dimension(instance, attribute, value):
@@ -128,21 +136,29 @@ class Mixture:
     dim: int = attrs.field(default=3, converter=_dim_converter, validator=_dimension)
 
     def __attrs_post_init__(self):
-        ratio_checks = (("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2), MASS_RATIO_RANGE),
-                        ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2), DIAMETER_RATIO_RANGE))
+        ratio_checks = (
+            ("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2), MASS_RATIO_RANGE),
+            ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2), DIAMETER_RATIO_RANGE),
+        )
         for name, ratio, (lo, hi) in ratio_checks:
-            _check(name, ratio, lambda v, lo=lo, hi=hi: (v >= lo) & (v <= hi),
-                   f"in [{lo:g}, {hi:g}] (the range kinmix is tested over)")
+            _check(
+                name,
+                ratio,
+                lambda v, lo=lo, hi=hi: (v >= lo) & (v <= hi),
+                f"in [{lo:g}, {hi:g}] (the range kinmix is tested over)",
+            )
         try:
             np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
         except ValueError:
             shapes = [np.shape(getattr(self, f)) for f in self.parameter_names()]
-            raise ParameterError("parameters", "shapes " + str(shapes),
-                                 "arrays that broadcast against each other") from None
+            raise ParameterError(
+                "parameters", "shapes " + str(shapes), "arrays that broadcast against each other"
+            ) from None
 
     @classmethod
-    def from_ratios(cls, *, x1, mass_ratio, diameter_ratio, phi, alpha=None,
-                    alpha11=None, alpha22=None, alpha12=None, dim=3):
+    def from_ratios(
+        cls, *, x1, mass_ratio, diameter_ratio, phi, alpha=None, alpha11=None, alpha22=None, alpha12=None, dim=3
+    ):
         """Build a mixture from ratios, with ``m2 = 1`` and ``sigma2 = 1``.
 
         ``alpha`` sets all three restitution coefficients; ``alpha11``,
@@ -156,8 +172,7 @@ class Mixture:
             if chosen is None:
                 raise ParameterError(name, None, "given, directly or through alpha")
             coefficients[name] = chosen
-        return cls(x1=x1, m1=mass_ratio, m2=1.0, sigma1=diameter_ratio, sigma2=1.0, phi=phi,
-                   dim=dim, **coefficients)
+        return cls(x1=x1, m1=mass_ratio, m2=1.0, sigma1=diameter_ratio, sigma2=1.0, phi=phi, dim=dim, **coefficients)
 
     @staticmethod
     def parameter_names():
@@ -170,8 +185,7 @@ class Mixture:
         return np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
 
     def _species(self, a, b):
-        return np.stack(np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float),
-                                            np.empty(self.shape)))[:2]
+        return np.stack(np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float), np.empty(self.shape)))[:2]
 
     # ------------------------------------------------------------- species
     @functools.cached_property
@@ -222,8 +236,12 @@ class Mixture:
     @functools.cached_property
     def alpha_ij(self) -> np.ndarray:
         """Restitution matrix, shape ``(2, 2, ...)``; ``alpha_12 = alpha_21``."""
-        a11, a22, a12 = np.broadcast_arrays(np.asarray(self.alpha11, float), np.asarray(self.alpha22, float),
-                                            np.asarray(self.alpha12, float), np.empty(self.shape))[:3]
+        a11, a22, a12 = np.broadcast_arrays(
+            np.asarray(self.alpha11, float),
+            np.asarray(self.alpha22, float),
+            np.asarray(self.alpha12, float),
+            np.empty(self.shape),
+        )[:3]
         return np.stack([np.stack([a11, a12]), np.stack([a12, a22])])
 
     @property
@@ -236,9 +254,16 @@ class Mixture:
 
     def swapped(self) -> "Mixture":
         """The same mixture with the species labels 1 and 2 exchanged."""
-        return attrs.evolve(self, x1=1.0 - np.asarray(self.x1), m1=self.m2, m2=self.m1,
-                            sigma1=self.sigma2, sigma2=self.sigma1,
-                            alpha11=self.alpha22, alpha22=self.alpha11)
+        return attrs.evolve(
+            self,
+            x1=1.0 - np.asarray(self.x1),
+            m1=self.m2,
+            m2=self.m1,
+            sigma1=self.sigma2,
+            sigma2=self.sigma1,
+            alpha11=self.alpha22,
+            alpha22=self.alpha11,
+        )
 
     def as_dict(self) -> dict:
         """Parameters as plain Python values (lists for arrays), for JSON."""

@@ -216,9 +216,16 @@ def preflight(out_dir, store=None, needed_bytes: int = 0) -> None:
         raise OutputError(out_dir, f"cannot read the free space of {out_dir}: {_reason(exc)}") from None
     need = int(needed_bytes) + OUTPUT_ALLOWANCE
     if free < need:
-        raise OutputError(out_dir, f"not enough free space in {out_dir}: {_mib(free)} free, about {_mib(need)} "
-                          "needed")
+        raise OutputError(out_dir, f"not enough free space in {out_dir}: {_mib(free)} free, about {_mib(need)} needed")
 
 
-__all__ = ["OutputError", "atomic_write_bytes", "write_file", "csv_bytes", "json_bytes", "planned",
-           "check_overwrite", "preflight"]
+__all__ = [
+    "OutputError",
+    "atomic_write_bytes",
+    "write_file",
+    "csv_bytes",
+    "json_bytes",
+    "planned",
+    "check_overwrite",
+    "preflight",
+]

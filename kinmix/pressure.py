@@ -18,7 +18,8 @@ def pressure_parts(state):
     mu_ji = np.swapaxes(mix.mu_ij, 0, 1)
     kinetic = np.sum(n * T, axis=0)
     pref = math.pi ** (d / 2) / (d * math.gamma(d / 2))
-    collisional = pref * np.sum(mix.sigma_ij**d * state.chi * n[:, None] * n[None, :] * mu_ji
-                                * (1 + mix.alpha_ij) * T[:, None], axis=(0, 1))
+    collisional = pref * np.sum(
+        mix.sigma_ij**d * state.chi * n[:, None] * n[None, :] * mu_ji * (1 + mix.alpha_ij) * T[:, None], axis=(0, 1)
+    )
     total_n = mix.number_density
     return kinetic / total_n, collisional / total_n

@@ -27,8 +27,11 @@ def _entry_points(group: str) -> dict:
     found: dict = {}
     for ep in entry_points(group=group):
         if ep.name in found and found[ep.name].value != ep.value:
-            warnings.warn(f"plugin {ep.name!r} in {group} is registered twice "
-                          f"({found[ep.name].value} and {ep.value}); using the first", stacklevel=3)
+            warnings.warn(
+                f"plugin {ep.name!r} in {group} is registered twice "
+                f"({found[ep.name].value} and {ep.value}); using the first",
+                stacklevel=3,
+            )
             continue
         found.setdefault(ep.name, ep)
     return found
@@ -82,8 +85,15 @@ def catalogue() -> list[dict]:
             except ParameterError as exc:
                 warnings.warn(f"plugin {name!r} in {group} is unusable: {exc.allowed}", stacklevel=2)
                 continue
-            rows.append({"kind": kind, "name": name, "description": cls.description,
-                         "reference": cls.reference, "dims": list(cls.dims)})
+            rows.append(
+                {
+                    "kind": kind,
+                    "name": name,
+                    "description": cls.description,
+                    "reference": cls.reference,
+                    "dims": list(cls.dims),
+                }
+            )
     return rows
 
 

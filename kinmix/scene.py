@@ -58,8 +58,18 @@ BOUNDS = {
 QUANTITIES = ("eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2")
 PROTOCOLS = ("steady", "transient")
 SCALES = ("linear", "log")
-LEGEND_LOCATIONS = ("best", "upper left", "upper right", "lower left", "lower right", "upper center",
-                    "lower center", "center left", "center right", "none")
+LEGEND_LOCATIONS = (
+    "best",
+    "upper left",
+    "upper right",
+    "lower left",
+    "lower right",
+    "upper center",
+    "lower center",
+    "center left",
+    "center right",
+    "none",
+)
 OUTPUTS = ("csv", "json", "png", "pdf")
 
 MAX_LIST = 200
@@ -68,19 +78,59 @@ MAX_SIMULATION_POINTS = 500
 MAX_TEXT = 2000
 
 #: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
-SIMULATION_DEFAULTS = {"enabled": True, "protocol": L.DEFAULT_PROTOCOL, "particles": L.DEFAULT_PARTICLES,
-                       "replicas": L.DEFAULT_REPLICAS, "seed": L.DEFAULT_SEED,
-                       "collisions_per_particle": L.DEFAULT_COLLISIONS_PER_PARTICLE}
+SIMULATION_DEFAULTS = {
+    "enabled": True,
+    "protocol": L.DEFAULT_PROTOCOL,
+    "particles": L.DEFAULT_PARTICLES,
+    "replicas": L.DEFAULT_REPLICAS,
+    "seed": L.DEFAULT_SEED,
+    "collisions_per_particle": L.DEFAULT_COLLISIONS_PER_PARTICLE,
+}
 
-TOP_KEYS = ("name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
-            "outputs", "quick")
+TOP_KEYS = (
+    "name",
+    "title",
+    "description",
+    "chi",
+    "thermostat",
+    "mixture",
+    "theory",
+    "simulation",
+    "plot",
+    "outputs",
+    "quick",
+)
 MIXTURE_KEYS = ("dim",) + AXES
 THEORY_KEYS = ("names", "curve")
 CURVE_KEYS = ("parameter", "start", "stop", "points", "scale")
-SIMULATION_KEYS = ("enabled", "protocol", "particles", "replicas", "reference_replicas", "seed", "shear_rates",
-                   "collisions_per_particle", "warmup", "time_step", "sample_every", "bin_collisions")
-PLOT_KEYS = ("quantity", "x", "reference", "xscale", "yscale", "xlim", "ylim", "xlabel", "ylabel", "legend", "style",
-             "markers")
+SIMULATION_KEYS = (
+    "enabled",
+    "protocol",
+    "particles",
+    "replicas",
+    "reference_replicas",
+    "seed",
+    "shear_rates",
+    "collisions_per_particle",
+    "warmup",
+    "time_step",
+    "sample_every",
+    "bin_collisions",
+)
+PLOT_KEYS = (
+    "quantity",
+    "x",
+    "reference",
+    "xscale",
+    "yscale",
+    "xlim",
+    "ylim",
+    "xlabel",
+    "ylabel",
+    "legend",
+    "style",
+    "markers",
+)
 #: how curves are told apart: "auto" (one theory: series by line style; several: theories by line style),
 #: "theory_dash" (theories by line style, series by colour) or "series_dash" (series by line style, theories
 #: by colour)
@@ -312,12 +362,22 @@ class Scene:
 
     def as_dict(self) -> dict:
         """The scene as loaded (after ``[quick]`` overrides): plain JSON types."""
-        return {"name": self.name, "title": self.title, "description": self.description, "dim": self.dim,
-                "chi": self.chi, "thermostat": self.thermostat,
-                "mixture": {k: list(v) for k, v in self.mixture.items()},
-                "theory": {"names": list(self.theories), "curve": self.curve},
-                "simulation": self.simulation, "plot": self.plot, "outputs": self.outputs,
-                "quick": self.quick, "source": self.source, "sha256": self.sha256}
+        return {
+            "name": self.name,
+            "title": self.title,
+            "description": self.description,
+            "dim": self.dim,
+            "chi": self.chi,
+            "thermostat": self.thermostat,
+            "mixture": {k: list(v) for k, v in self.mixture.items()},
+            "theory": {"names": list(self.theories), "curve": self.curve},
+            "simulation": self.simulation,
+            "plot": self.plot,
+            "outputs": self.outputs,
+            "quick": self.quick,
+            "source": self.source,
+            "sha256": self.sha256,
+        }
 
 
 # ------------------------------------------------------------- validation
@@ -331,8 +391,9 @@ def _validate_mixture(path, table, partial=False) -> dict:
             continue
         low, high = BOUNDS[axis]
         if axis == "phi":
-            out[axis] = _values(_join(path, axis), table[axis],
-                                lambda p, v, lo=low: _number(p, v, lo, 0.8, high_open=True))
+            out[axis] = _values(
+                _join(path, axis), table[axis], lambda p, v, lo=low: _number(p, v, lo, 0.8, high_open=True)
+            )
         else:
             out[axis] = _values(_join(path, axis), table[axis], lambda p, v, lo=low, hi=high: _number(p, v, lo, hi))
     if partial:
@@ -403,11 +464,13 @@ def _validate_simulation(path, table, partial=False) -> dict:
     if "seed" in table:
         out["seed"] = _integer(j("seed"), table["seed"], 0, 2**32 - 1)
     if "shear_rates" in table:
-        out["shear_rates"] = _values(j("shear_rates"), table["shear_rates"],
-                                     lambda p, v: _number(p, v, 0.001, 0.9), max_len=10)
+        out["shear_rates"] = _values(
+            j("shear_rates"), table["shear_rates"], lambda p, v: _number(p, v, 0.001, 0.9), max_len=10
+        )
     if "collisions_per_particle" in table:
-        out["collisions_per_particle"] = _number(j("collisions_per_particle"), table["collisions_per_particle"],
-                                                 1.0, 1e5)
+        out["collisions_per_particle"] = _number(
+            j("collisions_per_particle"), table["collisions_per_particle"], 1.0, 1e5
+        )
     if "warmup" in table:
         out["warmup"] = _number(j("warmup"), table["warmup"], 0.0, 1e5)
     if "time_step" in table:
@@ -431,11 +494,17 @@ def _validate_simulation(path, table, partial=False) -> dict:
         _fail(j("sample_every"), out["sample_every"], f"<= collisions_per_particle ({cpp:g})")
     if "bin_collisions" in out:
         if out["protocol"] != "transient":
-            _fail(j("bin_collisions"), out["bin_collisions"], "left out for the steady protocol (it bins the "
-                  "transient time series)")
+            _fail(
+                j("bin_collisions"),
+                out["bin_collisions"],
+                "left out for the steady protocol (it bins the transient time series)",
+            )
         if not out.get("sample_every", 0.5) <= out["bin_collisions"] <= cpp:
-            _fail(j("bin_collisions"), out["bin_collisions"],
-                  f"between sample_every ({out.get('sample_every', 0.5):g}) and collisions_per_particle ({cpp:g})")
+            _fail(
+                j("bin_collisions"),
+                out["bin_collisions"],
+                f"between sample_every ({out.get('sample_every', 0.5):g}) and collisions_per_particle ({cpp:g})",
+            )
     return out
 
 
@@ -494,8 +563,13 @@ def _validate_outputs(path, table, partial=False) -> dict:
     return out
 
 
-_SECTIONS = {"mixture": _validate_mixture, "theory": _validate_theory, "simulation": _validate_simulation,
-             "plot": _validate_plot, "outputs": _validate_outputs}
+_SECTIONS = {
+    "mixture": _validate_mixture,
+    "theory": _validate_theory,
+    "simulation": _validate_simulation,
+    "plot": _validate_plot,
+    "outputs": _validate_outputs,
+}
 
 
 def _validate_quick(table) -> dict:
@@ -520,8 +594,13 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     _table("", doc, TOP_KEYS)
     if "name" not in doc:
         _fail("name", MISSING, "given: letters, digits, '_' or '-' (1 to 64 characters)")
-    name = _text("name", doc["name"], max_len=64, pattern=NAME_PATTERN,
-                 allowed="letters, digits, '_' or '-' (1 to 64 characters; it names the output files)")
+    name = _text(
+        "name",
+        doc["name"],
+        max_len=64,
+        pattern=NAME_PATTERN,
+        allowed="letters, digits, '_' or '-' (1 to 64 characters; it names the output files)",
+    )
     title = _text("title", doc["title"], max_len=200) if "title" in doc else name
     description = _text("description", doc["description"]) if "description" in doc else ""
     overrides = _validate_quick(doc["quick"]) if "quick" in doc else {}
@@ -563,8 +642,11 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     quantity = plot["quantity"]
     if quantity == "eta_ratio_vs_astar2":
         if varied:
-            _fail(f"mixture.{varied[0]}", mixture[varied[0]], "a single value for eta_ratio_vs_astar2 "
-                  "(one mixture, one curve per initial shear rate)")
+            _fail(
+                f"mixture.{varied[0]}",
+                mixture[varied[0]],
+                "a single value for eta_ratio_vs_astar2 (one mixture, one curve per initial shear rate)",
+            )
         reference = plot.setdefault("reference", "gdh")
         if reference not in theories:
             _fail("plot.reference", reference, "one of theory.names (" + ", ".join(theories) + ")")
@@ -583,17 +665,31 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             elif "curve" in theory and "parameter" in theory["curve"]:
                 plot["x"] = theory["curve"]["parameter"]
             else:
-                _fail("plot.x", MISSING, "given: the parameter on the x axis (the scene varies "
-                      + (", ".join(varied) if varied else "no parameter") + ")")
+                _fail(
+                    "plot.x",
+                    MISSING,
+                    "given: the parameter on the x axis (the scene varies "
+                    + (", ".join(varied) if varied else "no parameter")
+                    + ")",
+                )
         if plot["x"] not in mixture:
-            _fail("plot.x", plot["x"], "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture)
-                  + ")")
+            _fail(
+                "plot.x",
+                plot["x"],
+                "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture) + ")",
+            )
         if simulation is not None and simulation["protocol"] == "transient" and len(simulation["shear_rates"]) != 1:
-            _fail("simulation.shear_rates", simulation["shear_rates"],
-                  "a single initial a* for the transient protocol (several only for eta_ratio_vs_astar2)")
+            _fail(
+                "simulation.shear_rates",
+                simulation["shear_rates"],
+                "a single initial a* for the transient protocol (several only for eta_ratio_vs_astar2)",
+            )
     if simulation is not None and "reference_replicas" in simulation and quantity != "eta_c_ratio":
-        _fail("simulation.reference_replicas", simulation["reference_replicas"],
-              "left out unless plot.quantity is eta_c_ratio (it sizes the elastic reference runs)")
+        _fail(
+            "simulation.reference_replicas",
+            simulation["reference_replicas"],
+            "left out unless plot.quantity is eta_c_ratio (it sizes the elastic reference runs)",
+        )
     if quantity == "eta_c_ratio" and not any(a in mixture for a in ("alpha",) + ALPHAS):
         _fail("mixture.alpha", MISSING, "given for eta_c_ratio")
 
@@ -611,8 +707,11 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         for key in ("start", "stop"):
             value = curve[key]
             if value < low or (parameter == "phi" and value >= high) or (parameter != "phi" and value > high):
-                _fail(f"theory.curve.{key}", value, f"within the range of {parameter} "
-                      f"([{low:g}, {high:g}{')' if parameter == 'phi' else ']'})")
+                _fail(
+                    f"theory.curve.{key}",
+                    value,
+                    f"within the range of {parameter} ([{low:g}, {high:g}{')' if parameter == 'phi' else ']'})",
+                )
         if not curve["start"] < curve["stop"]:
             _fail("theory.curve.stop", curve["stop"], f"> theory.curve.start ({curve['start']:g})")
         if curve["scale"] == "log" and curve["start"] <= 0:
@@ -625,8 +724,11 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     if curve is not None:
         others = grid_size // len(mixture[curve["parameter"]])
         if others * curve["points"] > MAX_THEORY_POINTS:
-            _fail("theory.curve.points", curve["points"], f"at most {MAX_THEORY_POINTS // max(others, 1)} "
-                  f"for {others} curves")
+            _fail(
+                "theory.curve.points",
+                curve["points"],
+                f"at most {MAX_THEORY_POINTS // max(others, 1)} for {others} curves",
+            )
     if simulation is not None:
         n_sim = grid_size * (len(simulation["shear_rates"]) if simulation["protocol"] == "transient" else 1)
         if n_sim > MAX_SIMULATION_POINTS:
@@ -635,12 +737,29 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         for x1 in mixture["x1"]:
             n1 = int(round(x1 * n))
             if min(n1, n - n1) < MIN_PER_SPECIES:
-                _fail("simulation.particles", n, f"enough for >= {MIN_PER_SPECIES} particles of each species at "
-                      f"x1={x1:g} (N1={n1}, N2={n - n1})")
-    return Scene(name=name, title=title, description=description, dim=dim, chi=chi, thermostat=thermostat,
-                 mixture={k: tuple(v) for k, v in mixture.items()}, theories=theories, curve=curve,
-                 simulation=simulation,
-                 plot=plot, outputs=outputs, quick=bool(quick), source=source, sha256=sha256, document=doc)
+                _fail(
+                    "simulation.particles",
+                    n,
+                    f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1:g} (N1={n1}, N2={n - n1})",
+                )
+    return Scene(
+        name=name,
+        title=title,
+        description=description,
+        dim=dim,
+        chi=chi,
+        thermostat=thermostat,
+        mixture={k: tuple(v) for k, v in mixture.items()},
+        theories=theories,
+        curve=curve,
+        simulation=simulation,
+        plot=plot,
+        outputs=outputs,
+        quick=bool(quick),
+        source=source,
+        sha256=sha256,
+        document=doc,
+    )
 
 
 # ----------------------------------------------------------------- loading

@@ -47,8 +47,13 @@ import numpy as np
 from .errors import KinmixError, ParameterError
 
 AXES = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1")
-AXIS_LABELS = {"mass_ratio": r"$\log_{10} m_1/m_2$", "diameter_ratio": r"$\log_{10} \sigma_1/\sigma_2$",
-               "alpha": r"$\alpha$", "phi": r"$\phi$", "x1": r"$x_1$"}
+AXIS_LABELS = {
+    "mass_ratio": r"$\log_{10} m_1/m_2$",
+    "diameter_ratio": r"$\log_{10} \sigma_1/\sigma_2$",
+    "alpha": r"$\alpha$",
+    "phi": r"$\phi$",
+    "x1": r"$x_1$",
+}
 #: heat-map panels: pairs of axes
 PAIRS = (("mass_ratio", "alpha"), ("diameter_ratio", "phi"), ("x1", "mass_ratio"))
 LOG_AXES = ("mass_ratio", "diameter_ratio")
@@ -57,17 +62,61 @@ THEORIES = {3: ("gdh", "sm", "maxwellian"), 2: ("gdh", "maxwellian")}
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
 
 #: summary columns (one row per dimension and theory)
-COLUMNS = ("dim", "theory", "chi", "points", "finite_fraction", "nonfinite_points", "unphysical_fraction",
-           "eta_k_negative_fraction", "species_eta_k_negative_fraction", "eta_min", "rel_det_min",
-           "rel_det_q001", "rel_det_median", "near_singular_points", "log10_cond2_max",
-           "log10_cond2_scaled_max", "iterations_max", "iterations_median", "residual_max",
-           "above_freezing_points", "seconds")
-PROBE_COLUMNS = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1", "protocol", "particles", "replicas",
-                 "collisions_per_particle", "finite", "physical", "wall_time_s", "eta", "eta_err", "eta_c",
-                 "eta_c_err", "temperature_ratio", "gdh_eta", "gdh_eta_c", "gdh_temperature_ratio", "error")
+COLUMNS = (
+    "dim",
+    "theory",
+    "chi",
+    "points",
+    "finite_fraction",
+    "nonfinite_points",
+    "unphysical_fraction",
+    "eta_k_negative_fraction",
+    "species_eta_k_negative_fraction",
+    "eta_min",
+    "rel_det_min",
+    "rel_det_q001",
+    "rel_det_median",
+    "near_singular_points",
+    "log10_cond2_max",
+    "log10_cond2_scaled_max",
+    "iterations_max",
+    "iterations_median",
+    "residual_max",
+    "above_freezing_points",
+    "seconds",
+)
+PROBE_COLUMNS = (
+    "mass_ratio",
+    "diameter_ratio",
+    "alpha",
+    "phi",
+    "x1",
+    "protocol",
+    "particles",
+    "replicas",
+    "collisions_per_particle",
+    "finite",
+    "physical",
+    "wall_time_s",
+    "eta",
+    "eta_err",
+    "eta_c",
+    "eta_c_err",
+    "temperature_ratio",
+    "gdh_eta",
+    "gdh_eta_c",
+    "gdh_temperature_ratio",
+    "error",
+)
 
-OUTPUT_FILES = ("stability.csv", "stability.md", "stability_d3.png", "stability_d3.pdf",
-                "stability_d2.png", "stability_d2.pdf")
+OUTPUT_FILES = (
+    "stability.csv",
+    "stability.md",
+    "stability_d3.png",
+    "stability_d3.pdf",
+    "stability_d2.png",
+    "stability_d2.pdf",
+)
 PROBE_FILE = "stability_esmc.csv"
 
 #: the ESMC probes' corners
@@ -85,13 +134,21 @@ def grid_axes(points_per_axis: int, phi_max: float) -> dict:
     if n_log >= n:
         phi = np.geomspace(1e-6, top, n)
     else:
-        phi = np.concatenate([np.geomspace(1e-6, 1e-2, n_log), np.linspace(0.05, top, n - n_log)]) \
-            if n - n_log > 1 else np.array([1e-6, top])
+        phi = (
+            np.concatenate([np.geomspace(1e-6, 1e-2, n_log), np.linspace(0.05, top, n - n_log)])
+            if n - n_log > 1
+            else np.array([1e-6, top])
+        )
     logit = np.linspace(math.log(1e-3 / (1 - 1e-3)), math.log((1 - 1e-3) / 1e-3), n)
     x1 = 1 / (1 + np.exp(-logit))
     x1[0], x1[-1] = 1e-3, 1 - 1e-3
-    return {"mass_ratio": np.logspace(-4, 4, n), "diameter_ratio": np.logspace(-1, 1, n),
-            "alpha": np.linspace(0.05, 1.0, n), "phi": phi, "x1": x1}
+    return {
+        "mass_ratio": np.logspace(-4, 4, n),
+        "diameter_ratio": np.logspace(-1, 1, n),
+        "alpha": np.linspace(0.05, 1.0, n),
+        "phi": phi,
+        "x1": x1,
+    }
 
 
 def _cond2(B):
@@ -135,14 +192,18 @@ def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, 
     plugins = [registry.get("theory", t) for t in names]
     for p in plugins:
         p.check_dim(dim)
-    out = {"dim": dim, "chi": chi_plugin.name, "axes": axes, "shape": mesh["x1"].shape, "theories": {},
-           "warnings": []}
+    out = {"dim": dim, "chi": chi_plugin.name, "axes": axes, "shape": mesh["x1"].shape, "theories": {}, "warnings": []}
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        mix = Mixture.from_ratios(x1=mesh["x1"], mass_ratio=mesh["mass_ratio"],
-                                  diameter_ratio=mesh["diameter_ratio"], phi=mesh["phi"], alpha=mesh["alpha"],
-                                  dim=dim)
+        mix = Mixture.from_ratios(
+            x1=mesh["x1"],
+            mass_ratio=mesh["mass_ratio"],
+            diameter_ratio=mesh["diameter_ratio"],
+            phi=mesh["phi"],
+            alpha=mesh["alpha"],
+            dim=dim,
+        )
         state = zeroth_order(mix, chi_plugin, thermostat)
         with np.errstate(all="ignore"):
             # the solved equation itself: ln(P/Q) = 0, P and Q the positive and negative parts of
@@ -167,9 +228,15 @@ def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, 
         eta_k_negative = arrays["eta_k"] < 0
         species_negative = np.any(arrays["eta_k_species"] < 0, axis=0)
         unphysical = eta_k_negative | species_negative | (arrays["eta_c"] < 0) | (arrays["eta"] <= 0)
-        entry = {**arrays, "finite": finite, "eta_k_negative": eta_k_negative,
-                 "species_negative": species_negative, "unphysical": unphysical & finite,
-                 "seconds": seconds + out["zeroth_order_seconds"], "warnings": _record(caught)}
+        entry = {
+            **arrays,
+            "finite": finite,
+            "eta_k_negative": eta_k_negative,
+            "species_negative": species_negative,
+            "unphysical": unphysical & finite,
+            "seconds": seconds + out["zeroth_order_seconds"],
+            "warnings": _record(caught),
+        }
         if extra is not None:
             entry["rel_det"], entry["cond2"], entry["cond2_scaled"] = extra
         out["theories"][name] = entry
@@ -186,25 +253,48 @@ def summarise(grid) -> list[dict]:
     rows = []
     size = int(np.prod(grid["shape"]))
     for name, t in grid["theories"].items():
-        row = {"dim": grid["dim"], "theory": name, "chi": grid["chi"], "points": size,
-               "finite_fraction": float(np.mean(t["finite"])), "nonfinite_points": int(size - t["finite"].sum()),
-               "unphysical_fraction": float(np.mean(t["unphysical"])),
-               "eta_k_negative_fraction": float(np.mean(t["eta_k_negative"])),
-               "species_eta_k_negative_fraction": float(np.mean(t["species_negative"])),
-               "eta_min": _quantile(t["eta"], 0.0),
-               "iterations_max": int(grid["iterations"].max()),
-               "iterations_median": float(np.median(grid["iterations"])),
-               "residual_max": _quantile(grid["residual"], 1.0),
-               "above_freezing_points": int(grid["above_freezing"].sum()), "seconds": t["seconds"]}
+        row = {
+            "dim": grid["dim"],
+            "theory": name,
+            "chi": grid["chi"],
+            "points": size,
+            "finite_fraction": float(np.mean(t["finite"])),
+            "nonfinite_points": int(size - t["finite"].sum()),
+            "unphysical_fraction": float(np.mean(t["unphysical"])),
+            "eta_k_negative_fraction": float(np.mean(t["eta_k_negative"])),
+            "species_eta_k_negative_fraction": float(np.mean(t["species_negative"])),
+            "eta_min": _quantile(t["eta"], 0.0),
+            "iterations_max": int(grid["iterations"].max()),
+            "iterations_median": float(np.median(grid["iterations"])),
+            "residual_max": _quantile(grid["residual"], 1.0),
+            "above_freezing_points": int(grid["above_freezing"].sum()),
+            "seconds": t["seconds"],
+        }
         if "rel_det" in t:
-            row.update({"rel_det_min": _quantile(t["rel_det"], 0.0), "rel_det_q001": _quantile(t["rel_det"], 0.001),
-                        "rel_det_median": _quantile(t["rel_det"], 0.5),
-                        "near_singular_points": int(np.count_nonzero(t["rel_det"] < 1e-10)),
-                        "log10_cond2_max": _quantile(np.log10(t["cond2"]), 1.0),
-                        "log10_cond2_scaled_max": _quantile(np.log10(t["cond2_scaled"]), 1.0)})
+            row.update(
+                {
+                    "rel_det_min": _quantile(t["rel_det"], 0.0),
+                    "rel_det_q001": _quantile(t["rel_det"], 0.001),
+                    "rel_det_median": _quantile(t["rel_det"], 0.5),
+                    "near_singular_points": int(np.count_nonzero(t["rel_det"] < 1e-10)),
+                    "log10_cond2_max": _quantile(np.log10(t["cond2"]), 1.0),
+                    "log10_cond2_scaled_max": _quantile(np.log10(t["cond2_scaled"]), 1.0),
+                }
+            )
         else:
-            row.update({k: None for k in ("rel_det_min", "rel_det_q001", "rel_det_median", "near_singular_points",
-                                          "log10_cond2_max", "log10_cond2_scaled_max")})
+            row.update(
+                {
+                    k: None
+                    for k in (
+                        "rel_det_min",
+                        "rel_det_q001",
+                        "rel_det_median",
+                        "near_singular_points",
+                        "log10_cond2_max",
+                        "log10_cond2_scaled_max",
+                    )
+                }
+            )
         rows.append(row)
     return rows
 
@@ -219,8 +309,9 @@ def marginals(grid, key: str = "unphysical", theory: str = "gdh") -> dict:
     return out
 
 
-def stability_map(points_per_axis: int = 10, *, dims=(3, 2), theories=None, esmc: bool = False,
-                  probe_kwargs=None) -> dict:
+def stability_map(
+    points_per_axis: int = 10, *, dims=(3, 2), theories=None, esmc: bool = False, probe_kwargs=None
+) -> dict:
     """The stability map: ``{"grids": {dim: evaluate_grid(...)}, "summary": [rows],
     "warnings": [...], "probes": [rows] or None}``.
 
@@ -241,8 +332,14 @@ def stability_map(points_per_axis: int = 10, *, dims=(3, 2), theories=None, esmc
 
 
 # -------------------------------------------------------------------- ESMC
-def esmc_probes(particles: int = 400, replicas: int = 2, collisions_per_particle: float = 20.0, seed: int = 0,
-                mass_ratios=PROBE_MASS_RATIOS, protocols=("steady", "transient")) -> list[dict]:
+def esmc_probes(
+    particles: int = 400,
+    replicas: int = 2,
+    collisions_per_particle: float = 20.0,
+    seed: int = 0,
+    mass_ratios=PROBE_MASS_RATIOS,
+    protocols=("steady", "transient"),
+) -> list[dict]:
     """Short ESMC runs at the stiff corners; a failure is recorded in the row, not raised.
 
     The kernels are compiled first (a tiny run), so ``wall_time_s`` is the run's own.
@@ -266,16 +363,32 @@ def esmc_probes(particles: int = 400, replicas: int = 2, collisions_per_particle
                 pass  # the probe itself will record what goes wrong
         for protocol in protocols:
             rates = (0.05, 0.1) if protocol == "steady" else (0.2,)
-            row = {"mass_ratio": mr, **PROBE_POINT, "protocol": protocol, "particles": particles,
-                   "replicas": replicas, "collisions_per_particle": float(collisions_per_particle),
-                   "gdh_eta": gdh["eta"], "gdh_eta_c": gdh["eta_c"],
-                   "gdh_temperature_ratio": gdh["temperature_ratio"], "error": ""}
+            row = {
+                "mass_ratio": mr,
+                **PROBE_POINT,
+                "protocol": protocol,
+                "particles": particles,
+                "replicas": replicas,
+                "collisions_per_particle": float(collisions_per_particle),
+                "gdh_eta": gdh["eta"],
+                "gdh_eta_c": gdh["eta_c"],
+                "gdh_temperature_ratio": gdh["temperature_ratio"],
+                "error": "",
+            }
             start = time.perf_counter()
             try:
                 with warnings.catch_warnings(record=True) as caught:
                     warnings.simplefilter("always")
-                    result = sim.run(RunConfig(particles=particles, replicas=replicas, seed=seed, protocol=protocol,
-                                               shear_rates=rates, collisions_per_particle=collisions_per_particle))
+                    result = sim.run(
+                        RunConfig(
+                            particles=particles,
+                            replicas=replicas,
+                            seed=seed,
+                            protocol=protocol,
+                            shear_rates=rates,
+                            collisions_per_particle=collisions_per_particle,
+                        )
+                    )
                 est = result.estimates
                 for q in ("eta", "eta_c", "temperature_ratio"):
                     row[q] = est[q].value
@@ -287,8 +400,14 @@ def esmc_probes(particles: int = 400, replicas: int = 2, collisions_per_particle
                 if caught:
                     row["error"] = "; ".join(_record(caught))
             except (KinmixError, ArithmeticError, FloatingPointError) as exc:
-                row.update({"finite": False, "physical": False, "wall_time_s": time.perf_counter() - start,
-                            "error": f"{type(exc).__name__}: {exc}"})
+                row.update(
+                    {
+                        "finite": False,
+                        "physical": False,
+                        "wall_time_s": time.perf_counter() - start,
+                        "error": f"{type(exc).__name__}: {exc}",
+                    }
+                )
             rows.append(row)
     return rows
 
@@ -325,25 +444,71 @@ def markdown_summary(result) -> str:
     """The summary as Markdown (what the command prints and saves as ``stability.md``)."""
     n = {d: g["shape"][0] for d, g in result["grids"].items()}
     parts = ["# Stability map", ""]
-    parts.append(", ".join(f"d={d}: {n[d]} points per axis, {int(np.prod(g['shape']))} mixtures"
-                           for d, g in result["grids"].items()) + ".")
+    parts.append(
+        ", ".join(
+            f"d={d}: {n[d]} points per axis, {int(np.prod(g['shape']))} mixtures" for d, g in result["grids"].items()
+        )
+        + "."
+    )
     parts += ["", "## Theories over the grid", ""]
     s = result["summary"]
-    parts.append(_markdown_table(
-        ["d", "theory", "points", "finite", "unphysical", "eta_k<0", "eta_i^k<0", "min eta*", "min rel.det",
-         "q0.001 rel.det", "rel.det<1e-10", "max log10 cond2", "max log10 cond2 (rows scaled)", "max iter",
-         "median iter", "max residual", "phi > freezing", "s"],
-        [[r["dim"], r["theory"], r["points"], r["finite_fraction"], r["unphysical_fraction"],
-          r["eta_k_negative_fraction"], r["species_eta_k_negative_fraction"], r["eta_min"], r["rel_det_min"],
-          r["rel_det_q001"], r["near_singular_points"], r["log10_cond2_max"], r["log10_cond2_scaled_max"],
-          r["iterations_max"], r["iterations_median"], r["residual_max"], r["above_freezing_points"],
-          r["seconds"]] for r in s]))
+    parts.append(
+        _markdown_table(
+            [
+                "d",
+                "theory",
+                "points",
+                "finite",
+                "unphysical",
+                "eta_k<0",
+                "eta_i^k<0",
+                "min eta*",
+                "min rel.det",
+                "q0.001 rel.det",
+                "rel.det<1e-10",
+                "max log10 cond2",
+                "max log10 cond2 (rows scaled)",
+                "max iter",
+                "median iter",
+                "max residual",
+                "phi > freezing",
+                "s",
+            ],
+            [
+                [
+                    r["dim"],
+                    r["theory"],
+                    r["points"],
+                    r["finite_fraction"],
+                    r["unphysical_fraction"],
+                    r["eta_k_negative_fraction"],
+                    r["species_eta_k_negative_fraction"],
+                    r["eta_min"],
+                    r["rel_det_min"],
+                    r["rel_det_q001"],
+                    r["near_singular_points"],
+                    r["log10_cond2_max"],
+                    r["log10_cond2_scaled_max"],
+                    r["iterations_max"],
+                    r["iterations_median"],
+                    r["residual_max"],
+                    r["above_freezing_points"],
+                    r["seconds"],
+                ]
+                for r in s
+            ],
+        )
+    )
     for d, g in result["grids"].items():
         if "gdh" not in g["theories"]:
             continue
         m = marginals(g)
-        parts += ["", f"Where GDH is unphysical (d={d}): fraction of points with eta_k < 0 or some eta_i^k < 0 "
-                      "at each value of an axis (the others varied over the whole grid).", ""]
+        parts += [
+            "",
+            f"Where GDH is unphysical (d={d}): fraction of points with eta_k < 0 or some eta_i^k < 0 "
+            "at each value of an axis (the others varied over the whole grid).",
+            "",
+        ]
         header = ["axis"] + [f"v{i + 1}" for i in range(n[d])] + ["unphysical at"]
         rows = []
         for a in AXES:
@@ -352,13 +517,45 @@ def markdown_summary(result) -> str:
         parts.append(_markdown_table(header, rows))
     if result.get("probes"):
         parts += ["", "## ESMC probes at the stiff corners", ""]
-        parts.append(_markdown_table(
-            ["m1/m2", "protocol", "N", "replicas", "coll/particle", "finite", "physical", "s", "eta*", "err",
-             "GDH eta*", "T1/T2", "GDH T1/T2", "note"],
-            [[r["mass_ratio"], r["protocol"], r["particles"], r["replicas"], r["collisions_per_particle"],
-              r["finite"], r["physical"], r["wall_time_s"], r.get("eta"), r.get("eta_err"), r["gdh_eta"],
-              r.get("temperature_ratio"), r["gdh_temperature_ratio"], r["error"] or ""]
-             for r in result["probes"]]))
+        parts.append(
+            _markdown_table(
+                [
+                    "m1/m2",
+                    "protocol",
+                    "N",
+                    "replicas",
+                    "coll/particle",
+                    "finite",
+                    "physical",
+                    "s",
+                    "eta*",
+                    "err",
+                    "GDH eta*",
+                    "T1/T2",
+                    "GDH T1/T2",
+                    "note",
+                ],
+                [
+                    [
+                        r["mass_ratio"],
+                        r["protocol"],
+                        r["particles"],
+                        r["replicas"],
+                        r["collisions_per_particle"],
+                        r["finite"],
+                        r["physical"],
+                        r["wall_time_s"],
+                        r.get("eta"),
+                        r.get("eta_err"),
+                        r["gdh_eta"],
+                        r.get("temperature_ratio"),
+                        r["gdh_temperature_ratio"],
+                        r["error"] or "",
+                    ]
+                    for r in result["probes"]
+                ],
+            )
+        )
     if result["warnings"]:
         parts += ["", "## Warnings recorded", ""] + [f"- {w}" for w in result["warnings"]]
     return "\n".join(parts) + "\n"
@@ -366,8 +563,10 @@ def markdown_summary(result) -> str:
 
 def summary_csv(rows, columns=COLUMNS) -> str:
     from .convergence import table_text
-    return table_text([{k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()} for r in rows],
-                      columns)
+
+    return table_text(
+        [{k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()} for r in rows], columns
+    )
 
 
 def _tick(axis, value):
@@ -382,8 +581,10 @@ def plot_grid(grid):
     from matplotlib.figure import Figure
 
     t = grid["theories"].get("gdh") or next(iter(grid["theories"].values()))
-    panels = [("fraction unphysical (GDH)", t["unphysical"].astype(float), np.mean, "viridis"),
-              ("max iterations, T1/T2 solve", grid["iterations"].astype(float), np.max, "magma")]
+    panels = [
+        ("fraction unphysical (GDH)", t["unphysical"].astype(float), np.mean, "viridis"),
+        ("max iterations, T1/T2 solve", grid["iterations"].astype(float), np.max, "magma"),
+    ]
     if "rel_det" in t:
         with np.errstate(divide="ignore"):
             panels.append(("max -log10 relative det (GDH)", -np.log10(t["rel_det"]), np.max, "cividis"))
@@ -399,16 +600,24 @@ def plot_grid(grid):
             xv = np.log10(grid["axes"][xa]) if xa in LOG_AXES else grid["axes"][xa]
             yv = np.log10(grid["axes"][ya]) if ya in LOG_AXES else grid["axes"][ya]
             ax = axes[r, c]
-            mesh = ax.imshow(img.T, origin="lower", aspect="auto", cmap=cmap, interpolation="nearest",
-                             extent=(0, len(xv), 0, len(yv)))
+            mesh = ax.imshow(
+                img.T,
+                origin="lower",
+                aspect="auto",
+                cmap=cmap,
+                interpolation="nearest",
+                extent=(0, len(xv), 0, len(yv)),
+            )
             ax.set_xticks(np.arange(len(xv)) + 0.5, [_tick(xa, v) for v in xv], fontsize=6, rotation=60)
             ax.set_yticks(np.arange(len(yv)) + 0.5, [_tick(ya, v) for v in yv], fontsize=6)
             ax.set_xlabel(AXIS_LABELS[xa])
             ax.set_ylabel(AXIS_LABELS[ya])
             ax.set_title(title, fontsize=8)
             fig.colorbar(mesh, ax=ax)
-    fig.suptitle(f"d={grid['dim']}, chi={grid['chi']}: {grid['shape'][0]} points per axis "
-                 "(reduced over the other three axes)", fontsize=9)
+    fig.suptitle(
+        f"d={grid['dim']}, chi={grid['chi']}: {grid['shape'][0]} points per axis (reduced over the other three axes)",
+        fontsize=9,
+    )
     fig.tight_layout()
     return fig
 
@@ -420,19 +629,40 @@ def write_outputs(result, directory, force: bool = False) -> list:
     from .convergence import figure_bytes, table_text, write_atomic
 
     directory = Path(directory)
-    written = [write_atomic(directory / "stability.csv", summary_csv(result["summary"]), force=force),
-               write_atomic(directory / "stability.md", markdown_summary(result), force=force)]
+    written = [
+        write_atomic(directory / "stability.csv", summary_csv(result["summary"]), force=force),
+        write_atomic(directory / "stability.md", markdown_summary(result), force=force),
+    ]
     for d, g in result["grids"].items():
         fig = plot_grid(g)
         for fmt in ("png", "pdf"):
             data = figure_bytes(fig, fmt, tight=False, dpi=110)
             written.append(write_atomic(directory / f"stability_d{d}.{fmt}", data, force=force))
     if result.get("probes") is not None:
-        written.append(write_atomic(directory / PROBE_FILE, table_text(
-            [{k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()} for r in result["probes"]],
-            PROBE_COLUMNS), force=force))
+        written.append(
+            write_atomic(
+                directory / PROBE_FILE,
+                table_text(
+                    [
+                        {k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()}
+                        for r in result["probes"]
+                    ],
+                    PROBE_COLUMNS,
+                ),
+                force=force,
+            )
+        )
     return written
 
 
-__all__ = ["stability_map", "evaluate_grid", "grid_axes", "summarise", "marginals", "esmc_probes",
-           "markdown_summary", "plot_grid", "write_outputs"]
+__all__ = [
+    "stability_map",
+    "evaluate_grid",
+    "grid_axes",
+    "summarise",
+    "marginals",
+    "esmc_probes",
+    "markdown_summary",
+    "plot_grid",
+    "write_outputs",
+]

@@ -61,8 +61,23 @@ if TYPE_CHECKING:
     from .sweep import Point
 
 #: the columns of every row, in the CSV's order
-COLUMNS = ("dim", "x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12",
-           "kind", "source", "quantity", "value", "err", "converged")
+COLUMNS = (
+    "dim",
+    "x1",
+    "mass_ratio",
+    "diameter_ratio",
+    "phi",
+    "alpha",
+    "alpha11",
+    "alpha22",
+    "alpha12",
+    "kind",
+    "source",
+    "quantity",
+    "value",
+    "err",
+    "converged",
+)
 #: extra columns of an ``eta_ratio_vs_astar2`` scene
 SERIES_COLUMNS = ("a0", "astar2", "collisions_per_particle")
 #: quantities reported for every theory and every ESMC point
@@ -112,12 +127,18 @@ def _params(point: dict) -> dict:
 
 def _row(scene: Scene, params: dict, kind: str, source: str, quantity: str, value, err=None, **extra) -> dict:
     alphas = [params[a] for a in ALPHAS]
-    row = {"dim": scene.dim, **{k: params[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")},
-           "alpha": alphas[0] if alphas.count(alphas[0]) == 3 else None,
-           **{a: params[a] for a in ALPHAS},
-           "kind": kind, "source": source, "quantity": quantity,
-           "value": None if value is None else float(value), "err": None if err is None else float(err),
-           "converged": None}
+    row = {
+        "dim": scene.dim,
+        **{k: params[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")},
+        "alpha": alphas[0] if alphas.count(alphas[0]) == 3 else None,
+        **{a: params[a] for a in ALPHAS},
+        "kind": kind,
+        "source": source,
+        "quantity": quantity,
+        "value": None if value is None else float(value),
+        "err": None if err is None else float(err),
+        "converged": None,
+    }
     row.update(extra)
     return row
 
@@ -130,9 +151,16 @@ def _mixture(scene: Scene, params_list: list):
     from .mixture import Mixture
 
     cols = {k: np.array([p[k] for p in params_list], dtype=float) for k in PARAMETERS}
-    return Mixture.from_ratios(dim=scene.dim, x1=cols["x1"], mass_ratio=cols["mass_ratio"],
-                               diameter_ratio=cols["diameter_ratio"], phi=cols["phi"],
-                               alpha11=cols["alpha11"], alpha22=cols["alpha22"], alpha12=cols["alpha12"])
+    return Mixture.from_ratios(
+        dim=scene.dim,
+        x1=cols["x1"],
+        mass_ratio=cols["mass_ratio"],
+        diameter_ratio=cols["diameter_ratio"],
+        phi=cols["phi"],
+        alpha11=cols["alpha11"],
+        alpha22=cols["alpha22"],
+        alpha12=cols["alpha12"],
+    )
 
 
 def _evaluate(scene: Scene, params_list: list) -> dict:
@@ -150,8 +178,9 @@ def _evaluate(scene: Scene, params_list: list) -> dict:
         raise StudyFailed(f"theory evaluation failed: {exc}") from None
     out = {}
     for name, result in zip(scene.theories, results):
-        out[name] = {q: np.broadcast_to(np.asarray(getattr(result, q), dtype=float), (len(params_list),))
-                     for q in _THEORY_FIELDS}
+        out[name] = {
+            q: np.broadcast_to(np.asarray(getattr(result, q), dtype=float), (len(params_list),)) for q in _THEORY_FIELDS
+        }
     return out
 
 
@@ -206,8 +235,7 @@ def theory_rows(scene: Scene) -> list:
                 rows.append(_row(scene, p, "point", name, "eta_c_ratio", v))
     if quantity == "eta_ratio_vs_astar2":
         for p in params:
-            rows.append(_row(scene, p, "point", scene.plot["reference"], "eta_ratio", 1.0, a0=None,
-                             astar2=0.0))
+            rows.append(_row(scene, p, "point", scene.plot["reference"], "eta_ratio", 1.0, a0=None, astar2=0.0))
     if scene.curve is not None and scene.theories:
         rows.extend(_curve_rows(scene))
     return rows
@@ -252,14 +280,28 @@ def point_seed(base: int, params: dict, protocol: str, a0=None) -> int:
 
 
 def _point_mixture(scene: Scene, params: dict) -> dict:
-    return {"x1": params["x1"], "m1": params["mass_ratio"], "m2": 1.0, "sigma1": params["diameter_ratio"],
-            "sigma2": 1.0, "phi": params["phi"], "alpha11": params["alpha11"], "alpha22": params["alpha22"],
-            "alpha12": params["alpha12"], "dim": scene.dim}
+    return {
+        "x1": params["x1"],
+        "m1": params["mass_ratio"],
+        "m2": 1.0,
+        "sigma1": params["diameter_ratio"],
+        "sigma2": 1.0,
+        "phi": params["phi"],
+        "alpha11": params["alpha11"],
+        "alpha22": params["alpha22"],
+        "alpha12": params["alpha12"],
+        "dim": scene.dim,
+    }
 
 
 def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
-    config = {"particles": sim["particles"], "replicas": int(replicas), "seed": seed,
-              "protocol": sim["protocol"], "collisions_per_particle": float(sim["collisions_per_particle"])}
+    config = {
+        "particles": sim["particles"],
+        "replicas": int(replicas),
+        "seed": seed,
+        "protocol": sim["protocol"],
+        "collisions_per_particle": float(sim["collisions_per_particle"]),
+    }
     if shear_rates is not None:  # else designed (kinmix.esmc.design)
         config["shear_rates"] = [float(a) for a in shear_rates]
     for key in ("warmup", "time_step", "sample_every"):
@@ -273,9 +315,9 @@ class PlannedPoint:
     """A simulated point of the scene: the sweep's point and what it stands for."""
 
     point: Point
-    params: dict           # the row's parameter columns
-    role: str              # "grid" or "reference" (the elastic run of eta_c_ratio)
-    a0: float | None       # the initial shear rate (transient series)
+    params: dict  # the row's parameter columns
+    role: str  # "grid" or "reference" (the elastic run of eta_c_ratio)
+    a0: float | None  # the initial shear rate (transient series)
     seed: int
 
 
@@ -292,8 +334,13 @@ def plan(scene: Scene) -> list[PlannedPoint]:
         seed = point_seed(sim["seed"], params, sim["protocol"], a0)
         elastic = all(params[a] == 1.0 for a in ALPHAS)
         replicas = sim.get("reference_replicas", sim["replicas"]) if ratio and elastic else sim["replicas"]
-        point = Point(mixture=_point_mixture(scene, params), chi=scene.chi, thermostat=scene.thermostat,
-                      config=_config(sim, seed, rates, replicas), theories=())
+        point = Point(
+            mixture=_point_mixture(scene, params),
+            chi=scene.chi,
+            thermostat=scene.thermostat,
+            config=_config(sim, seed, rates, replicas),
+            theories=(),
+        )
         if point.key in keys:
             return
         keys.add(point.key)
@@ -309,8 +356,7 @@ def plan(scene: Scene) -> list[PlannedPoint]:
             add(params, "grid", float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None)
     if scene.plot["quantity"] == "eta_c_ratio":
         for params in grid:
-            add(_elastic(params), "reference",
-                float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None)
+            add(_elastic(params), "reference", float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None)
     return out
 
 
@@ -359,8 +405,10 @@ def stored_tables(store, key: str, replicas: int, shear_rate_index: int = 0) -> 
             with np.load(path, allow_pickle=False) as data:
                 tables.append(np.asarray(data["samples"], dtype=float))
         except (OSError, KeyError, ValueError) as exc:
-            raise StudyFailed(f"the sample series of point {key} replica {r} is not in the store {store} "
-                              f"({type(exc).__name__}: {exc}); delete {Path(store) / key} and run again") from None
+            raise StudyFailed(
+                f"the sample series of point {key} replica {r} is not in the store {store} "
+                f"({type(exc).__name__}: {exc}); delete {Path(store) / key} and run again"
+            ) from None
     return tables
 
 
@@ -394,8 +442,14 @@ def binned_series(tables: list, dim: int, bin_collisions: float) -> list[dict]:
         if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(astar))) or np.any([p[0][b] <= 0 for p in per_replica]):
             continue
         err = float(eta.std(ddof=1) / math.sqrt(len(eta))) if len(eta) > 1 else None
-        out.append({"cpp": (b + 0.5) * bin_collisions, "astar2": float(astar.mean() ** 2),
-                    "eta": float(eta.mean()), "eta_err": err})
+        out.append(
+            {
+                "cpp": (b + 0.5) * bin_collisions,
+                "astar2": float(astar.mean() ** 2),
+                "eta": float(eta.mean()),
+                "eta_err": err,
+            }
+        )
     return out
 
 
@@ -426,14 +480,26 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
         if res is None:
             raise StudyFailed(f"the sweep returned no result for point {pp.point.key}")
         by_params[(json.dumps(pp.params, sort_keys=True), pp.a0)] = res
-        provenance.append({"key": pp.point.key, "role": pp.role, "parameters": pp.params, "a0": pp.a0,
-                           "seed": pp.seed, "mixture": pp.point.mixture, "config": pp.point.config,
-                           "chi": scene.chi, "thermostat": scene.thermostat,
-                           "collisions": res.get("collisions"), "wall_time_s": res.get("wall_time_s"),
-                           "converged": _converged(res), "warnings": list(res.get("warnings") or []),
-                           "warmup": res.get("warmup"),
-                           "estimates": {q: {"value": res.get(q), "err": res.get(q + "_err")} for q in BASIC},
-                           "per_shear_rate": res.get("per_shear_rate")})
+        provenance.append(
+            {
+                "key": pp.point.key,
+                "role": pp.role,
+                "parameters": pp.params,
+                "a0": pp.a0,
+                "seed": pp.seed,
+                "mixture": pp.point.mixture,
+                "config": pp.point.config,
+                "chi": scene.chi,
+                "thermostat": scene.thermostat,
+                "collisions": res.get("collisions"),
+                "wall_time_s": res.get("wall_time_s"),
+                "converged": _converged(res),
+                "warnings": list(res.get("warnings") or []),
+                "warmup": res.get("warmup"),
+                "estimates": {q: {"value": res.get(q), "err": res.get(q + "_err")} for q in BASIC},
+                "per_shear_rate": res.get("per_shear_rate"),
+            }
+        )
     series = quantity == "eta_ratio_vs_astar2"
     for pp in planned:
         if pp.role != "grid":
@@ -458,8 +524,18 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                 value, err = _ratio(num, den, num_err, den_err)
             if value is not None:
                 _check_finite(f"ESMC eta_c_ratio at point {pp.point.key}", value)
-                rows.append(_row(scene, pp.params, "point", "esmc", "eta_c_ratio", value, err,
-                                 converged=converged and _converged(ref)))
+                rows.append(
+                    _row(
+                        scene,
+                        pp.params,
+                        "point",
+                        "esmc",
+                        "eta_c_ratio",
+                        value,
+                        err,
+                        converged=converged and _converged(ref),
+                    )
+                )
         if series:
             rows.extend(_series_rows(scene, pp, res, store))
     return rows, provenance
@@ -479,21 +555,59 @@ def _series_rows(scene: Scene, pp: PlannedPoint, res: dict, store) -> list:
     bins = binned_series(tables, scene.dim, sim.get("bin_collisions", 5.0))
     for b in bins:
         err = None if b["eta_err"] is None else b["eta_err"] / eta_e
-        rows.append(_row(scene, pp.params, "series", "esmc", "eta_ratio", b["eta"] / eta_e, err, a0=pp.a0,
-                         astar2=b["astar2"], collisions_per_particle=b["cpp"], converged=converged))
+        rows.append(
+            _row(
+                scene,
+                pp.params,
+                "series",
+                "esmc",
+                "eta_ratio",
+                b["eta"] / eta_e,
+                err,
+                a0=pp.a0,
+                astar2=b["astar2"],
+                collisions_per_particle=b["cpp"],
+                converged=converged,
+            )
+        )
     value, err = _estimate(res, "eta")
     if value is not None:
-        rows.append(_row(scene, pp.params, "point", "esmc", "eta_ns_ratio", value / eta_e,
-                         None if err is None else err / eta_e, a0=pp.a0, astar2=0.0, converged=converged))
+        rows.append(
+            _row(
+                scene,
+                pp.params,
+                "point",
+                "esmc",
+                "eta_ns_ratio",
+                value / eta_e,
+                None if err is None else err / eta_e,
+                a0=pp.a0,
+                astar2=0.0,
+                converged=converged,
+            )
+        )
     tail, tail_err, tail_a2 = tail_ratio(tables, scene.dim, eta_e)
-    rows.append(_row(scene, pp.params, "point", "esmc", "eta_ratio_tail", tail, tail_err, a0=pp.a0,
-                     astar2=tail_a2, converged=converged))
+    rows.append(
+        _row(
+            scene,
+            pp.params,
+            "point",
+            "esmc",
+            "eta_ratio_tail",
+            tail,
+            tail_err,
+            a0=pp.a0,
+            astar2=tail_a2,
+            converged=converged,
+        )
+    )
     return rows
 
 
 # --------------------------------------------------------------------- run
-def run(scene: Scene, store=None, *, simulate: bool = True, scheduler=None, workers=None, progress=None,
-        should_stop=None) -> StudyResult:
+def run(
+    scene: Scene, store=None, *, simulate: bool = True, scheduler=None, workers=None, progress=None, should_stop=None
+) -> StudyResult:
     """Evaluate the scene's theories and, if it simulates (and ``simulate``), its ESMC points.
 
     Parameters
@@ -520,9 +634,14 @@ def run(scene: Scene, store=None, *, simulate: bool = True, scheduler=None, work
         esmc, provenance = _esmc_rows(scene, planned, results, store)
         rows.extend(esmc)
     total = time.perf_counter() - start
-    return StudyResult(scene=scene, rows=rows, points=provenance, simulated=simulated,
-                       store=None if store is None else str(store),
-                       timings={"theory_s": theory_s, "simulation_s": sim_s, "total_s": total})
+    return StudyResult(
+        scene=scene,
+        rows=rows,
+        points=provenance,
+        simulated=simulated,
+        store=None if store is None else str(store),
+        timings={"theory_s": theory_s, "simulation_s": sim_s, "total_s": total},
+    )
 
 
 def comparison(result: StudyResult) -> list[dict]:
@@ -543,12 +662,20 @@ def comparison(result: StudyResult) -> list[dict]:
     for r in result.rows:
         if r["kind"] != "point" or r["source"] != "esmc" or r["quantity"] != quantity:
             continue
-        entry = {k: r[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22",
-                                   "alpha12")}
+        entry = {
+            k: r[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
+        }
         if "a0" in r:
             entry["a0"] = r["a0"]
-        entry.update({"quantity": quantity, "esmc": r["value"], "esmc_err": r["err"],
-                      "converged": r.get("converged"), "theories": {}})
+        entry.update(
+            {
+                "quantity": quantity,
+                "esmc": r["value"],
+                "esmc_err": r["err"],
+                "converged": r.get("converged"),
+                "theories": {},
+            }
+        )
         for name in scene.theories:
             t = theory.get((_param_key(r), name))
             if t is None:
@@ -564,5 +691,14 @@ def _param_key(row: dict) -> tuple:
     return tuple(row[k] for k in PARAMETERS)
 
 
-__all__ = ["run", "StudyResult", "StudyFailed", "theory_rows", "plan", "comparison", "binned_series",
-           "COLUMNS", "SERIES_COLUMNS"]
+__all__ = [
+    "run",
+    "StudyResult",
+    "StudyFailed",
+    "theory_rows",
+    "plan",
+    "comparison",
+    "binned_series",
+    "COLUMNS",
+    "SERIES_COLUMNS",
+]

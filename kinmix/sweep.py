@@ -136,8 +136,10 @@ class Point:
         Raises :class:`~kinmix.errors.ParameterError` for a point that cannot be run.
         """
         from . import __version__, registry
+
         _check_fields(self)
         from .esmc.config import RunConfig
+
         try:
             config = RunConfig(**self.config)
         except TypeError:
@@ -154,8 +156,14 @@ class Point:
         mixture = {k: float(self.mixture[k]) for k in MIXTURE_FIELDS[:-1]}
         mixture["dim"] = dim = int(self.mixture.get("dim", 3))
         chi = self.chi if self.chi is not None else registry.default_chi(dim)
-        return {"kinmix": ".".join(__version__.split(".")[:2]), "mixture": mixture, "chi": chi,
-                "thermostat": self.thermostat, "config": settings, "theories": list(self.theories)}
+        return {
+            "kinmix": ".".join(__version__.split(".")[:2]),
+            "mixture": mixture,
+            "chi": chi,
+            "thermostat": self.thermostat,
+            "config": settings,
+            "theories": list(self.theories),
+        }
 
     @property
     def key(self) -> str:
@@ -165,8 +173,13 @@ class Point:
 
     def as_dict(self) -> dict:
         """The definition as given (plain JSON types); ``Point(**d)`` rebuilds it."""
-        return {"mixture": dict(self.mixture), "chi": self.chi, "thermostat": self.thermostat,
-                "config": dict(self.config), "theories": list(self.theories)}
+        return {
+            "mixture": dict(self.mixture),
+            "chi": self.chi,
+            "thermostat": self.thermostat,
+            "config": dict(self.config),
+            "theories": list(self.theories),
+        }
 
     def __hash__(self):
         return hash(json.dumps(self.as_dict(), sort_keys=True, default=repr))
@@ -180,6 +193,7 @@ def _unknown_config(config: dict) -> ParameterError:
 
 def _run_config_class():
     from .esmc.config import RunConfig
+
     return RunConfig
 
 
@@ -193,8 +207,11 @@ def _check_fields(point: Point) -> None:
         raise ParameterError("mixture", ", ".join(unknown), "Mixture parameters: " + ", ".join(MIXTURE_FIELDS))
     missing = [k for k in MIXTURE_FIELDS[:-1] if k not in point.mixture]
     if missing:
-        raise ParameterError(missing[0], None, "given (a point's mixture needs " + ", ".join(MIXTURE_FIELDS[:-1])
-                             + "; dim defaults to 3)")
+        raise ParameterError(
+            missing[0],
+            None,
+            "given (a point's mixture needs " + ", ".join(MIXTURE_FIELDS[:-1]) + "; dim defaults to 3)",
+        )
     for k, v in point.mixture.items():
         if not _is_number(v):
             raise ParameterError(k, v, "a single number")
@@ -211,6 +228,7 @@ def build(point: Point):
     """``(Simulator, RunConfig)`` of a point, validated (workers = 1)."""
     from .esmc import RunConfig, Simulator
     from .mixture import Mixture
+
     _check_fields(point)
     mixture = Mixture(**point.mixture)
     try:
@@ -254,6 +272,7 @@ def count_stored(store) -> tuple[int, int]:
 
 def _write_json(path: Path, obj) -> str:
     from .outputs import atomic_write_bytes
+
     text = json.dumps(obj, indent=1)
     atomic_write_bytes(path, (text + "\n").encode())
     return text
@@ -270,7 +289,7 @@ class _Plan:
     sim: Simulator
     config: RunConfig
     directory: Path
-    arrays: dict = attrs.Factory(dict)   # (a, r) -> outcome arrays
+    arrays: dict = attrs.Factory(dict)  # (a, r) -> outcome arrays
     result: dict | None = None
 
     @property
@@ -294,8 +313,9 @@ def _validate(points) -> list[_Plan]:
                 try:
                     p = Point(**p)
                 except TypeError:
-                    raise ParameterError("point", sorted(p), "a dict of Point fields: mixture, chi, thermostat, "
-                                         "config, theories") from None
+                    raise ParameterError(
+                        "point", sorted(p), "a dict of Point fields: mixture, chi, thermostat, config, theories"
+                    ) from None
             elif not isinstance(p, Point):
                 raise ParameterError("point", p, "a kinmix.sweep.Point")
             sim, config = build(p)
@@ -308,8 +328,7 @@ def _validate(points) -> list[_Plan]:
         if key in seen:
             continue  # the same run asked for twice: run it once
         seen.add(key)
-        plans.append(_Plan(index=i, point=p, key=key, canonical=canonical, sim=sim, config=config,
-                           directory=Path()))
+        plans.append(_Plan(index=i, point=p, key=key, canonical=canonical, sim=sim, config=config, directory=Path()))
     return plans
 
 
@@ -326,19 +345,28 @@ def _open_store(store, plans: list[_Plan]) -> None:
         try:
             saved = json.loads(path.read_text())
         except (OSError, ValueError) as exc:
-            raise ParameterError("store", str(store), f"a sweep store whose {plan.key}/point.json is readable "
-                                 f"({type(exc).__name__}: {exc})") from None
+            raise ParameterError(
+                "store",
+                str(store),
+                f"a sweep store whose {plan.key}/point.json is readable ({type(exc).__name__}: {exc})",
+            ) from None
         if not isinstance(saved, dict) or saved.get("canonical") != plan.canonical or saved.get("key") != plan.key:
             theirs = saved.get("canonical", {}) if isinstance(saved, dict) else {}
             differ = sorted(k for k in set(plan.canonical) | set(theirs) if plan.canonical.get(k) != theirs.get(k))
-            raise ParameterError("store", str(store), f"a sweep store whose {plan.key}/point.json describes the "
-                                 f"point asked for (differs: {', '.join(differ) or 'key'})")
+            raise ParameterError(
+                "store",
+                str(store),
+                f"a sweep store whose {plan.key}/point.json describes the "
+                f"point asked for (differs: {', '.join(differ) or 'key'})",
+            )
     for plan in plans:
         path = plan.directory / "point.json"
         if not path.exists():
             plan.directory.mkdir(parents=True, exist_ok=True)
-            _write_json(path, {"format": STORE_FORMAT, "key": plan.key, "point": plan.point.as_dict(),
-                               "canonical": plan.canonical})
+            _write_json(
+                path,
+                {"format": STORE_FORMAT, "key": plan.key, "point": plan.point.as_dict(), "canonical": plan.canonical},
+            )
 
 
 def _load_stored(plan: _Plan) -> None:
@@ -361,14 +389,21 @@ def _load_stored(plan: _Plan) -> None:
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: data[k] for k in data.files}
-            ok = (float(arrays["astar"]) == plan.config.shear_rates[a] and int(arrays["index"]) == r
-                  and "samples" in arrays and "wall_time_s" in arrays)
+            ok = (
+                float(arrays["astar"]) == plan.config.shear_rates[a]
+                and int(arrays["index"]) == r
+                and "samples" in arrays
+                and "wall_time_s" in arrays
+            )
         except Exception as exc:  # noqa: BLE001 - a damaged task file is recomputed, never trusted
             warnings.warn(f"{path}: unreadable ({exc}); running the task again", stacklevel=3)
             continue
         if not ok:
-            raise ParameterError("store", str(plan.directory.parent),
-                                 f"a sweep store whose {plan.key}/{path.name} is the task it is named for")
+            raise ParameterError(
+                "store",
+                str(plan.directory.parent),
+                f"a sweep store whose {plan.key}/{path.name} is the task it is named for",
+            )
         plan.arrays[(a, r)] = arrays
 
 
@@ -387,6 +422,7 @@ class _Recorder:
 
     def record(self, plan: _Plan, a: int, r: int, arrays: dict) -> None:
         from .outputs import atomic_write_bytes
+
         buffer = io.BytesIO()
         np.savez(buffer, **arrays)
         atomic_write_bytes(plan.directory / _task_name(a, r), buffer.getvalue())
@@ -399,6 +435,7 @@ class _Recorder:
     @staticmethod
     def finish(plan: _Plan) -> None:
         from .esmc.replica import ReplicaOutcome
+
         ordered = [plan.arrays[t] for t in plan.tasks]
         wall = float(sum(float(x["wall_time_s"]) for x in ordered))
         result = plan.sim.estimate(plan.config, [ReplicaOutcome.from_arrays(x) for x in ordered], wall_time_s=wall)
@@ -409,8 +446,16 @@ class _Recorder:
 
 
 # ----------------------------------------------------------------- running
-def run_sweep(points, store, scheduler=None, workers=None, progress=None, *, should_stop=None,
-              connect_timeout: float = CONNECT_TIMEOUT) -> dict[str, dict]:
+def run_sweep(
+    points,
+    store,
+    scheduler=None,
+    workers=None,
+    progress=None,
+    *,
+    should_stop=None,
+    connect_timeout: float = CONNECT_TIMEOUT,
+) -> dict[str, dict]:
     """Run every point's tasks, storing each as it completes; return every point's result.
 
     Parameters
@@ -447,10 +492,15 @@ def run_sweep(points, store, scheduler=None, workers=None, progress=None, *, sho
     """
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ParameterError("workers", workers, "an integer >= 1 (or None for every CPU)")
-    if scheduler is not None and not (isinstance(scheduler, str) and ":" in scheduler
-                                      or not isinstance(scheduler, str) and hasattr(scheduler, "submit")):
-        raise ParameterError("scheduler", scheduler, "a Dask scheduler address tcp://HOST:PORT, a "
-                             "distributed.Client, or None")
+    if scheduler is not None and not (
+        isinstance(scheduler, str)
+        and ":" in scheduler
+        or not isinstance(scheduler, str)
+        and hasattr(scheduler, "submit")
+    ):
+        raise ParameterError(
+            "scheduler", scheduler, "a Dask scheduler address tcp://HOST:PORT, a distributed.Client, or None"
+        )
     plans = _validate(points)
     _open_store(store, plans)
     for plan in plans:
@@ -474,8 +524,10 @@ def run_sweep(points, store, scheduler=None, workers=None, progress=None, *, sho
 
 
 def _stopped(recorder, store) -> Interrupted:
-    return Interrupted(f"stopped on request; {recorder.done} of {recorder.total} tasks are stored in {store}, "
-                       "run the same sweep again to continue")
+    return Interrupted(
+        f"stopped on request; {recorder.done} of {recorder.total} tasks are stored in {store}, "
+        "run the same sweep again to continue"
+    )
 
 
 def _note(exc: BaseException, plan: _Plan, a: int, r: int) -> None:
@@ -529,15 +581,18 @@ def _run_pool(tasks, recorder, n, should_stop, store) -> None:
             futures[fut], order[fut] = (plan, a, r), i
         remaining = set(futures)
         while remaining:
-            done, remaining = wait(remaining, timeout=0.5 if should_stop is not None else None,
-                                   return_when=FIRST_COMPLETED)
+            done, remaining = wait(
+                remaining, timeout=0.5 if should_stop is not None else None, return_when=FIRST_COMPLETED
+            )
             for fut in sorted(done, key=order.__getitem__):
                 plan, a, r = futures[fut]
                 try:
                     arrays = fut.result()
                 except BrokenProcessPool as exc:
-                    raise SimulationError(f"a sweep worker process died ({exc}); {recorder.done} of "
-                                          f"{recorder.total} tasks are stored in {store}") from None
+                    raise SimulationError(
+                        f"a sweep worker process died ({exc}); {recorder.done} of "
+                        f"{recorder.total} tasks are stored in {store}"
+                    ) from None
                 except Exception as exc:
                     _note(exc, plan, a, r)
                     raise
@@ -554,27 +609,36 @@ def _client(scheduler, timeout):
     try:
         from distributed import Client
     except ImportError:
-        raise ParameterError("scheduler", scheduler, "reachable with Dask installed (pip install 'kinmix[dask]')") \
-            from None
+        raise ParameterError(
+            "scheduler", scheduler, "reachable with Dask installed (pip install 'kinmix[dask]')"
+        ) from None
     if not isinstance(scheduler, str):
         return scheduler, False
     try:
         return Client(scheduler, timeout=timeout, set_as_default=False), True
     except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address ...
-        raise ParameterError("scheduler", scheduler, f"a Dask scheduler tcp://HOST:PORT reachable within "
-                             f"{timeout:g} s ({type(exc).__name__}: {exc}); start one with `dask scheduler`, "
-                             "and install kinmix[dask]") from None
+        raise ParameterError(
+            "scheduler",
+            scheduler,
+            f"a Dask scheduler tcp://HOST:PORT reachable within "
+            f"{timeout:g} s ({type(exc).__name__}: {exc}); start one with `dask scheduler`, "
+            "and install kinmix[dask]",
+        ) from None
 
 
 def _run_dask(tasks, recorder, scheduler, should_stop, connect_timeout, store) -> None:
     client, own = _client(scheduler, connect_timeout)
     from distributed import as_completed
+
     futures = {}  # the tasks not yet stored
     try:
         try:
             if not client.scheduler_info().get("workers"):
-                warnings.warn(f"the Dask scheduler {scheduler} has no workers yet; the sweep waits for one "
-                              "(start them with `dask worker ADDRESS`)", stacklevel=3)
+                warnings.warn(
+                    f"the Dask scheduler {scheduler} has no workers yet; the sweep waits for one "
+                    "(start them with `dask worker ADDRESS`)",
+                    stacklevel=3,
+                )
         except Exception:  # noqa: BLE001 - only a hint
             pass
         for plan, a, r in tasks:

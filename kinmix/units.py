@@ -23,8 +23,12 @@ def thermal_speed(mixture, temperature=1.0):
 def collision_frequency(mixture, temperature=1.0):
     """Effective collision frequency ``nu(T)`` of eq. (5.1.2) (inverse time)."""
     d = mixture.dim
-    return (math.sqrt(math.pi) * mixture.number_density * mixture.sigma_ij[0, 1] ** (d - 1)
-            * thermal_speed(mixture, temperature))
+    return (
+        math.sqrt(math.pi)
+        * mixture.number_density
+        * mixture.sigma_ij[0, 1] ** (d - 1)
+        * thermal_speed(mixture, temperature)
+    )
 
 
 def reduced_viscosity(eta, mixture, temperature=1.0):

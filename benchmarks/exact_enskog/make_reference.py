@@ -52,11 +52,11 @@ MIXTURES = [  # name, x1, m1/m2, sigma1/sigma2, phi (exact rationals)
     ("A", Fr(1, 2), Fr(4), Fr(2), Fr(1, 10)),
     ("B", Fr(1, 2), Fr(10), Fr(1, 2), Fr(1, 5)),
     ("C", Fr(3, 10), Fr(2), Fr(3, 2), Fr(3, 10)),
-    ("D", Fr(1, 2), Fr(1), Fr(1), Fr(1, 5)),      # single-species limit: species 1 = species 2
+    ("D", Fr(1, 2), Fr(1), Fr(1), Fr(1, 5)),  # single-species limit: species 1 = species 2
 ]
-F_INF = 1.016034                 # converged dilute Sonine factor eta/eta_[1] (Pekeris-Alterman 1957)
-REFERENCE_A_N4 = 0.8593          # known exact-Enskog value of mixture A at Sonine order 4
-K_B_CPP = 1.38064852e-23         # BOLTZMANN in pykingas' cpp/global_params.h (CODATA 2014)
+F_INF = 1.016034  # converged dilute Sonine factor eta/eta_[1] (Pekeris-Alterman 1957)
+REFERENCE_A_N4 = 0.8593  # known exact-Enskog value of mixture A at Sonine order 4
+K_B_CPP = 1.38064852e-23  # BOLTZMANN in pykingas' cpp/global_params.h (CODATA 2014)
 
 
 # ------------------------------------------------------------------ pykingas' bracket-integral weights, exact
@@ -74,19 +74,55 @@ def b_prime(p, q, r, l, M1, M2):
     for i in range(max(l - 2, 0), min(p, q, r, p + q + 2 - r) + 1):
         inner = Fr(0)
         for w in range(min(p, q, p + q + 2 - r) - i + 1):
-            num = (_poch(p + 1 - i - w, w) * _poch(q + 1 - i - w, w) * _poch(p + q + 3 - i - r - w, w)
-                   * Fr(2) ** (2 * w - 2) * G**w * _poch(p + q + 4 - i - w, w) * (M1 * M2) ** i
-                   * M2 ** (p + q - 2 * i - w) * F ** (i + 2 - l) * M1**2 * 4)
-            den = (fac(w) * _poch(p + q + 1 - 2 * i - w, w) * _poch(2 * (p + q + 3 - i) - 2 * w + 1, w)
-                   * _poch(2 * (p + q + 3 - i) - w + 1, w) * fac(l) * fac(i + 2 - l))
-            inner += num / den * (Fr(3, 2) * (M2 / M1) ** 2 * l * (l - 1) * (r - i) * (r - i - 1)
-                                  - (2 / F) * (M2 / M1) * l * (i + 2 - l) * (r - i) * (p + q + 2 - i - r - w)
-                                  + (1 / F) ** 2 * (i + 1 - l) * (i + 2 - l)
-                                  * ((p + q + 1 - i - r - w) * (p + q + 2 - i - r - w)
-                                     - Fr(1, 2) * (M2 / M1) ** 2 * (r - i) * (r - i - 1)))
-        val += Fr(4**r * 8**i * fac(p + q - 2 * i) * (-1) ** (r + i) * fac(r + 1) * fac(2 * (p + q + 3 - i)),
-                  4 ** (p + q + 2) * fac(p - i) * fac(q - i) * fac(r - i) * fac(p + q + 2 - i - r)
-                  * fac(2 * r + 2) * fac(p + q + 3 - i)) * inner
+            num = (
+                _poch(p + 1 - i - w, w)
+                * _poch(q + 1 - i - w, w)
+                * _poch(p + q + 3 - i - r - w, w)
+                * Fr(2) ** (2 * w - 2)
+                * G**w
+                * _poch(p + q + 4 - i - w, w)
+                * (M1 * M2) ** i
+                * M2 ** (p + q - 2 * i - w)
+                * F ** (i + 2 - l)
+                * M1**2
+                * 4
+            )
+            den = (
+                fac(w)
+                * _poch(p + q + 1 - 2 * i - w, w)
+                * _poch(2 * (p + q + 3 - i) - 2 * w + 1, w)
+                * _poch(2 * (p + q + 3 - i) - w + 1, w)
+                * fac(l)
+                * fac(i + 2 - l)
+            )
+            inner += (
+                num
+                / den
+                * (
+                    Fr(3, 2) * (M2 / M1) ** 2 * l * (l - 1) * (r - i) * (r - i - 1)
+                    - (2 / F) * (M2 / M1) * l * (i + 2 - l) * (r - i) * (p + q + 2 - i - r - w)
+                    + (1 / F) ** 2
+                    * (i + 1 - l)
+                    * (i + 2 - l)
+                    * (
+                        (p + q + 1 - i - r - w) * (p + q + 2 - i - r - w)
+                        - Fr(1, 2) * (M2 / M1) ** 2 * (r - i) * (r - i - 1)
+                    )
+                )
+            )
+        val += (
+            Fr(
+                4**r * 8**i * fac(p + q - 2 * i) * (-1) ** (r + i) * fac(r + 1) * fac(2 * (p + q + 3 - i)),
+                4 ** (p + q + 2)
+                * fac(p - i)
+                * fac(q - i)
+                * fac(r - i)
+                * fac(p + q + 2 - i - r)
+                * fac(2 * r + 2)
+                * fac(p + q + 3 - i),
+            )
+            * inner
+        )
     return val
 
 
@@ -97,13 +133,23 @@ def b_dblprime(p, q, r, l, M1, M2):
         return Fr(0)
     val = Fr(0)
     for i in range(max(l - 2, 0), min(p, q, r, p + q + 2 - r) + 1):
-        pre = Fr(4**r * 8**i * fac(p + q - 2 * i) * (-1) ** (r + i + l) * fac(r + 1) * fac(2 * (p + q + 3 - i)),
-                 4 ** (p + q + 2) * fac(p - i) * fac(q - i) * fac(r - i) * fac(p + q + 2 - i - r)
-                 * fac(2 * r + 2) * fac(p + q + 3 - i) * fac(l) * fac(i + 2 - l))
-        val += pre * ((i + 1 - l) * (i + 2 - l) * ((p + q + 1 - i - r) * (p + q + 2 - i - r)
-                                                   - Fr(1, 2) * (r - i) * (r - i - 1))
-                      + Fr(3, 2) * (l - 1) * l * (r - i) * (r - i - 1)
-                      - 2 * l * (i + 2 - l) * (r - i) * (p + q + 2 - i - r))
+        pre = Fr(
+            4**r * 8**i * fac(p + q - 2 * i) * (-1) ** (r + i + l) * fac(r + 1) * fac(2 * (p + q + 3 - i)),
+            4 ** (p + q + 2)
+            * fac(p - i)
+            * fac(q - i)
+            * fac(r - i)
+            * fac(p + q + 2 - i - r)
+            * fac(2 * r + 2)
+            * fac(p + q + 3 - i)
+            * fac(l)
+            * fac(i + 2 - l),
+        )
+        val += pre * (
+            (i + 1 - l) * (i + 2 - l) * ((p + q + 1 - i - r) * (p + q + 2 - i - r) - Fr(1, 2) * (r - i) * (r - i - 1))
+            + Fr(3, 2) * (l - 1) * l * (r - i) * (r - i - 1)
+            - 2 * l * (i + 2 - l) * (r - i) * (p + q + 2 - i - r)
+        )
     return val * M2 ** (p + 1) * M1 ** (q + 1)
 
 
@@ -133,8 +179,13 @@ def gh_chi(x1, mr, dr, phi):
     x, s, phi = [_mpf(x1), 1 - _mpf(x1)], [_mpf(dr), mp.mpf(1)], _mpf(phi)
     M2, M3 = (sum(xi * si**k for xi, si in zip(x, s)) for k in (2, 3))
     a = 1 / (1 - phi)
-    return [[a + X * (1.5 * phi * a * a + 0.5 * (phi * a) ** 2 * a * X)
-             for X in (s[i] * s[j] * M2 / ((s[i] + s[j]) / 2 * M3) for j in range(2))] for i in range(2)]
+    return [
+        [
+            a + X * (1.5 * phi * a * a + 0.5 * (phi * a) ** 2 * a * X)
+            for X in (s[i] * s[j] * M2 / ((s[i] + s[j]) / 2 * M3) for j in range(2))
+        ]
+        for i in range(2)
+    ]
 
 
 def ret_viscosity(x1, mr, dr, phi, N, chi):
@@ -154,20 +205,33 @@ def ret_viscosity(x1, mr, dr, phi, N, chi):
                 for j in range(2):
                     v = xm[i] * xm[j] * chi[i][j] * _mpf(l_weights(p, q, M[i][j], M[j][i])[0]) * omega_pref[i][j]
                     if i == j:
-                        v += sum(xm[i] * xm[k] * chi[i][k] * _mpf(l_weights(p, q, M[i][k], M[k][i])[1])
-                                 * omega_pref[i][k] for k in range(2))
+                        v += sum(
+                            xm[i] * xm[k] * chi[i][k] * _mpf(l_weights(p, q, M[i][k], M[k][i])[1]) * omega_pref[i][k]
+                            for k in range(2)
+                        )
                     V[p * 2 + i, q * 2 + j] = 2 * v / 5
-    K = [1 + 8 * mp.pi * n / 15 * sum(xm[j] * _mpf(M[j][i]) * sij[i][j] ** 3 * chi[i][j] for j in range(2))
-         for i in range(2)]
+    K = [
+        1 + 8 * mp.pi * n / 15 * sum(xm[j] * _mpf(M[j][i]) * sij[i][j] ** 3 * chi[i][j] for j in range(2))
+        for i in range(2)
+    ]
     b = mp.lu_solve(V, mp.matrix([2 * xm[i] * K[i] for i in range(2)] + [0] * (2 * N - 2)))
     eta_prime = sum(K[i] * xm[i] * b[i] / 2 for i in range(2))
-    eta_bulk = 4 * n**2 * mp.sqrt(2 * mp.pi) / 15 * sum(mp.sqrt(mu[i][j]) * xm[i] * xm[j] * sij[i][j] ** 4
-                                                        * chi[i][j] for i in range(2) for j in range(2))
-    to_star = mp.sqrt(mp.pi) * sij[0][1] ** 2 * mp.sqrt(2 / mu[0][1])   # nu/(n T) at T = 1
+    eta_bulk = (
+        4
+        * n**2
+        * mp.sqrt(2 * mp.pi)
+        / 15
+        * sum(mp.sqrt(mu[i][j]) * xm[i] * xm[j] * sij[i][j] ** 4 * chi[i][j] for i in range(2) for j in range(2))
+    )
+    to_star = mp.sqrt(mp.pi) * sij[0][1] ** 2 * mp.sqrt(2 / mu[0][1])  # nu/(n T) at T = 1
     eta_k_i = [to_star * xm[i] * b[i] / 2 for i in range(2)]
     eta = to_star * (eta_prime + eta_bulk)
-    return {"eta": float(eta), "eta_k": float(sum(eta_k_i)), "eta_c": float(eta - sum(eta_k_i)),
-            "eta_k_species": [float(e) for e in eta_k_i]}
+    return {
+        "eta": float(eta),
+        "eta_k": float(sum(eta_k_i)),
+        "eta_c": float(eta - sum(eta_k_i)),
+        "eta_k_species": [float(e) for e in eta_k_i],
+    }
 
 
 # ------------------------------------------------------------------ pykingas itself (SI units)
@@ -182,6 +246,7 @@ def native_pykingas(x1, mr, dr, phi, orders, single=False, T=300.0, M2=40.0, s2=
     from pykingas.HardSphere import HardSphere
     from scipy.constants import Avogadro
     from scipy.constants import Boltzmann as kB
+
     x1, mr, dr, phi = float(x1), float(mr), float(dr), float(phi)
     s = np.array([dr * s2, s2])
     if single:
@@ -193,14 +258,21 @@ def native_pykingas(x1, mr, dr, phi, orders, single=False, T=300.0, M2=40.0, s2=
     m12 = m[0] * m[1] / (m[0] + m[1])
     to_star = math.sqrt(math.pi) * n * sig[0][1] ** 2 * math.sqrt(2 * kB * T / m12) / (n * kB * T)
     chi = np.array(hs.cpp_kingas.get_rdf(n, T, x))
-    bulk = 4 * n**2 * math.sqrt(2 * math.pi * kB * T) / 15 * sum(
-        math.sqrt(m[i] * m[j] / (m[i] + m[j])) * x[i] * x[j] * sig[i][j] ** 4 * chi[i][j]
-        for i in range(2) for j in range(2))
+    bulk = (
+        4
+        * n**2
+        * math.sqrt(2 * math.pi * kB * T)
+        / 15
+        * sum(
+            math.sqrt(m[i] * m[j] / (m[i] + m[j])) * x[i] * x[j] * sig[i][j] ** 4 * chi[i][j]
+            for i in range(2)
+            for j in range(2)
+        )
+    )
     out = {}
     for N in orders:
         eta = hs.viscosity(T, Avogadro / n, x, N=N)
-        out[N] = {"raw": eta * to_star,
-                  "kB_fixed": ((eta - bulk) * math.sqrt(K_B_CPP / kB) + bulk) * to_star}
+        out[N] = {"raw": eta * to_star, "kB_fixed": ((eta - bulk) * math.sqrt(K_B_CPP / kB) + bulk) * to_star}
     return out, chi.tolist()
 
 
@@ -215,7 +287,8 @@ def kinmix_values(python, cases):
         "    r = evaluate(mix, theories=['gdh'], chi='grundke-henderson')[0]\n"
         "    out.append({'chi': registry.get('chi', 'grundke-henderson').chi(mix).tolist(),\n"
         "                'gdh': {k: float(getattr(r, k)) for k in ('eta', 'eta_k', 'eta_c')}})\n"
-        "print(json.dumps(out))\n")
+        "print(json.dumps(out))\n"
+    )
     arg = json.dumps([[float(v) for v in c] for c in cases])
     res = subprocess.run([python, "-c", code, arg], cwd=REPO, capture_output=True, text=True, check=True)
     return json.loads(res.stdout)
@@ -255,7 +328,7 @@ def single_species_limit_checks(phi, table, chi, nmax):
     top = table[nmax]
     return {
         "formula": "eta*_N = (5/8) f_N (1 + 8 phi chi/5)^2/chi + 96 phi^2 chi/(5 pi); "
-                   "eta_k*_N = (5/8) f_N (1 + 8 phi chi/5)/chi; chi = (1 - phi/2)/(1 - phi)^3 (Carnahan-Starling)",
+        "eta_k*_N = (5/8) f_N (1 + 8 phi chi/5)/chi; chi = (1 - phi/2)/(1 - phi)^3 (Carnahan-Starling)",
         "chi_CS": chi_cs,
         "chi_rel_diff_kinmix_vs_CS": max(abs(chi[i][j] / chi_cs - 1) for i in range(2) for j in range(2)),
         "by_order": by_order,
@@ -270,19 +343,24 @@ def single_species_limit_checks(phi, table, chi, nmax):
 def single_species_checks(nmax, kinmix_python):
     """x1 -> identical species: dilute Sonine factors and the dense closed form (CS chi)."""
     dil = orders_table(Fr(1, 2), Fr(1), Fr(1), Fr(1, 10**12), nmax, gh_chi(Fr(1, 2), 1, 1, Fr(1, 10**12)))
-    f = {N: r["eta"] / 0.625 for N, r in dil.items()}   # eta*_dilute(N=1) = 5/8 exactly
+    f = {N: r["eta"] / 0.625 for N, r in dil.items()}  # eta*_dilute(N=1) = 5/8 exactly
     phi = Fr(3, 10)
     chi_cs = (1 - 0.15) / 0.7**3
     dense = orders_table(Fr(3, 10), Fr(1), Fr(1), phi, nmax, kinmix_values(kinmix_python, [(0.3, 1, 1, 0.3)])[0]["chi"])
-    closed = {N: 0.625 * f[N] * (1 + 1.6 * 0.3 * chi_cs) ** 2 / chi_cs + 96 * 0.09 * chi_cs / (5 * math.pi)
-              for N in dense}
+    closed = {
+        N: 0.625 * f[N] * (1 + 1.6 * 0.3 * chi_cs) ** 2 / chi_cs + 96 * 0.09 * chi_cs / (5 * math.pi) for N in dense
+    }
     native, _ = native_pykingas(0.5, 1, 1, phi, range(1, 6), single=True)
     return {
         "description": "species 1 = species 2 (m1/m2 = sigma1/sigma2 = 1); chi = Carnahan-Starling",
         "dilute_sonine_factor_f_N": {str(N): v for N, v in f.items()},
-        "dilute_checks": {"f_2 exact 205/202 (Chapman-Cowling)": [f[2], 205 / 202],
-                          "f_inf 1.016034 (Pekeris-Alterman 1957, Loyalka et al. 2007)": [f[nmax], 1.016034]},
-        "dense_phi": 0.3, "dense_x1": 0.3, "chi_CS": chi_cs,
+        "dilute_checks": {
+            "f_2 exact 205/202 (Chapman-Cowling)": [f[2], 205 / 202],
+            "f_inf 1.016034 (Pekeris-Alterman 1957, Loyalka et al. 2007)": [f[nmax], 1.016034],
+        },
+        "dense_phi": 0.3,
+        "dense_x1": 0.3,
+        "chi_CS": chi_cs,
         "dense_eta": {str(N): r["eta"] for N, r in dense.items()},
         "dense_closed_form": {str(N): v for N, v in closed.items()},
         "dense_closed_form_formula": "eta*_N = (5/8) f_N (1 + 8 phi chi/5)^2/chi + 96 phi^2 chi/(5 pi)",
@@ -299,6 +377,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     mp.mp.dps = args.dps
     from importlib.metadata import version
+
     km = kinmix_values(args.kinmix_python, [c[1:] for c in MIXTURES])
 
     mixtures = []
@@ -312,16 +391,25 @@ def main(argv=None):
             table[N]["eta_pykingas_native_kB_fixed"] = nat["kB_fixed"]
         inc = [abs(table[N]["eta"] - table[N - 1]["eta"]) for N in range(2, args.nmax + 1)]
         top = table[args.nmax]
+
         def rel(a, b):
             return max(abs(a[i][j] - b[i][j]) / abs(b[i][j]) for i in range(2) for j in range(2))
 
         ok5 = [N for N in native if N <= 5]
         entry = {
-            "name": name, "x1": float(x1), "mass_ratio": float(mr), "diameter_ratio": float(dr),
-            "phi": float(phi), "alpha": 1.0, "dim": 3, "chi": chi,
+            "name": name,
+            "x1": float(x1),
+            "mass_ratio": float(mr),
+            "diameter_ratio": float(dr),
+            "phi": float(phi),
+            "alpha": 1.0,
+            "dim": 3,
+            "chi": chi,
             "orders": {str(N): r for N, r in table.items()},
             "sonine_order": args.nmax,
-            "eta": top["eta"], "eta_k": top["eta_k"], "eta_c": top["eta_c"],
+            "eta": top["eta"],
+            "eta_k": top["eta_k"],
+            "eta_c": top["eta_c"],
             "eta_k_species": top["eta_k_species"],
             "truncation_error": inc[-1],
             "truncation_error_conservative": max(inc[-3:]),
@@ -332,7 +420,8 @@ def main(argv=None):
                 "gdh_first_sonine_kinmix": kv["gdh"],
                 "N1_minus_gdh": table[1]["eta"] - kv["gdh"]["eta"],
                 "pykingas_native_N<=5_max_rel_diff_kB_fixed": max(
-                    abs(table[N]["eta_pykingas_native_kB_fixed"] / table[N]["eta"] - 1) for N in ok5),
+                    abs(table[N]["eta_pykingas_native_kB_fixed"] / table[N]["eta"] - 1) for N in ok5
+                ),
                 "eta_monotone_in_N": all(table[N]["eta"] >= table[N - 1]["eta"] for N in range(2, args.nmax + 1)),
             },
         }
@@ -344,11 +433,13 @@ def main(argv=None):
         print(f"{name}: " + "  ".join(f"N={N}:{r['eta']:.7f}" for N, r in table.items()), file=sys.stderr)
 
     out = {
-        "source": ("revised Enskog theory (pykingas 2.0.0 HardSphere equations: Tompson-Tipton-Loyalka "
-                   "Sonine brackets), evaluated in exact rational arithmetic + mpmath by "
-                   "benchmarks/exact_enskog/make_reference.py; pykingas' own double-precision values are "
-                   "listed per order for N <= 6 (eta_pykingas_native) and are corrupt at N = 6 (int "
-                   "overflow of (r+1)! in HardSphere::w_integral)"),
+        "source": (
+            "revised Enskog theory (pykingas 2.0.0 HardSphere equations: Tompson-Tipton-Loyalka "
+            "Sonine brackets), evaluated in exact rational arithmetic + mpmath by "
+            "benchmarks/exact_enskog/make_reference.py; pykingas' own double-precision values are "
+            "listed per order for N <= 6 (eta_pykingas_native) and are corrupt at N = 6 (int "
+            "overflow of (r+1)! in HardSphere::w_integral)"
+        ),
         "pykingas_version": version("pykingas"),
         "chi": "grundke-henderson (kinmix values)",
         "definitions": {
@@ -357,7 +448,7 @@ def main(argv=None):
             "eta_c": "eta - eta_k: collisional transfer (K'_i - 1) + instantaneous (eta'') part",
             "orders": "N = number of Sonine terms per species (N = 1: first Sonine = kinmix GDH at alpha = 1)",
             "truncation_error": "|eta(N_max) - eta(N_max - 1)|; truncation_error_conservative: largest of "
-                                "the last three increments (eta increases monotonically with N)",
+            "the last three increments (eta increases monotonically with N)",
         },
         "mixtures": mixtures,
         "single_species": single_species_checks(args.nmax, args.kinmix_python),

@@ -33,8 +33,9 @@ def mc_ratios(x1, mr, dr, chi, K, nmax, samples, seed, chunk=250_000):
     def phi(c, mi, p):
         C = np.sqrt(mi / 2) * c
         C2 = (C * C).sum(1)
-        return eval_genlaguerre(p, 2.5, C2)[:, None, None] * (C[:, :, None] * C[:, None, :]
-                                                            - C2[:, None, None] * np.eye(3) / 3)
+        return eval_genlaguerre(p, 2.5, C2)[:, None, None] * (
+            C[:, :, None] * C[:, None, :] - C2[:, None, None] * np.eye(3) / 3
+        )
 
     for k in range(2):
         for l in range(2):
@@ -45,7 +46,7 @@ def mc_ratios(x1, mr, dr, chi, K, nmax, samples, seed, chunk=250_000):
                 cl = rng.normal(size=(chunk, 3)) / np.sqrt(ml)
                 g = np.linalg.norm(ck - cl, axis=1)
                 w = rng.normal(size=(chunk, 3))
-                w *= (g / np.linalg.norm(w, axis=1))[:, None]          # g' = |g| * isotropic direction
+                w *= (g / np.linalg.norm(w, axis=1))[:, None]  # g' = |g| * isotropic direction
                 V = (mk * ck + ml * cl) / (mk + ml)
                 ckp, clp = V + ml / (mk + ml) * w, V - mk / (mk + ml) * w
                 D = np.zeros((nb, chunk, 3, 3))
@@ -73,27 +74,44 @@ def main():
     ap.add_argument("--seeds", type=int, default=4)
     args = ap.parse_args()
     mp.mp.dps = 30
-    cases = [("A dilute", Fr(1, 2), Fr(4), Fr(2), Fr(1, 10**12)),
-             ("B dilute", Fr(1, 2), Fr(10), Fr(1, 2), Fr(1, 10**12)),
-             ("C", Fr(3, 10), Fr(2), Fr(3, 2), Fr(3, 10))]
+    cases = [
+        ("A dilute", Fr(1, 2), Fr(4), Fr(2), Fr(1, 10**12)),
+        ("B dilute", Fr(1, 2), Fr(10), Fr(1, 2), Fr(1, 10**12)),
+        ("C", Fr(3, 10), Fr(2), Fr(3, 2), Fr(3, 10)),
+    ]
     for label, x1, mr, dr, phi in cases:
         chi = [[float(c) for c in row] for row in ref.gh_chi(x1, mr, dr, phi)]
         xf, sf = [float(x1), 1 - float(x1)], [float(dr), 1.0]
         n = float(phi) / (math.pi / 6 * sum(xf[i] * sf[i] ** 3 for i in range(2)))
         mm = [float(mr), 1.0]
-        K = [1 + 8 * math.pi * n / 15 * sum(xf[j] * mm[j] / (mm[i] + mm[j]) * ((sf[i] + sf[j]) / 2) ** 3
-                                            * chi[i][j] for j in range(2)) for i in range(2)]
+        K = [
+            1
+            + 8
+            * math.pi
+            * n
+            / 15
+            * sum(xf[j] * mm[j] / (mm[i] + mm[j]) * ((sf[i] + sf[j]) / 2) ** 3 * chi[i][j] for j in range(2))
+            for i in range(2)
+        ]
         exact = []
-        for N in (1, 2, 3):   # eta' = eta - eta'' (eta'' does not depend on N); recover it from N = 1
+        for N in (1, 2, 3):  # eta' = eta - eta'' (eta'' does not depend on N); recover it from N = 1
             exact.append(ref.ret_viscosity(x1, mr, dr, phi, N, chi)["eta"])
         bulk = _bulk_star(xf, mm, sf, n, chi)
         ex = [(e - bulk) / (exact[0] - bulk) - 1 for e in exact[1:]]
-        runs = np.array([mc_ratios(float(x1), float(mr), float(dr), chi, K, 3, args.samples, seed)[1:]
-                         for seed in range(1, args.seeds + 1)]) - 1
+        runs = (
+            np.array(
+                [
+                    mc_ratios(float(x1), float(mr), float(dr), chi, K, 3, args.samples, seed)[1:]
+                    for seed in range(1, args.seeds + 1)
+                ]
+            )
+            - 1
+        )
         mean, sem = runs.mean(0), runs.std(0, ddof=1) / np.sqrt(len(runs))
         for N, e, mu_, se in zip((2, 3), ex, mean, sem):
-            print(f"{label}: eta'_{N}/eta'_1 - 1  exact {e:.6f}  MC {mu_:.6f} +- {se:.6f}  "
-                  f"({(mu_ - e) / se:+.1f} sigma)")
+            print(
+                f"{label}: eta'_{N}/eta'_1 - 1  exact {e:.6f}  MC {mu_:.6f} +- {se:.6f}  ({(mu_ - e) / se:+.1f} sigma)"
+            )
         sys.stdout.flush()
 
 
@@ -104,8 +122,13 @@ def _bulk_star(x, m, s, n, chi):
     def sij(i, j):
         return (s[i] + s[j]) / 2
 
-    bulk = 4 * n**2 * math.sqrt(2 * math.pi) / 15 * sum(math.sqrt(mu(i, j)) * x[i] * x[j] * sij(i, j) ** 4
-                                                        * chi[i][j] for i in range(2) for j in range(2))
+    bulk = (
+        4
+        * n**2
+        * math.sqrt(2 * math.pi)
+        / 15
+        * sum(math.sqrt(mu(i, j)) * x[i] * x[j] * sij(i, j) ** 4 * chi[i][j] for i in range(2) for j in range(2))
+    )
     return math.sqrt(math.pi) * sij(0, 1) ** 2 * math.sqrt(2 / mu(0, 1)) * bulk
 
 

@@ -144,8 +144,9 @@ def plugin(kind: str, name: str):
         cause = exc.__cause__
         if cause is None:
             raise
-        raise ParameterError(f"--{kind}", name,
-                             f"a plugin that loads (it failed: {type(cause).__name__}: {cause})") from None
+        raise ParameterError(
+            f"--{kind}", name, f"a plugin that loads (it failed: {type(cause).__name__}: {cause})"
+        ) from None
 
 
 def unique(names):
@@ -246,4 +247,5 @@ def progress_bar(quiet: bool, **tqdm_options):
         bar.total = total
         bar.n = done
         bar.refresh()
+
     return bar, update

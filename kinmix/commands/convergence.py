@@ -14,17 +14,24 @@ from . import _common
 from ._common import finite_float
 
 NAME = "convergence"
-HELP = ("ESMC standard error of eta*, eta_c* against wall time (steady and transient protocols, doubling "
-        "run lengths), compared with the first-Sonine theory's deviation; table and plot")
+HELP = (
+    "ESMC standard error of eta*, eta_c* against wall time (steady and transient protocols, doubling "
+    "run lengths), compared with the first-Sonine theory's deviation; table and plot"
+)
 
 _POINTS = ("benchmark", "fig1", "fig2", "fig3", "fig4", "fig5")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("point", nargs="?", default="benchmark", metavar="POINT",
-                        help="the mixture: benchmark (default: x1=1/2, sigma1/sigma2=1/2, m1/m2=10, phi=0.2, "
-                             "alpha=0.7, d=3) or fig1 ... fig5 (a representative point of that figure); "
-                             "the options below override single parameters")
+    parser.add_argument(
+        "point",
+        nargs="?",
+        default="benchmark",
+        metavar="POINT",
+        help="the mixture: benchmark (default: x1=1/2, sigma1/sigma2=1/2, m1/m2=10, phi=0.2, "
+        "alpha=0.7, d=3) or fig1 ... fig5 (a representative point of that figure); "
+        "the options below override single parameters",
+    )
     mixture = parser.add_argument_group("mixture overrides (species 2 is the unit of mass and length)")
     _common.add_number(mixture, "--x1", help="mole fraction of species 1, in (0, 1)")
     _common.add_number(mixture, "--mass-ratio", help="m1/m2, > 0")
@@ -33,20 +40,37 @@ def add_arguments(parser) -> None:
     _common.add_number(mixture, "--alpha", help="common restitution coefficient, in (0, 1]")
     mixture.add_argument("--dim", type=str, default=None, metavar="D", help="dimension: 3 spheres, 2 disks")
     run = parser.add_argument_group("runs")
-    _common.add_number(run, "--budget", default="120", metavar="SECONDS",
-                       help="total wall time of the timed runs, shared equally by the protocols (default 120)")
+    _common.add_number(
+        run,
+        "--budget",
+        default="120",
+        metavar="SECONDS",
+        help="total wall time of the timed runs, shared equally by the protocols (default 120)",
+    )
     run.add_argument("--particles", default="2000", metavar="N", help="particles per run (default 2000)")
     run.add_argument("--replicas", default="8", metavar="R", help="replicas per run length (default 8)")
-    run.add_argument("--start", default="10", metavar="C",
-                     help="shortest run, in collisions per particle (default 10); lengths double")
-    run.add_argument("--grow", default="length", choices=("length", "replicas"),
-                     help="what doubles: the run length (default) or the number of replicas at --start "
-                          "collisions per particle")
+    run.add_argument(
+        "--start",
+        default="10",
+        metavar="C",
+        help="shortest run, in collisions per particle (default 10); lengths double",
+    )
+    run.add_argument(
+        "--grow",
+        default="length",
+        choices=("length", "replicas"),
+        help="what doubles: the run length (default) or the number of replicas at --start collisions per particle",
+    )
     run.add_argument("--seed", default="0", metavar="S", help="root seed (default 0)")
-    run.add_argument("--workers", default="1", metavar="N",
-                     help="replicas run at once (default 1: wall times are single-core times)")
-    parser.add_argument("--out", default="out/convergence", metavar="DIR",
-                        help="folder for convergence.csv/.json/.png/.pdf (default out/convergence)")
+    run.add_argument(
+        "--workers", default="1", metavar="N", help="replicas run at once (default 1: wall times are single-core times)"
+    )
+    parser.add_argument(
+        "--out",
+        default="out/convergence",
+        metavar="DIR",
+        help="folder for convergence.csv/.json/.png/.pdf (default out/convergence)",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
@@ -56,13 +80,27 @@ def build_mixture(args):
 
     if args.point not in _POINTS:
         raise ParameterError("point", args.point, "one of: " + ", ".join(_POINTS))
-    overrides = {field: finite_float(flag, getattr(args, field)) if getattr(args, field) is not None else None
-                 for field, flag in (("x1", "x1"), ("mass_ratio", "mass-ratio"),
-                                     ("diameter_ratio", "diameter-ratio"), ("phi", "phi"), ("alpha", "alpha"))}
+    overrides = {
+        field: finite_float(flag, getattr(args, field)) if getattr(args, field) is not None else None
+        for field, flag in (
+            ("x1", "x1"),
+            ("mass_ratio", "mass-ratio"),
+            ("diameter_ratio", "diameter-ratio"),
+            ("phi", "phi"),
+            ("alpha", "alpha"),
+        )
+    }
     if args.dim is not None:
         overrides["dim"] = _common.dimension(args.dim)
-    names = {"mass_ratio": "mass-ratio", "m1": "mass-ratio", "diameter_ratio": "diameter-ratio",
-             "sigma1": "diameter-ratio", "alpha11": "alpha", "alpha22": "alpha", "alpha12": "alpha"}
+    names = {
+        "mass_ratio": "mass-ratio",
+        "m1": "mass-ratio",
+        "diameter_ratio": "diameter-ratio",
+        "sigma1": "diameter-ratio",
+        "alpha11": "alpha",
+        "alpha22": "alpha",
+        "alpha12": "alpha",
+    }
     try:
         return point_mixture(args.point, **overrides)
     except ParameterError as exc:
@@ -75,10 +113,13 @@ def _progress(quiet):
 
     def show(row):
         err = row["eta_err"]
-        sys.stderr.write(f"{_common.PROG}: {row['protocol']:9s} {row['collisions_per_particle']:8.0f} coll/particle "
-                         f"x {row['replicas']:4d} replicas "
-                         f"{row['wall_time_s']:8.2f} s  eta*={_common.fmt(row['eta'])} +- {_common.fmt(err)}\n")
+        sys.stderr.write(
+            f"{_common.PROG}: {row['protocol']:9s} {row['collisions_per_particle']:8.0f} coll/particle "
+            f"x {row['replicas']:4d} replicas "
+            f"{row['wall_time_s']:8.2f} s  eta*={_common.fmt(row['eta'])} +- {_common.fmt(err)}\n"
+        )
         sys.stderr.flush()
+
     return show
 
 
@@ -94,8 +135,10 @@ def summary_lines(analysis) -> list[str]:
             continue
         z = f", protocols differ by {ref['protocols_z']:+.1f} sigma" if "protocols_z" in ref else ""
         sig = "" if ref["deviation_significant"] else " (not significant)"
-        lines.append(f"{q}*: best ESMC {ref['value']:.5g} +- {ref['err']:.2g}{z}; GDH {ref['gdh']:.5g}; "
-                     f"|ESMC - GDH| = {ref['deviation']:.3g} ({ref['relative_deviation']:.1%}){sig}")
+        lines.append(
+            f"{q}*: best ESMC {ref['value']:.5g} +- {ref['err']:.2g}{z}; GDH {ref['gdh']:.5g}; "
+            f"|ESMC - GDH| = {ref['deviation']:.3g} ({ref['relative_deviation']:.1%}){sig}"
+        )
     for p, fits in analysis["protocols"].items():
         for q, f in fits.items():
             if f is None:
@@ -104,22 +147,32 @@ def summary_lines(analysis) -> list[str]:
             cons = f["consistent_from_collisions_per_particle"]
             cons = "none" if cons is None else f"{_common.fmt(cons)} coll/particle x {f['consistent_from_replicas']}"
             targets = ", ".join(f"{float(k):.0%}: {_seconds(v)}" for k, v in f["time_to_target_s"].items())
-            lines.append(f"{p} {q}*: err*sqrt(t) = {f['prefactor']:.3g} s^0.5 (log-log slope {slope}); "
-                         f"unbiased from the run of {cons} replicas on; error < |ESMC - GDH| from "
-                         f"{_seconds(f['crossing_time_s'])} (fit {_seconds(f['crossing_time_fit_s'])}); "
-                         f"time to error {targets}")
+            lines.append(
+                f"{p} {q}*: err*sqrt(t) = {f['prefactor']:.3g} s^0.5 (log-log slope {slope}); "
+                f"unbiased from the run of {cons} replicas on; error < |ESMC - GDH| from "
+                f"{_seconds(f['crossing_time_s'])} (fit {_seconds(f['crossing_time_fit_s'])}); "
+                f"time to error {targets}"
+            )
     for q, c in analysis["comparison"].items():
-        ratios = ", ".join(f"{float(k):.0%}: {'n/a' if v is None else format(v, '.3g')}"
-                           for k, v in c["target_time_ratio_steady_over_transient"].items())
-        lines.append(f"{q}*: time steady/transient for the same error: "
-                     f"fit {c['time_ratio_steady_over_transient']:.3g}, "
-                     f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}, measured at targets {ratios}")
+        ratios = ", ".join(
+            f"{float(k):.0%}: {'n/a' if v is None else format(v, '.3g')}"
+            for k, v in c["target_time_ratio_steady_over_transient"].items()
+        )
+        lines.append(
+            f"{q}*: time steady/transient for the same error: "
+            f"fit {c['time_ratio_steady_over_transient']:.3g}, "
+            f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}, measured at targets {ratios}"
+        )
     for q, c in analysis.get("comparison_legacy", {}).items():
-        ratios = ", ".join(f"{float(k):.0%}: {'n/a' if v is None else format(v, '.3g')}"
-                           for k, v in c["target_time_ratio_legacy_over_steady"].items())
-        lines.append(f"{q}*: time kinmix 0.1's estimator / the design for the same error: "
-                     f"fit {c['time_ratio_legacy_over_steady']:.3g}, "
-                     f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}, measured at targets {ratios}")
+        ratios = ", ".join(
+            f"{float(k):.0%}: {'n/a' if v is None else format(v, '.3g')}"
+            for k, v in c["target_time_ratio_legacy_over_steady"].items()
+        )
+        lines.append(
+            f"{q}*: time kinmix 0.1's estimator / the design for the same error: "
+            f"fit {c['time_ratio_legacy_over_steady']:.3g}, "
+            f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}, measured at targets {ratios}"
+        )
     return lines
 
 
@@ -134,46 +187,102 @@ def run(args) -> int:
     start = finite_float("start", args.start)
     if start <= 0:
         raise ParameterError("start", args.start, "> 0 collisions per particle")
-    settings = {"budget_s": budget, "particles": _common.integer("particles", args.particles),
-                "replicas": _common.integer("replicas", args.replicas), "start_collisions": start,
-                "seed": _common.integer("seed", args.seed), "workers": _common.integer("workers", args.workers),
-                "steady_shear_rates": None if conv.STEADY_SHEAR_RATES is None else list(conv.STEADY_SHEAR_RATES),
-                "legacy_shear_rates": list(conv.LEGACY_SHEAR_RATES),
-                "transient_shear_rate": conv.TRANSIENT_SHEAR_RATE, "point": args.point, "grow": args.grow}
+    settings = {
+        "budget_s": budget,
+        "particles": _common.integer("particles", args.particles),
+        "replicas": _common.integer("replicas", args.replicas),
+        "start_collisions": start,
+        "seed": _common.integer("seed", args.seed),
+        "workers": _common.integer("workers", args.workers),
+        "steady_shear_rates": None if conv.STEADY_SHEAR_RATES is None else list(conv.STEADY_SHEAR_RATES),
+        "legacy_shear_rates": list(conv.LEGACY_SHEAR_RATES),
+        "transient_shear_rate": conv.TRANSIENT_SHEAR_RATE,
+        "point": args.point,
+        "grow": args.grow,
+    }
     paths = conv.check_outputs(args.out, conv.OUTPUT_FILES, force=args.force)
-    rows = conv.convergence_study(mixture, budget, particles=settings["particles"], replicas=settings["replicas"],
-                                  start_collisions=start, seed=settings["seed"], workers=settings["workers"],
-                                  grow=args.grow, progress=_progress(args.quiet))
+    rows = conv.convergence_study(
+        mixture,
+        budget,
+        particles=settings["particles"],
+        replicas=settings["replicas"],
+        start_collisions=start,
+        seed=settings["seed"],
+        workers=settings["workers"],
+        grow=args.grow,
+        progress=_progress(args.quiet),
+    )
     analysis = conv.analyse(rows)
     title = mixture_line(mixture, "grundke-henderson" if mixture.dim == 3 else "jenkins-mancini", "gaussian")
     csv_path, json_path, png_path, _ = paths
     conv.write_table(csv_path, rows, force=args.force)
     analysis_cpu = conv.analyse(rows, clock="cpu_time_s")
-    conv.write_summary(json_path, mixture, rows, analysis, settings, force=args.force,
-                       extra={"analysis_cpu_time": analysis_cpu})
+    conv.write_summary(
+        json_path, mixture, rows, analysis, settings, force=args.force, extra={"analysis_cpu_time": analysis_cpu}
+    )
     conv.write_plot(png_path.with_suffix(""), rows, analysis, title=title.replace("mixture: ", ""), force=args.force)
     print(title)
-    print(_common.table(["protocol", "coll/particle", "replicas", "wall s", "cpu s", "eta*", "err", "eta_c*", "err",
-                         "|eta*-GDH|", "converged"],
-                        [[r["protocol"], r["collisions_per_particle"], r["replicas"], r["wall_time_s"], r["cpu_time_s"],
-                          r["eta"], r["eta_err"], r["eta_c"], r["eta_c_err"], r["abs_dev_eta"],
-                          "yes" if r["converged"] else "no"] for r in rows]))
+    print(
+        _common.table(
+            [
+                "protocol",
+                "coll/particle",
+                "replicas",
+                "wall s",
+                "cpu s",
+                "eta*",
+                "err",
+                "eta_c*",
+                "err",
+                "|eta*-GDH|",
+                "converged",
+            ],
+            [
+                [
+                    r["protocol"],
+                    r["collisions_per_particle"],
+                    r["replicas"],
+                    r["wall_time_s"],
+                    r["cpu_time_s"],
+                    r["eta"],
+                    r["eta_err"],
+                    r["eta_c"],
+                    r["eta_c_err"],
+                    r["abs_dev_eta"],
+                    "yes" if r["converged"] else "no",
+                ]
+                for r in rows
+            ],
+        )
+    )
     unconverged = [r for r in rows if not r["converged"]]
     if unconverged:
-        print(f"not converged: {len(unconverged)} of {len(rows)} runs (too short for a trustworthy error; "
-              "expected of the short ones, their reasons are in the JSON's runs)")
+        print(
+            f"not converged: {len(unconverged)} of {len(rows)} runs (too short for a trustworthy error; "
+            "expected of the short ones, their reasons are in the JSON's runs)"
+        )
     print(f"GDH: eta*={_common.fmt(rows[0]['gdh_eta'])} eta_c*={_common.fmt(rows[0]['gdh_eta_c'])}")
     for line in summary_lines(analysis):
         print(line)
     cpu = analysis_cpu["comparison"]
     if cpu:
-        print("on the CPU clock: " + "; ".join(
-            f"{q}* steady/transient fit {c['time_ratio_steady_over_transient']:.3g}, "
-            f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}" for q, c in cpu.items()))
+        print(
+            "on the CPU clock: "
+            + "; ".join(
+                f"{q}* steady/transient fit {c['time_ratio_steady_over_transient']:.3g}, "
+                f"longest runs {c['efficiency_ratio_steady_over_transient']:.3g}"
+                for q, c in cpu.items()
+            )
+        )
     cpu = analysis_cpu.get("comparison_legacy", {})
     if cpu:
-        print("on the CPU clock: " + "; ".join(
-            f"{q}* 0.1/design fit {c['time_ratio_legacy_over_steady']:.3g}, "
-            f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}" for q, c in cpu.items()))
+        print(
+            "on the CPU clock: "
+            + "; ".join(
+                f"{q}* 0.1/design fit {c['time_ratio_legacy_over_steady']:.3g}, "
+                f"longest runs {c['efficiency_ratio_legacy_over_steady']:.3g}"
+                for q, c in cpu.items()
+            )
+        )
     print("wrote " + ", ".join(str(p) for p in paths))
     return _common.EXIT_OK

@@ -18,9 +18,15 @@ def rows() -> list[dict]:
 
     out = []
     for row in registry.catalogue():
-        out.append({"kind": row["kind"], "name": row["name"], "dims": [int(d) for d in row["dims"]],
-                    "description": _common.one_line(row["description"]),
-                    "reference": _common.one_line(row["reference"])})
+        out.append(
+            {
+                "kind": row["kind"],
+                "name": row["name"],
+                "dims": [int(d) for d in row["dims"]],
+                "description": _common.one_line(row["description"]),
+                "reference": _common.one_line(row["reference"]),
+            }
+        )
     return out
 
 

@@ -16,8 +16,7 @@ FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("figure", choices=FIGURES, metavar="FIGURE",
-                        help="which figure: " + ", ".join(FIGURES))
+    parser.add_argument("figure", choices=FIGURES, metavar="FIGURE", help="which figure: " + ", ".join(FIGURES))
     run_command.add_run_options(parser)
 
 

@@ -37,17 +37,20 @@ def add_arguments(parser) -> None:
 
 def add_run_options(parser) -> None:
     """The options of ``kinmix run`` and ``kinmix reproduce``."""
-    parser.add_argument("--quick", action="store_true",
-                        help="apply the scene's [quick] overrides (a short run: about two minutes per figure "
-                             "on two cores)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="apply the scene's [quick] overrides (a short run: about two minutes per figure on two cores)",
+    )
     parser.add_argument("--out", metavar="DIR", help="output directory (default ./kinmix-out/<scene name>/)")
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
-    parser.add_argument("--workers", metavar="N",
-                        help="simulation processes on this machine (default: every CPU)")
-    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                        help="run the simulation tasks on this Dask scheduler's workers")
-    parser.add_argument("--theory-only", action="store_true",
-                        help="evaluate the theories only; no simulation even if the scene has one")
+    parser.add_argument("--workers", metavar="N", help="simulation processes on this machine (default: every CPU)")
+    parser.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="run the simulation tasks on this Dask scheduler's workers"
+    )
+    parser.add_argument(
+        "--theory-only", action="store_true", help="evaluate the theories only; no simulation even if the scene has one"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
 
 
@@ -77,6 +80,7 @@ def default_out(name: str) -> Path:
 def _stored(store) -> str:
     try:
         from ..sweep import count_stored
+
         tasks, points = count_stored(store)
         return f"{points} finished points ({tasks} tasks)"
     except Exception:  # noqa: BLE001 - only a message
@@ -85,8 +89,13 @@ def _stored(store) -> str:
 
 def _interrupted(store) -> int:
     where = f" are kept in {store}" if store is not None else ""
-    sys.stderr.write(_common.error_line(f"interrupted; {_stored(store) if store else 'finished points'}{where}; "
-                                        "run the same command again to continue") + "\n")
+    sys.stderr.write(
+        _common.error_line(
+            f"interrupted; {_stored(store) if store else 'finished points'}{where}; "
+            "run the same command again to continue"
+        )
+        + "\n"
+    )
     sys.stderr.flush()
     return _common.EXIT_INTERRUPTED
 
@@ -100,8 +109,14 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
         "kinmix_version": __version__,
         "command_line": " ".join(shlex.quote(a) for a in getattr(args, "_argv", None) or sys.argv),
         "command": args.command,
-        "options": {"quick": bool(args.quick), "out": str(paths["out"]), "force": bool(args.force),
-                    "workers": args.workers, "scheduler": args.scheduler, "theory_only": bool(args.theory_only)},
+        "options": {
+            "quick": bool(args.quick),
+            "out": str(paths["out"]),
+            "force": bool(args.force),
+            "workers": args.workers,
+            "scheduler": args.scheduler,
+            "theory_only": bool(args.theory_only),
+        },
         "quick": bool(args.quick),
         "scene": scene.as_dict(),
         "scene_document": scene.document,
@@ -115,14 +130,20 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
         "timings": {**result.timings, "wall_s": wall},
         "total_wall_time_s": wall,
         "total_collisions": sum(int(p.get("collisions") or 0) for p in result.points),
-        "platform": {"python": platform.python_version(), "numpy": numpy.__version__,
-                     "machine": platform.machine(), "system": platform.system(), "cpus": os.cpu_count()},
+        "platform": {
+            "python": platform.python_version(),
+            "numpy": numpy.__version__,
+            "machine": platform.machine(),
+            "system": platform.system(),
+            "cpus": os.cpu_count(),
+        },
         "files": {k: str(v) for k, v in paths.items() if k != "out"},
     }
 
 
 def _comparison(result):
     from ..study import comparison
+
     return comparison(result) if result.simulated else []
 
 
@@ -136,15 +157,15 @@ def _summary(result) -> str:
     if scene.plot["quantity"] == "eta_ratio_vs_astar2":
         axes = ["a0"]
     theories = [t for t in scene.theories if any(t in r["theories"] for r in rows)]
-    headers = (axes + [f"ESMC {rows[0]['quantity']}", "+-"] + [h for t in theories for h in (t, f"{t} dev%")]
-               + ["converged"])
+    headers = (
+        axes + [f"ESMC {rows[0]['quantity']}", "+-"] + [h for t in theories for h in (t, f"{t} dev%")] + ["converged"]
+    )
     body = []
     for r in rows:
         line = [r.get(a) if a != "alpha" else r["alpha"] for a in axes] + [r["esmc"], r["esmc_err"] or "-"]
         for t in theories:
             th = r["theories"].get(t)
-            line += ([th["value"], f"{100 * th['deviation']:+.1f}"] if th and th["deviation"] is not None
-                     else ["-", "-"])
+            line += [th["value"], f"{100 * th['deviation']:+.1f}"] if th and th["deviation"] is not None else ["-", "-"]
         line.append("yes" if r.get("converged") is not False else "NO")
         body.append(line)
     return _common.table(headers, body)
@@ -154,10 +175,18 @@ def _point_label(point) -> str:
     """A simulated point in a few words: its key, its role and its parameters."""
     p = point.get("parameters") or {}
     alphas = [p.get(a) for a in ("alpha11", "alpha22", "alpha12")]
-    alpha = (f"alpha={_common.fmt(alphas[0])}" if alphas.count(alphas[0]) == 3 else
-             " ".join(f"{a}={_common.fmt(v)}" for a, v in zip(("alpha11", "alpha22", "alpha12"), alphas)))
-    words = [f"x1={_common.fmt(p.get('x1'))}", f"m1/m2={_common.fmt(p.get('mass_ratio'))}",
-             f"sigma1/sigma2={_common.fmt(p.get('diameter_ratio'))}", f"phi={_common.fmt(p.get('phi'))}", alpha]
+    alpha = (
+        f"alpha={_common.fmt(alphas[0])}"
+        if alphas.count(alphas[0]) == 3
+        else " ".join(f"{a}={_common.fmt(v)}" for a, v in zip(("alpha11", "alpha22", "alpha12"), alphas))
+    )
+    words = [
+        f"x1={_common.fmt(p.get('x1'))}",
+        f"m1/m2={_common.fmt(p.get('mass_ratio'))}",
+        f"sigma1/sigma2={_common.fmt(p.get('diameter_ratio'))}",
+        f"phi={_common.fmt(p.get('phi'))}",
+        alpha,
+    ]
     if point.get("a0") is not None:
         words.append(f"a0*={_common.fmt(point['a0'])}")
     role = "" if point.get("role") == "grid" else f"{point.get('role')} run, "
@@ -197,17 +226,21 @@ def execute(scene, args) -> int:
         try:
             import matplotlib  # noqa: F401  (only whether it is there)
         except ImportError:
-            raise ParameterError("outputs", "png/pdf", "possible: install matplotlib (pip install 'kinmix[plot]'),"
-                                 " or set png = false and pdf = false in [outputs]") from None
+            raise ParameterError(
+                "outputs",
+                "png/pdf",
+                "possible: install matplotlib (pip install 'kinmix[plot]'),"
+                " or set png = false and pdf = false in [outputs]",
+            ) from None
 
     # SIGTERM stops between tasks; Ctrl-C raises KeyboardInterrupt, which the sweep handles
     stop = _common.StopFlag(signals=(signal.SIGTERM,))
     previous = stop.install() if simulate else {}
-    bar, update = (_common.progress_bar(args.quiet, total=0, unit="task", desc=scene.name) if simulate
-                   else (None, None))
+    bar, update = _common.progress_bar(args.quiet, total=0, unit="task", desc=scene.name) if simulate else (None, None)
     try:
-        result = study.run(scene, store, simulate=simulate, scheduler=scheduler, workers=workers,
-                           progress=update, should_stop=stop)
+        result = study.run(
+            scene, store, simulate=simulate, scheduler=scheduler, workers=workers, progress=update, should_stop=stop
+        )
     except (KeyboardInterrupt, Interrupted):
         if bar is not None:
             bar.close()
@@ -223,6 +256,7 @@ def execute(scene, args) -> int:
     figures = [k for k in ("png", "pdf") if k in kinds]
     if figures:
         from .. import figures as fig
+
         blobs.update(fig.render(result, figures))
     wall = time.perf_counter() - start
     if "json" in kinds:
@@ -235,10 +269,12 @@ def execute(scene, args) -> int:
             print(table)
         for kind in kinds:
             print(f"wrote {paths[kind]}")
-        print(f"{scene.name}: {'quick, ' if scene.quick else ''}{'theory only' if not result.simulated else ''}"
-              f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}"
-              f"{', ' + str(len(result.unconverged)) + ' NOT CONVERGED' if result.unconverged else ''}, "
-              f"{wall:.1f} s")
+        print(
+            f"{scene.name}: {'quick, ' if scene.quick else ''}{'theory only' if not result.simulated else ''}"
+            f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}"
+            f"{', ' + str(len(result.unconverged)) + ' NOT CONVERGED' if result.unconverged else ''}, "
+            f"{wall:.1f} s"
+        )
     if result.unconverged:  # the outputs are written; they mark these points (converged = false)
         _common.write_warnings(unconverged_lines(result, paths.get("json")))
         return _common.EXIT_UNCONVERGED

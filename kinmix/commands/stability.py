@@ -9,22 +9,34 @@ from . import _common
 from ._common import finite_float
 
 NAME = "stability"
-HELP = ("stability map of every theory over an extreme grid of mass ratio, diameter ratio, alpha, phi and x1 "
-        "(finite, unphysical, conditioning, iterations), plus short ESMC probes at the stiff corners")
+HELP = (
+    "stability map of every theory over an extreme grid of mass ratio, diameter ratio, alpha, phi and x1 "
+    "(finite, unphysical, conditioning, iterations), plus short ESMC probes at the stiff corners"
+)
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--points", default="10", metavar="N",
-                        help="points per axis (default 10: 10^5 mixtures per theory and dimension)")
-    parser.add_argument("--no-esmc", dest="esmc", action="store_false",
-                        help="skip the ESMC probes at the stiff corners")
-    parser.add_argument("--probe-particles", default="400", metavar="N",
-                        help="particles of each ESMC probe (default 400)")
-    parser.add_argument("--probe-collisions", default="20", metavar="C",
-                        help="collisions per particle of each ESMC probe (default 20)")
-    parser.add_argument("--out", default="out/stability", metavar="DIR",
-                        help="folder for stability.csv/.md, stability_d3/d2.png/.pdf, stability_esmc.csv "
-                             "(default out/stability)")
+    parser.add_argument(
+        "--points",
+        default="10",
+        metavar="N",
+        help="points per axis (default 10: 10^5 mixtures per theory and dimension)",
+    )
+    parser.add_argument(
+        "--no-esmc", dest="esmc", action="store_false", help="skip the ESMC probes at the stiff corners"
+    )
+    parser.add_argument(
+        "--probe-particles", default="400", metavar="N", help="particles of each ESMC probe (default 400)"
+    )
+    parser.add_argument(
+        "--probe-collisions", default="20", metavar="C", help="collisions per particle of each ESMC probe (default 20)"
+    )
+    parser.add_argument(
+        "--out",
+        default="out/stability",
+        metavar="DIR",
+        help="folder for stability.csv/.md, stability_d3/d2.png/.pdf, stability_esmc.csv (default out/stability)",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
 
 
@@ -50,9 +62,9 @@ def run(args) -> int:
     check_outputs(args.out, names, force=args.force)
     if args.esmc:
         sys.stderr.write(f"{_common.PROG}: theories over the grid, then {2 * len(st.PROBE_MASS_RATIOS)} ESMC probes\n")
-    result = st.stability_map(points, esmc=args.esmc,
-                              probe_kwargs={"particles": probe_particles,
-                                            "collisions_per_particle": probe_collisions})
+    result = st.stability_map(
+        points, esmc=args.esmc, probe_kwargs={"particles": probe_particles, "collisions_per_particle": probe_collisions}
+    )
     written = st.write_outputs(result, args.out, force=args.force)
     sys.stdout.write(st.markdown_summary(result))
     print("\nwrote " + ", ".join(str(p) for p in written))

@@ -12,8 +12,14 @@ HELP = "shear viscosity of one mixture from the kinetic theories (GDH, SM, Maxwe
 ALPHAS = ("alpha11", "alpha22", "alpha12")
 
 #: the mixture's parameter names as the command line spells them
-_CLI_FIELDS = {"mass_ratio": "mass-ratio", "m1": "mass-ratio", "m2": "mass-ratio",
-               "diameter_ratio": "diameter-ratio", "sigma1": "diameter-ratio", "sigma2": "diameter-ratio"}
+_CLI_FIELDS = {
+    "mass_ratio": "mass-ratio",
+    "m1": "mass-ratio",
+    "m2": "mass-ratio",
+    "diameter_ratio": "diameter-ratio",
+    "sigma1": "diameter-ratio",
+    "sigma2": "diameter-ratio",
+}
 
 
 def default_theories(dim: int) -> list[str]:
@@ -26,21 +32,33 @@ def add_arguments(parser) -> None:
     _common.add_number(mixture, "--x1", required=True, help="mole fraction of species 1, in (0, 1)")
     _common.add_number(mixture, "--mass-ratio", required=True, help="m1/m2, > 0")
     _common.add_number(mixture, "--diameter-ratio", required=True, help="sigma1/sigma2, > 0")
-    _common.add_number(mixture, "--phi", required=True,
-                       help="total solid volume fraction, in (0, 1) and below the pair correlation's limit")
+    _common.add_number(
+        mixture,
+        "--phi",
+        required=True,
+        help="total solid volume fraction, in (0, 1) and below the pair correlation's limit",
+    )
     _common.add_number(mixture, "--alpha", help="all three restitution coefficients, in (0, 1]")
     for name in ALPHAS:
         _common.add_number(mixture, f"--{name}", help=f"{name}, overrides --alpha")
     mixture.add_argument("--dim", type=str, default="3", metavar="D", help="dimension: 3 spheres (default), 2 disks")
 
     models = parser.add_argument_group("models (registered plugins, see 'kinmix plugins')")
-    models.add_argument("--theory", dest="theories", action="append", metavar="NAME",
-                        help="kinetic theory, repeatable (default: gdh sm maxwellian for d=3, gdh maxwellian for d=2)")
-    models.add_argument("--chi", metavar="NAME",
-                        help="pair correlation at contact "
-                             "(default: grundke-henderson for d=3, jenkins-mancini for d=2)")
-    models.add_argument("--thermostat", default="gaussian", metavar="NAME",
-                        help="driving of the homogeneous state (default: gaussian)")
+    models.add_argument(
+        "--theory",
+        dest="theories",
+        action="append",
+        metavar="NAME",
+        help="kinetic theory, repeatable (default: gdh sm maxwellian for d=3, gdh maxwellian for d=2)",
+    )
+    models.add_argument(
+        "--chi",
+        metavar="NAME",
+        help="pair correlation at contact (default: grundke-henderson for d=3, jenkins-mancini for d=2)",
+    )
+    models.add_argument(
+        "--thermostat", default="gaussian", metavar="NAME", help="driving of the homogeneous state (default: gaussian)"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
 
 
@@ -50,8 +68,10 @@ def restitution(args) -> dict:
     given = {name: finite_float(name, getattr(args, name)) for name in ALPHAS if getattr(args, name) is not None}
     missing = [name for name in ALPHAS if name not in given]
     if common is None and missing:
-        raise UsageError("alpha: not given; use --alpha, or all of --alpha11, --alpha22 and --alpha12 "
-                         "(missing: " + ", ".join(f"--{m}" for m in missing) + ")")
+        raise UsageError(
+            "alpha: not given; use --alpha, or all of --alpha11, --alpha22 and --alpha12 "
+            "(missing: " + ", ".join(f"--{m}" for m in missing) + ")"
+        )
     return {name: given.get(name, common) for name in ALPHAS}
 
 
@@ -60,9 +80,15 @@ def build_mixture(args):
     from ..mixture import Mixture
 
     dim = _common.dimension(args.dim)
-    numbers = {field: finite_float(_common.field_name(flag), getattr(args, field))
-               for field, flag in (("x1", "--x1"), ("mass_ratio", "--mass-ratio"),
-                                   ("diameter_ratio", "--diameter-ratio"), ("phi", "--phi"))}
+    numbers = {
+        field: finite_float(_common.field_name(flag), getattr(args, field))
+        for field, flag in (
+            ("x1", "--x1"),
+            ("mass_ratio", "--mass-ratio"),
+            ("diameter_ratio", "--diameter-ratio"),
+            ("phi", "--phi"),
+        )
+    }
     alphas = restitution(args)
     individual = {name for name in ALPHAS if getattr(args, name) is not None}
     try:
@@ -101,9 +127,11 @@ def compute(args):
 def mixture_line(mixture, chi: str, thermostat: str) -> str:
     m = mixture.as_dict()
     f = _common.fmt
-    return (f"mixture: d={m['dim']} x1={f(m['x1'])} m1/m2={f(m['mass_ratio'])} "
-            f"sigma1/sigma2={f(m['diameter_ratio'])} phi={f(m['phi'])} alpha11={f(m['alpha11'])} "
-            f"alpha22={f(m['alpha22'])} alpha12={f(m['alpha12'])} chi={chi} thermostat={thermostat}")
+    return (
+        f"mixture: d={m['dim']} x1={f(m['x1'])} m1/m2={f(m['mass_ratio'])} "
+        f"sigma1/sigma2={f(m['diameter_ratio'])} phi={f(m['phi'])} alpha11={f(m['alpha11'])} "
+        f"alpha22={f(m['alpha22'])} alpha12={f(m['alpha12'])} chi={chi} thermostat={thermostat}"
+    )
 
 
 def run(args) -> int:
@@ -112,7 +140,10 @@ def run(args) -> int:
         _common.emit_json({"mixture": mixture.as_dict(), "thermostat": thermostat, "chi": chi, "results": rows})
         return _common.EXIT_OK
     print(mixture_line(mixture, chi, thermostat))
-    print(_common.table(["theory", "eta*", "eta_k*", "eta_c*", "T1/T2", "zeta*"],
-                        [[r["theory"], r["eta"], r["eta_k"], r["eta_c"], r["temperature_ratio"], r["zeta"]]
-                         for r in rows]))
+    print(
+        _common.table(
+            ["theory", "eta*", "eta_k*", "eta_c*", "T1/T2", "zeta*"],
+            [[r["theory"], r["eta"], r["eta_k"], r["eta_c"], r["temperature_ratio"], r["zeta"]] for r in rows],
+        )
+    )
     return _common.EXIT_OK

@@ -36,8 +36,7 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
             arrays[f"r{k}_{name}"] = getattr(rep.state, name)
         arrays[f"r{k}_samples"] = rep.sample_table()
         arrays[f"r{k}_counters"] = np.array([rep.accepted, rep.steps], dtype=np.float64)
-    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas),
-                columns=list(COLUMNS))
+    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(COLUMNS))
     arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
@@ -88,7 +87,19 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
             samples = [row.copy() for row in table]
             cand = float(table[:, COLUMNS.index("candidates")].sum()) if len(table) else 0.0
             exceed = float(table[:, COLUMNS.index("exceedances")].sum()) if len(table) else 0.0
-            out.append(Replica(params=rep.params, state=state, shear_rate=rep.shear_rate, weights=rep.weights,
-                               astar=rep.astar, index=rep.index, accepted=float(accepted), steps=int(steps),
-                               samples=samples, candidates=cand, exceedances=exceed))
+            out.append(
+                Replica(
+                    params=rep.params,
+                    state=state,
+                    shear_rate=rep.shear_rate,
+                    weights=rep.weights,
+                    astar=rep.astar,
+                    index=rep.index,
+                    accepted=float(accepted),
+                    steps=int(steps),
+                    samples=samples,
+                    candidates=cand,
+                    exceedances=exceed,
+                )
+            )
     return out

@@ -21,10 +21,15 @@ TARGET_QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
 
 def _int_at_least(minimum, allowed=None, maximum=None):
     def check(instance, attribute, value):
-        if (isinstance(value, bool) or not isinstance(value, int) or value < minimum
-                or (maximum is not None and value > maximum)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int)
+            or value < minimum
+            or (maximum is not None and value > maximum)
+        ):
             default = f"an integer in [{minimum}, {maximum}]" if maximum is not None else f"an integer >= {minimum}"
             raise ParameterError(attribute.name, value, allowed or default)
+
     return check
 
 
@@ -115,8 +120,9 @@ class RunConfig:
         Replicas run concurrently (threads; results do not depend on it).
     """
 
-    particles: int = attrs.field(default=L.DEFAULT_PARTICLES,
-                                 validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES))
+    particles: int = attrs.field(
+        default=L.DEFAULT_PARTICLES, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES)
+    )
     replicas: int = attrs.field(default=L.DEFAULT_REPLICAS, validator=_int_at_least(1, maximum=MAX_REPLICAS))
     seed: int = attrs.field(default=L.DEFAULT_SEED, validator=_int_at_least(0, "an integer >= 0"))
     protocol: str = attrs.field(default=L.DEFAULT_PROTOCOL, validator=_protocol)
@@ -152,8 +158,12 @@ class RunConfig:
             if self.target_error is None:
                 raise ParameterError("max_time", self.max_time, "only with target_error")
         if self.collisions_per_particle is None:
-            put("collisions_per_particle", L.MAX_TARGET_COLLISIONS_PER_PARTICLE if self.target_error is not None
-                else L.DEFAULT_COLLISIONS_PER_PARTICLE)
+            put(
+                "collisions_per_particle",
+                L.MAX_TARGET_COLLISIONS_PER_PARTICLE
+                if self.target_error is not None
+                else L.DEFAULT_COLLISIONS_PER_PARTICLE,
+            )
         _finite_positive(self, attrs.fields(RunConfig).collisions_per_particle, self.collisions_per_particle)
         if self.shear_rates is None and self.protocol == "transient":
             put("shear_rates", (L.DEFAULT_TRANSIENT_SHEAR_RATE,))
@@ -166,17 +176,24 @@ class RunConfig:
         if self.lengths is not None:
             ok = len(self.lengths) == n_rates and all(
                 not isinstance(f, bool) and isinstance(f, (int, float)) and math.isfinite(f) and f > 0
-                for f in self.lengths)
+                for f in self.lengths
+            )
             if not ok or abs(sum(self.lengths) / len(self.lengths) - 1.0) > 1e-9:
-                raise ParameterError("lengths", list(self.lengths),
-                                     f"{n_rates} relative run lengths > 0 with mean 1 (one per shear rate)")
+                raise ParameterError(
+                    "lengths",
+                    list(self.lengths),
+                    f"{n_rates} relative run lengths > 0 with mean 1 (one per shear rate)",
+                )
             put("lengths", tuple(float(f) for f in self.lengths))
         if self.fit_degree is not None:
             d = self.fit_degree
             distinct = len(set(self.shear_rates)) if self.shear_rates is not None else n_rates
             if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= max(1, distinct - 1):
-                raise ParameterError("fit_degree", d, f"an integer in [1, {max(1, distinct - 1)}] "
-                                                      f"(below the number of distinct shear rates)")
+                raise ParameterError(
+                    "fit_degree",
+                    d,
+                    f"an integer in [1, {max(1, distinct - 1)}] (below the number of distinct shear rates)",
+                )
         elif self.shear_rates is not None:
             put("fit_degree", 1)
         w = self.warmup
@@ -212,17 +229,22 @@ class RunConfig:
         need = self.memory_bytes(dim)
         have = available_memory_bytes()
         if have is not None and need > MEMORY_FRACTION * have:
-            raise ParameterError("particles", self.particles,
-                                 f"a run that fits in memory: {self.n_shear_rates} shear rate(s) x "
-                                 f"{self.replicas} replicas x {self.particles} particles need about "
-                                 f"{need / 1e9:.1f} GB, {have / 1e9:.1f} GB are available")
+            raise ParameterError(
+                "particles",
+                self.particles,
+                f"a run that fits in memory: {self.n_shear_rates} shear rate(s) x "
+                f"{self.replicas} replicas x {self.particles} particles need about "
+                f"{need / 1e9:.1f} GB, {have / 1e9:.1f} GB are available",
+            )
 
     def species_counts(self, x1: float) -> tuple[int, int]:
         """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach 100."""
         n1 = int(round(x1 * self.particles))
         n2 = self.particles - n1
         if min(n1, n2) < MIN_PER_SPECIES:
-            raise ParameterError("particles", self.particles,
-                                 f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1} "
-                                 f"(got N1={n1}, N2={n2})")
+            raise ParameterError(
+                "particles",
+                self.particles,
+                f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1} (got N1={n1}, N2={n2})",
+            )
         return n1, n2

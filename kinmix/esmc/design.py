@@ -91,7 +91,13 @@ def design(eta_k: float, weissenberg=L.DEFAULT_WEISSENBERG) -> ShearRateDesign:
     """The steady design for a mixture whose kinetic viscosity is about ``eta_k`` (reduced)."""
     if not (math.isfinite(eta_k) and eta_k > 0):
         raise ValueError(f"eta_k estimate {eta_k!r}: a finite number > 0")
-    rates = tuple(round(min(float(w) / eta_k, MAX_DESIGN_SHEAR_RATE * float(w) / max(weissenberg)), 6)
-                  for w in weissenberg)
-    return ShearRateDesign(shear_rates=rates, lengths=optimal_lengths(rates), degree=len(rates) - 1,
-                           weissenberg=tuple(float(w) for w in weissenberg), eta_k=float(eta_k))
+    rates = tuple(
+        round(min(float(w) / eta_k, MAX_DESIGN_SHEAR_RATE * float(w) / max(weissenberg)), 6) for w in weissenberg
+    )
+    return ShearRateDesign(
+        shear_rates=rates,
+        lengths=optimal_lengths(rates),
+        degree=len(rates) - 1,
+        weissenberg=tuple(float(w) for w in weissenberg),
+        eta_k=float(eta_k),
+    )

@@ -105,6 +105,7 @@ def student_factor(dof: float) -> float:
     if not math.isfinite(dof):
         return 1.0
     from scipy.stats import t
+
     return float(t.ppf(0.5 + ONE_SIGMA / 2, max(dof, 1.0)))
 
 
@@ -113,7 +114,7 @@ class SteadyRate:
     """The analysis of one steady shear rate: estimates, warm-ups, warnings."""
 
     estimates: dict
-    warmup: tuple          # collisions per particle discarded, per replica
+    warmup: tuple  # collisions per particle discarded, per replica
     warnings: tuple
 
 
@@ -140,7 +141,7 @@ def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
     # the relaxation from the initial state decays like the slowest correlation:
     # discard at least WARMUP_G statistical inefficiencies of it (measured on the
     # second half of the run)
-    g_slow = max([statistical_inefficiency([y[n // 2:] for y in ys]) for ys in series.values()], default=1.0)
+    g_slow = max([statistical_inefficiency([y[n // 2 :] for y in ys]) for ys in series.values()], default=1.0)
     t0 = max(start, int(math.ceil(WARMUP_G * g_slow)))
     for ys in series.values():
         t0 = max(t0, detect_equilibration(np.mean(ys, axis=0), min(t0, n // 2)))
@@ -155,7 +156,7 @@ def _combine(values, series) -> tuple[Estimate, float, list]:
     v = np.asarray(values, dtype=float)
     w = n / n.sum()
     value = float(np.sum(w * v))
-    var_w = float(np.sum(w ** 2 * np.asarray(errs) ** 2))
+    var_w = float(np.sum(w**2 * np.asarray(errs) ** 2))
     dof_w = float(n.sum() / (2 * m + 1))
     var, dof = var_w, dof_w
     if len(v) >= 2:
@@ -187,7 +188,7 @@ def _time_average(obs: dict, w: np.ndarray, q: str) -> tuple[float, np.ndarray]:
 
 def _halves(series: list, value: float):
     """``((mean, err), (mean, err))`` of the first and second halves of the production."""
-    halves = [(r[:len(r) // 2], r[len(r) // 2:]) for r in series]
+    halves = [(r[: len(r) // 2], r[len(r) // 2 :]) for r in series]
     if min(len(h[0]) for h in halves) < 2:
         return None
     out = []
@@ -196,7 +197,7 @@ def _halves(series: list, value: float):
         n = np.array([len(p) for p in parts], dtype=float)
         g = statistical_inefficiency(parts)
         mean = value + float(np.sum(n * [np.mean(p) for p in parts]) / n.sum())
-        err = math.sqrt(float(np.sum(n ** 2 * np.array([mean_error(p, g) for p in parts]) ** 2))) / n.sum()
+        err = math.sqrt(float(np.sum(n**2 * np.array([mean_error(p, g) for p in parts]) ** 2))) / n.sum()
         out.append((mean, err))
     return tuple(out)
 
@@ -212,8 +213,10 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
     lengths = [len(w) for w in weights]
     warnings = []
     if min(lengths) < MIN_PRODUCTION_SAMPLES:
-        warnings.append(f"production too short{label}: {min(lengths)} samples after the warm-up in a replica, "
-                        f"need >= {MIN_PRODUCTION_SAMPLES} (run longer)")
+        warnings.append(
+            f"production too short{label}: {min(lengths)} samples after the warm-up in a replica, "
+            f"need >= {MIN_PRODUCTION_SAMPLES} (run longer)"
+        )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
     for q in QUANTITIES:
@@ -238,14 +241,19 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         if len(values) >= 2 and all(e > 0 for e in errs):
             chi2 = float(np.sum(((np.asarray(values) - est.value) / np.asarray(errs)) ** 2))
             from scipy.stats import chi2 as chi2_dist
+
             if chi2_dist.sf(chi2, len(values) - 1) < REPLICA_P:
                 disagree.append(f"{q} (chi2 = {chi2:.1f} for {len(values) - 1} dof)")
     if short:
-        warnings.append(f"too few independent samples for a trustworthy error{label}: {', '.join(short)}; "
-                        f"need >= {MIN_LENGTH_OVER_G:g} g (run longer or add replicas)")
+        warnings.append(
+            f"too few independent samples for a trustworthy error{label}: {', '.join(short)}; "
+            f"need >= {MIN_LENGTH_OVER_G:g} g (run longer or add replicas)"
+        )
     if drift:
-        warnings.append(f"drift{label}: the two halves of the production differ by > {DRIFT_Z:g} errors in "
-                        f"{', '.join(drift)} (run longer)")
+        warnings.append(
+            f"drift{label}: the two halves of the production differ by > {DRIFT_Z:g} errors in "
+            f"{', '.join(drift)} (run longer)"
+        )
     if disagree:
         warnings.append(f"replicas disagree beyond their errors{label}: {', '.join(disagree)}")
     return SteadyRate(estimates=estimates, warmup=warmup, warnings=tuple(warnings))
@@ -293,6 +301,7 @@ def extrapolate(shear_rates, estimates: list, degree: int = 1) -> tuple[Estimate
     if known and dof >= 1:
         chi2 = float(np.sum(w * (y - A @ beta) ** 2))
         from scipy.stats import chi2 as chi2_dist
+
         if chi2_dist.sf(chi2, dof) < REPLICA_P:
             shape = "linear" if degree == 1 else f"a polynomial of degree {degree}"
             warning = f"not {shape} in a*^2 (chi2 = {chi2:.1f} for {dof} dof)"

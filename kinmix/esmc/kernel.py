@@ -117,16 +117,46 @@ from numba.extending import intrinsic
 from .rng import seed_states, xo_double
 
 __all__ = [
-    "ACC_SIZE", "ACC_TIME", "ACC_STEPS", "ACC_PK", "ACC_PC", "ACC_TS", "ACC_ZETA",
-    "ACC_ASTAR", "ACC_ACCEPTED", "ACC_CANDIDATES", "ACC_EXCEEDANCES", "ACC_LOSS",
-    "ACC_INT_T", "ACC_FOLDS",
-    "STATUS_OK", "STATUS_BAD_ENERGY", "STATUS_BAD_TARGET", "STATUS_BAD_FRAME",
-    "STATUS_BAD_CANDIDATES", "STATUS_NAMES", "EXACT_EVERY",
-    "SAMPLE_COLUMNS", "SAMPLES_DONE", "SAMPLES_FULL", "SAMPLES_STEP_FAILED",
-    "SAMPLES_NON_FINITE", "SAMPLES_EXCEEDED",
-    "sphere_area", "hemisphere_flux", "sincos2pi", "BLOCK",
-    "new_accumulators", "run_steps", "run_samples", "physical_velocities", "exact_moments",
-    "physical_moments", "fold", "init_state", "ReplicaState",
+    "ACC_SIZE",
+    "ACC_TIME",
+    "ACC_STEPS",
+    "ACC_PK",
+    "ACC_PC",
+    "ACC_TS",
+    "ACC_ZETA",
+    "ACC_ASTAR",
+    "ACC_ACCEPTED",
+    "ACC_CANDIDATES",
+    "ACC_EXCEEDANCES",
+    "ACC_LOSS",
+    "ACC_INT_T",
+    "ACC_FOLDS",
+    "STATUS_OK",
+    "STATUS_BAD_ENERGY",
+    "STATUS_BAD_TARGET",
+    "STATUS_BAD_FRAME",
+    "STATUS_BAD_CANDIDATES",
+    "STATUS_NAMES",
+    "EXACT_EVERY",
+    "SAMPLE_COLUMNS",
+    "SAMPLES_DONE",
+    "SAMPLES_FULL",
+    "SAMPLES_STEP_FAILED",
+    "SAMPLES_NON_FINITE",
+    "SAMPLES_EXCEEDED",
+    "sphere_area",
+    "hemisphere_flux",
+    "sincos2pi",
+    "BLOCK",
+    "new_accumulators",
+    "run_steps",
+    "run_samples",
+    "physical_velocities",
+    "exact_moments",
+    "physical_moments",
+    "fold",
+    "init_state",
+    "ReplicaState",
 ]
 
 # ---------------------------------------------------------------------------
@@ -134,27 +164,27 @@ __all__ = [
 # tensors are stored row-major as 3x3 (9 slots); for d = 2 only [xx, xy, yx, yy]
 # (slots +0, +1, +3, +4) are non-zero. Pair slots are ordered (0,0),(0,1),(1,0),(1,1).
 # ---------------------------------------------------------------------------
-ACC_TIME = 0          #: sum of dt
-ACC_STEPS = 1         #: number of completed steps
-ACC_PK = 2            #: 9 slots: sum dt * <sum_all m V V^T>_step / (N <T>_step)
-ACC_PC = 11           #: 9 slots: sum over accepted collisions J sigma s s^T / (N T_c);
+ACC_TIME = 0  #: sum of dt
+ACC_STEPS = 1  #: number of completed steps
+ACC_PK = 2  #: 9 slots: sum dt * <sum_all m V V^T>_step / (N <T>_step)
+ACC_PC = 11  #: 9 slots: sum over accepted collisions J sigma s s^T / (N T_c);
 #                        time average P^c/(nT) = acc[ACC_PC:+9] / acc[ACC_TIME]
-ACC_TS = 20           #: 2 slots: sum dt * <T_s>_step / <T>_step
-ACC_ZETA = 22         #: sum loss / ((d/2) N T_c nu(T_c)); time average zeta* = this / time
-ACC_ASTAR = 23        #: sum dt * a / nu(T_c)
-ACC_ACCEPTED = 24     #: 4 slots: accepted collisions per ordered pair
-ACC_CANDIDATES = 28   #: 4 slots: candidates per ordered pair
+ACC_TS = 20  #: 2 slots: sum dt * <T_s>_step / <T>_step
+ACC_ZETA = 22  #: sum loss / ((d/2) N T_c nu(T_c)); time average zeta* = this / time
+ACC_ASTAR = 23  #: sum dt * a / nu(T_c)
+ACC_ACCEPTED = 24  #: 4 slots: accepted collisions per ordered pair
+ACC_CANDIDATES = 28  #: 4 slots: candidates per ordered pair
 ACC_EXCEEDANCES = 32  #: 4 slots: majorant exceedances per ordered pair
-ACC_LOSS = 36         #: sum of the raw inelastic energy loss (simulation units)
-ACC_INT_T = 37        #: sum dt * <T>_step
-ACC_FOLDS = 38        #: number of frame folds
+ACC_LOSS = 36  #: sum of the raw inelastic energy loss (simulation units)
+ACC_INT_T = 37  #: sum dt * <T>_step
+ACC_FOLDS = 38  #: number of frame folds
 ACC_SIZE = 39
 
 # status codes returned by run_steps (with the index of the failing step)
-STATUS_OK = 0              #: all steps done
-STATUS_BAD_ENERGY = 1      #: kinetic energy non-finite or <= 0 (start of step or after collisions)
-STATUS_BAD_TARGET = 2      #: thermostat target energy non-finite or <= 0
-STATUS_BAD_FRAME = 3       #: frame scalar c or b non-finite (or c <= 0) after the thermostat
+STATUS_OK = 0  #: all steps done
+STATUS_BAD_ENERGY = 1  #: kinetic energy non-finite or <= 0 (start of step or after collisions)
+STATUS_BAD_TARGET = 2  #: thermostat target energy non-finite or <= 0
+STATUS_BAD_FRAME = 3  #: frame scalar c or b non-finite (or c <= 0) after the thermostat
 STATUS_BAD_CANDIDATES = 4  #: candidate count non-finite or absurdly large (>= 1e15)
 STATUS_NAMES = {
     STATUS_OK: "ok",
@@ -165,17 +195,34 @@ STATUS_NAMES = {
 }
 
 #: the columns of one sample row written by run_samples (time averages over the sample)
-SAMPLE_COLUMNS = ("cpp", "duration", "T", "astar", "pk_xx", "pk_yy", "pk_zz", "pk_xy",
-                  "pc_xx", "pc_yy", "pc_zz", "pc_xy", "t1", "t2", "zeta", "accepted",
-                  "candidates", "exceedances")
+SAMPLE_COLUMNS = (
+    "cpp",
+    "duration",
+    "T",
+    "astar",
+    "pk_xx",
+    "pk_yy",
+    "pk_zz",
+    "pk_xy",
+    "pc_xx",
+    "pc_yy",
+    "pc_zz",
+    "pc_xy",
+    "t1",
+    "t2",
+    "zeta",
+    "accepted",
+    "candidates",
+    "exceedances",
+)
 _NCOL = len(SAMPLE_COLUMNS)
 
 # why run_samples returned
-SAMPLES_DONE = 0         #: the target collisions per particle were reached
-SAMPLES_FULL = 1         #: the row buffer is full (call again to go on)
+SAMPLES_DONE = 0  #: the target collisions per particle were reached
+SAMPLES_FULL = 1  #: the row buffer is full (call again to go on)
 SAMPLES_STEP_FAILED = 2  #: a time step failed: see the run_steps status and step
-SAMPLES_NON_FINITE = 3   #: the next row (written, not counted) has a non-finite entry
-SAMPLES_EXCEEDED = 4     #: the majorant exceedance limit was passed (the row counted)
+SAMPLES_NON_FINITE = 3  #: the next row (written, not counted) has a non-finite entry
+SAMPLES_EXCEEDED = 4  #: the majorant exceedance limit was passed (the row counted)
 
 EXACT_EVERY = 1 << 20  #: exact moment recomputation period (accepted collisions, per call)
 _MAX_CAND = 1e15
@@ -183,8 +230,7 @@ BLOCK = 64  #: candidates whose pairs are drawn (and prefetched) together
 
 
 # opaque pointers from LLVM 15 on: the intrinsic is mangled on the pointer type
-_PREFETCH_NAME = ("llvm.prefetch.p0" if llvm_binding.llvm_version_info >= (15,)
-                  else "llvm.prefetch.p0i8")
+_PREFETCH_NAME = "llvm.prefetch.p0" if llvm_binding.llvm_version_info >= (15,) else "llvm.prefetch.p0i8"
 
 
 @intrinsic
@@ -194,8 +240,9 @@ def prefetch(typingctx, arr, i, j):
     A non-blocking ``prefetcht0`` (``llvm.prefetch``, read, high locality); no bounds
     check, no effect on program state. For 2-D arrays with integer indices only.
     """
-    if not (isinstance(arr, types.Array) and arr.ndim == 2
-            and isinstance(i, types.Integer) and isinstance(j, types.Integer)):
+    if not (
+        isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(i, types.Integer) and isinstance(j, types.Integer)
+    ):
         return None
     sig = types.void(arr, i, j)
 
@@ -204,14 +251,12 @@ def prefetch(typingctx, arr, i, j):
         ary = context.make_array(aryty)(context, builder, args[0])
         ii = context.cast(builder, args[1], ity, types.intp)
         jj = context.cast(builder, args[2], jty, types.intp)
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [ii, jj],
-                                       wraparound=False)
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [ii, jj], wraparound=False)
         i8p = ir.IntType(8).as_pointer()
         i32 = ir.IntType(32)
         fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
         fn = cgutils.get_or_insert_function(builder.module, fnty, _PREFETCH_NAME)
-        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0),
-                          ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
         return context.get_dummy_value()
 
     return sig, codegen
@@ -220,10 +265,8 @@ def prefetch(typingctx, arr, i, j):
 _PI_2 = math.pi / 2
 # Taylor coefficients of sin and cos; on |theta| <= pi/4 the first omitted terms are
 # below 1e-18 relative, so the result is correct to a few ulp.
-_S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = [
-    (-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9)]
-_C2, _C4, _C6, _C8, _C10, _C12, _C14, _C16 = [
-    (-1) ** k / math.factorial(2 * k) for k in range(1, 9)]
+_S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = [(-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9)]
+_C2, _C4, _C6, _C8, _C10, _C12, _C14, _C16 = [(-1) ** k / math.factorial(2 * k) for k in range(1, 9)]
 
 
 @njit(inline="always")
@@ -238,10 +281,8 @@ def sincos2pi(u):
     q = math.floor(x + 0.5)
     th = (x - q) * _PI_2
     z = th * th
-    sp = th + th * z * (_S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * (
-        _S11 + z * (_S13 + z * (_S15 + z * _S17)))))))
-    cp = 1.0 + z * (_C2 + z * (_C4 + z * (_C6 + z * (_C8 + z * (
-        _C10 + z * (_C12 + z * (_C14 + z * _C16)))))))
+    sp = th + th * z * (_S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * (_S11 + z * (_S13 + z * (_S15 + z * _S17)))))))
+    cp = 1.0 + z * (_C2 + z * (_C4 + z * (_C6 + z * (_C8 + z * (_C10 + z * (_C12 + z * (_C14 + z * _C16)))))))
     qi = int(q) & 3
     # quadrants: (cos, sin) = (cp, sp), (-sp, cp), (-cp, -sp), (sp, -cp)
     swap = (qi & 1) == 1
@@ -396,9 +437,39 @@ def _fold_into(v, frame, masses, n0, recenter):
 
 
 @njit(nogil=True, cache=True)
-def _collide_pair(v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, wbuf, sbuf, dbuf, tbuf,
-                  seen, i, j, start_i, n_i, start_j, n_j, ncand, wmax, u_ij, a, sig,
-                  m_i, m_j, alpha, bd, shear):
+def _collide_pair(
+    v,
+    c,
+    b,
+    moments,
+    kappa,
+    rng,
+    pc,
+    kbuf,
+    lbuf,
+    ubuf,
+    wbuf,
+    sbuf,
+    dbuf,
+    tbuf,
+    seen,
+    i,
+    j,
+    start_i,
+    n_i,
+    start_j,
+    n_j,
+    ncand,
+    wmax,
+    u_ij,
+    a,
+    sig,
+    m_i,
+    m_j,
+    alpha,
+    bd,
+    shear,
+):
     """Process ``ncand`` candidates of ordered pair (i, j) (step 3 of the docstring).
 
     Candidates come in blocks of ``BLOCK``: for each candidate of the block, its pair
@@ -838,8 +909,29 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1):
 
 
 @njit(nogil=True, cache=True)
-def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
-               alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc, seen):
+def _run_steps(
+    v,
+    frame,
+    moments,
+    kappa,
+    remainder,
+    rng,
+    masses,
+    sigma,
+    n_dens,
+    chi,
+    alpha,
+    a,
+    dt,
+    nsteps,
+    w_loss,
+    w_heat,
+    nu_coef,
+    n0,
+    n1,
+    acc,
+    seen,
+):
     d = v.shape[1]
     n = n0 + n1
     if d == 3:
@@ -918,9 +1010,38 @@ def _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, 
             ncand = int(math.floor(x))
             remainder[i, j] = x - ncand
             nacc, nexc, ploss = _collide_pair(
-                v, c, b, moments, kappa, rng, pc, kbuf, lbuf, ubuf, wbuf, sbuf, dbuf, tbuf, seen,
-                i, j, st_arr[i], n_i,
-                st_arr[j], n_j, ncand, wmax, u_ij, a, sig, m_i, m_j, alpha[i, j], bd, shear)
+                v,
+                c,
+                b,
+                moments,
+                kappa,
+                rng,
+                pc,
+                kbuf,
+                lbuf,
+                ubuf,
+                wbuf,
+                sbuf,
+                dbuf,
+                tbuf,
+                seen,
+                i,
+                j,
+                st_arr[i],
+                n_i,
+                st_arr[j],
+                n_j,
+                ncand,
+                wmax,
+                u_ij,
+                a,
+                sig,
+                m_i,
+                m_j,
+                alpha[i, j],
+                bd,
+                shear,
+            )
             loss += ploss
             acc[ACC_ACCEPTED + pair] += nacc
             acc[ACC_CANDIDATES + pair] += ncand
@@ -985,10 +1106,34 @@ def _temperatures_into(moments, c, b, n0, n1, P, ts):
 
 
 @njit(nogil=True, cache=True)
-def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
-                 alpha, a, w_loss, w_heat, nu_coef, n0, n1, rate_coef, speed_coef,
-                 time_step, sample_every, target_cpp, counters, min_exceed, max_exceed_frac,
-                 rows):
+def _run_samples(
+    v,
+    frame,
+    moments,
+    kappa,
+    remainder,
+    rng,
+    masses,
+    sigma,
+    n_dens,
+    chi,
+    alpha,
+    a,
+    w_loss,
+    w_heat,
+    nu_coef,
+    n0,
+    n1,
+    rate_coef,
+    speed_coef,
+    time_step,
+    sample_every,
+    target_cpp,
+    counters,
+    min_exceed,
+    max_exceed_frac,
+    rows,
+):
     n = n0 + n1
     x0 = n0 / n
     x1 = n1 / n
@@ -1029,21 +1174,38 @@ def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens
             break
         nsteps = max(1, int(math.ceil(ratio)))
         acc[:] = 0.0
-        status, fail_step = _run_steps(v, frame, moments, kappa, remainder, rng, masses,
-                                       sigma, n_dens, chi, alpha, a, dt, nsteps, w_loss,
-                                       w_heat, nu_coef, n0, n1, acc, seen)
+        status, fail_step = _run_steps(
+            v,
+            frame,
+            moments,
+            kappa,
+            remainder,
+            rng,
+            masses,
+            sigma,
+            n_dens,
+            chi,
+            alpha,
+            a,
+            dt,
+            nsteps,
+            w_loss,
+            w_heat,
+            nu_coef,
+            n0,
+            n1,
+            acc,
+            seen,
+        )
         if status != STATUS_OK:
             reason = SAMPLES_STEP_FAILED
             break
         steps += nsteps
         # the sample's row
         time = acc[ACC_TIME]
-        nacc = acc[ACC_ACCEPTED] + acc[ACC_ACCEPTED + 1] + acc[ACC_ACCEPTED + 2] \
-            + acc[ACC_ACCEPTED + 3]
-        ncand = acc[ACC_CANDIDATES] + acc[ACC_CANDIDATES + 1] + acc[ACC_CANDIDATES + 2] \
-            + acc[ACC_CANDIDATES + 3]
-        nexc = acc[ACC_EXCEEDANCES] + acc[ACC_EXCEEDANCES + 1] \
-            + acc[ACC_EXCEEDANCES + 2] + acc[ACC_EXCEEDANCES + 3]
+        nacc = acc[ACC_ACCEPTED] + acc[ACC_ACCEPTED + 1] + acc[ACC_ACCEPTED + 2] + acc[ACC_ACCEPTED + 3]
+        ncand = acc[ACC_CANDIDATES] + acc[ACC_CANDIDATES + 1] + acc[ACC_CANDIDATES + 2] + acc[ACC_CANDIDATES + 3]
+        nexc = acc[ACC_EXCEEDANCES] + acc[ACC_EXCEEDANCES + 1] + acc[ACC_EXCEEDANCES + 2] + acc[ACC_EXCEEDANCES + 3]
         accepted += nacc
         row = rows[nrows]
         row[0] = 2.0 * accepted / n
@@ -1084,12 +1246,31 @@ def _run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens
     return reason, status, fail_step, nrows
 
 
-
 # ---------------------------------------------------------------------------
 # public API
 # ---------------------------------------------------------------------------
-def run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
-              alpha, a, dt, nsteps, w_loss, w_heat, nu_coef, n0, n1, acc):
+def run_steps(
+    v,
+    frame,
+    moments,
+    kappa,
+    remainder,
+    rng,
+    masses,
+    sigma,
+    n_dens,
+    chi,
+    alpha,
+    a,
+    dt,
+    nsteps,
+    w_loss,
+    w_heat,
+    nu_coef,
+    n0,
+    n1,
+    acc,
+):
     """Advance one replica by ``nsteps`` time steps (see the module docstring).
 
     State (mutated in place): ``v`` float64 (N, d) stored velocities, species 0 in rows
@@ -1108,16 +1289,58 @@ def run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, c
     (0-based, within this call) of the step that failed; after an error the state is
     part-way through that step and should be discarded. Releases the GIL.
     """
-    status, step = _run_steps(v, frame, moments, kappa, remainder, rng, masses, sigma,
-                              n_dens, chi, alpha, float(a), float(dt), int(nsteps),
-                              float(w_loss), float(w_heat), float(nu_coef), int(n0),
-                              int(n1), acc, np.zeros((v.shape[0] + 7) // 8, dtype=np.uint8))
+    status, step = _run_steps(
+        v,
+        frame,
+        moments,
+        kappa,
+        remainder,
+        rng,
+        masses,
+        sigma,
+        n_dens,
+        chi,
+        alpha,
+        float(a),
+        float(dt),
+        int(nsteps),
+        float(w_loss),
+        float(w_heat),
+        float(nu_coef),
+        int(n0),
+        int(n1),
+        acc,
+        np.zeros((v.shape[0] + 7) // 8, dtype=np.uint8),
+    )
     return int(status), int(step)
 
 
-def run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi,
-                alpha, a, w_loss, w_heat, nu_coef, n0, n1, time_step, sample_every,
-                target_cpp, counters, rows, min_exceedances, max_exceedance_fraction):
+def run_samples(
+    v,
+    frame,
+    moments,
+    kappa,
+    remainder,
+    rng,
+    masses,
+    sigma,
+    n_dens,
+    chi,
+    alpha,
+    a,
+    w_loss,
+    w_heat,
+    nu_coef,
+    n0,
+    n1,
+    time_step,
+    sample_every,
+    target_cpp,
+    counters,
+    rows,
+    min_exceedances,
+    max_exceedance_fraction,
+):
     """Advance one replica sample by sample up to ``target_cpp`` collisions per particle.
 
     State and parameters as :func:`run_steps`. One sample: the time step
@@ -1146,14 +1369,36 @@ def run_samples(v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens,
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)
     n_dens = np.ascontiguousarray(n_dens, dtype=np.float64)
     chi = np.ascontiguousarray(chi, dtype=np.float64)
-    rate_coef = np.ascontiguousarray(n_dens[None, :] * chi * sigma ** (d - 1)
-                                     * hemisphere_flux(d))
+    rate_coef = np.ascontiguousarray(n_dens[None, :] * chi * sigma ** (d - 1) * hemisphere_flux(d))
     speed_coef = np.array([math.sqrt(2), math.gamma((d + 1) / 2), math.gamma(d / 2)])
     reason, status, step, nrows = _run_samples(
-        v, frame, moments, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha,
-        float(a), float(w_loss), float(w_heat), float(nu_coef), int(n0), int(n1),
-        rate_coef, speed_coef, float(time_step), float(sample_every), float(target_cpp),
-        counters, float(min_exceedances), float(max_exceedance_fraction), rows)
+        v,
+        frame,
+        moments,
+        kappa,
+        remainder,
+        rng,
+        masses,
+        sigma,
+        n_dens,
+        chi,
+        alpha,
+        float(a),
+        float(w_loss),
+        float(w_heat),
+        float(nu_coef),
+        int(n0),
+        int(n1),
+        rate_coef,
+        speed_coef,
+        float(time_step),
+        float(sample_every),
+        float(target_cpp),
+        counters,
+        float(min_exceedances),
+        float(max_exceedance_fraction),
+        rows,
+    )
     return int(reason), int(status), int(step), int(nrows)
 
 

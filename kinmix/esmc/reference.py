@@ -32,8 +32,7 @@ __all__ = ["reference_run_steps"]
 
 def _kinetic_energy(V, masses, n0):
     """(1/2) sum m V^2."""
-    return 0.5 * (masses[0] * float(np.sum(V[:n0] ** 2))
-                  + masses[1] * float(np.sum(V[n0:] ** 2)))
+    return 0.5 * (masses[0] * float(np.sum(V[:n0] ** 2)) + masses[1] * float(np.sum(V[n0:] ** 2)))
 
 
 def _species_tensors(V, masses, n0):
@@ -84,8 +83,7 @@ def _direction(gen, d, w, wn, W, bd):
     return (math.cos(th), math.sin(th), 0.0)
 
 
-def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig,
-                  masses, alp, bd, shear, acc, pc):
+def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig, masses, alp, bd, shear, acc, pc):
     """All candidates of ordered pair (i, j); returns ``(inelastic loss, final W_max)``."""
     d = V.shape[1]
     pair = 2 * i + j
@@ -138,8 +136,27 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
     return loss, wmax
 
 
-def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, alpha, a, dt,
-                        nsteps, w_loss, w_heat, nu_coef, n0, n1, acc, tracker=None):
+def reference_run_steps(
+    V,
+    kappa,
+    remainder,
+    rng,
+    masses,
+    sigma,
+    n_dens,
+    chi,
+    alpha,
+    a,
+    dt,
+    nsteps,
+    w_loss,
+    w_heat,
+    nu_coef,
+    n0,
+    n1,
+    acc,
+    tracker=None,
+):
     """Advance physical velocities ``V`` (N, d) by ``nsteps`` steps, eagerly.
 
     Arguments as :func:`kinmix.esmc.kernel.run_steps`, except that ``V`` holds the
@@ -172,8 +189,7 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
             V[:, 0] -= half * V[:, 1]
             tracker[1] = tracker[1] + half
             # species temperatures after the half-stream
-            T_s = [masses[0] * float(np.sum(V[:n0] ** 2)) / (d * n0),
-                   masses[1] * float(np.sum(V[n0:] ** 2)) / (d * n1)]
+            T_s = [masses[0] * float(np.sum(V[:n0] ** 2)) / (d * n0), masses[1] * float(np.sum(V[n0:] ** 2)) / (d * n1)]
             t_pre = (T_s[0] * n0 + T_s[1] * n1) / n
             # 3. collisions
             loss = 0.0
@@ -188,16 +204,32 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
                 shear = sd * a * sig / 2.0
                 wmax = bd * float(kappa[i, j]) * u_ij + shear
                 sigp = sig if d == 2 else sig * sig
-                x = (0.25 * n_i * float(n_dens[j]) * float(chi[i, j]) * sigp * wmax * dt
-                     + float(remainder[i, j]))
+                x = 0.25 * n_i * float(n_dens[j]) * float(chi[i, j]) * sigp * wmax * dt + float(remainder[i, j])
                 if not (math.isfinite(x) and x < _k._MAX_CAND):
                     return _k.STATUS_BAD_CANDIDATES, step
                 ncand = int(math.floor(x))
                 remainder[i, j] = x - ncand
                 acc[_k.ACC_CANDIDATES + 2 * i + j] += ncand
-                ploss, wmax = _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij,
-                                            kappa, a, sig, masses, float(alpha[i, j]), bd,
-                                            shear, acc, pc)
+                ploss, wmax = _collide_pair(
+                    V,
+                    gen,
+                    i,
+                    j,
+                    starts,
+                    counts,
+                    ncand,
+                    wmax,
+                    u_ij,
+                    kappa,
+                    a,
+                    sig,
+                    masses,
+                    float(alpha[i, j]),
+                    bd,
+                    shear,
+                    acc,
+                    pc,
+                )
                 loss += ploss
             # 4. second half of the streaming
             t_post = 2.0 * _kinetic_energy(V, masses, n0) / (d * n)
@@ -234,7 +266,7 @@ def reference_run_steps(V, kappa, remainder, rng, masses, sigma, n_dens, chi, al
             acc[_k.ACC_TS] += dt * (tr0 / (d * n0)) / T
             acc[_k.ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
             t_c = 0.5 * (t_pre + t_post)
-            acc[_k.ACC_PC:_k.ACC_PC + 9] += (pc / (n * t_c)).ravel()
+            acc[_k.ACC_PC : _k.ACC_PC + 9] += (pc / (n * t_c)).ravel()
             if nu_coef > 0.0:
                 nu = nu_coef * math.sqrt(t_c)
                 acc[_k.ACC_ZETA] += loss / ((d / 2.0) * n * t_c * nu)

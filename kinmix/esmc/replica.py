@@ -33,12 +33,12 @@ class KernelParams:
     """The mixture as the kernel sees it (simulation units: ``T0 = 1``)."""
 
     dim: int
-    masses: np.ndarray      # (2,)
-    sigma: np.ndarray       # (2, 2) sigma_ij
-    densities: np.ndarray   # (2,) n_j
-    chi: np.ndarray         # (2, 2)
-    alpha: np.ndarray       # (2, 2)
-    nu_coef: float          # nu(T) = nu_coef sqrt(T), eq. (5.1.2)
+    masses: np.ndarray  # (2,)
+    sigma: np.ndarray  # (2, 2) sigma_ij
+    densities: np.ndarray  # (2,) n_j
+    chi: np.ndarray  # (2, 2)
+    alpha: np.ndarray  # (2, 2)
+    nu_coef: float  # nu(T) = nu_coef sqrt(T), eq. (5.1.2)
     n0: int
     n1: int
 
@@ -46,9 +46,18 @@ class KernelParams:
     def from_mixture(cls, mixture, chi, nu_coef, n0, n1):
         def c(x):
             return np.ascontiguousarray(np.asarray(x, dtype=np.float64))
-        return cls(dim=mixture.dim, masses=c(mixture.masses), sigma=c(mixture.sigma_ij),
-                   densities=c(mixture.densities), chi=c(chi), alpha=c(mixture.alpha_ij),
-                   nu_coef=float(nu_coef), n0=int(n0), n1=int(n1))
+
+        return cls(
+            dim=mixture.dim,
+            masses=c(mixture.masses),
+            sigma=c(mixture.sigma_ij),
+            densities=c(mixture.densities),
+            chi=c(chi),
+            alpha=c(mixture.alpha_ij),
+            nu_coef=float(nu_coef),
+            n0=int(n0),
+            n1=int(n1),
+        )
 
     @property
     def particles(self) -> int:
@@ -60,8 +69,7 @@ class KernelParams:
         m = self.masses
         u = np.sqrt(temperatures[:, None] / m[:, None] + temperatures[None, :] / m[None, :])
         mean_speed = u * math.sqrt(2) * math.gamma((d + 1) / 2) / math.gamma(d / 2)
-        return (self.densities[None, :] * self.chi * self.sigma ** (d - 1)
-                * K.hemisphere_flux(d) * mean_speed)
+        return self.densities[None, :] * self.chi * self.sigma ** (d - 1) * K.hemisphere_flux(d) * mean_speed
 
 
 @attrs.define(eq=False)
@@ -70,15 +78,15 @@ class Replica:
 
     params: KernelParams
     state: K.ReplicaState
-    shear_rate: float            # physical a
-    weights: tuple               # (w_loss, w_heat)
-    astar: float = 0.0           # the reduced shear rate this replica was started with
+    shear_rate: float  # physical a
+    weights: tuple  # (w_loss, w_heat)
+    astar: float = 0.0  # the reduced shear rate this replica was started with
     index: int = 0
-    accepted: float = 0.0        # accepted collisions so far
+    accepted: float = 0.0  # accepted collisions so far
     steps: int = 0
     samples: list = attrs.Factory(list)
-    candidates: float = 0.0      # candidates so far
-    exceedances: float = 0.0     # majorant exceedances so far
+    candidates: float = 0.0  # candidates so far
+    exceedances: float = 0.0  # majorant exceedances so far
 
     @property
     def collisions_per_particle(self) -> float:
@@ -108,24 +116,47 @@ class Replica:
                 capacity = int(min(MAX_BATCH, math.ceil(left) + 1))
             rows = np.empty((capacity, len(COLUMNS)))
             reason, status, step, nrows = K.run_samples(
-                s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng, p.masses, p.sigma, p.densities, p.chi,
-                p.alpha, self.shear_rate, self.weights[0], self.weights[1], p.nu_coef, p.n0, p.n1, time_step,
-                sample_every, target_cpp, counters, rows, MIN_EXCEEDANCES, MAX_EXCEEDANCE_FRACTION)
+                s.v,
+                s.frame,
+                s.moments,
+                s.kappa,
+                s.remainder,
+                s.rng,
+                p.masses,
+                p.sigma,
+                p.densities,
+                p.chi,
+                p.alpha,
+                self.shear_rate,
+                self.weights[0],
+                self.weights[1],
+                p.nu_coef,
+                p.n0,
+                p.n1,
+                time_step,
+                sample_every,
+                target_cpp,
+                counters,
+                rows,
+                MIN_EXCEEDANCES,
+                MAX_EXCEEDANCE_FRACTION,
+            )
             self.accepted = float(counters[0])
             self.steps = int(counters[1])
             self.candidates = float(counters[2])
             self.exceedances = float(counters[3])
             self.samples.extend(rows[:nrows].copy())
             if reason == K.SAMPLES_STEP_FAILED:
-                raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step "
-                                      f"{self.steps + step}")
+                raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step {self.steps + step}")
             if reason == K.SAMPLES_NON_FINITE:
                 bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
                 raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
             if reason == K.SAMPLES_EXCEEDED:
-                raise SimulationError(f"replica {self.index}: collision majorant exceeded by "
-                                      f"{int(self.exceedances)} of {int(self.candidates)} candidates "
-                                      f"(> {MAX_EXCEEDANCE_FRACTION:g}) by step {self.steps}")
+                raise SimulationError(
+                    f"replica {self.index}: collision majorant exceeded by "
+                    f"{int(self.exceedances)} of {int(self.candidates)} candidates "
+                    f"(> {MAX_EXCEEDANCE_FRACTION:g}) by step {self.steps}"
+                )
             if on_sample is not None and nrows:
                 on_sample(self)
 
@@ -146,16 +177,25 @@ class ReplicaOutcome:
         return self.samples
 
     def as_arrays(self) -> dict:
-        return {"astar": np.array(self.astar), "index": np.array(self.index),
-                "accepted": np.array(self.accepted), "samples": self.samples}
+        return {
+            "astar": np.array(self.astar),
+            "index": np.array(self.index),
+            "accepted": np.array(self.accepted),
+            "samples": self.samples,
+        }
 
     @classmethod
     def from_arrays(cls, arrays) -> "ReplicaOutcome":
-        return cls(astar=float(arrays["astar"]), index=int(arrays["index"]), accepted=float(arrays["accepted"]),
-                   samples=np.asarray(arrays["samples"], dtype=float))
+        return cls(
+            astar=float(arrays["astar"]),
+            index=int(arrays["index"]),
+            accepted=float(arrays["accepted"]),
+            samples=np.asarray(arrays["samples"], dtype=float),
+        )
 
 
 def outcome(replica: Replica) -> ReplicaOutcome:
     """The picklable result of a finished replica."""
-    return ReplicaOutcome(astar=replica.astar, index=replica.index, accepted=replica.accepted,
-                          samples=replica.sample_table())
+    return ReplicaOutcome(
+        astar=replica.astar, index=replica.index, accepted=replica.accepted, samples=replica.sample_table()
+    )

@@ -106,8 +106,9 @@ def seed_states(seed_sequence, count: int) -> np.ndarray:
     for r, child in enumerate(seed_sequence.spawn(count)):
         st = child.generate_state(4, np.uint64)
         if not np.any(st):
-            st = np.array([0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9,
-                           0x94D049BB133111EB, 0x2545F4914F6CDD1D], dtype=np.uint64)
+            st = np.array(
+                [0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB, 0x2545F4914F6CDD1D], dtype=np.uint64
+            )
         out[r] = st
     return out
 

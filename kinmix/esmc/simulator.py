@@ -65,8 +65,9 @@ class SimulationResult:
     @property
     def lengths(self) -> tuple:
         """Collisions per particle each shear rate's replicas ran (the longest of them)."""
-        return tuple(max((float(t[-1, COL["cpp"]]) for t in tables if len(t)), default=0.0)
-                     for _, tables in self.samples)
+        return tuple(
+            max((float(t[-1, COL["cpp"]]) for t in tables if len(t)), default=0.0) for _, tables in self.samples
+        )
 
     def as_dict(self) -> dict:
         out = {}
@@ -79,9 +80,10 @@ class SimulationResult:
         out["shear_rates"] = list(self.config.shear_rates)
         out["lengths"] = list(self.lengths)
         out["fit_degree"] = self.config.fit_degree
-        out["per_shear_rate"] = [{"astar": a, **{q: e.value for q, e in est.items()},
-                                  **{q + "_err": e.err for q, e in est.items()}}
-                                 for a, est in self.per_shear_rate]
+        out["per_shear_rate"] = [
+            {"astar": a, **{q: e.value for q, e in est.items()}, **{q + "_err": e.err for q, e in est.items()}}
+            for a, est in self.per_shear_rate
+        ]
         out["theory"] = self.theories
         out["warmup"] = [list(w) for w in self.warmup]
         if self.target is not None:
@@ -128,8 +130,9 @@ class Simulator:
             w_loss = 0.0  # nothing to restore: an elastic run attaches no thermostat
         if protocol == "steady":
             if w_loss != 1.0 and not self.elastic:
-                raise ParameterError("thermostat", self.thermostat.name,
-                                     "one that restores the inelastic loss for the steady protocol")
+                raise ParameterError(
+                    "thermostat", self.thermostat.name, "one that restores the inelastic loss for the steady protocol"
+                )
             w_heat = 1.0
         return float(w_loss), float(w_heat)
 
@@ -137,6 +140,7 @@ class Simulator:
         """The zeroth-order state (:func:`kinmix.cooling.homogeneous_state`), computed once."""
         if getattr(self, "_homogeneous", None) is None:
             from ..cooling import homogeneous_state
+
             self._homogeneous = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
         return self._homogeneous
 
@@ -171,10 +175,14 @@ class Simulator:
     def design(self, config: RunConfig):
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
         from .design import design
+
         eta_k = float(registry.get("theory", "gdh").evaluate(self.homogeneous_state()).eta_k)
         if not (math.isfinite(eta_k) and eta_k > 0):
-            raise ParameterError("shear_rates", None, "given explicitly: GDH gives no finite eta_k* for this mixture "
-                                 f"({eta_k}) to design them from")
+            raise ParameterError(
+                "shear_rates",
+                None,
+                f"given explicitly: GDH gives no finite eta_k* for this mixture ({eta_k}) to design them from",
+            )
         return design(eta_k, config.weissenberg)
 
     def resolve(self, config: RunConfig) -> RunConfig:
@@ -186,12 +194,17 @@ class Simulator:
         if not config.designed:
             return config
         d = self.design(config)
-        return attrs.evolve(config, shear_rates=d.shear_rates, lengths=d.lengths,
-                            fit_degree=config.fit_degree if config.fit_degree is not None else d.degree)
+        return attrs.evolve(
+            config,
+            shear_rates=d.shear_rates,
+            lengths=d.lengths,
+            fit_degree=config.fit_degree if config.fit_degree is not None else d.degree,
+        )
 
     def metadata(self, config: RunConfig) -> dict:
         """What identifies a run (everything but the number of workers)."""
         from .. import __version__
+
         config = self.resolve(config)
         settings = attrs.asdict(config)
         settings.pop("workers")
@@ -199,8 +212,13 @@ class Simulator:
         for key in ("shear_rates", "lengths", "weissenberg"):
             if settings[key] is not None:
                 settings[key] = list(settings[key])
-        return {"kinmix_version": __version__, "mixture": self.mixture.as_dict(),
-                "chi": self.pair_correlation.name, "thermostat": self.thermostat.name, "config": settings}
+        return {
+            "kinmix_version": __version__,
+            "mixture": self.mixture.as_dict(),
+            "chi": self.pair_correlation.name,
+            "thermostat": self.thermostat.name,
+            "config": settings,
+        }
 
     def prepare(self, config: RunConfig, only=None) -> list[Replica]:
         """Fresh replicas for every (shear rate, replica) pair, in that order.
@@ -211,6 +229,7 @@ class Simulator:
         each time so nothing depends on the order in which replicas are prepared.
         """
         from . import kernel as K
+
         config = self.resolve(config)
         n1, n2 = config.species_counts(float(self.mixture.x1))
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
@@ -220,13 +239,28 @@ class Simulator:
         if only is not None:
             jobs = [tuple(only)]
         temperatures = self.initial_temperatures(config, n1, n2)
-        return [Replica(params=params, state=_start(K.init_state(n1, n2, self.mixture.dim, params.masses, 1.0,
-                                                                 np.random.SeedSequence(config.seed,
-                                                                                        spawn_key=(r, a))),
-                                                    params, temperatures),
-                        shear_rate=config.shear_rates[a] * nu_coef, weights=weights, astar=config.shear_rates[a],
-                        index=r)
-                for a, r in jobs]
+        return [
+            Replica(
+                params=params,
+                state=_start(
+                    K.init_state(
+                        n1,
+                        n2,
+                        self.mixture.dim,
+                        params.masses,
+                        1.0,
+                        np.random.SeedSequence(config.seed, spawn_key=(r, a)),
+                    ),
+                    params,
+                    temperatures,
+                ),
+                shear_rate=config.shear_rates[a] * nu_coef,
+                weights=weights,
+                astar=config.shear_rates[a],
+                index=r,
+            )
+            for a, r in jobs
+        ]
 
     def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
         """Run one replica to the end (a task of a sweep); the same stream as inside :meth:`run`.
@@ -236,16 +270,25 @@ class Simulator:
         """
         config = self.resolve(config)
         if config.target_error is not None:
-            raise ParameterError("target_error", config.target_error,
-                                 "None for a run split into tasks (each task has a fixed length)")
+            raise ParameterError(
+                "target_error", config.target_error, "None for a run split into tasks (each task has a fixed length)"
+            )
         rep = self.prepare(config, only=(shear_rate_index, replica_index))[0]
         goal = config.run_lengths()[shear_rate_index]
         while rep.collisions_per_particle < goal:
             _advance_segment(rep, config, goal)
         return outcome(rep)
 
-    def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
-            checkpoint_interval: float = 30.0, resume=None, should_stop=None) -> SimulationResult:
+    def run(
+        self,
+        config: RunConfig,
+        progress=None,
+        keep_velocities: bool = False,
+        checkpoint=None,
+        checkpoint_interval: float = 30.0,
+        resume=None,
+        should_stop=None,
+    ) -> SimulationResult:
         """Run every replica (and, for ``steady``, every shear rate); estimate with errors.
 
         Replicas advance together in segments of ``SEGMENT_SAMPLES`` samples; the
@@ -266,6 +309,7 @@ class Simulator:
             :class:`~kinmix.errors.Interrupted` raised.
         """
         from . import checkpoint as ckpt
+
         start = time.perf_counter()
         config = self.resolve(config)
         config.check_fits_in_memory(self.mixture.dim)
@@ -282,8 +326,9 @@ class Simulator:
                 while True:
                     pending = [r for r in replicas if r.collisions_per_particle < goals[rate_index[r.astar]]]
                     if progress is not None:
-                        progress(sum(min(r.collisions_per_particle, goals[rate_index[r.astar]]) for r in replicas),
-                                 total)
+                        progress(
+                            sum(min(r.collisions_per_particle, goals[rate_index[r.astar]]) for r in replicas), total
+                        )
                     if not pending:
                         return True
                     list(pool.map(lambda rep: _advance_segment(rep, config, goals[rate_index[rep.astar]]), pending))
@@ -293,8 +338,10 @@ class Simulator:
                     if should_stop is not None and should_stop():
                         if checkpoint is not None:
                             ckpt.save(checkpoint, meta, replicas)
-                        raise Interrupted("stopped on request" + (
-                            f"; checkpoint {checkpoint} is up to date, continue with --resume" if checkpoint else ""))
+                        raise Interrupted(
+                            "stopped on request"
+                            + (f"; checkpoint {checkpoint} is up to date, continue with --resume" if checkpoint else "")
+                        )
                     if config.max_time is not None and time.perf_counter() - start > config.max_time:
                         return False
 
@@ -306,8 +353,9 @@ class Simulator:
             target = self._run_to_target(config, replicas, advance_to)
         if checkpoint is not None:
             ckpt.save(checkpoint, meta, replicas)
-        return self.estimate(config, replicas, wall_time_s=time.perf_counter() - start,
-                             keep_velocities=keep_velocities, target=target)
+        return self.estimate(
+            config, replicas, wall_time_s=time.perf_counter() - start, keep_velocities=keep_velocities, target=target
+        )
 
     def _run_to_target(self, config: RunConfig, replicas: list, advance_to) -> "TargetOutcome":
         """Rounds of growing length until ``config.target_error`` is reached (see :func:`next_length`).
@@ -325,11 +373,17 @@ class Simulator:
             met = err is not None and err <= config.target_error
             nxt = next_length(config, mean_length, err, warm)
             if met or not in_time or nxt is None:
-                return TargetOutcome(quantity=config.target_quantity, target_error=config.target_error,
-                                     relative_error=err, met=met, rounds=len(lengths),
-                                     collisions_per_particle=mean_length,
-                                     stopped=("target reached" if met else "time limit" if not in_time
-                                              else "collisions_per_particle limit"))
+                return TargetOutcome(
+                    quantity=config.target_quantity,
+                    target_error=config.target_error,
+                    relative_error=err,
+                    met=met,
+                    rounds=len(lengths),
+                    collisions_per_particle=mean_length,
+                    stopped=(
+                        "target reached" if met else "time limit" if not in_time else "collisions_per_particle limit"
+                    ),
+                )
             lengths.append(nxt)
 
     def _relative_error(self, config: RunConfig, replicas: list, mean_length: float) -> tuple:
@@ -346,8 +400,15 @@ class Simulator:
             return None, warm
         return (abs(e.err / e.value) if res.converged else math.inf), warm
 
-    def estimate(self, config: RunConfig, replicas: list, wall_time_s: float = 0.0,
-                 keep_velocities: bool = False, target=None, theories: bool = True) -> SimulationResult:
+    def estimate(
+        self,
+        config: RunConfig,
+        replicas: list,
+        wall_time_s: float = 0.0,
+        keep_velocities: bool = False,
+        target=None,
+        theories: bool = True,
+    ) -> SimulationResult:
         """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
         (ordered as :meth:`prepare` makes them)."""
         config = self.resolve(config)
@@ -373,28 +434,39 @@ class Simulator:
         if config.protocol == "steady" and len(config.shear_rates) > 1:
             estimates = {}
             for q in QUANTITIES:
-                estimates[q], bad_fit = extrapolate(config.shear_rates, [e[q] for _, e in per_rate],
-                                                    degree=config.fit_degree or 1)
+                estimates[q], bad_fit = extrapolate(
+                    config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree or 1
+                )
                 if bad_fit and q in ("eta", "eta_k", "eta_c"):
                     warnings.append(f"{q} {bad_fit}: use smaller shear rates")
         else:
             estimates = dict(per_rate[0][1])
         if target is not None and not target.met:
-            warnings.append(f"target error not met: {target.quantity} to {100 * target.target_error:g} %, reached "
-                            + ("no error estimate" if target.relative_error is None
-                               else f"{100 * target.relative_error:.3g} %")
-                            + f" at {target.collisions_per_particle:g} collisions per particle ({target.stopped})")
+            warnings.append(
+                f"target error not met: {target.quantity} to {100 * target.target_error:g} %, reached "
+                + ("no error estimate" if target.relative_error is None else f"{100 * target.relative_error:.3g} %")
+                + f" at {target.collisions_per_particle:g} collisions per particle ({target.stopped})"
+            )
         velocities = None
         if keep_velocities:
             from . import kernel as K
+
             velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in groups[0][1]]
-        return SimulationResult(mixture=self.mixture, config=config, estimates=estimates, per_shear_rate=per_rate,
-                                samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
-                                theories=self.theory_values() if theories else {},
-                                collisions=int(sum(r.accepted for r in replicas)),
-                                wall_time_s=wall_time_s, final_velocities=velocities,
-                                converged=not warnings, warnings=tuple(warnings), warmup=tuple(warmups),
-                                target=target)
+        return SimulationResult(
+            mixture=self.mixture,
+            config=config,
+            estimates=estimates,
+            per_shear_rate=per_rate,
+            samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
+            theories=self.theory_values() if theories else {},
+            collisions=int(sum(r.accepted for r in replicas)),
+            wall_time_s=wall_time_s,
+            final_velocities=velocities,
+            converged=not warnings,
+            warnings=tuple(warnings),
+            warmup=tuple(warmups),
+            target=target,
+        )
 
 
 def _start(state, params: KernelParams, temperatures):
@@ -405,6 +477,7 @@ def _start(state, params: KernelParams, temperatures):
     different ``a*`` (seen as replicas disagreeing on zeta* at a* = 0.49, phi = 0.4).
     """
     from . import kernel as K
+
     v = state.v
     for s, (lo, hi) in enumerate(((0, params.n0), (params.n0, params.particles))):
         blk = v[lo:hi]
@@ -434,11 +507,11 @@ class TargetOutcome:
 
     quantity: str
     target_error: float
-    relative_error: float | None    #: the calibrated relative error reached (None: no estimate)
+    relative_error: float | None  #: the calibrated relative error reached (None: no estimate)
     met: bool
     rounds: int
     collisions_per_particle: float  #: the mean run length per shear rate reached
-    stopped: str                    #: "target reached", "time limit" or "collisions_per_particle limit"
+    stopped: str  #: "target reached", "time limit" or "collisions_per_particle limit"
 
     def as_dict(self) -> dict:
         return attrs.asdict(self)
@@ -482,8 +555,11 @@ def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
         table = r.sample_table()
         # up to the sample that reached the goal (a run ends a fraction of a step past it)
         end = int(np.searchsorted(table[:, COL["cpp"]], goals[r.astar] * (1 - 1e-12), side="left")) + 1
-        out.append(ReplicaOutcome(astar=r.astar, index=r.index, accepted=float(table[:end, COL["accepted"]].sum()),
-                                  samples=table[:end]))
+        out.append(
+            ReplicaOutcome(
+                astar=r.astar, index=r.index, accepted=float(table[:end, COL["accepted"]].sum()), samples=table[:end]
+            )
+        )
     return out
 
 
@@ -500,8 +576,11 @@ def _round_lengths(sim: "Simulator", config: RunConfig, replicas: list) -> list:
     seg = _segment_length(config)
     pilot = TARGET_PILOT_COLLISIONS / min(config.lengths or (1.0,))  # the shortest rate runs the pilot length
     lengths = [float(min(config.collisions_per_particle, math.ceil(pilot / seg) * seg))]
-    goals_done = lambda L: all(r.collisions_per_particle >= g * (1 - 1e-12)  # noqa: E731
-                               for r, g in zip(replicas, _goals_per_replica(config, replicas, L)))
+
+    def goals_done(mean_length):
+        goals = _goals_per_replica(config, replicas, mean_length)
+        return all(r.collisions_per_particle >= g * (1 - 1e-12) for r, g in zip(replicas, goals))
+
     while goals_done(lengths[-1]):
         err, warm = sim._relative_error(config, replicas, lengths[-1])
         if err is not None and err <= config.target_error:

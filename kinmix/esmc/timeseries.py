@@ -68,7 +68,7 @@ def statistical_inefficiency(series, with_window: bool = False):
     n_max = max(len(s) for s in series)
     total = np.zeros(n_max)
     for s in series:
-        total[:len(s)] += _autocovariance_sums(s)
+        total[: len(s)] += _autocovariance_sums(s)
     if not total[0] > 0.0:
         return (1.0, 0) if with_window else 1.0
     g, m = _windowed(total / total[0])

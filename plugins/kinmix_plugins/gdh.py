@@ -24,11 +24,31 @@ def _tau_row(d, vth, n_i, n_j, sigma_i, sigma_ij, chi_ii, chi_ij, mu_ij, mu_ji, 
     drift = (d + 3) * (mu_ij * theta_j - mu_ji * theta_i)
     inel = (3 + 2 * d - 3 * alpha_ij) / 2 * mu_ji
     self_term = n_i * sigma_i ** (d - 1) * chi_ii * (2 * theta_i) ** -0.5 * (3 + 2 * d - 3 * alpha_ii) * (1 + alpha_ii)
-    cross = (2 * n_j * sigma_ij ** (d - 1) * chi_ij * mu_ji * (1 + alpha_ij) * theta_i**1.5 * theta_j**-0.5
-             * (drift * theta_i**-2 * ts**-0.5 + inel * theta_i**-2 * ts**0.5 + (d + 2) / theta_i * ts**-0.5))
+    cross = (
+        2
+        * n_j
+        * sigma_ij ** (d - 1)
+        * chi_ij
+        * mu_ji
+        * (1 + alpha_ij)
+        * theta_i**1.5
+        * theta_j**-0.5
+        * (drift * theta_i**-2 * ts**-0.5 + inel * theta_i**-2 * ts**0.5 + (d + 2) / theta_i * ts**-0.5)
+    )
     tau_ii = K * vth * (self_term + cross)
-    tau_ij = (2 * K * vth * n_i * sigma_ij ** (d - 1) * chi_ij * mu_ij * theta_i**-0.5 * theta_j**1.5 * (1 + alpha_ij)
-              * (drift * theta_j**-2 * ts**-0.5 + inel * theta_j**-2 * ts**0.5 - (d + 2) / theta_j * ts**-0.5))
+    tau_ij = (
+        2
+        * K
+        * vth
+        * n_i
+        * sigma_ij ** (d - 1)
+        * chi_ij
+        * mu_ij
+        * theta_i**-0.5
+        * theta_j**1.5
+        * (1 + alpha_ij)
+        * (drift * theta_j**-2 * ts**-0.5 + inel * theta_j**-2 * ts**0.5 - (d + 2) / theta_j * ts**-0.5)
+    )
     return tau_ii, tau_ij
 
 
@@ -42,10 +62,12 @@ def collision_matrix(state):
     theta1 = 1.0 / (mu[1, 0] * T[0])
     theta2 = 1.0 / (mu[0, 1] * T[1])
     vth = thermal_speed(mix)
-    t11, t12 = _tau_row(d, vth, n[0], n[1], s[0], sij[0, 1], chi[0, 0], chi[0, 1], mu[0, 1], mu[1, 0],
-                        a[0, 0], a[0, 1], theta1, theta2)
-    t22, t21 = _tau_row(d, vth, n[1], n[0], s[1], sij[0, 1], chi[1, 1], chi[0, 1], mu[1, 0], mu[0, 1],
-                        a[1, 1], a[0, 1], theta2, theta1)
+    t11, t12 = _tau_row(
+        d, vth, n[0], n[1], s[0], sij[0, 1], chi[0, 0], chi[0, 1], mu[0, 1], mu[1, 0], a[0, 0], a[0, 1], theta1, theta2
+    )
+    t22, t21 = _tau_row(
+        d, vth, n[1], n[0], s[1], sij[0, 1], chi[1, 1], chi[0, 1], mu[1, 0], mu[0, 1], a[1, 1], a[0, 1], theta2, theta1
+    )
     return np.stack([np.stack([t11, t12]), np.stack([t21, t22])])
 
 
@@ -59,8 +81,15 @@ def kinetic_sources(state):
     pref = math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
     Ti, Tj = T[:, None], T[None, :]
     mi, mj = m[:, None], m[None, :]
-    terms = (n[:, None] * n[None, :] * mix.sigma_ij**d * mix.reduced_mass_ij * state.chi * (1 + a)
-             * (mu_ji * (3 * a - 1) * (Ti / mi + Tj / mj) - 4 * (Ti - Tj) / (mi + mj)))
+    terms = (
+        n[:, None]
+        * n[None, :]
+        * mix.sigma_ij**d
+        * mix.reduced_mass_ij
+        * state.chi
+        * (1 + a)
+        * (mu_ji * (3 * a - 1) * (Ti / mi + Tj / mj) - 4 * (Ti - Tj) / (mi + mj))
+    )
     return n * T + pref * terms.sum(axis=1)
 
 
@@ -89,8 +118,9 @@ def eta_c_gdh(state, eta_k_species):
     n, m, T = mix.densities, mix.masses, state.temperatures
     mi, mj = m[:, None], m[None, :]
     pref = 2 * math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
-    bracket = (eta_k_species[None, :] + n[None, :] * mj * mix.sigma_ij
-               * np.sqrt((mi * T[None, :] + mj * T[:, None]) / (2 * math.pi * mi * mj)))
+    bracket = eta_k_species[None, :] + n[None, :] * mj * mix.sigma_ij * np.sqrt(
+        (mi * T[None, :] + mj * T[:, None]) / (2 * math.pi * mi * mj)
+    )
     terms = n[:, None] * mix.sigma_ij**d * state.chi * mix.mu_ij * (1 + mix.alpha_ij) * bracket
     return pref * terms.sum(axis=(0, 1))
 
@@ -108,18 +138,30 @@ class GDH(KineticTheory):
         eta_c = eta_c_gdh(state, eta_i)
         eta_k = eta_i.sum(axis=0)
         _warn_unphysical(eta_k, rel_det)
-        return TheoryResult(theory=self.name, eta=reduced_viscosity(eta_k + eta_c, mix),
-                            eta_k=reduced_viscosity(eta_k, mix), eta_c=reduced_viscosity(eta_c, mix),
-                            eta_k_species=reduced_viscosity(eta_i, mix),
-                            temperature_ratio=state.temperature_ratio, zeta=reduced_rate(state.zeta, mix))
+        return TheoryResult(
+            theory=self.name,
+            eta=reduced_viscosity(eta_k + eta_c, mix),
+            eta_k=reduced_viscosity(eta_k, mix),
+            eta_c=reduced_viscosity(eta_c, mix),
+            eta_k_species=reduced_viscosity(eta_i, mix),
+            temperature_ratio=state.temperature_ratio,
+            zeta=reduced_rate(state.zeta, mix),
+        )
 
 
 def _warn_unphysical(eta_k, rel_det):
     negative = np.count_nonzero(eta_k < 0)
     if negative:
-        warnings.warn(f"GDH first-Sonine eta_k is negative at {negative} point(s): the truncation is "
-                      "unphysical there", PhysicsWarning, stacklevel=3)
+        warnings.warn(
+            f"GDH first-Sonine eta_k is negative at {negative} point(s): the truncation is unphysical there",
+            PhysicsWarning,
+            stacklevel=3,
+        )
     singular = np.count_nonzero(rel_det < SINGULAR_DET)
     if singular:
-        warnings.warn(f"GDH 2x2 system (tau - lambda zeta) is near-singular at {singular} point(s) "
-                      f"(relative determinant < {SINGULAR_DET:g})", PhysicsWarning, stacklevel=3)
+        warnings.warn(
+            f"GDH 2x2 system (tau - lambda zeta) is near-singular at {singular} point(s) "
+            f"(relative determinant < {SINGULAR_DET:g})",
+            PhysicsWarning,
+            stacklevel=3,
+        )

@@ -17,8 +17,7 @@ class JenkinsMancini(PairCorrelation):
 
     name = "jenkins-mancini"
     description = "Henderson-type contact values of hard-disk mixtures, d=2"
-    reference = ("J. T. Jenkins and F. Mancini, J. Appl. Mech. 54, 27 (1987); "
-                 "D. Henderson, Mol. Phys. 30, 971 (1975)")
+    reference = "J. T. Jenkins and F. Mancini, J. Appl. Mech. 54, 27 (1987); D. Henderson, Mol. Phys. 30, 971 (1975)"
     dims = (2,)
 
     def phi_max(self, dim):

@@ -14,8 +14,15 @@ def eta_c_maxwellian(state):
     d = mix.dim
     n, m, T = mix.densities, mix.masses, state.temperatures
     pref = math.sqrt(2) * math.pi ** ((d - 1) / 2) / (d * (d + 2) * math.gamma(d / 2))
-    terms = (n[:, None] * n[None, :] * mix.sigma_ij ** (d + 1) * state.chi * mix.reduced_mass_ij
-             * (1 + mix.alpha_ij) * np.sqrt(T[:, None] / m[:, None] + T[None, :] / m[None, :]))
+    terms = (
+        n[:, None]
+        * n[None, :]
+        * mix.sigma_ij ** (d + 1)
+        * state.chi
+        * mix.reduced_mass_ij
+        * (1 + mix.alpha_ij)
+        * np.sqrt(T[:, None] / m[:, None] + T[None, :] / m[None, :])
+    )
     return pref * terms.sum(axis=(0, 1))
 
 
@@ -31,6 +38,12 @@ class Maxwellian(KineticTheory):
         mix = state.mixture
         eta_c = reduced_viscosity(eta_c_maxwellian(state), mix)
         zero = np.zeros_like(eta_c)
-        return TheoryResult(theory=self.name, eta=eta_c, eta_k=zero, eta_c=eta_c,
-                            eta_k_species=np.stack([zero, zero]), temperature_ratio=state.temperature_ratio,
-                            zeta=reduced_rate(state.zeta, mix))
+        return TheoryResult(
+            theory=self.name,
+            eta=eta_c,
+            eta_k=zero,
+            eta_c=eta_c,
+            eta_k_species=np.stack([zero, zero]),
+            temperature_ratio=state.temperature_ratio,
+            zeta=reduced_rate(state.zeta, mix),
+        )

@@ -13,8 +13,16 @@ def eta_c_sm(state):
     mix = state.mixture
     n, m, T = mix.densities, mix.masses, state.temperatures
     Ti, Tj = T[:, None], T[None, :]
-    terms = (n[:, None] * n[None, :] * mix.sigma_ij**4 * state.chi * mix.reduced_mass_ij**2 * (1 + mix.alpha_ij)
-             * (Ti / m[:, None] + Tj / m[None, :]) ** 1.5 * (1 / Ti + 1 / Tj))
+    terms = (
+        n[:, None]
+        * n[None, :]
+        * mix.sigma_ij**4
+        * state.chi
+        * mix.reduced_mass_ij**2
+        * (1 + mix.alpha_ij)
+        * (Ti / m[:, None] + Tj / m[None, :]) ** 1.5
+        * (1 / Ti + 1 / Tj)
+    )
     return math.sqrt(2 * math.pi) / 15 * terms.sum(axis=(0, 1))
 
 
@@ -31,6 +39,12 @@ class SolsvikManger(KineticTheory):
         self.check_dim(mix.dim)
         eta_c = reduced_viscosity(eta_c_sm(state), mix)
         zero = np.zeros_like(eta_c)
-        return TheoryResult(theory=self.name, eta=eta_c, eta_k=zero, eta_c=eta_c,
-                            eta_k_species=np.stack([zero, zero]), temperature_ratio=state.temperature_ratio,
-                            zeta=reduced_rate(state.zeta, mix))
+        return TheoryResult(
+            theory=self.name,
+            eta=eta_c,
+            eta_k=zero,
+            eta_c=eta_c,
+            eta_k_species=np.stack([zero, zero]),
+            temperature_ratio=state.temperature_ratio,
+            zeta=reduced_rate(state.zeta, mix),
+        )

@@ -21,9 +21,20 @@ from kinmix.errors import ParameterError
 from kinmix.limits import DEFAULT_SAMPLE_EVERY
 from support import invoke
 
-REQUIRED = ("protocol", "collisions_per_particle", "particles", "replicas", "wall_time_s", "eta", "eta_err",
-            "eta_c", "eta_c_err", "gdh_eta", "gdh_eta_c", "abs_dev_eta")
-
+REQUIRED = (
+    "protocol",
+    "collisions_per_particle",
+    "particles",
+    "replicas",
+    "wall_time_s",
+    "eta",
+    "eta_err",
+    "eta_c",
+    "eta_c_err",
+    "gdh_eta",
+    "gdh_eta_c",
+    "abs_dev_eta",
+)
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +45,7 @@ def doubling_rows():
     lengths 16x apart (1/sqrt(16) = 1/4 expected), not neighbours.
     """
     mix = point_mixture("benchmark")
-    return convergence_study(mix, budget_s=1e6, particles=1000, replicas=4, start_collisions=10, seed=2,
-                             max_lengths=5)
+    return convergence_study(mix, budget_s=1e6, particles=1000, replicas=4, start_collisions=10, seed=2, max_lengths=5)
 
 
 def test_rows_have_the_table_columns(doubling_rows):
@@ -79,9 +89,20 @@ def _synthetic(c_steady, c_transient, eta=2.0, gdh=2.2, c_legacy=None):
         for k in range(6):
             t = 0.1 * 2**k
             err = c / math.sqrt(t)
-            rows.append({"protocol": p, "collisions_per_particle": 10.0 * 2**k, "wall_time_s": t, "cpu_time_s": t,
-                         "eta": eta, "eta_err": err, "eta_c": eta / 4, "eta_c_err": err / 4,
-                         "gdh_eta": gdh, "gdh_eta_c": gdh / 4})
+            rows.append(
+                {
+                    "protocol": p,
+                    "collisions_per_particle": 10.0 * 2**k,
+                    "wall_time_s": t,
+                    "cpu_time_s": t,
+                    "eta": eta,
+                    "eta_err": err,
+                    "eta_c": eta / 4,
+                    "eta_c_err": err / 4,
+                    "gdh_eta": gdh,
+                    "gdh_eta_c": gdh / 4,
+                }
+            )
     return rows
 
 
@@ -114,15 +135,27 @@ def test_analysis_compares_the_design_with_the_estimator_of_0_1():
 
 def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     out = tmp_path / "conv"
-    args = ["convergence", "--budget", "0.3", "--particles", "400", "--replicas", "3", "--start", "5",
-            "--out", out, "--quiet"]
+    args = [
+        "convergence",
+        "--budget",
+        "0.3",
+        "--particles",
+        "400",
+        "--replicas",
+        "3",
+        "--start",
+        "5",
+        "--out",
+        out,
+        "--quiet",
+    ]
     status, stdout, stderr = invoke(*args)
     assert status == 0, stderr  # unconverged short runs are the point of the study: still exit 0
     assert stderr == ""  # --quiet: no progress lines
     assert "steady" in stdout and "transient" in stdout
     with open(out / "convergence.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0])[:len(REQUIRED)] == list(REQUIRED)
+    assert list(rows[0])[: len(REQUIRED)] == list(REQUIRED)
     assert {r["protocol"] for r in rows} == set(PROTOCOLS)
     assert {r["converged"] for r in rows} <= {"true", "false"}
     assert rows[0]["protocol"] == "steady" and rows[0]["converged"] == "false"  # 5 collisions per particle

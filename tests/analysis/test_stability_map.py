@@ -13,7 +13,6 @@ from support import invoke
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
 
 
-
 @pytest.fixture(scope="module")
 def modest():
     """6 points per axis, all 5 axes: 7776 mixtures per theory, d = 3 and d = 2."""
@@ -115,8 +114,9 @@ def test_bad_points_are_one_line_errors(tmp_path):
 def test_esmc_probe_records_its_outcome():
     from kinmix.stability import esmc_probes
 
-    rows = esmc_probes(particles=200, replicas=1, collisions_per_particle=2, mass_ratios=(100.0,),
-                       protocols=("steady",))
+    rows = esmc_probes(
+        particles=200, replicas=1, collisions_per_particle=2, mass_ratios=(100.0,), protocols=("steady",)
+    )
     (row,) = rows
     assert row["mass_ratio"] == 100.0 and row["alpha"] == 0.3 and row["phi"] == 0.4
     assert isinstance(row["finite"], bool) and row["wall_time_s"] >= 0

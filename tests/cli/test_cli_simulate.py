@@ -15,15 +15,26 @@ HEAVY = ["--x1", "0.5", "--mass-ratio", "10", "--diameter-ratio", "0.5", "--phi"
 #: Fig. 1's mixture: converges within a few hundred collisions per particle
 LIGHT = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
 SHORT = ["simulate", *HEAVY, "--particles", "2000", "--collisions-per-particle", "10", "--workers", "1", "--quiet"]
-LONG = ["simulate", *LIGHT, "--particles", "2000", "--collisions-per-particle", "400", "--replicas", "2",
-        "--workers", "1", "--quiet"]
+LONG = [
+    "simulate",
+    *LIGHT,
+    "--particles",
+    "2000",
+    "--collisions-per-particle",
+    "400",
+    "--replicas",
+    "2",
+    "--workers",
+    "1",
+    "--quiet",
+]
 PREFIX = "kinmix: warning: "
 
 
 def warning_lines(err: str) -> list[str]:
     lines = err.splitlines()
     assert all(line.startswith(PREFIX) for line in lines), err
-    return [line[len(PREFIX):] for line in lines]
+    return [line[len(PREFIX) :] for line in lines]
 
 
 def test_exit_status_3_is_its_own():
@@ -64,8 +75,9 @@ def test_converged_run_exits_0_with_no_warnings():
 
 
 def test_process_exit_status_is_3():
-    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", *SHORT, "--json"], capture_output=True, text=True,
-                          timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "kinmix.cli", *SHORT, "--json"], capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 3, proc.stderr
     assert "Traceback" not in proc.stderr
     assert warning_lines(proc.stderr) == json.loads(proc.stdout)["warnings"]
@@ -74,14 +86,18 @@ def test_process_exit_status_is_3():
 import pytest  # noqa: E402
 
 
-@pytest.mark.parametrize("sizes, field, words", [
-    (["--particles", "1e99"], "particles", "[200, 5000000]"),
-    (["--replicas", "5000"], "replicas", "[1, 1000]"),
-    # 2 shear rates x 1000 replicas x 4e6 particles x 3 x 8 bytes = 192 GB
-    (["--particles", "4000000", "--replicas", "1000"], "particles", "fits in memory"),
-])
+@pytest.mark.parametrize(
+    "sizes, field, words",
+    [
+        (["--particles", "1e99"], "particles", "[200, 5000000]"),
+        (["--replicas", "5000"], "replicas", "[1, 1000]"),
+        # 2 shear rates x 1000 replicas x 4e6 particles x 3 x 8 bytes = 192 GB
+        (["--particles", "4000000", "--replicas", "1000"], "particles", "fits in memory"),
+    ],
+)
 def test_a_run_too_big_is_refused_before_anything_is_allocated(sizes, field, words):
     import time
+
     t = time.perf_counter()
     status, out, err = invoke("simulate", *LIGHT, *sizes, "--quiet")
     assert time.perf_counter() - t < 5.0
@@ -89,13 +105,16 @@ def test_a_run_too_big_is_refused_before_anything_is_allocated(sizes, field, wor
     assert err.count("\n") == 1 and err.startswith(f"kinmix: error: {field}: ") and words in err, err
 
 
-@pytest.mark.parametrize("extra, flag", [
-    (["--target-error", "2"], "target-error:"),
-    (["--target-error", "nan"], "target-error:"),
-    (["--max-time", "5"], "max-time:"),  # without a target
-    (["--target-error", "0.01", "--quantity", "pressure_k"], "quantity:"),
-    (["--target-error", "0.01", "--protocol", "transient"], "target-error:"),
-])
+@pytest.mark.parametrize(
+    "extra, flag",
+    [
+        (["--target-error", "2"], "target-error:"),
+        (["--target-error", "nan"], "target-error:"),
+        (["--max-time", "5"], "max-time:"),  # without a target
+        (["--target-error", "0.01", "--quantity", "pressure_k"], "quantity:"),
+        (["--target-error", "0.01", "--protocol", "transient"], "target-error:"),
+    ],
+)
 def test_bad_target_settings_are_one_line_exit_2(extra, flag):
     status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", *extra, "--quiet")
     assert status == 2 and out == ""
@@ -104,14 +123,27 @@ def test_bad_target_settings_are_one_line_exit_2(extra, flag):
 
 
 def test_target_error_is_reported_and_an_unmet_target_exits_3():
-    status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", "--workers", "1", "--target-error", "0.05",
-                              "--json", "--quiet")
+    status, out, err = invoke(
+        "simulate", *LIGHT, "--particles", "1000", "--workers", "1", "--target-error", "0.05", "--json", "--quiet"
+    )
     assert status == 0, err
     payload = json.loads(out)
     assert payload["target"]["met"] and payload["target"]["relative_error"] <= 0.05
     assert abs(payload["eta_err"] / payload["eta"]) <= 0.05
-    status, out, err = invoke("simulate", *LIGHT, "--particles", "1000", "--workers", "1", "--target-error", "0.001",
-                              "--max-time", "1", "--json", "--quiet")
+    status, out, err = invoke(
+        "simulate",
+        *LIGHT,
+        "--particles",
+        "1000",
+        "--workers",
+        "1",
+        "--target-error",
+        "0.001",
+        "--max-time",
+        "1",
+        "--json",
+        "--quiet",
+    )
     assert status == EXIT_UNCONVERGED
     payload = json.loads(out)
     assert not payload["target"]["met"] and payload["target"]["stopped"] == "time limit"

@@ -24,7 +24,6 @@ BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "
 VALUES = {"--x1": "0.5", "--mass-ratio": "4", "--diameter-ratio": "2", "--phi": "0.1", "--alpha": "0.8"}
 
 
-
 def theory_args(**overrides):
     """``theory`` arguments with options replaced (``mass_ratio="0"``) or dropped (``alpha=None``)."""
     values = dict(VALUES)
@@ -90,8 +89,9 @@ def test_individual_restitution_coefficients_override_alpha():
     payload = json.loads(out)
     alphas = (payload["mixture"]["alpha11"], payload["mixture"]["alpha22"], payload["mixture"]["alpha12"])
     assert alphas == (0.8, 0.7, 0.8)
-    mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha11=0.8, alpha22=0.7,
-                                  alpha12=0.8)
+    mixture = Mixture.from_ratios(
+        x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha11=0.8, alpha22=0.7, alpha12=0.8
+    )
     assert payload["results"] == [evaluate(mixture)[0].as_dict()]
 
 
@@ -102,9 +102,22 @@ def test_three_individual_coefficients_without_alpha():
 
 
 def test_theory_chi_thermostat_options():
-    status, out, err = invoke(*BASE, "--alpha", "0.8", "--theory", "maxwellian", "--theory", "gdh",
-                              "--theory", "gdh", "--thermostat", "free-cooling", "--chi", "grundke-henderson",
-                              "--json")
+    status, out, err = invoke(
+        *BASE,
+        "--alpha",
+        "0.8",
+        "--theory",
+        "maxwellian",
+        "--theory",
+        "gdh",
+        "--theory",
+        "gdh",
+        "--thermostat",
+        "free-cooling",
+        "--chi",
+        "grundke-henderson",
+        "--json",
+    )
     assert status == 0, err
     payload = json.loads(out)
     assert [r["theory"] for r in payload["results"]] == ["maxwellian", "gdh"]
@@ -133,8 +146,15 @@ def test_plugins_lists_the_catalogue():
     status, out, err = invoke("plugins", "--json")
     assert status == 0, err
     found = {(p["kind"], p["name"]): p for p in json.loads(out)["plugins"]}
-    for key in [("theory", "gdh"), ("theory", "sm"), ("theory", "maxwellian"), ("chi", "grundke-henderson"),
-                ("chi", "jenkins-mancini"), ("thermostat", "gaussian"), ("thermostat", "free-cooling")]:
+    for key in [
+        ("theory", "gdh"),
+        ("theory", "sm"),
+        ("theory", "maxwellian"),
+        ("chi", "grundke-henderson"),
+        ("chi", "jenkins-mancini"),
+        ("thermostat", "gaussian"),
+        ("thermostat", "free-cooling"),
+    ]:
         assert key in found
         assert set(found[key]) == {"kind", "name", "dims", "description", "reference"}
         assert found[key]["description"] and found[key]["reference"]
@@ -208,35 +228,56 @@ def test_error_uses_the_parameter_error_format():
     assert err.strip() == "kinmix: error: x1: 1.5 is not allowed; must be in (0, 1), at least 1e-12 from either end"
 
 
-@pytest.mark.parametrize("option, name, available", [
-    ("--theory", "foo", ["gdh", "sm", "maxwellian"]),
-    ("--chi", "carnahan", ["grundke-henderson", "jenkins-mancini"]),
-    ("--thermostat", "nose-hoover", ["gaussian", "free-cooling"]),
-])
+@pytest.mark.parametrize(
+    "option, name, available",
+    [
+        ("--theory", "foo", ["gdh", "sm", "maxwellian"]),
+        ("--chi", "carnahan", ["grundke-henderson", "jenkins-mancini"]),
+        ("--thermostat", "nose-hoover", ["gaussian", "free-cooling"]),
+    ],
+)
 def test_unknown_plugin_lists_available_names(option, name, available):
     line = assert_one_error_line(*invoke(*theory_args(), option, name), mentions=[option, repr(name)])
     for known in available:
         assert known in line
 
 
-@pytest.mark.parametrize("extra, mentions", [
-    (["--dim", "2", "--theory", "sm"], ["dim", "sm"]),
-    (["--dim", "2", "--chi", "grundke-henderson"], ["dim", "grundke-henderson"]),
-    (["--dim", "3", "--chi", "jenkins-mancini"], ["dim", "jenkins-mancini"]),
-])
+@pytest.mark.parametrize(
+    "extra, mentions",
+    [
+        (["--dim", "2", "--theory", "sm"], ["dim", "sm"]),
+        (["--dim", "2", "--chi", "grundke-henderson"], ["dim", "grundke-henderson"]),
+        (["--dim", "3", "--chi", "jenkins-mancini"], ["dim", "jenkins-mancini"]),
+    ],
+)
 def test_model_not_defined_in_this_dimension(extra, mentions):
     assert_one_error_line(*invoke(*theory_args(), *extra), mentions=mentions)
 
 
-@pytest.mark.parametrize("args", [
-    [],
-    ["simulate-everything"],
-    ["theory", "--bogus"],
-    ["theory", "--x1"],
-    ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8",
-     "stray"],
-    ["plugins", "--json", "--x1", "0.5"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        [],
+        ["simulate-everything"],
+        ["theory", "--bogus"],
+        ["theory", "--x1"],
+        [
+            "theory",
+            "--x1",
+            "0.5",
+            "--mass-ratio",
+            "4",
+            "--diameter-ratio",
+            "2",
+            "--phi",
+            "0.1",
+            "--alpha",
+            "0.8",
+            "stray",
+        ],
+        ["plugins", "--json", "--x1", "0.5"],
+    ],
+)
 def test_malformed_command_line_exit_2(args):
     assert_one_error_line(*invoke(*args))
 
@@ -283,13 +324,15 @@ def test_failed_run_is_exit_1_and_internal_errors_one_line(monkeypatch):
 # ------------------------------------------------------------------ warnings
 def negative_eta_k_mixture():
     """A mixture where first-Sonine GDH gives eta_k < 0, found by scanning with kinmix.evaluate."""
-    grid = np.meshgrid([0.01, 0.05, 0.1, 0.2], [0.1, 10.0], [0.5, 2.0], [0.2, 0.45], [0.05, 0.5, 0.95],
-                       indexing="ij")
+    grid = np.meshgrid([0.01, 0.05, 0.1, 0.2], [0.1, 10.0], [0.5, 2.0], [0.2, 0.45], [0.05, 0.5, 0.95], indexing="ij")
     alpha, mass, diameter, phi, x1 = (g.ravel() for g in grid)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        eta_k = np.asarray(evaluate(Mixture.from_ratios(x1=x1, mass_ratio=mass, diameter_ratio=diameter,
-                                                        phi=phi, alpha=alpha))[0].eta_k)
+        eta_k = np.asarray(
+            evaluate(Mixture.from_ratios(x1=x1, mass_ratio=mass, diameter_ratio=diameter, phi=phi, alpha=alpha))[
+                0
+            ].eta_k
+        )
     bad = np.flatnonzero(eta_k < 0)
     if bad.size == 0:
         return None
@@ -339,11 +382,25 @@ def test_warning_filter_error_is_reported_not_raised():
 finite_in = st.floats(allow_nan=False, allow_infinity=False)
 
 
-@given(x1=st.floats(0.01, 0.99), mass=st.floats(0.05, 20.0), diameter=st.floats(0.2, 5.0),
-       phi=st.floats(0.001, 0.45), alpha=st.floats(0.3, 1.0), dim=st.sampled_from([2, 3]))
+@given(
+    x1=st.floats(0.01, 0.99),
+    mass=st.floats(0.05, 20.0),
+    diameter=st.floats(0.2, 5.0),
+    phi=st.floats(0.001, 0.45),
+    alpha=st.floats(0.3, 1.0),
+    dim=st.sampled_from([2, 3]),
+)
 def test_json_equals_evaluate_everywhere(x1, mass, diameter, phi, alpha, dim):
-    args = ["theory", f"--x1={x1!r}", f"--mass-ratio={mass!r}", f"--diameter-ratio={diameter!r}",
-            f"--phi={phi!r}", f"--alpha={alpha!r}", f"--dim={dim}", "--json"]
+    args = [
+        "theory",
+        f"--x1={x1!r}",
+        f"--mass-ratio={mass!r}",
+        f"--diameter-ratio={diameter!r}",
+        f"--phi={phi!r}",
+        f"--alpha={alpha!r}",
+        f"--dim={dim}",
+        "--json",
+    ]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         status, out, err = invoke(*args)
@@ -354,8 +411,10 @@ def test_json_equals_evaluate_everywhere(x1, mass, diameter, phi, alpha, dim):
     assert json.loads(out)["results"] == expected
 
 
-@given(text=st.text(max_size=12) | st.sampled_from(["nan", "-nan", "inf", "-inf", "Infinity", "1e999", "0x10"]),
-       field=st.sampled_from(["x1", "mass-ratio", "diameter-ratio", "phi", "alpha", "alpha12", "dim"]))
+@given(
+    text=st.text(max_size=12) | st.sampled_from(["nan", "-nan", "inf", "-inf", "Infinity", "1e999", "0x10"]),
+    field=st.sampled_from(["x1", "mass-ratio", "diameter-ratio", "phi", "alpha", "alpha12", "dim"]),
+)
 def test_any_string_gives_result_or_one_line_error(text, field):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -380,11 +439,13 @@ def test_every_command_module_has_the_protocol():
 
 # ---------------------------------------------------------------- end to end
 def test_theory_does_not_import_heavy_modules():
-    code = ("import sys; from kinmix.cli import main; "
-            f"status = main({BASE + ['--alpha', '0.8']!r}); assert status == 0, status; "
-            "import kinmix.cli as c; [c.load_command(n) for n in c.COMMANDS]; "
-            "heavy = [m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules]; "
-            "assert not heavy, heavy")
+    code = (
+        "import sys; from kinmix.cli import main; "
+        f"status = main({BASE + ['--alpha', '0.8']!r}); assert status == 0, status; "
+        "import kinmix.cli as c; [c.load_command(n) for n in c.COMMANDS]; "
+        "heavy = [m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules]; "
+        "assert not heavy, heavy"
+    )
     proc = run_python(code)
     assert proc.returncode == 0, proc.stderr
     assert "gdh" in proc.stdout
@@ -398,11 +459,14 @@ def test_module_entry_point_json():
     assert payload["results"][0] == evaluate(mixture)[0].as_dict()
 
 
-@pytest.mark.parametrize("args, status", [
-    ([*BASE, "--alpha", "abc"], 2),
-    ([*BASE, "--alpha", "0.8", "--dim", "2", "--theory", "sm"], 2),
-    ([], 2),
-])
+@pytest.mark.parametrize(
+    "args, status",
+    [
+        ([*BASE, "--alpha", "abc"], 2),
+        ([*BASE, "--alpha", "0.8", "--dim", "2", "--theory", "sm"], 2),
+        ([], 2),
+    ],
+)
 def test_module_entry_point_errors(args, status):
     proc = run_python(["-m", "kinmix.cli", *args])
     assert proc.returncode == status
@@ -419,6 +483,7 @@ def test_console_script():
     assert "maxwellian" in proc.stdout
     proc = subprocess.run([str(script), "--version"], capture_output=True, text=True, timeout=120)
     assert proc.stdout.strip() == f"kinmix {kinmix.__version__}"
-    proc = subprocess.run([str(script), *BASE, "--alpha", "0"], capture_output=True, text=True, timeout=120,
-                          env={**os.environ})
+    proc = subprocess.run(
+        [str(script), *BASE, "--alpha", "0"], capture_output=True, text=True, timeout=120, env={**os.environ}
+    )
     assert proc.returncode == 2 and proc.stderr.startswith("kinmix: error: alpha")

@@ -120,7 +120,6 @@ def broken(tmp_path, monkeypatch):
         yield root
 
 
-
 def reference_gdh(thermostat="gaussian"):
     mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
     return evaluate(mixture, theories=["gdh"], thermostat=thermostat)[0]
@@ -148,14 +147,20 @@ def test_toy_theory_in_process(toy):
 def test_toy_theory_in_a_subprocess(toy):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(toy), env.get("PYTHONPATH", "")) if p)
-    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", *BASE, "--theory", "toy", "--json"],
-                          capture_output=True, text=True, env=env, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "kinmix.cli", *BASE, "--theory", "toy", "--json"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     (result,) = json.loads(proc.stdout)["results"]
     assert result["theory"] == "toy"
     assert result["eta"] == pytest.approx(2 * float(reference_gdh().eta), rel=1e-14)
-    proc = subprocess.run([sys.executable, "-m", "kinmix.cli", "plugins", "--json"],
-                          capture_output=True, text=True, env=env, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "kinmix.cli", "plugins", "--json"], capture_output=True, text=True, env=env, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     names = {(p["kind"], p["name"]) for p in json.loads(proc.stdout)["plugins"]}
     assert {("theory", "toy"), ("thermostat", "toy-thermostat"), ("theory", "gdh")} <= names

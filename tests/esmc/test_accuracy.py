@@ -22,15 +22,30 @@ pytestmark = pytest.mark.slow
 QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio")
 
 
-@pytest.mark.parametrize("kwargs,cpp", [
-    (dict(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8), 3000),     # Fig. 1
-    (dict(x1=0.5, mass_ratio=10, diameter_ratio=2, phi=0.45, alpha=0.5), 5000),   # the stiffest point of Fig. 3
-], ids=["fig1", "fig3-dense"])
+@pytest.mark.parametrize(
+    "kwargs,cpp",
+    [
+        (dict(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8), 3000),  # Fig. 1
+        (dict(x1=0.5, mass_ratio=10, diameter_ratio=2, phi=0.45, alpha=0.5), 5000),  # the stiffest point of Fig. 3
+    ],
+    ids=["fig1", "fig3-dense"],
+)
 def test_default_time_step_is_converged(kwargs, cpp):
     sim = Simulator(Mixture.from_ratios(**kwargs))
-    runs = {dt: sim.run(RunConfig(particles=4000, replicas=8, collisions_per_particle=cpp, shear_rates=(0.2,),
-                                  time_step=dt, workers=2, seed=int(dt * 1e4)))
-            for dt in (RunConfig().time_step, RunConfig().time_step / 4)}
+    runs = {
+        dt: sim.run(
+            RunConfig(
+                particles=4000,
+                replicas=8,
+                collisions_per_particle=cpp,
+                shear_rates=(0.2,),
+                time_step=dt,
+                workers=2,
+                seed=int(dt * 1e4),
+            )
+        )
+        for dt in (RunConfig().time_step, RunConfig().time_step / 4)
+    }
     default, fine = runs.values()
     assert default.converged and fine.converged, (default.warnings, fine.warnings)
     for q in QUANTITIES:

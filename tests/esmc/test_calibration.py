@@ -34,8 +34,9 @@ CASES = {
 
 
 def _config(cpp, replicas, seed):
-    return RunConfig(particles=1000, replicas=replicas, collisions_per_particle=cpp, shear_rates=(0.1,),
-                     workers=2, seed=seed)
+    return RunConfig(
+        particles=1000, replicas=replicas, collisions_per_particle=cpp, shear_rates=(0.1,), workers=2, seed=seed
+    )
 
 
 @pytest.fixture(scope="module", params=sorted(CASES))

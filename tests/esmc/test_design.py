@@ -20,23 +20,25 @@ FIG1 = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alph
 
 
 @settings(max_examples=50, deadline=None)
-@given(st.lists(st.floats(0.01, 0.5), min_size=2, max_size=5, unique=True),
-       st.lists(st.floats(-3, 3), min_size=5, max_size=5))
+@given(
+    st.lists(st.floats(0.01, 0.5), min_size=2, max_size=5, unique=True),
+    st.lists(st.floats(-3, 3), min_size=5, max_size=5),
+)
 def test_lagrange_weights_reproduce_a_polynomial_at_zero(rates, coef):
     x = np.array(rates) ** 2
     if np.min(np.diff(np.sort(x))) < 1e-4:
         return
-    c = np.array(coef[:len(x)])
+    c = np.array(coef[: len(x)])
     y = np.polyval(c[::-1], x)
     assert np.sum(lagrange_at_zero(x) * y) == pytest.approx(c[0], abs=1e-6 * (1 + np.abs(c).sum()) / np.min(x) ** 2)
 
 
 def test_optimal_lengths_minimise_the_extrapolated_variance():
     rates = np.array([0.1, 0.2, 0.3])
-    L = lagrange_at_zero(rates ** 2)
+    L = lagrange_at_zero(rates**2)
 
     def variance(t):
-        return float(np.sum(L ** 2 / (rates ** 2 * np.asarray(t))))
+        return float(np.sum(L**2 / (rates**2 * np.asarray(t))))
 
     best = np.array(optimal_lengths(rates))
     assert best.mean() == pytest.approx(1.0)
@@ -59,7 +61,8 @@ def test_design_sets_the_weissenberg_numbers_and_caps_large_rates():
     small = design(0.2)  # 0.3 / 0.2 = 1.5 would leave Navier-Stokes: scaled down to end at the cap
     assert max(small.shear_rates) == pytest.approx(MAX_DESIGN_SHEAR_RATE)
     assert np.array(small.shear_rates) / max(small.shear_rates) == pytest.approx(
-        np.array(DEFAULT_WEISSENBERG) / max(DEFAULT_WEISSENBERG), rel=1e-5)
+        np.array(DEFAULT_WEISSENBERG) / max(DEFAULT_WEISSENBERG), rel=1e-5
+    )
     with pytest.raises(ValueError):
         design(float("nan"))
 
@@ -67,12 +70,12 @@ def test_design_sets_the_weissenberg_numbers_and_caps_large_rates():
 def test_quadratic_extrapolation_is_exact_on_a_quadratic_and_propagates_errors():
     rates = (0.1, 0.2, 0.3)
     x = np.array(rates) ** 2
-    y = 2.0 - 3.0 * x + 7.0 * x ** 2
+    y = 2.0 - 3.0 * x + 7.0 * x**2
     errs = np.array([0.01, 0.004, 0.002])
     est, warning = extrapolate(rates, [Estimate(v, e) for v, e in zip(y, errs)], degree=2)
     assert warning is None
     assert est.value == pytest.approx(2.0, rel=1e-12)
-    assert est.err == pytest.approx(math.sqrt(np.sum(lagrange_at_zero(x) ** 2 * errs ** 2)), rel=1e-9)
+    assert est.err == pytest.approx(math.sqrt(np.sum(lagrange_at_zero(x) ** 2 * errs**2)), rel=1e-9)
     # a line through the same points is biased by the a*^4 term
     line, _ = extrapolate(rates, [Estimate(v, e) for v, e in zip(y, errs)], degree=1)
     assert abs(line.value - 2.0) > 0.01
@@ -98,20 +101,23 @@ def test_resolve_designs_steady_runs_from_gdh_and_keeps_given_rates():
     assert RunConfig(protocol="transient").shear_rates == (0.2,)
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(shear_rates=(0.1, 0.2), lengths=(1.0,)), "lengths"),
-    (dict(shear_rates=(0.1, 0.2), lengths=(1.5, 1.0)), "lengths"),   # mean must be 1
-    (dict(shear_rates=(0.1, 0.2), fit_degree=2), "fit_degree"),      # needs 3 distinct rates
-    (dict(fit_degree=0), "fit_degree"),
-    (dict(weissenberg=(0.1, 0.1)), "weissenberg"),
-    (dict(weissenberg=(0.1, 1.5)), "weissenberg"),
-    (dict(target_error=0.0), "target_error"),
-    (dict(target_error=float("nan")), "target_error"),
-    (dict(target_error=0.01, protocol="transient"), "target_error"),
-    (dict(target_error=0.01, target_quantity="pressure_k"), "target_quantity"),
-    (dict(max_time=10.0), "max_time"),
-    (dict(target_error=0.01, max_time=-1.0), "max_time"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(shear_rates=(0.1, 0.2), lengths=(1.0,)), "lengths"),
+        (dict(shear_rates=(0.1, 0.2), lengths=(1.5, 1.0)), "lengths"),  # mean must be 1
+        (dict(shear_rates=(0.1, 0.2), fit_degree=2), "fit_degree"),  # needs 3 distinct rates
+        (dict(fit_degree=0), "fit_degree"),
+        (dict(weissenberg=(0.1, 0.1)), "weissenberg"),
+        (dict(weissenberg=(0.1, 1.5)), "weissenberg"),
+        (dict(target_error=0.0), "target_error"),
+        (dict(target_error=float("nan")), "target_error"),
+        (dict(target_error=0.01, protocol="transient"), "target_error"),
+        (dict(target_error=0.01, target_quantity="pressure_k"), "target_quantity"),
+        (dict(max_time=10.0), "max_time"),
+        (dict(target_error=0.01, max_time=-1.0), "max_time"),
+    ],
+)
 def test_bad_design_and_target_settings_name_their_field(kwargs, field):
     with pytest.raises(ParameterError) as info:
         RunConfig(**kwargs)
@@ -136,8 +142,9 @@ def test_designed_errors_are_calibrated_seed_to_seed():
     of the Fig. 1 mixture (0.934 +- 0.003, docs/simulation.md) -- a 1 % bias fails.
     """
     sim = Simulator(FIG1)
-    runs = [sim.run(RunConfig(particles=1000, replicas=4, collisions_per_particle=400, seed=2000 + s))
-            for s in range(80)]
+    runs = [
+        sim.run(RunConfig(particles=1000, replicas=4, collisions_per_particle=400, seed=2000 + s)) for s in range(80)
+    ]
     v = np.array([r.estimates["eta"].value for r in runs])
     e = np.array([r.estimates["eta"].err for r in runs])
     assert all(r.converged for r in runs)

@@ -37,8 +37,9 @@ def test_the_reference_covers_the_required_mixtures():
 @pytest.mark.parametrize("name", sorted(MIXTURES))
 def test_elastic_esmc_matches_exact_enskog(name):
     ref = MIXTURES[name]
-    mix = Mixture.from_ratios(x1=ref["x1"], mass_ratio=ref["mass_ratio"], diameter_ratio=ref["diameter_ratio"],
-                              phi=ref["phi"], alpha=1.0)
+    mix = Mixture.from_ratios(
+        x1=ref["x1"], mass_ratio=ref["mass_ratio"], diameter_ratio=ref["diameter_ratio"], phi=ref["phi"], alpha=1.0
+    )
     sim = Simulator(mix)
     res = sim.run(RunConfig(particles=20000, replicas=4, collisions_per_particle=1000, workers=2, seed=11))
     assert res.converged, res.warnings

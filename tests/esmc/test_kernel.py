@@ -72,7 +72,7 @@ def test_rng_matches_integer_implementation():
         # doubles: top 53 bits
         s = row.copy()
         d = _draw_double(s, 1000)
-        assert np.array_equal(d, np.array([(x >> 11) * 2.0 ** -53 for x in expect]))
+        assert np.array_equal(d, np.array([(x >> 11) * 2.0**-53 for x in expect]))
         assert d.min() >= 0.0 and d.max() < 1.0
         # pure-Python port and the Python-callable jitted functions
         py = PyXoshiro256pp(row)
@@ -93,14 +93,12 @@ def test_sincos2pi_accuracy():
             e = max(e, abs(c - math.cos(2.0 * math.pi * u)), abs(s - math.sin(2.0 * math.pi * u)))
         return e
 
-    us = np.concatenate([np.random.default_rng(0).random(200000),
-                         np.arange(16) / 16.0, [1.0 - 2.0 ** -53]])
+    us = np.concatenate([np.random.default_rng(0).random(200000), np.arange(16) / 16.0, [1.0 - 2.0**-53]])
     assert err(us) < 2e-15
 
 
 # ----------------------------------------------------------- kernel vs reference
-def _params(d, n0, n1, chi=(1.3, 1.5, 1.8), alpha=(0.8, 0.7, 0.9), sig=(1.0, 1.5),
-            masses=(1.0, 3.0), n=0.1):
+def _params(d, n0, n1, chi=(1.3, 1.5, 1.8), alpha=(0.8, 0.7, 0.9), sig=(1.0, 1.5), masses=(1.0, 3.0), n=0.1):
     masses = np.array(masses, dtype=float)
     s1, s2 = sig
     sigma = np.array([[s1, 0.5 * (s1 + s2)], [0.5 * (s1 + s2), s2]])
@@ -117,7 +115,7 @@ CASES = [
     (3, 120, 200, 0.3, 0.25, 60, (1.0, 1.0), (0.6, 0.75, 0.9)),  # several blocks/pair
     (2, 150, 250, 0.5, 0.05, 200, (1.0, 0.0), (0.8, 0.7, 0.9)),
     (2, 200, 120, 0.2, 0.1, 300, (1.0, 1.0), (0.7, 0.5, 0.95)),
-    (3, 200, 200, 0.0, 0.1, 120, (1.0, 0.0), (0.5, 0.5, 0.5)),   # a = 0: folds via c
+    (3, 200, 200, 0.0, 0.1, 120, (1.0, 0.0), (0.5, 0.5, 0.5)),  # a = 0: folds via c
 ]
 
 
@@ -127,8 +125,7 @@ def test_kernel_matches_reference(d, n0, n1, a, dt, nsteps, weights, alpha):
     st = K.init_state(n0, n1, d, masses, 1.0, np.random.SeedSequence([d, n0, n1, 7]))
     V = K.physical_velocities(st.v, st.frame)
     kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
-    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, weights[0], weights[1], 0.7,
-            n0, n1)
+    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, weights[0], weights[1], 0.7, n0, n1)
     acc_k = K.new_accumulators()
     acc_r = K.new_accumulators()
     assert K.run_steps(*st, *args, acc_k) == (K.STATUS_OK, nsteps)
@@ -136,9 +133,9 @@ def test_kernel_matches_reference(d, n0, n1, a, dt, nsteps, weights, alpha):
     # the same random draws were made, the same decisions taken ...
     assert np.array_equal(st.rng, rng)
     for slot in (K.ACC_ACCEPTED, K.ACC_CANDIDATES, K.ACC_EXCEEDANCES):
-        assert np.array_equal(acc_k[slot:slot + 4], acc_r[slot:slot + 4])
+        assert np.array_equal(acc_k[slot : slot + 4], acc_r[slot : slot + 4])
     # at least ~10 collisions per particle
-    assert 2 * acc_k[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum() > 10 * (n0 + n1)
+    assert 2 * acc_k[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 10 * (n0 + n1)
     assert acc_k[K.ACC_FOLDS] >= 1  # the fold and the recentering were exercised
     # ... and the trajectories agree to round-off
     Vk = K.physical_velocities(st.v, st.frame)
@@ -169,9 +166,9 @@ def test_kernel_matches_reference_with_repeated_particles_and_exceedances(d):
     assert reference_run_steps(V, kappa, rem, rng, *args, acc_r) == (K.STATUS_OK, nsteps)
     assert np.array_equal(st.rng, rng)
     for slot in (K.ACC_ACCEPTED, K.ACC_CANDIDATES, K.ACC_EXCEEDANCES):
-        assert np.array_equal(acc_k[slot:slot + 4], acc_r[slot:slot + 4])
-    assert acc_k[K.ACC_EXCEEDANCES:K.ACC_EXCEEDANCES + 4].sum() >= 20
-    assert acc_k[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum() >= 8 * nsteps * K.BLOCK
+        assert np.array_equal(acc_k[slot : slot + 4], acc_r[slot : slot + 4])
+    assert acc_k[K.ACC_EXCEEDANCES : K.ACC_EXCEEDANCES + 4].sum() >= 20
+    assert acc_k[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum() >= 8 * nsteps * K.BLOCK
     Vk = K.physical_velocities(st.v, st.frame)
     assert np.allclose(Vk, V, rtol=0, atol=1e-10 * np.abs(V).max())
     assert np.allclose(st.kappa, kappa, rtol=1e-12)
@@ -184,8 +181,9 @@ def test_fold_keeps_physical_velocities():
     st = K.init_state(n0, n1, d, masses, 1.0, 11)
     acc = K.new_accumulators()
     # a few steps: b = 0.3, c != 1, no fold yet
-    assert K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 1.0, 0.05, 6, 1.0, 0.0, 0.7,
-                       n0, n1, acc)[0] == K.STATUS_OK
+    assert (
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 1.0, 0.05, 6, 1.0, 0.0, 0.7, n0, n1, acc)[0] == K.STATUS_OK
+    )
     assert acc[K.ACC_FOLDS] == 0 and st.frame[1] > 0.25 and st.frame[0] != 1.0
     V0 = K.physical_velocities(st.v, st.frame)
     v, frame, mom = st.v.copy(), st.frame.copy(), st.moments.copy()
@@ -206,10 +204,12 @@ def test_incremental_moments_match_exact(a, weights, nsteps):
     masses, sigma, n_dens, chi, alpha = _params(d, n0, n1)
     st = K.init_state(n0, n1, d, masses, 1.0, 5)
     acc = K.new_accumulators()
-    assert K.run_steps(*st, masses, sigma, n_dens, chi, alpha, a, 0.06, nsteps, *weights, 0.7,
-                       n0, n1, acc)[0] == K.STATUS_OK
+    assert (
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, a, 0.06, nsteps, *weights, 0.7, n0, n1, acc)[0]
+        == K.STATUS_OK
+    )
     assert acc[K.ACC_FOLDS] == 0  # all updates were incremental
-    assert 2 * acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum() > 5 * (n0 + n1)
+    assert 2 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 5 * (n0 + n1)
     V = K.physical_velocities(st.v, st.frame)
     exact = K.exact_moments(V, masses, n0)
     lazy = K.physical_moments(st.moments, st.frame)
@@ -223,15 +223,12 @@ def test_status_codes():
     st = K.init_state(n0, n1, d, masses, 1.0, 3)
     st.v[7, 1] = np.nan
     st.moments[:] = K.exact_moments(st.v, masses, n0)
-    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (
-        K.STATUS_BAD_ENERGY, 0)
+    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_ENERGY, 0)
     st = K.init_state(n0, n1, d, masses, 1.0, 3)
-    assert K.run_steps(*st, *args, 5, -1e6, 0.0, 1.0, n0, n1, K.new_accumulators()) == (
-        K.STATUS_BAD_TARGET, 0)
+    assert K.run_steps(*st, *args, 5, -1e6, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_TARGET, 0)
     st = K.init_state(n0, n1, d, masses, 1.0, 3)
     st.kappa[1, 0] = np.inf
-    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (
-        K.STATUS_BAD_CANDIDATES, 0)
+    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_CANDIDATES, 0)
     assert set(K.STATUS_NAMES) == {0, 1, 2, 3, 4}
 
 
@@ -255,8 +252,7 @@ def test_threads_do_not_interfere():
     def run(seed):
         st = K.init_state(n0, n1, d, masses, 1.0, seed)
         acc = K.new_accumulators()
-        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 0.2, 0.05, 60, 1.0, 1.0, 0.7,
-                    n0, n1, acc)
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 0.2, 0.05, 60, 1.0, 1.0, 0.7, n0, n1, acc)
         return st.v, acc
 
     serial = [run(s) for s in np.random.SeedSequence(77).spawn(2)]
@@ -272,8 +268,9 @@ EQ_N0, EQ_N1, EQ_REPLICAS, EQ_WARM, EQ_STEPS = 1600, 2400, 8, 100, 600
 
 def _eq_params(d):
     # sigma1 != sigma2, unequal masses, arbitrary chi (the rate must carry chi_ij)
-    return _params(d, EQ_N0, EQ_N1, chi=(1.3, 1.5, 1.8), alpha=(1.0, 1.0, 1.0),
-                   sig=(1.0, 1.6), masses=(1.0, 3.0), n=0.12)
+    return _params(
+        d, EQ_N0, EQ_N1, chi=(1.3, 1.5, 1.8), alpha=(1.0, 1.0, 1.0), sig=(1.0, 1.6), masses=(1.0, 3.0), n=0.12
+    )
 
 
 @pytest.fixture(scope="module", params=[2, 3])
@@ -285,12 +282,16 @@ def equilibrium_runs(request):
         st = K.init_state(EQ_N0, EQ_N1, d, masses, 1.0, seed)
         args = (masses, sigma, n_dens, chi, alpha, 0.0, 0.05)
         K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, EQ_N0, EQ_N1, K.new_accumulators())
-        e0 = 0.5 * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses,
-                                            EQ_N0), axis1=1, axis2=2).sum()
+        e0 = (
+            0.5
+            * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses, EQ_N0), axis1=1, axis2=2).sum()
+        )
         acc = K.new_accumulators()
         assert K.run_steps(*st, *args, EQ_STEPS, 0.0, 0.0, 0.0, EQ_N0, EQ_N1, acc)[0] == 0
-        e1 = 0.5 * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses,
-                                            EQ_N0), axis1=1, axis2=2).sum()
+        e1 = (
+            0.5
+            * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses, EQ_N0), axis1=1, axis2=2).sum()
+        )
         out.append((acc, e0, e1))
     return d, out
 
@@ -305,7 +306,7 @@ def test_equilibrium_energy_conserved(equilibrium_runs):
     for acc, e0, e1 in runs:
         assert abs(e1 - e0) <= 1e-10 * e0
         assert acc[K.ACC_LOSS] == 0.0
-        assert 2 * acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum() > 10 * (EQ_N0 + EQ_N1)
+        assert 2 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 10 * (EQ_N0 + EQ_N1)
 
 
 def test_equilibrium_collision_frequencies(equilibrium_runs):
@@ -317,13 +318,12 @@ def test_equilibrium_collision_frequencies(equilibrium_runs):
     ratios = []
     for acc, e0, _ in runs:
         T = 2.0 * e0 / (d * (EQ_N0 + EQ_N1))  # conserved, and T_i = T at equilibrium
-        A = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].reshape(2, 2)
+        A = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].reshape(2, 2)
         ratio = np.empty((2, 2))
         for i in range(2):
             for j in range(2):
                 m_red = masses[i] * masses[j] / (masses[i] + masses[j])
-                mean_w = (math.sqrt(8.0 * T / (math.pi * m_red)) if d == 3
-                          else math.sqrt(math.pi * T / (2.0 * m_red)))
+                mean_w = math.sqrt(8.0 * T / (math.pi * m_red)) if d == 3 else math.sqrt(math.pi * T / (2.0 * m_red))
                 expected = n_dens[j] * chi[i, j] * sigma[i, j] ** (d - 1) * bd * mean_w
                 # collisions of one i particle with j particles per unit time; pair (i, j)
                 # and pair (j, i) both produce i-j collisions
@@ -342,15 +342,17 @@ def test_equilibrium_collisional_pressure(equilibrium_runs):
     masses, sigma, n_dens, chi, alpha = _eq_params(d)
     x = np.array([EQ_N0, EQ_N1]) / (EQ_N0 + EQ_N1)
     pref = math.pi ** (d / 2) / (d * math.gamma(d / 2))
-    expected = pref * sum(sigma[i, j] ** d * chi[i, j] * x[i] * n_dens[j]
-                          * masses[j] / (masses[i] + masses[j]) * (1.0 + alpha[i, j])
-                          for i in range(2) for j in range(2))
+    expected = pref * sum(
+        sigma[i, j] ** d * chi[i, j] * x[i] * n_dens[j] * masses[j] / (masses[i] + masses[j]) * (1.0 + alpha[i, j])
+        for i in range(2)
+        for j in range(2)
+    )
     pc = []
     pk = []
     for acc, _, _ in runs:
-        P = acc[K.ACC_PC:K.ACC_PC + 9].reshape(3, 3)[:d, :d] / acc[K.ACC_TIME]
+        P = acc[K.ACC_PC : K.ACC_PC + 9].reshape(3, 3)[:d, :d] / acc[K.ACC_TIME]
         pc.append(np.trace(P) / d)
-        pk.append(np.trace(acc[K.ACC_PK:K.ACC_PK + 9].reshape(3, 3)) / (d * acc[K.ACC_TIME]))
+        pk.append(np.trace(acc[K.ACC_PK : K.ACC_PK + 9].reshape(3, 3)) / (d * acc[K.ACC_TIME]))
     mean, se = _mean_se(pc)
     assert se < 0.01 * mean
     assert abs(mean - expected) < 3.0 * se, (mean / expected - 1, se / mean)

@@ -18,28 +18,48 @@ from kinmix.esmc.replica import COLUMNS, MAX_EXCEEDANCE_FRACTION
 # ------------------------------------------------- the Python loop, as it was
 def _python_record(rep, acc):
     time = acc[K.ACC_TIME]
-    accepted = acc[K.ACC_ACCEPTED:K.ACC_ACCEPTED + 4].sum()
-    candidates = acc[K.ACC_CANDIDATES:K.ACC_CANDIDATES + 4].sum()
-    exceed = acc[K.ACC_EXCEEDANCES:K.ACC_EXCEEDANCES + 4].sum()
+    accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
+    candidates = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
+    exceed = acc[K.ACC_EXCEEDANCES : K.ACC_EXCEEDANCES + 4].sum()
     rep.accepted += accepted
-    pk = acc[K.ACC_PK:K.ACC_PK + 9].reshape(3, 3) / time
-    pc = acc[K.ACC_PC:K.ACC_PC + 9].reshape(3, 3) / time
-    ts = acc[K.ACC_TS:K.ACC_TS + 2] / time
+    pk = acc[K.ACC_PK : K.ACC_PK + 9].reshape(3, 3) / time
+    pc = acc[K.ACC_PC : K.ACC_PC + 9].reshape(3, 3) / time
+    ts = acc[K.ACC_TS : K.ACC_TS + 2] / time
     _, T = rep.temperatures()
-    row = np.array([rep.collisions_per_particle, time, T, acc[K.ACC_ASTAR] / time,
-                    pk[0, 0], pk[1, 1], pk[2, 2], pk[0, 1], pc[0, 0], pc[1, 1], pc[2, 2], pc[0, 1],
-                    ts[0], ts[1], acc[K.ACC_ZETA] / time, accepted, candidates, exceed])
+    row = np.array(
+        [
+            rep.collisions_per_particle,
+            time,
+            T,
+            acc[K.ACC_ASTAR] / time,
+            pk[0, 0],
+            pk[1, 1],
+            pk[2, 2],
+            pk[0, 1],
+            pc[0, 0],
+            pc[1, 1],
+            pc[2, 2],
+            pc[0, 1],
+            ts[0],
+            ts[1],
+            acc[K.ACC_ZETA] / time,
+            accepted,
+            candidates,
+            exceed,
+        ]
+    )
     if not np.all(np.isfinite(row)):
         bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(row))]
         raise SimulationError(f"replica {rep.index}: non-finite {', '.join(bad)} at step {rep.steps}")
     rep.samples.append(row)
     rep.exceedances += exceed
     rep.candidates += candidates
-    if (rep.exceedances > replica_module.MIN_EXCEEDANCES
-            and rep.exceedances > MAX_EXCEEDANCE_FRACTION * rep.candidates):
-        raise SimulationError(f"replica {rep.index}: collision majorant exceeded by {int(rep.exceedances)} of "
-                              f"{int(rep.candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) "
-                              f"by step {rep.steps}")
+    if rep.exceedances > replica_module.MIN_EXCEEDANCES and rep.exceedances > MAX_EXCEEDANCE_FRACTION * rep.candidates:
+        raise SimulationError(
+            f"replica {rep.index}: collision majorant exceeded by {int(rep.exceedances)} of "
+            f"{int(rep.candidates)} candidates (> {MAX_EXCEEDANCE_FRACTION:g}) "
+            f"by step {rep.steps}"
+        )
 
 
 def _python_advance(rep, target_cpp, time_step, sample_every):
@@ -53,10 +73,28 @@ def _python_advance(rep, target_cpp, time_step, sample_every):
         want = min(sample_every, target_cpp - rep.collisions_per_particle)
         nsteps = max(1, int(math.ceil(want / (per_particle * dt))))
         acc = K.new_accumulators()
-        status, step = K.run_steps(s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng,
-                                   p.masses, p.sigma, p.densities, p.chi, p.alpha,
-                                   rep.shear_rate, dt, nsteps, rep.weights[0], rep.weights[1],
-                                   p.nu_coef, p.n0, p.n1, acc)
+        status, step = K.run_steps(
+            s.v,
+            s.frame,
+            s.moments,
+            s.kappa,
+            s.remainder,
+            s.rng,
+            p.masses,
+            p.sigma,
+            p.densities,
+            p.chi,
+            p.alpha,
+            rep.shear_rate,
+            dt,
+            nsteps,
+            rep.weights[0],
+            rep.weights[1],
+            p.nu_coef,
+            p.n0,
+            p.n1,
+            acc,
+        )
         if status != K.STATUS_OK:
             raise SimulationError(f"replica {rep.index}: {K.STATUS_NAMES[status]} at step {rep.steps + step}")
         rep.steps += nsteps
@@ -71,8 +109,9 @@ MIXES = {
 
 
 def _pair(dim, protocol, shear_rate, **cfg):
-    cfg = RunConfig(**{"particles": 600, "replicas": 1, "seed": 5, "protocol": protocol,
-                       "shear_rates": (shear_rate,), **cfg})
+    cfg = RunConfig(
+        **{"particles": 600, "replicas": 1, "seed": 5, "protocol": protocol, "shear_rates": (shear_rate,), **cfg}
+    )
     sim = Simulator(MIXES[dim])
     return sim.prepare(cfg)[0], sim.prepare(cfg)[0], cfg
 
@@ -83,15 +122,22 @@ def _assert_same(old, new):
     for name in K.ReplicaState._fields:
         assert np.array_equal(getattr(old.state, name), getattr(new.state, name)), name
     assert (old.accepted, old.steps, old.candidates, old.exceedances) == (
-        new.accepted, new.steps, new.candidates, new.exceedances)
+        new.accepted,
+        new.steps,
+        new.candidates,
+        new.exceedances,
+    )
 
 
-@pytest.mark.parametrize("dim,protocol,shear_rate,sample_every,time_step", [
-    (3, "steady", 0.1, 0.5, 0.02),
-    (3, "transient", 0.3, 0.37, 0.05),
-    (2, "steady", 0.2, 0.5, 0.02),
-    (2, "transient", 0.0, 0.25, 0.1),
-])
+@pytest.mark.parametrize(
+    "dim,protocol,shear_rate,sample_every,time_step",
+    [
+        (3, "steady", 0.1, 0.5, 0.02),
+        (3, "transient", 0.3, 0.37, 0.05),
+        (2, "steady", 0.2, 0.5, 0.02),
+        (2, "transient", 0.0, 0.25, 0.1),
+    ],
+)
 def test_samples_match_the_python_loop_bit_for_bit(dim, protocol, shear_rate, sample_every, time_step):
     old, new, _ = _pair(dim, protocol, shear_rate)
     # in segments, as the simulator calls it, ending on a target that is no multiple
@@ -113,7 +159,7 @@ def test_full_row_buffer_and_on_sample_change_nothing(monkeypatch):
     new.advance(15.0, 0.02, 0.5, on_sample=lambda r: seen.append((len(r.samples), r.collisions_per_particle)))
     _assert_same(old, new)
     assert [n for n, _ in seen] == list(range(len(new.samples) - len(seen) + 1, len(new.samples) + 1))
-    assert [c for _, c in seen] == list(new.sample_table()[-len(seen):, 0])
+    assert [c for _, c in seen] == list(new.sample_table()[-len(seen) :, 0])
 
 
 def _raised(fn):
@@ -145,8 +191,15 @@ def test_failed_step_and_non_finite_row_stop_with_the_same_message():
     _python_advance(old, 2.0, 0.02, 0.5)
     new.advance(2.0, 0.02, 0.5)
     for rep in (old, new):
-        rep.params = replica_module.KernelParams(**{**{f: getattr(rep.params, f) for f in (
-            "dim", "masses", "sigma", "densities", "chi", "alpha", "n0", "n1")}, "nu_coef": 1e-320})
+        rep.params = replica_module.KernelParams(
+            **{
+                **{
+                    f: getattr(rep.params, f)
+                    for f in ("dim", "masses", "sigma", "densities", "chi", "alpha", "n0", "n1")
+                },
+                "nu_coef": 1e-320,
+            }
+        )
     msg = _raised(lambda: new.advance(5.0, 0.02, 0.5))
     assert msg == _raised(lambda: _python_advance(old, 5.0, 0.02, 0.5))
     assert "non-finite" in msg and "astar" in msg

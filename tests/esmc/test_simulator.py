@@ -32,8 +32,18 @@ def test_equilibrium_collisional_pressure_matches_eq_3_11():
     """
     mix = _equilibrium_mixture()
     sim = Simulator(mix, thermostat="gaussian")
-    result = sim.run(RunConfig(particles=4000, replicas=4, seed=11, protocol="steady", shear_rates=(0.0,),
-                               collisions_per_particle=40, warmup=2.0, workers=2))
+    result = sim.run(
+        RunConfig(
+            particles=4000,
+            replicas=4,
+            seed=11,
+            protocol="steady",
+            shear_rates=(0.0,),
+            collisions_per_particle=40,
+            warmup=2.0,
+            workers=2,
+        )
+    )
     _, p_c = pressure_parts(zeroth_order(mix))
     est = result.estimates["pressure_c"]
     assert est.err is not None and est.err < 0.01 * p_c
@@ -44,9 +54,18 @@ def test_equilibrium_collisional_pressure_matches_eq_3_11():
 
 def test_equilibrium_velocities_are_maxwellian_per_species():
     mix = _equilibrium_mixture()
-    result = Simulator(mix).run(RunConfig(particles=6000, replicas=1, seed=3, protocol="steady",
-                                          shear_rates=(0.0,), collisions_per_particle=10, warmup=1.0),
-                                keep_velocities=True)
+    result = Simulator(mix).run(
+        RunConfig(
+            particles=6000,
+            replicas=1,
+            seed=3,
+            protocol="steady",
+            shear_rates=(0.0,),
+            collisions_per_particle=10,
+            warmup=1.0,
+        ),
+        keep_velocities=True,
+    )
     V = result.final_velocities[0]
     n1 = int(round(0.4 * 6000))
     for sl, m in ((slice(0, n1), 3.0), (slice(n1, None), 1.0)):
@@ -60,8 +79,17 @@ def test_equilibrium_velocities_are_maxwellian_per_species():
 def test_homogeneous_temperature_ratio_matches_eq_3_7():
     """a = 0, alpha = 0.8, m1/m2 = 4: T1/T2 within 1.5% of the Maxwellian prediction (eq. 3.7)."""
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=4.0, diameter_ratio=1.5, phi=0.1, alpha=0.8)
-    result = Simulator(mix).run(RunConfig(particles=20000, replicas=4, seed=5, protocol="steady",
-                                          shear_rates=(0.0,), collisions_per_particle=40, workers=2))
+    result = Simulator(mix).run(
+        RunConfig(
+            particles=20000,
+            replicas=4,
+            seed=5,
+            protocol="steady",
+            shear_rates=(0.0,),
+            collisions_per_particle=40,
+            workers=2,
+        )
+    )
     theory = float(zeroth_order(mix).temperature_ratio)
     measured = result.estimates["temperature_ratio"]
     assert theory > 1.05  # the test is not trivially at equipartition
@@ -73,8 +101,11 @@ def test_cooling_rate_is_the_inelastic_loss_alone():
     """Errata item 7: zeta* is the inelastic loss; an elastic sheared run has zeta* = 0 exactly
     while its temperature grows by the whole viscous heating -a P_xy (kinetic + collisional)."""
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=2.0, diameter_ratio=0.7, phi=0.2, alpha=1.0)
-    result = Simulator(mix).run(RunConfig(particles=3000, replicas=1, seed=9, protocol="transient",
-                                          shear_rates=(0.3,), collisions_per_particle=20))
+    result = Simulator(mix).run(
+        RunConfig(
+            particles=3000, replicas=1, seed=9, protocol="transient", shear_rates=(0.3,), collisions_per_particle=20
+        )
+    )
     table = result.samples[0][1][0]
     assert np.all(table[:, COL["zeta"]] == 0.0)
     # d ln T / dt = -(2/d) a P*_xy: integrate the measured stress over the samples
@@ -119,24 +150,36 @@ def test_results_do_not_depend_on_the_number_of_workers():
 def test_extreme_mass_ratios_run_and_are_finite():
     for ratio in (100.0, 0.01):
         mix = Mixture.from_ratios(x1=0.5, mass_ratio=ratio, diameter_ratio=1.0, phi=0.1, alpha=0.8)
-        res = Simulator(mix).run(RunConfig(particles=600, replicas=1, seed=2, protocol="steady",
-                                           shear_rates=(0.1,), collisions_per_particle=10, warmup=2))
+        res = Simulator(mix).run(
+            RunConfig(
+                particles=600,
+                replicas=1,
+                seed=2,
+                protocol="steady",
+                shear_rates=(0.1,),
+                collisions_per_particle=10,
+                warmup=2,
+            )
+        )
         for q in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta"):
             assert math.isfinite(res.estimates[q].value)
         # ten collisions per particle: finite, and said to be far too short
         assert not res.converged and any("production too short" in w for w in res.warnings)
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(particles=150), "particles"),
-    (dict(replicas=0), "replicas"),
-    (dict(shear_rates=(-0.1,)), "shear_rate"),
-    (dict(shear_rates=(float("nan"),)), "shear_rate"),
-    (dict(collisions_per_particle=0), "collisions_per_particle"),
-    (dict(protocol="sometimes"), "protocol"),
-    (dict(seed=-1), "seed"),
-    (dict(protocol="transient", shear_rates=(0.1, 0.2)), "shear_rate"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(particles=150), "particles"),
+        (dict(replicas=0), "replicas"),
+        (dict(shear_rates=(-0.1,)), "shear_rate"),
+        (dict(shear_rates=(float("nan"),)), "shear_rate"),
+        (dict(collisions_per_particle=0), "collisions_per_particle"),
+        (dict(protocol="sometimes"), "protocol"),
+        (dict(seed=-1), "seed"),
+        (dict(protocol="transient", shear_rates=(0.1, 0.2)), "shear_rate"),
+    ],
+)
 def test_bad_run_settings_name_the_field(kwargs, field):
     with pytest.raises(ParameterError, match=f"^{field}:"):
         RunConfig(**kwargs)

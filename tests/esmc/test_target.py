@@ -47,7 +47,7 @@ def test_a_resumed_target_run_ends_as_an_uninterrupted_one(tmp_path):
     cfg = _config(target_error=0.02)
     whole = Simulator(FIG1).run(cfg)
     ckpt = tmp_path / "run.npz"
-    calls = iter(range(10 ** 6))
+    calls = iter(range(10**6))
     with pytest.raises(Interrupted):
         Simulator(FIG1).run(cfg, checkpoint=ckpt, should_stop=lambda: next(calls) == 30)
     resumed = Simulator(FIG1).run(cfg, resume=ckpt)

@@ -14,14 +14,44 @@ from kinmix import Mixture
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.esmc import RunConfig, Simulator, checkpoint
 
-ARGS = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8",
-        "--particles", "2000", "--replicas", "2", "--seed", "13", "--collisions-per-particle", "60",
-        "--shear-rate", "0.1", "--shear-rate", "0.2", "--sample-every", "0.25", "--json", "--quiet"]
+ARGS = [
+    "--x1",
+    "0.5",
+    "--mass-ratio",
+    "4",
+    "--diameter-ratio",
+    "2",
+    "--phi",
+    "0.1",
+    "--alpha",
+    "0.8",
+    "--particles",
+    "2000",
+    "--replicas",
+    "2",
+    "--seed",
+    "13",
+    "--collisions-per-particle",
+    "60",
+    "--shear-rate",
+    "0.1",
+    "--shear-rate",
+    "0.2",
+    "--sample-every",
+    "0.25",
+    "--json",
+    "--quiet",
+]
 
 
 def _simulate(extra, **kw):
-    return subprocess.run([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, *extra],
-                          capture_output=True, text=True, timeout=300, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kw,
+    )
 
 
 def _strip(payload):
@@ -36,9 +66,24 @@ def test_sigkill_at_a_random_moment_then_resume_gives_the_uninterrupted_result(t
     assert reference.returncode == 0, reference.stderr
     ckpt = tmp_path / "run.ckpt"
     rng = random.Random(20261213)
-    proc = subprocess.Popen([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, *long, "--workers", "1",
-                             "--checkpoint", str(ckpt), "--checkpoint-interval", "0.05"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "kinmix.cli",
+            "simulate",
+            *ARGS,
+            *long,
+            "--workers",
+            "1",
+            "--checkpoint",
+            str(ckpt),
+            "--checkpoint-interval",
+            "0.05",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     deadline = time.monotonic() + 120
     while not ckpt.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.01)
@@ -57,10 +102,26 @@ def test_sigkill_at_a_random_moment_then_resume_gives_the_uninterrupted_result(t
 
 def test_sigterm_writes_the_checkpoint_and_exits_130(tmp_path):
     ckpt = tmp_path / "run.ckpt"
-    proc = subprocess.Popen([sys.executable, "-m", "kinmix.cli", "simulate", *ARGS, "--workers", "1",
-                             "--collisions-per-particle", "50000", "--checkpoint", str(ckpt),
-                             "--checkpoint-interval", "0.2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "kinmix.cli",
+            "simulate",
+            *ARGS,
+            "--workers",
+            "1",
+            "--collisions-per-particle",
+            "50000",
+            "--checkpoint",
+            str(ckpt),
+            "--checkpoint-interval",
+            "0.2",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 120
     while not ckpt.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.01)
@@ -108,8 +169,9 @@ def test_checkpoint_of_other_parameters_or_version_is_refused(tmp_path):
     with pytest.raises(ParameterError, match=r"^resume: .*mixture\.phi"):
         Simulator(other).run(cfg, resume=ckpt)
     with pytest.raises(ParameterError, match=r"^resume: .*config\.seed"):
-        Simulator(mix).run(RunConfig(particles=400, replicas=1, seed=2, collisions_per_particle=20,
-                                     sample_every=0.25), resume=ckpt)
+        Simulator(mix).run(
+            RunConfig(particles=400, replicas=1, seed=2, collisions_per_particle=20, sample_every=0.25), resume=ckpt
+        )
     meta = checkpoint.read_metadata(ckpt)
     assert Simulator(mix).metadata(cfg)["kinmix_version"] == meta["kinmix_version"]
     # a checkpoint written by another version

@@ -11,13 +11,41 @@ from kinmix.esmc import Simulator
 
 NUMBERS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
-    st.integers(min_value=-10**30, max_value=10**30).map(str),
-    st.sampled_from(["nan", "inf", "-inf", "1e308", "1e-320", "-0", "0x10", "", " ", "1,5", "abc", "½",
-                     "\x00", "--", "1e999", "0.5\n", "١"]),
+    st.integers(min_value=-(10**30), max_value=10**30).map(str),
+    st.sampled_from(
+        [
+            "nan",
+            "inf",
+            "-inf",
+            "1e308",
+            "1e-320",
+            "-0",
+            "0x10",
+            "",
+            " ",
+            "1,5",
+            "abc",
+            "½",
+            "\x00",
+            "--",
+            "1e999",
+            "0.5\n",
+            "١",
+        ]
+    ),
     st.text(max_size=12),
 )
-FIELDS = ["--x1", "--mass-ratio", "--diameter-ratio", "--phi", "--alpha", "--alpha11", "--alpha22", "--alpha12",
-          "--dim"]
+FIELDS = [
+    "--x1",
+    "--mass-ratio",
+    "--diameter-ratio",
+    "--phi",
+    "--alpha",
+    "--alpha11",
+    "--alpha22",
+    "--alpha12",
+    "--dim",
+]
 BASE = {"--x1": "0.5", "--mass-ratio": "4", "--diameter-ratio": "2", "--phi": "0.1", "--alpha": "0.8"}
 
 
@@ -39,9 +67,10 @@ def _check(capsys, status, fields):
     lines = err.strip("\n").split("\n")
     error_lines = [line for line in lines if line.startswith("kinmix: error:")]
     assert len(error_lines) == 1, err
-    named = error_lines[0][len("kinmix: error: "):]
-    assert any(named.startswith(f.lstrip("-") + ":") or f.lstrip("-") in named.split(":")[0] for f in fields) \
-        or named.startswith(("alpha", "dim", "unrecognized", "argument", "the following")), named
+    named = error_lines[0][len("kinmix: error: ") :]
+    assert any(
+        named.startswith(f.lstrip("-") + ":") or f.lstrip("-") in named.split(":")[0] for f in fields
+    ) or named.startswith(("alpha", "dim", "unrecognized", "argument", "the following")), named
     assert out == ""
     return None
 
@@ -57,8 +86,19 @@ def test_theory_never_tracebacks(capsys, overrides, as_json):
         assert payload["results"]
 
 
-SIM_FIELDS = ["--particles", "--replicas", "--seed", "--shear-rate", "--collisions-per-particle", "--warmup",
-              "--time-step", "--sample-every", "--workers", "--protocol", "--checkpoint-interval"]
+SIM_FIELDS = [
+    "--particles",
+    "--replicas",
+    "--seed",
+    "--shear-rate",
+    "--collisions-per-particle",
+    "--warmup",
+    "--time-step",
+    "--sample-every",
+    "--workers",
+    "--protocol",
+    "--checkpoint-interval",
+]
 
 
 class _Reached(BaseException):
@@ -70,6 +110,7 @@ class _Reached(BaseException):
 def test_simulate_validation_never_tracebacks(capsys, monkeypatch, overrides):
     def reached(self, *a, **k):
         raise _Reached
+
     monkeypatch.setattr(Simulator, "run", reached)
     argv = ["simulate", *_argv(overrides), "--quiet"]
     try:

@@ -14,8 +14,9 @@ from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc import replica as replica_module
 
 MIX = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
-CFG = RunConfig(particles=400, replicas=1, seed=3, collisions_per_particle=20, sample_every=0.25,
-                shear_rates=(0.05, 0.1))
+CFG = RunConfig(
+    particles=400, replicas=1, seed=3, collisions_per_particle=20, sample_every=0.25, shear_rates=(0.05, 0.1)
+)
 
 
 def _interrupted_checkpoint(path):
@@ -45,6 +46,7 @@ def test_nan_velocity_stops_naming_the_quantity_and_step(tmp_path):
         v = v.copy()
         v[7, 0] = np.nan
         return v
+
     _rewrite(bad, r0_v=poison)
     with pytest.raises(SimulationError, match=r"replica 0: non-finite .*energy.* at step \d+"):
         Simulator(MIX).run(CFG, resume=bad, checkpoint=good)
@@ -55,11 +57,40 @@ def test_cli_reports_a_failed_run_in_one_line_with_exit_1(tmp_path):
     ckpt = tmp_path / "c.npz"
     _interrupted_checkpoint(ckpt)
     _rewrite(ckpt, r0_v=lambda v: v * np.inf)
-    args = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8",
-            "--particles", "400", "--replicas", "1", "--seed", "3", "--collisions-per-particle", "20",
-            "--sample-every", "0.25", "--shear-rate", "0.05", "--shear-rate", "0.1", "--json", "--quiet"]
-    res = subprocess.run([sys.executable, "-m", "kinmix.cli", "simulate", *args, "--resume", str(ckpt)],
-                         capture_output=True, text=True, timeout=120)
+    args = [
+        "--x1",
+        "0.5",
+        "--mass-ratio",
+        "4",
+        "--diameter-ratio",
+        "2",
+        "--phi",
+        "0.1",
+        "--alpha",
+        "0.8",
+        "--particles",
+        "400",
+        "--replicas",
+        "1",
+        "--seed",
+        "3",
+        "--collisions-per-particle",
+        "20",
+        "--sample-every",
+        "0.25",
+        "--shear-rate",
+        "0.05",
+        "--shear-rate",
+        "0.1",
+        "--json",
+        "--quiet",
+    ]
+    res = subprocess.run(
+        [sys.executable, "-m", "kinmix.cli", "simulate", *args, "--resume", str(ckpt)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 1
     assert res.stderr.count("\n") == 1 and "step" in res.stderr and "Traceback" not in res.stderr
     assert res.stdout == ""

@@ -83,10 +83,16 @@ def diameter_ratios(lo: float = DIAMETER_RATIO[0], hi: float = DIAMETER_RATIO[1]
 
 
 @st.composite
-def mixture_parameters(draw, dim: int | None = None, max_phi: float | None = None, min_phi: float = MIN_PHI,
-                       elastic: bool | None = None, common_alpha: bool = False,
-                       mass_ratio: tuple[float, float] = MASS_RATIO,
-                       diameter_ratio: tuple[float, float] = DIAMETER_RATIO) -> dict:
+def mixture_parameters(
+    draw,
+    dim: int | None = None,
+    max_phi: float | None = None,
+    min_phi: float = MIN_PHI,
+    elastic: bool | None = None,
+    common_alpha: bool = False,
+    mass_ratio: tuple[float, float] = MASS_RATIO,
+    diameter_ratio: tuple[float, float] = DIAMETER_RATIO,
+) -> dict:
     """Keyword arguments of :class:`kinmix.Mixture` (plain floats and ``dim``)."""
     d = draw(dims()) if dim is None else dim
     m2 = draw(log_uniform(1e-3, 1e3))
@@ -97,9 +103,18 @@ def mixture_parameters(draw, dim: int | None = None, max_phi: float | None = Non
         a11 = a22 = a12 = a
     else:
         a11, a22, a12 = draw(alpha), draw(alpha), draw(alpha)
-    return dict(x1=draw(mole_fractions()), m1=m2 * draw(mass_ratios(*mass_ratio)), m2=m2,
-                sigma1=sigma2 * draw(diameter_ratios(*diameter_ratio)), sigma2=sigma2,
-                phi=draw(volume_fractions(d, min_phi, max_phi)), alpha11=a11, alpha22=a22, alpha12=a12, dim=d)
+    return dict(
+        x1=draw(mole_fractions()),
+        m1=m2 * draw(mass_ratios(*mass_ratio)),
+        m2=m2,
+        sigma1=sigma2 * draw(diameter_ratios(*diameter_ratio)),
+        sigma2=sigma2,
+        phi=draw(volume_fractions(d, min_phi, max_phi)),
+        alpha11=a11,
+        alpha22=a22,
+        alpha12=a12,
+        dim=d,
+    )
 
 
 def mixtures(dim: int | None = None, **kwargs) -> st.SearchStrategy[Mixture]:
@@ -114,9 +129,18 @@ def identical_species(draw, dim: int | None = None, max_phi: float | None = None
     m = draw(log_uniform(1e-3, 1e3).filter(lambda v: abs(v - 1) > 1e-3))
     sigma = draw(log_uniform(1e-2, 1e2).filter(lambda v: abs(v - 1) > 1e-3))
     a = draw(restitution())
-    return Mixture(x1=draw(mole_fractions()), m1=m, m2=m, sigma1=sigma, sigma2=sigma,
-                   phi=draw(volume_fractions(d, 1e-6, phi_freeze(d) if max_phi is None else max_phi)),
-                   alpha11=a, alpha22=a, alpha12=a, dim=d)
+    return Mixture(
+        x1=draw(mole_fractions()),
+        m1=m,
+        m2=m,
+        sigma1=sigma,
+        sigma2=sigma,
+        phi=draw(volume_fractions(d, 1e-6, phi_freeze(d) if max_phi is None else max_phi)),
+        alpha11=a,
+        alpha22=a,
+        alpha12=a,
+        dim=d,
+    )
 
 
 def scale_factors() -> st.SearchStrategy[float]:

@@ -57,9 +57,16 @@ def test_temperature_ratio_converges_and_balances(mix):
     size = 0.0
     for i in range(2):
         for j in range(2):
-            size += (pref * n[j] * mu[j, i] * s[i, j] ** (d - 1) * chi[i, j] * (1 + a[i, j])
-                     * math.sqrt(2 * T[i] / m[i] + 2 * T[j] / m[j])
-                     * (1 + mu[j, i] / 2 * (1 + a[i, j]) * (1 + m[i] * T[j] / (m[j] * T[i]))))
+            size += (
+                pref
+                * n[j]
+                * mu[j, i]
+                * s[i, j] ** (d - 1)
+                * chi[i, j]
+                * (1 + a[i, j])
+                * math.sqrt(2 * T[i] / m[i] + 2 * T[j] / m[j])
+                * (1 + mu[j, i] / 2 * (1 + a[i, j]) * (1 + m[i] * T[j] / (m[j] * T[i])))
+            )
     assert abs(float(z1 - z2)) <= 1e-13 * size
     if abs(float(z1)) > 1e-3 * size:
         assert abs(float(z1 - z2)) <= 1e-10 * abs(float(z1))

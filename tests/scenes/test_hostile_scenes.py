@@ -23,14 +23,25 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 
 
 def base_document() -> dict:
-    return {"name": "hostile", "title": "a scene under attack",
-            "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.9]},
-            "theory": {"names": ["gdh", "sm"]},
-            "simulation": {"protocol": "steady", "particles": 400, "replicas": 2, "shear_rates": [0.1, 0.2],
-                           "collisions_per_particle": 30, "warmup": 5, "time_step": 0.02, "sample_every": 0.5,
-                           "seed": 3},
-            "plot": {"quantity": "eta_c", "x": "alpha"},
-            "outputs": {"csv": True}}
+    return {
+        "name": "hostile",
+        "title": "a scene under attack",
+        "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.9]},
+        "theory": {"names": ["gdh", "sm"]},
+        "simulation": {
+            "protocol": "steady",
+            "particles": 400,
+            "replicas": 2,
+            "shear_rates": [0.1, 0.2],
+            "collisions_per_particle": 30,
+            "warmup": 5,
+            "time_step": 0.02,
+            "sample_every": 0.5,
+            "seed": 3,
+        },
+        "plot": {"quantity": "eta_c", "x": "alpha"},
+        "outputs": {"csv": True},
+    }
 
 
 @pytest.fixture(scope="module")
@@ -66,36 +77,73 @@ huge = st.one_of(st.floats(min_value=1e10, max_value=1e308), st.integers(min_val
 negative = st.one_of(st.floats(min_value=-1e308, max_value=-1e-300), st.integers(min_value=-(2**63), max_value=-1))
 tiny = st.floats(min_value=1e-300, max_value=1e-9)
 junk_strings = st.text(max_size=30)
-wrong_types = st.one_of(junk_strings, st.booleans(), st.just([]), st.dictionaries(st.sampled_from(["a", "b"]),
-                        st.integers(), max_size=2), st.datetimes(min_value=datetime.datetime(1900, 1, 1),
-                                                                 max_value=datetime.datetime(2100, 1, 1)))
+wrong_types = st.one_of(
+    junk_strings,
+    st.booleans(),
+    st.just([]),
+    st.dictionaries(st.sampled_from(["a", "b"]), st.integers(), max_size=2),
+    st.datetimes(min_value=datetime.datetime(1900, 1, 1), max_value=datetime.datetime(2100, 1, 1)),
+)
 bad_numbers = st.one_of(nan_inf, huge, negative, wrong_types)
 bad_numbers_or_tiny = st.one_of(bad_numbers, tiny)
 
 NUMERIC_KEYS = {
-    "mixture.x1": bad_numbers_or_tiny, "mixture.mass_ratio": bad_numbers_or_tiny,
-    "mixture.diameter_ratio": bad_numbers_or_tiny, "mixture.phi": bad_numbers_or_tiny,
-    "mixture.alpha": bad_numbers_or_tiny, "simulation.particles": bad_numbers_or_tiny,
-    "simulation.replicas": bad_numbers_or_tiny, "simulation.seed": bad_numbers_or_tiny,
-    "simulation.collisions_per_particle": bad_numbers_or_tiny, "simulation.shear_rates": bad_numbers_or_tiny,
-    "simulation.warmup": bad_numbers, "simulation.time_step": bad_numbers, "simulation.sample_every": bad_numbers,
+    "mixture.x1": bad_numbers_or_tiny,
+    "mixture.mass_ratio": bad_numbers_or_tiny,
+    "mixture.diameter_ratio": bad_numbers_or_tiny,
+    "mixture.phi": bad_numbers_or_tiny,
+    "mixture.alpha": bad_numbers_or_tiny,
+    "simulation.particles": bad_numbers_or_tiny,
+    "simulation.replicas": bad_numbers_or_tiny,
+    "simulation.seed": bad_numbers_or_tiny,
+    "simulation.collisions_per_particle": bad_numbers_or_tiny,
+    "simulation.shear_rates": bad_numbers_or_tiny,
+    "simulation.warmup": bad_numbers,
+    "simulation.time_step": bad_numbers,
+    "simulation.sample_every": bad_numbers,
 }
 hostile_names = st.one_of(
-    st.sampled_from(["../evil", "..", ".", "a/b", "/etc/passwd", "nul\x00byte", "", "x" * 65, "a b", "a.b",
-                     "C:\\x", "\u00e9t\u00e9", "a\nb", "~user"]),
-    st.text(min_size=1, max_size=80).filter(lambda s: any(not (c.isascii() and (c.isalnum() or c in "_-"))
-                                                          for c in s) or len(s) > 64),
-    st.integers(), st.floats(allow_nan=True), st.booleans(), st.lists(st.integers(), max_size=2))
+    st.sampled_from(
+        [
+            "../evil",
+            "..",
+            ".",
+            "a/b",
+            "/etc/passwd",
+            "nul\x00byte",
+            "",
+            "x" * 65,
+            "a b",
+            "a.b",
+            "C:\\x",
+            "\u00e9t\u00e9",
+            "a\nb",
+            "~user",
+        ]
+    ),
+    st.text(min_size=1, max_size=80).filter(
+        lambda s: any(not (c.isascii() and (c.isalnum() or c in "_-")) for c in s) or len(s) > 64
+    ),
+    st.integers(),
+    st.floats(allow_nan=True),
+    st.booleans(),
+    st.lists(st.integers(), max_size=2),
+)
 TEXT_KEYS = {
     "name": hostile_names,
     "title": st.one_of(st.integers(), st.booleans(), st.just("x" * 201), st.just("has\x00nul")),
-    "plot.quantity": st.one_of(junk_strings.filter(lambda s: s not in ("eta", "eta_k", "eta_c", "eta_c_ratio",
-                                                                       "temperature_ratio", "zeta")),
-                               st.integers(), st.booleans()),
+    "plot.quantity": st.one_of(
+        junk_strings.filter(lambda s: s not in ("eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta")),
+        st.integers(),
+        st.booleans(),
+    ),
     "plot.x": st.one_of(st.just("temperature"), st.integers(), st.booleans()),
     "simulation.protocol": st.one_of(junk_strings.filter(lambda s: s not in ("steady", "transient")), st.integers()),
-    "theory.names": st.one_of(st.just("gdh"), st.integers(), st.lists(junk_strings.filter(
-        lambda s: s not in ("gdh", "sm", "maxwellian")), min_size=1, max_size=3)),
+    "theory.names": st.one_of(
+        st.just("gdh"),
+        st.integers(),
+        st.lists(junk_strings.filter(lambda s: s not in ("gdh", "sm", "maxwellian")), min_size=1, max_size=3),
+    ),
     "chi": st.one_of(junk_strings.filter(lambda s: s not in ("grundke-henderson",)), st.integers()),
     "thermostat": st.one_of(junk_strings.filter(lambda s: s not in ("gaussian",)), st.integers()),
     "outputs.csv": st.one_of(st.integers(), junk_strings, nan_inf),
@@ -103,12 +151,59 @@ TEXT_KEYS = {
 }
 HOSTILE = {**NUMERIC_KEYS, **TEXT_KEYS}
 
-KNOWN = {"", "name", "title", "description", "chi", "thermostat", "mixture", "theory", "simulation", "plot",
-         "outputs", "quick", "dim", "x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22",
-         "alpha12", "names", "curve", "enabled", "protocol", "particles", "replicas", "reference_replicas", "seed",
-         "shear_rates", "collisions_per_particle", "warmup", "time_step", "sample_every", "bin_collisions",
-         "quantity", "x", "reference", "xscale", "yscale", "xlim", "ylim", "xlabel", "ylabel", "legend", "style",
-         "markers", "csv", "json", "png", "pdf"}
+KNOWN = {
+    "",
+    "name",
+    "title",
+    "description",
+    "chi",
+    "thermostat",
+    "mixture",
+    "theory",
+    "simulation",
+    "plot",
+    "outputs",
+    "quick",
+    "dim",
+    "x1",
+    "mass_ratio",
+    "diameter_ratio",
+    "phi",
+    "alpha",
+    "alpha11",
+    "alpha22",
+    "alpha12",
+    "names",
+    "curve",
+    "enabled",
+    "protocol",
+    "particles",
+    "replicas",
+    "reference_replicas",
+    "seed",
+    "shear_rates",
+    "collisions_per_particle",
+    "warmup",
+    "time_step",
+    "sample_every",
+    "bin_collisions",
+    "quantity",
+    "x",
+    "reference",
+    "xscale",
+    "yscale",
+    "xlim",
+    "ylim",
+    "xlabel",
+    "ylabel",
+    "legend",
+    "style",
+    "markers",
+    "csv",
+    "json",
+    "png",
+    "pdf",
+}
 unknown_keys = st.from_regex(r"[A-Za-z][A-Za-z0-9_]{0,15}", fullmatch=True).filter(lambda k: k not in KNOWN)
 
 
@@ -140,14 +235,20 @@ def with_unknown_key(draw):
     return doc, (key if table == "" else f"{table}.{key}")
 
 
-toml_scalars = st.one_of(st.integers(min_value=-(2**63), max_value=2**63 - 1), st.floats(), st.text(max_size=10),
-                         st.booleans())
+toml_scalars = st.one_of(
+    st.integers(min_value=-(2**63), max_value=2**63 - 1), st.floats(), st.text(max_size=10), st.booleans()
+)
 toml_documents = st.dictionaries(
     st.one_of(st.sampled_from(sorted(KNOWN - {""})), st.text(min_size=1, max_size=8)),
-    st.recursive(toml_scalars, lambda inner: st.one_of(st.lists(inner, max_size=3),
-                                                       st.dictionaries(st.text(min_size=1, max_size=6), inner,
-                                                                       max_size=3)), max_leaves=8),
-    max_size=6)
+    st.recursive(
+        toml_scalars,
+        lambda inner: st.one_of(
+            st.lists(inner, max_size=3), st.dictionaries(st.text(min_size=1, max_size=6), inner, max_size=3)
+        ),
+        max_leaves=8,
+    ),
+    max_size=6,
+)
 
 
 # ----------------------------------------------------------------- tests
@@ -179,17 +280,22 @@ def test_random_bytes_are_refused_in_one_line(workdir, data):
     assert_one_line_refusal(*run_scene_bytes(workdir, data))
 
 
-@pytest.mark.parametrize("data, field", [
-    (b"", "scene"),
-    (b"\xff\xfe\x00n\x00a\x00m\x00e", "scene"),
-    (b'name = "caf\xe9"\n', "scene"),
-    (_toml.dumps(base_document()).replace("hostile", "../../etc/x").encode(), "name"),
-    (_toml.dumps(base_document()).replace('"hostile"', '"a\\u0000b"').encode(), "name"),
-    (_toml.dumps(base_document()).replace("phi = 0.2", "phi = nan").encode(), "mixture.phi"),
-    (_toml.dumps(base_document()).replace("phi = 0.2", "phi = 1e400").encode(), "mixture.phi"),
-    (_toml.dumps(base_document()).replace("particles = 400", "particles = 99999999999999999999999").encode(),
-     "simulation.particles"),
-])
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        (b"", "scene"),
+        (b"\xff\xfe\x00n\x00a\x00m\x00e", "scene"),
+        (b'name = "caf\xe9"\n', "scene"),
+        (_toml.dumps(base_document()).replace("hostile", "../../etc/x").encode(), "name"),
+        (_toml.dumps(base_document()).replace('"hostile"', '"a\\u0000b"').encode(), "name"),
+        (_toml.dumps(base_document()).replace("phi = 0.2", "phi = nan").encode(), "mixture.phi"),
+        (_toml.dumps(base_document()).replace("phi = 0.2", "phi = 1e400").encode(), "mixture.phi"),
+        (
+            _toml.dumps(base_document()).replace("particles = 400", "particles = 99999999999999999999999").encode(),
+            "simulation.particles",
+        ),
+    ],
+)
 def test_named_hostile_documents(workdir, data, field):
     assert_one_line_refusal(*run_scene_bytes(workdir, data), field=field)
 

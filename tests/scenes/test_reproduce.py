@@ -26,12 +26,21 @@ REQUIRED = ["x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "source", "qua
 
 
 def tiny_scene(tmp_path, name="tiny", **sections) -> Path:
-    doc = {"name": name,
-           "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7]},
-           "theory": {"names": ["gdh", "sm"]},
-           "simulation": {"protocol": "steady", "particles": 400, "replicas": 2, "shear_rates": [0.1, 0.2],
-                          "collisions_per_particle": 30, "warmup": 5, "seed": 3},
-           "plot": {"quantity": "eta_c_ratio", "x": "alpha"}}
+    doc = {
+        "name": name,
+        "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7]},
+        "theory": {"names": ["gdh", "sm"]},
+        "simulation": {
+            "protocol": "steady",
+            "particles": 400,
+            "replicas": 2,
+            "shear_rates": [0.1, 0.2],
+            "collisions_per_particle": 30,
+            "warmup": 5,
+            "seed": 3,
+        },
+        "plot": {"quantity": "eta_c_ratio", "x": "alpha"},
+    }
     doc.update(sections)
     path = tmp_path / f"{name}.toml"
     path.write_text(_toml.dumps(doc))
@@ -66,6 +75,7 @@ def no_simulation(monkeypatch):
     def refuse(*args, **kwargs):
         calls.append(args)
         raise AssertionError("the simulation was started")
+
     monkeypatch.setattr(kinmix.sweep, "run_sweep", refuse)
     return calls
 
@@ -106,10 +116,19 @@ def test_theory_only_values_are_the_theory(tmp_path, capsys):
     status, _, err = run_cli(capsys, "reproduce", "fig2", "--theory-only", "--out", tmp_path, "--quiet")
     assert status == 0, err
     rows = read_csv(tmp_path / "fig2.csv")
-    row = next(r for r in rows if r["kind"] == "point" and r["source"] == "sm" and r["quantity"] == "eta_c_ratio"
-               and float(r["mass_ratio"]) == 10 and float(r["alpha"]) == 0.5)
-    sm = [evaluate(Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=a),
-                   theories=["sm"])[0] for a in (0.5, 1.0)]
+    row = next(
+        r
+        for r in rows
+        if r["kind"] == "point"
+        and r["source"] == "sm"
+        and r["quantity"] == "eta_c_ratio"
+        and float(r["mass_ratio"]) == 10
+        and float(r["alpha"]) == 0.5
+    )
+    sm = [
+        evaluate(Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=a), theories=["sm"])[0]
+        for a in (0.5, 1.0)
+    ]
     assert float(row["value"]) == pytest.approx(float(sm[0].eta_c / sm[1].eta_c), rel=1e-12)
 
 
@@ -179,6 +198,7 @@ def test_full_disk_fails_before_simulating(tmp_path, capsys, monkeypatch, no_sim
 
     def full(directory, size=outputs.PROBE_BYTES):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
     monkeypatch.setattr(outputs, "probe", full)
     status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "out", "--quiet")
     assert status == 2
@@ -196,8 +216,7 @@ def test_too_little_free_space_fails_before_simulating(tmp_path, capsys, monkeyp
     assert no_simulation == []
 
 
-@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
-                    reason="root ignores directory permissions")
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root ignores directory permissions")
 def test_read_only_output_directory_fails_before_simulating(tmp_path, capsys, no_simulation):
     scene = tiny_scene(tmp_path)
     locked = tmp_path / "locked"
@@ -213,8 +232,11 @@ def test_read_only_output_directory_fails_before_simulating(tmp_path, capsys, no
 
 def test_bad_workers_and_scheduler_are_one_line_usage_errors(tmp_path, capsys, no_simulation):
     scene = tiny_scene(tmp_path)
-    for option, value, field in (("--workers", "0", "workers"), ("--workers", "two", "workers"),
-                                 ("--scheduler", "localhost:8786", "scheduler")):
+    for option, value, field in (
+        ("--workers", "0", "workers"),
+        ("--workers", "two", "workers"),
+        ("--scheduler", "localhost:8786", "scheduler"),
+    ):
         status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "o", option, value)
         assert status == 2 and one_error_line(err).startswith(f"kinmix: error: {field}: ")
     assert no_simulation == []
@@ -231,6 +253,7 @@ def test_interrupt_exits_130_and_says_the_store_is_kept(tmp_path, capsys, monkey
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
+
     monkeypatch.setattr(kinmix.sweep, "run_sweep", interrupted)
     scene = tiny_scene(tmp_path)
     status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "out", "--quiet")
@@ -246,11 +269,20 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     import kinmix.sweep
 
     # 400 collisions per particle: long enough to pass the convergence checks (exit 0), about a second
-    scene = tiny_scene(tmp_path, mixture={"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2,
-                                          "alpha": [0.7, 0.9]},
-                       simulation={"protocol": "steady", "particles": 400, "replicas": 2, "shear_rates": [0.1, 0.2],
-                                   "collisions_per_particle": 1000, "warmup": 5, "seed": 3},
-                       quick={"simulation": {"collisions_per_particle": 400}})
+    scene = tiny_scene(
+        tmp_path,
+        mixture={"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.9]},
+        simulation={
+            "protocol": "steady",
+            "particles": 400,
+            "replicas": 2,
+            "shear_rates": [0.1, 0.2],
+            "collisions_per_particle": 1000,
+            "warmup": 5,
+            "seed": 3,
+        },
+        quick={"simulation": {"collisions_per_particle": 400}},
+    )
     out = tmp_path / "out"
     status, stdout, err = run_cli(capsys, "run", scene, "--quick", "--out", out, "--workers", "1")
     assert status == 0, err
@@ -267,13 +299,14 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     meta = json.loads((out / "tiny.json").read_text())
     reference = next(p for p in meta["points"] if p["role"] == "reference")["estimates"]["eta_c"]
     for r in ratios:  # eta_c(alpha)/eta_c(1), independent errors added in quadrature
-        grid = next(p for p in meta["points"] if p["role"] == "grid"
-                    and p["parameters"]["alpha11"] == float(r["alpha"]))["estimates"]["eta_c"]
+        grid = next(
+            p for p in meta["points"] if p["role"] == "grid" and p["parameters"]["alpha11"] == float(r["alpha"])
+        )["estimates"]["eta_c"]
         ratio = grid["value"] / reference["value"]
         assert float(r["value"]) == pytest.approx(ratio, rel=1e-12)
-        assert float(r["err"]) == pytest.approx(abs(ratio) * math.hypot(grid["err"] / grid["value"],
-                                                                        reference["err"] / reference["value"]),
-                                                rel=1e-9)
+        assert float(r["err"]) == pytest.approx(
+            abs(ratio) * math.hypot(grid["err"] / grid["value"], reference["err"] / reference["value"]), rel=1e-9
+        )
     assert meta["quick"] is True and meta["simulated"] is True
     assert meta["scene"]["simulation"]["collisions_per_particle"] == 400
     assert meta["converged"] is True and meta["unconverged_points"] == []
@@ -290,6 +323,7 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     # a rerun finds every point in the store: nothing is simulated again, results are identical
     def refuse(*args, **kwargs):
         raise AssertionError("a stored task was run again")
+
     monkeypatch.setattr(kinmix.sweep, "run_task", refuse)
     status, _, err = run_cli(capsys, "run", scene, "--quick", "--out", out, "--workers", "1", "--force", "--quiet")
     assert status == 0, err
@@ -307,8 +341,11 @@ def _figure_marks(scene_path, store):
     ax = figures.draw(result).axes[0]
     legend = ax.get_legend()
     texts = [t.get_text() for t in legend.get_texts()] if legend is not None else []
-    faces = [to_rgba(line.get_markerfacecolor()) for line in ax.get_lines()
-             if line.get_marker() not in (None, "None", "", " ") and len(line.get_xdata())]
+    faces = [
+        to_rgba(line.get_markerfacecolor())
+        for line in ax.get_lines()
+        if line.get_marker() not in (None, "None", "", " ") and len(line.get_xdata())
+    ]
     return texts, faces
 
 
@@ -341,6 +378,7 @@ def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys,
 
     # the figure: open symbols, and the legend says what they mean
     from kinmix.figures import UNCONVERGED_NOTE
+
     texts, faces = _figure_marks(scene, out / ".store")
     assert UNCONVERGED_NOTE in texts
     assert faces and (1.0, 1.0, 1.0, 1.0) in faces
@@ -348,6 +386,7 @@ def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys,
     # a rerun from the store says the same without simulating
     def refuse(*args, **kwargs):
         raise AssertionError("a stored task was run again")
+
     monkeypatch.setattr(kinmix.sweep, "run_task", refuse)
     status, _, err2 = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--force", "--quiet")
     assert status == 3 and err2 == err
@@ -356,14 +395,24 @@ def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys,
 
 def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys):
     pytest.importorskip("kinmix.sweep")
-    scene = tiny_scene(tmp_path, simulation={"protocol": "steady", "particles": 400, "replicas": 2,
-                                             "shear_rates": [0.1, 0.2], "collisions_per_particle": 400,
-                                             "warmup": 5, "seed": 3},
-                       outputs={"png": False, "pdf": False})
+    scene = tiny_scene(
+        tmp_path,
+        simulation={
+            "protocol": "steady",
+            "particles": 400,
+            "replicas": 2,
+            "shear_rates": [0.1, 0.2],
+            "collisions_per_particle": 400,
+            "warmup": 5,
+            "seed": 3,
+        },
+        outputs={"png": False, "pdf": False},
+    )
     out = tmp_path / "out"
     status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet")
     assert status == 0 and err == "", err
     from kinmix.figures import UNCONVERGED_NOTE
+
     texts, faces = _figure_marks(scene, out / ".store")
     assert UNCONVERGED_NOTE not in texts
     assert faces and (1.0, 1.0, 1.0, 1.0) not in faces
@@ -371,13 +420,23 @@ def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys)
 
 def test_transient_series_scene_end_to_end(tmp_path, capsys):
     pytest.importorskip("kinmix.sweep")
-    scene = tiny_scene(tmp_path, name="series",
-                       mixture={"x1": 0.5, "mass_ratio": 4, "diameter_ratio": 2, "phi": 0.1, "alpha": 0.8},
-                       theory={"names": ["gdh"]},
-                       simulation={"protocol": "transient", "particles": 400, "replicas": 2, "seed": 1,
-                                   "shear_rates": [0.3, 0.4], "collisions_per_particle": 20, "sample_every": 0.5,
-                                   "bin_collisions": 2},
-                       plot={"quantity": "eta_ratio_vs_astar2"})
+    scene = tiny_scene(
+        tmp_path,
+        name="series",
+        mixture={"x1": 0.5, "mass_ratio": 4, "diameter_ratio": 2, "phi": 0.1, "alpha": 0.8},
+        theory={"names": ["gdh"]},
+        simulation={
+            "protocol": "transient",
+            "particles": 400,
+            "replicas": 2,
+            "seed": 1,
+            "shear_rates": [0.3, 0.4],
+            "collisions_per_particle": 20,
+            "sample_every": 0.5,
+            "bin_collisions": 2,
+        },
+        plot={"quantity": "eta_ratio_vs_astar2"},
+    )
     out = tmp_path / "out"
     status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet")
     assert status == 0, err

@@ -13,8 +13,11 @@ FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5"]
 
 
 def minimal(**changes):
-    doc = {"name": "tiny", "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1, "phi": 0.1, "alpha": 0.9},
-           "plot": {"quantity": "eta", "x": "phi"}}
+    doc = {
+        "name": "tiny",
+        "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1, "phi": 0.1, "alpha": 0.9},
+        "plot": {"quantity": "eta", "x": "phi"},
+    }
     for path, value in changes.items():
         node = doc
         keys = path.split("__")
@@ -51,8 +54,7 @@ def test_shipped_scene_loads(name, quick):
 
 def test_fig1_is_the_caption():
     s = scenes.load_builtin("fig1")
-    assert s.mixture == {"x1": (0.5,), "mass_ratio": (4.0,), "diameter_ratio": (2.0,), "phi": (0.1,),
-                         "alpha": (0.8,)}
+    assert s.mixture == {"x1": (0.5,), "mass_ratio": (4.0,), "diameter_ratio": (2.0,), "phi": (0.1,), "alpha": (0.8,)}
     assert s.simulation["protocol"] == "transient"
     assert s.simulation["shear_rates"] == [0.2, 0.3, 0.4]
     assert s.plot["quantity"] == "eta_ratio_vs_astar2" and s.plot["reference"] == "gdh"
@@ -62,11 +64,17 @@ def test_fig2_to_fig5_are_the_captions():
     f2, f3, f4, f5 = (scenes.load_builtin(n) for n in FIGURES[1:])
     assert (f2.mixture["diameter_ratio"], f2.mixture["phi"], f2.mixture["mass_ratio"]) == ((0.5,), (0.2,), (10.0, 2.0))
     assert f2.plot["quantity"] == "eta_c_ratio" and f2.plot["x"] == "alpha" and f2.theories == ("gdh", "sm")
-    assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"],
-            f3.mixture["alpha"]) == ((2.0,), (10.0,), (0.5, 0.8))
+    assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"], f3.mixture["alpha"]) == (
+        (2.0,),
+        (10.0,),
+        (0.5, 0.8),
+    )
     assert f3.plot["quantity"] == "eta_c_ratio" and f3.plot["x"] == "phi"
-    assert (f4.mixture["mass_ratio"], f4.mixture["diameter_ratio"], f4.mixture["alpha"]) == ((4.0,), (1.0,),
-                                                                                             (0.9, 0.8, 0.7))
+    assert (f4.mixture["mass_ratio"], f4.mixture["diameter_ratio"], f4.mixture["alpha"]) == (
+        (4.0,),
+        (1.0,),
+        (0.9, 0.8, 0.7),
+    )
     assert f4.plot["quantity"] == "eta_c" and f4.theories == ("gdh", "sm")
     assert (f5.mixture["diameter_ratio"], f5.mixture["phi"], f5.mixture["alpha"]) == ((1.0,), (0.1,), (0.9, 0.8, 0.7))
     assert f5.plot["quantity"] == "eta" and f5.plot["x"] == "mass_ratio" and f5.theories == ("gdh",)
@@ -104,41 +112,44 @@ def test_grid_is_the_product_of_the_lists():
     assert len(s.grid()) == 6 and s.varied == ("phi", "alpha") and s.series_axes == ("alpha",)
 
 
-@pytest.mark.parametrize("changes, field", [
-    (dict(simulation__particles=-5), "simulation.particles"),
-    (dict(simulation__particles=400.5), "simulation.particles"),
-    (dict(simulation__particles="many"), "simulation.particles"),
-    (dict(simulation__replicas=True), "simulation.replicas"),
-    (dict(simulation__shear_rates=[0.05, float("nan")]), "simulation.shear_rates[1]"),
-    (dict(simulation__collisions_per_particle=float("inf")), "simulation.collisions_per_particle"),
-    (dict(simulation__protocol="sometimes"), "simulation.protocol"),
-    (dict(simulation__partcles=400), "simulation.partcles"),
-    (dict(mixture__phi=0.7), "mixture.phi"),
-    (dict(mixture__phi=[0.1, 0.7]), "mixture.phi[1]"),
-    (dict(mixture__x1=1.0), "mixture.x1"),
-    (dict(mixture__alpha=0.0), "mixture.alpha"),
-    (dict(mixture__alpha=[0.5, 0.5]), "mixture.alpha"),
-    (dict(mixture__mass_ratio=1e300), "mixture.mass_ratio"),
-    (dict(mixture__mass_ratio=1e-300), "mixture.mass_ratio"),
-    (dict(mixture__dim=4), "mixture.dim"),
-    (dict(mixture__colour="red"), "mixture.colour"),
-    (dict(plot__quantity="viscosity"), "plot.quantity"),
-    (dict(plot__x="temperature"), "plot.x"),
-    (dict(plot__xlim=[1, 0]), "plot.xlim"),
-    (dict(theory__names=["gdh", "nonsense"]), "theory.names[1]"),
-    (dict(theory__curve={"start": 0.1, "stop": 0.9}), "theory.curve.stop"),
-    (dict(chi="nonsense"), "chi"),
-    (dict(outputs__csv="yes"), "outputs.csv"),
-    (dict(name="../evil"), "name"),
-    (dict(name="a/b"), "name"),
-    (dict(name="nul\x00byte"), "name"),
-    (dict(name=""), "name"),
-    (dict(name="x" * 65), "name"),
-    (dict(name=3), "name"),
-    (dict(extra=1), "extra"),
-    (dict(quick__simulation__particles=-1), "quick.simulation.particles"),
-    (dict(quick__name="other"), "quick.name"),
-])
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        (dict(simulation__particles=-5), "simulation.particles"),
+        (dict(simulation__particles=400.5), "simulation.particles"),
+        (dict(simulation__particles="many"), "simulation.particles"),
+        (dict(simulation__replicas=True), "simulation.replicas"),
+        (dict(simulation__shear_rates=[0.05, float("nan")]), "simulation.shear_rates[1]"),
+        (dict(simulation__collisions_per_particle=float("inf")), "simulation.collisions_per_particle"),
+        (dict(simulation__protocol="sometimes"), "simulation.protocol"),
+        (dict(simulation__partcles=400), "simulation.partcles"),
+        (dict(mixture__phi=0.7), "mixture.phi"),
+        (dict(mixture__phi=[0.1, 0.7]), "mixture.phi[1]"),
+        (dict(mixture__x1=1.0), "mixture.x1"),
+        (dict(mixture__alpha=0.0), "mixture.alpha"),
+        (dict(mixture__alpha=[0.5, 0.5]), "mixture.alpha"),
+        (dict(mixture__mass_ratio=1e300), "mixture.mass_ratio"),
+        (dict(mixture__mass_ratio=1e-300), "mixture.mass_ratio"),
+        (dict(mixture__dim=4), "mixture.dim"),
+        (dict(mixture__colour="red"), "mixture.colour"),
+        (dict(plot__quantity="viscosity"), "plot.quantity"),
+        (dict(plot__x="temperature"), "plot.x"),
+        (dict(plot__xlim=[1, 0]), "plot.xlim"),
+        (dict(theory__names=["gdh", "nonsense"]), "theory.names[1]"),
+        (dict(theory__curve={"start": 0.1, "stop": 0.9}), "theory.curve.stop"),
+        (dict(chi="nonsense"), "chi"),
+        (dict(outputs__csv="yes"), "outputs.csv"),
+        (dict(name="../evil"), "name"),
+        (dict(name="a/b"), "name"),
+        (dict(name="nul\x00byte"), "name"),
+        (dict(name=""), "name"),
+        (dict(name="x" * 65), "name"),
+        (dict(name=3), "name"),
+        (dict(extra=1), "extra"),
+        (dict(quick__simulation__particles=-1), "quick.simulation.particles"),
+        (dict(quick__name="other"), "quick.name"),
+    ],
+)
 def test_bad_value_names_the_key(changes, field):
     message = error_of(minimal(**changes))
     assert message.startswith(f"{field}: ")
@@ -168,8 +179,9 @@ def test_a_species_without_enough_particles_is_refused():
 
 
 def test_transient_series_needs_one_mixture_and_a_reference_theory():
-    base = dict(plot__quantity="eta_ratio_vs_astar2", simulation__protocol="transient",
-                simulation__shear_rates=[0.2, 0.3])
+    base = dict(
+        plot__quantity="eta_ratio_vs_astar2", simulation__protocol="transient", simulation__shear_rates=[0.2, 0.3]
+    )
     doc = minimal(**base)
     del doc["plot"]["x"]
     s = load_doc(doc)
@@ -182,14 +194,17 @@ def test_transient_series_needs_one_mixture_and_a_reference_theory():
     assert error_of(doc).startswith("simulation.protocol:")
 
 
-@pytest.mark.parametrize("data, reason", [
-    (b"", "a non-empty TOML document"),
-    (b"   \n\t\n", "a non-empty TOML document"),
-    (b"name = \"x\xff\xfe\"\n", "UTF-8"),
-    (b"name = ", "valid TOML"),
-    (b"[mixture\n", "valid TOML"),
-    (b"# only a comment\n", "at least a name"),
-])
+@pytest.mark.parametrize(
+    "data, reason",
+    [
+        (b"", "a non-empty TOML document"),
+        (b"   \n\t\n", "a non-empty TOML document"),
+        (b"name = \"x\xff\xfe\"\n", "UTF-8"),
+        (b"name = ", "valid TOML"),
+        (b"[mixture\n", "valid TOML"),
+        (b"# only a comment\n", "at least a name"),
+    ],
+)
 def test_unreadable_documents(data, reason):
     with pytest.raises(ParameterError) as info:
         scenes.loads(data, source="bad.toml")

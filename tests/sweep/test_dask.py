@@ -15,15 +15,31 @@ from support import same_json as _same  # noqa: E402
 
 MIX = dict(x1=0.4, m1=3.0, m2=1.0, sigma1=1.3, sigma2=1.0, phi=0.15, alpha11=0.85, alpha22=0.9, alpha12=0.8, dim=3)
 POINTS = [
-    Point(mixture=MIX, chi=None, thermostat="gaussian", theories=("gdh",),
-          config=dict(particles=500, replicas=2, seed=7, protocol="steady", shear_rates=(0.1, 0.2),
-                      collisions_per_particle=6, warmup=1.0)),
-    Point(mixture=dict(MIX, phi=0.25), chi=None, thermostat="gaussian",
-          config=dict(particles=400, replicas=2, seed=8, protocol="transient", shear_rates=(0.2,),
-                      collisions_per_particle=6)),
+    Point(
+        mixture=MIX,
+        chi=None,
+        thermostat="gaussian",
+        theories=("gdh",),
+        config=dict(
+            particles=500,
+            replicas=2,
+            seed=7,
+            protocol="steady",
+            shear_rates=(0.1, 0.2),
+            collisions_per_particle=6,
+            warmup=1.0,
+        ),
+    ),
+    Point(
+        mixture=dict(MIX, phi=0.25),
+        chi=None,
+        thermostat="gaussian",
+        config=dict(
+            particles=400, replicas=2, seed=8, protocol="transient", shear_rates=(0.2,), collisions_per_particle=6
+        ),
+    ),
 ]
 N_TASKS = 6
-
 
 
 def _strip(results):
@@ -37,15 +53,22 @@ def local(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None, silence_logs=logging.ERROR) as c:
+    with distributed.LocalCluster(
+        n_workers=2,
+        processes=True,
+        threads_per_worker=1,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as c:
         yield c
 
 
 def test_dask_sweep_equals_the_local_one(cluster, local, tmp_path):
     seen = []
-    results = run_sweep(POINTS, tmp_path, scheduler=cluster.scheduler_address,
-                        progress=lambda done, total: seen.append((done, total)))
+    results = run_sweep(
+        POINTS, tmp_path, scheduler=cluster.scheduler_address, progress=lambda done, total: seen.append((done, total))
+    )
     assert list(results) == list(local)
     assert _same(_strip(results), _strip(local))
     assert count_stored(tmp_path) == (N_TASKS, 2)

@@ -21,21 +21,47 @@ MIX = dict(x1=0.5, m1=2.0, m2=1.0, sigma1=1.2, sigma2=1.0, phi=0.1, alpha11=0.9,
 
 def _points():
     return [
-        Point(mixture=MIX, chi=None, thermostat="gaussian", theories=("gdh",),
-              config=dict(particles=400, replicas=2, seed=1, protocol="steady", shear_rates=(0.1, 0.2),
-                          collisions_per_particle=8, warmup=2.0)),
-        Point(mixture=dict(MIX, x1=0.3, m1=4.0, phi=0.2, alpha11=0.8), chi="grundke-henderson",
-              thermostat="gaussian",
-              config=dict(particles=600, replicas=2, seed=2, protocol="transient", shear_rates=(0.2,),
-                          collisions_per_particle=6)),
-        Point(mixture=dict(MIX, dim=2, sigma1=1.5, alpha12=0.85), chi=None, thermostat="gaussian",
-              config=dict(particles=500, replicas=2, seed=3, protocol="steady", shear_rates=(0.15,),
-                          collisions_per_particle=6, warmup=1.0)),
+        Point(
+            mixture=MIX,
+            chi=None,
+            thermostat="gaussian",
+            theories=("gdh",),
+            config=dict(
+                particles=400,
+                replicas=2,
+                seed=1,
+                protocol="steady",
+                shear_rates=(0.1, 0.2),
+                collisions_per_particle=8,
+                warmup=2.0,
+            ),
+        ),
+        Point(
+            mixture=dict(MIX, x1=0.3, m1=4.0, phi=0.2, alpha11=0.8),
+            chi="grundke-henderson",
+            thermostat="gaussian",
+            config=dict(
+                particles=600, replicas=2, seed=2, protocol="transient", shear_rates=(0.2,), collisions_per_particle=6
+            ),
+        ),
+        Point(
+            mixture=dict(MIX, dim=2, sigma1=1.5, alpha12=0.85),
+            chi=None,
+            thermostat="gaussian",
+            config=dict(
+                particles=500,
+                replicas=2,
+                seed=3,
+                protocol="steady",
+                shear_rates=(0.15,),
+                collisions_per_particle=6,
+                warmup=1.0,
+            ),
+        ),
     ]
 
 
 N_TASKS = 8  # 2 x 2 + 2 + 2
-
 
 
 def _without_wall_time(d: dict) -> dict:
@@ -124,8 +150,7 @@ def test_all_tasks_stored_but_no_result_is_estimated_without_running(reference, 
         assert _same(results[key], want), key  # the same tasks: even the wall time sums agree
 
 
-def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again(reference, tmp_path,
-                                                                                 count_tasks):
+def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again(reference, tmp_path, count_tasks):
     for p in _points():
         got = reference[1][p.key]
         assert isinstance(got["converged"], bool) and got["converged"] == (got["warnings"] == [])
@@ -159,8 +184,11 @@ print("finished")
 def test_killed_sweep_restarts_without_recomputing(reference, tmp_path, count_tasks):
     store = tmp_path / "store"
     points = _points()
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, json.dumps([p.as_dict() for p in points]), str(store)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    child = subprocess.Popen(
+        [sys.executable, "-c", _CHILD, json.dumps([p.as_dict() for p in points]), str(store)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
         deadline = time.monotonic() + 25
         while count_stored(store)[0] < 1:
@@ -207,8 +235,10 @@ def test_bad_points_fail_before_any_simulation(tmp_path, count_tasks):
         (Point(mixture=dict(MIX, phi="dense"), config=good.config), "points[1].phi"),
         (Point(mixture=MIX, config=good.config, chi="jenkins-mancini"), "points[1].dim"),
         (Point(mixture=dict(MIX, dim=2), config=good.config, theories=("sm",)), "points[1].dim"),
-        (Point(mixture=MIX, config=dict(good.config, protocol="steady"), thermostat="free-cooling"),
-         "points[1].thermostat"),
+        (
+            Point(mixture=MIX, config=dict(good.config, protocol="steady"), thermostat="free-cooling"),
+            "points[1].thermostat",
+        ),
     ]
     for bad, field in cases:
         with pytest.raises(ParameterError) as info:
@@ -225,10 +255,12 @@ def test_bad_points_fail_before_any_simulation(tmp_path, count_tasks):
 def test_key_identifies_the_run_not_its_spelling():
     p = _points()[1]
     assert len(p.key) == 16 and int(p.key, 16) >= 0
-    spelled_out = Point(mixture={k: (int(v) if float(v).is_integer() else v) for k, v in p.mixture.items()},
-                        chi=p.chi, thermostat=p.thermostat,
-                        config=dict(p.config, workers=7, time_step=0.02, sample_every=0.5, warmup=0.0,
-                                    shear_rates=[0.2]))
+    spelled_out = Point(
+        mixture={k: (int(v) if float(v).is_integer() else v) for k, v in p.mixture.items()},
+        chi=p.chi,
+        thermostat=p.thermostat,
+        config=dict(p.config, workers=7, time_step=0.02, sample_every=0.5, warmup=0.0, shear_rates=[0.2]),
+    )
     assert spelled_out.key == p.key
     assert Point(mixture=Mixture(**p.mixture), chi=p.chi, config=p.config).key == p.key
     default_chi = Point(mixture=p.mixture, chi=None, config=p.config)
@@ -293,8 +325,12 @@ if __name__ == "__main__":
 
 
 def _ctrl_c_once(store):
-    child = subprocess.Popen([sys.executable, "-c", _CHILD_POOL, json.dumps([p.as_dict() for p in _points()]),
-                              str(store)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    child = subprocess.Popen(
+        [sys.executable, "-c", _CHILD_POOL, json.dumps([p.as_dict() for p in _points()]), str(store)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 25
         while count_stored(store)[0] < 1:

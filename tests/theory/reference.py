@@ -61,8 +61,16 @@ class Params:
 
     def swapped(self):
         """The same mixture with the labels 1 and 2 exchanged."""
-        return replace(self, x1=1.0 - self.x1, m1=self.m2, m2=self.m1, sigma1=self.sigma2,
-                       sigma2=self.sigma1, alpha11=self.alpha22, alpha22=self.alpha11)
+        return replace(
+            self,
+            x1=1.0 - self.x1,
+            m1=self.m2,
+            m2=self.m1,
+            sigma1=self.sigma2,
+            sigma2=self.sigma1,
+            alpha11=self.alpha22,
+            alpha22=self.alpha11,
+        )
 
 
 # ----------------------------------------------------------------- densities
@@ -100,8 +108,7 @@ def contact_values(p):
         for j in range(2):
             if p.dim == 3:
                 X = p.sigma(i) * p.sigma(j) * moment(p, 2) / (p.sigma_ij(i, j) * moment(p, 3))
-                chi[i][j] = (1 / (1 - phi) + 1.5 * phi / (1 - phi) ** 2 * X
-                             + 0.5 * phi**2 / (1 - phi) ** 3 * X**2)
+                chi[i][j] = 1 / (1 - phi) + 1.5 * phi / (1 - phi) ** 2 * X + 0.5 * phi**2 / (1 - phi) ** 3 * X**2
             elif p.dim == 2:
                 X = p.sigma(i) * p.sigma(j) * moment(p, 1) / (p.sigma_ij(i, j) * moment(p, 2))
                 chi[i][j] = 1 / (1 - phi) + 9 / 16 * phi / (1 - phi) ** 2 * X
@@ -210,10 +217,10 @@ def sources(p, chi, temps):
         total = 0.0
         for j in range(2):
             a = p.alpha(i, j)
-            inner = (p.mu(j, i) * (3 * a - 1) * (temps[i] / p.m(i) + temps[j] / p.m(j))
-                     - 4 * (temps[i] - temps[j]) / (p.m(i) + p.m(j)))
-            total += (density(p, i) * density(p, j) * p.sigma_ij(i, j) ** d * p.m_red(i, j) * chi[i][j]
-                      * (1 + a) * inner)
+            inner = p.mu(j, i) * (3 * a - 1) * (temps[i] / p.m(i) + temps[j] / p.m(j)) - 4 * (temps[i] - temps[j]) / (
+                p.m(i) + p.m(j)
+            )
+            total += density(p, i) * density(p, j) * p.sigma_ij(i, j) ** d * p.m_red(i, j) * chi[i][j] * (1 + a) * inner
         A[i] = density(p, i) * temps[i] + pref * total
     return A
 
@@ -225,8 +232,8 @@ def _tau_first_row(p, chi, temps, tau11_sigma12_factor=True):
     factor sigma_12^(d-1) in the cross term of tau_11 (used to show it is wrong).
     """
     d = p.dim
-    th1 = T / (p.mu(1, 0) * temps[0])      # theta_1 = T / (mu_21 T_1)
-    th2 = T / (p.mu(0, 1) * temps[1])      # theta_2 = T / (mu_12 T_2)
+    th1 = T / (p.mu(1, 0) * temps[0])  # theta_1 = T / (mu_21 T_1)
+    th2 = T / (p.mu(0, 1) * temps[1])  # theta_2 = T / (mu_12 T_2)
     mu12, mu21 = p.mu(0, 1), p.mu(1, 0)
     a11, a12 = p.alpha(0, 0), p.alpha(0, 1)
     n1, n2 = density(p, 0), density(p, 1)
@@ -238,16 +245,40 @@ def _tau_first_row(p, chi, temps, tau11_sigma12_factor=True):
 
     self_part = n1 * s1 ** (d - 1) * chi11 * (2 * th1) ** -0.5 * (3 + 2 * d - 3 * a11) * (1 + a11)
     cross_factor = s12 ** (d - 1) if tau11_sigma12_factor else 1.0
-    cross_part = (2 * n2 * cross_factor * chi12 * mu21 * (1 + a12) * th1**1.5 * th2**-0.5
-                  * ((d + 3) * (mu12 * th2 - mu21 * th1) * th1**-2 * (th1 + th2) ** -0.5
-                     + (3 + 2 * d - 3 * a12) / 2 * mu21 * th1**-2 * (th1 + th2) ** 0.5
-                     + ratio * th1**-1 * (th1 + th2) ** -0.5))
+    cross_part = (
+        2
+        * n2
+        * cross_factor
+        * chi12
+        * mu21
+        * (1 + a12)
+        * th1**1.5
+        * th2**-0.5
+        * (
+            (d + 3) * (mu12 * th2 - mu21 * th1) * th1**-2 * (th1 + th2) ** -0.5
+            + (3 + 2 * d - 3 * a12) / 2 * mu21 * th1**-2 * (th1 + th2) ** 0.5
+            + ratio * th1**-1 * (th1 + th2) ** -0.5
+        )
+    )
     tau11 = K * vth * (self_part + cross_part)
 
-    tau12 = (2 * K * vth * n1 * s12 ** (d - 1) * chi12 * mu12 * th1**-0.5 * th2**1.5 * (1 + a12)
-             * ((d + 3) * (mu12 * th2 - mu21 * th1) * th2**-2 * (th1 + th2) ** -0.5
-                + (3 + 2 * d - 3 * a12) / 2 * mu21 * th2**-2 * (th1 + th2) ** 0.5
-                - ratio * th2**-1 * (th1 + th2) ** -0.5))
+    tau12 = (
+        2
+        * K
+        * vth
+        * n1
+        * s12 ** (d - 1)
+        * chi12
+        * mu12
+        * th1**-0.5
+        * th2**1.5
+        * (1 + a12)
+        * (
+            (d + 3) * (mu12 * th2 - mu21 * th1) * th2**-2 * (th1 + th2) ** -0.5
+            + (3 + 2 * d - 3 * a12) / 2 * mu21 * th2**-2 * (th1 + th2) ** 0.5
+            - ratio * th2**-1 * (th1 + th2) ** -0.5
+        )
+    )
     return tau11, tau12
 
 
@@ -281,9 +312,17 @@ def eta_c_gdh(p, chi, temps, eta_k):
         for j in range(2):
             mi, mj = p.m(i), p.m(j)
             sij = p.sigma_ij(i, j)
-            total += (density(p, i) * sij**d * chi[i][j] * p.mu(i, j) * (1 + p.alpha(i, j))
-                      * (eta_k[j] + density(p, j) * mj * sij
-                         * math.sqrt((mi * temps[j] + mj * temps[i]) / (2 * math.pi * mi * mj))))
+            total += (
+                density(p, i)
+                * sij**d
+                * chi[i][j]
+                * p.mu(i, j)
+                * (1 + p.alpha(i, j))
+                * (
+                    eta_k[j]
+                    + density(p, j) * mj * sij * math.sqrt((mi * temps[j] + mj * temps[i]) / (2 * math.pi * mi * mj))
+                )
+            )
     return pref * total
 
 
@@ -292,9 +331,16 @@ def eta_c_sm(p, chi, temps):
     total = 0.0
     for i in range(2):
         for j in range(2):
-            total += (density(p, i) * density(p, j) * p.sigma_ij(i, j) ** 4 * chi[i][j] * p.m_red(i, j) ** 2
-                      * (1 + p.alpha(i, j)) * (temps[i] / p.m(i) + temps[j] / p.m(j)) ** 1.5
-                      * (1 / temps[i] + 1 / temps[j]))
+            total += (
+                density(p, i)
+                * density(p, j)
+                * p.sigma_ij(i, j) ** 4
+                * chi[i][j]
+                * p.m_red(i, j) ** 2
+                * (1 + p.alpha(i, j))
+                * (temps[i] / p.m(i) + temps[j] / p.m(j)) ** 1.5
+                * (1 / temps[i] + 1 / temps[j])
+            )
     return math.sqrt(2 * math.pi) / 15 * total
 
 
@@ -305,8 +351,15 @@ def eta_c_maxwellian(p, chi, temps):
     total = 0.0
     for i in range(2):
         for j in range(2):
-            total += (density(p, i) * density(p, j) * p.sigma_ij(i, j) ** (d + 1) * chi[i][j] * p.m_red(i, j)
-                      * (1 + p.alpha(i, j)) * math.sqrt(temps[i] / p.m(i) + temps[j] / p.m(j)))
+            total += (
+                density(p, i)
+                * density(p, j)
+                * p.sigma_ij(i, j) ** (d + 1)
+                * chi[i][j]
+                * p.m_red(i, j)
+                * (1 + p.alpha(i, j))
+                * math.sqrt(temps[i] / p.m(i) + temps[j] / p.m(j))
+            )
     return pref * total
 
 
@@ -327,8 +380,13 @@ def evaluate(p, lam=1.0, tau11_sigma12_factor=True):
     zeta0 = (density(p, 0) * temps[0] * zeta[0] + density(p, 1) * temps[1] * zeta[1]) / (n * T)
     eta_k = kinetic_viscosities(p, chi, temps, zeta0, lam, tau11_sigma12_factor)
     etak_sum = eta_k[0] + eta_k[1]
-    out = {"gamma": gamma, "chi": chi, "temperatures": temps, "zeta": zeta0 / collision_frequency(p),
-           "eta_k_species": [reduced(p, e) for e in eta_k]}
+    out = {
+        "gamma": gamma,
+        "chi": chi,
+        "temperatures": temps,
+        "zeta": zeta0 / collision_frequency(p),
+        "eta_k_species": [reduced(p, e) for e in eta_k],
+    }
     gdh_c = eta_c_gdh(p, chi, temps, eta_k)
     out["gdh"] = {"eta": reduced(p, etak_sum + gdh_c), "eta_k": reduced(p, etak_sum), "eta_c": reduced(p, gdh_c)}
     mx = reduced(p, eta_c_maxwellian(p, chi, temps))
@@ -351,8 +409,15 @@ def pressure(p, chi, temps):
     coll = 0.0
     for i in range(2):
         for j in range(2):
-            coll += (p.sigma_ij(i, j) ** d * chi[i][j] * density(p, i) * density(p, j) * p.mu(j, i)
-                     * (1 + p.alpha(i, j)) * temps[i])
+            coll += (
+                p.sigma_ij(i, j) ** d
+                * chi[i][j]
+                * density(p, i)
+                * density(p, j)
+                * p.mu(j, i)
+                * (1 + p.alpha(i, j))
+                * temps[i]
+            )
     return kinetic / (n * T), pref * coll / (n * T)
 
 

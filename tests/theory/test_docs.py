@@ -15,7 +15,8 @@ def test_doc_examples(name):
     assert path.exists(), path
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the examples are warning-free
-        result = doctest.testfile(str(path), module_relative=False, optionflags=doctest.ELLIPSIS,
-                                  raise_on_error=False, verbose=False)
+        result = doctest.testfile(
+            str(path), module_relative=False, optionflags=doctest.ELLIPSIS, raise_on_error=False, verbose=False
+        )
     assert result.attempted > 5
     assert result.failed == 0

@@ -18,8 +18,9 @@ from . import reference as ref
 
 
 def _identical(x1, m, sigma, phi, alpha, dim):
-    return Mixture(x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=phi, alpha11=alpha, alpha22=alpha,
-                   alpha12=alpha, dim=dim)
+    return Mixture(
+        x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=phi, alpha11=alpha, alpha22=alpha, alpha12=alpha, dim=dim
+    )
 
 
 def _single_species_expected(p, lam=1.0):
@@ -44,16 +45,18 @@ def test_erratum_1_tau11_cross_term_carries_sigma12_single_species(dim):
     phi = np.array([0.01, 0.1, 0.3])
     (r,) = evaluate(_identical(x1, m, sigma, phi, alpha, dim), ["gdh"])
     for k, ph in enumerate(phi):
-        p = ref.Params(x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=ph, alpha11=alpha, alpha22=alpha,
-                       alpha12=alpha, dim=dim)
+        p = ref.Params(
+            x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=ph, alpha11=alpha, alpha22=alpha, alpha12=alpha, dim=dim
+        )
         expected = _single_species_expected(p)
         assert float(r.eta_k[k]) == pytest.approx(expected, rel=1e-12)  # kinmix: corrected
         assert _reference_eta_k(p, True) == pytest.approx(expected, rel=1e-12)
         as_printed = _reference_eta_k(p, False)
         assert abs(as_printed / expected - 1) > 0.05  # the paper's transcription misses it
         # ... and the misprint is invisible at sigma = 1, which is why every test uses sigma != 1
-        p1 = ref.Params(x1=x1, m1=m, m2=m, sigma1=1.0, sigma2=1.0, phi=ph, alpha11=alpha, alpha22=alpha,
-                        alpha12=alpha, dim=dim)
+        p1 = ref.Params(
+            x1=x1, m1=m, m2=m, sigma1=1.0, sigma2=1.0, phi=ph, alpha11=alpha, alpha22=alpha, alpha12=alpha, dim=dim
+        )
         assert _reference_eta_k(p1, False) == pytest.approx(_single_species_expected(p1), rel=1e-12)
 
 
@@ -86,8 +89,7 @@ def test_erratum_1_tau11_cross_term_is_a_frequency():
 def test_erratum_3_pressure_is_kinetic_plus_collisional():
     """Eq. (3.11) reads p = sum_i n_i T_i + (collisional): the kinetic part is sum x_i T_i = 1
     even when T1 != T2, and the collisional part is the double sum of (3.11)."""
-    mix = Mixture(x1=0.3, m1=6.0, m2=1.5, sigma1=2.2, sigma2=0.8, phi=0.3, alpha11=0.5, alpha22=0.9,
-                  alpha12=0.7)
+    mix = Mixture(x1=0.3, m1=6.0, m2=1.5, sigma1=2.2, sigma2=0.8, phi=0.3, alpha11=0.5, alpha22=0.9, alpha12=0.7)
     state = zeroth_order(mix)
     assert abs(float(state.temperature_ratio) - 1) > 0.1
     kinetic, collisional = pressure_parts(state)
@@ -100,10 +102,13 @@ def test_erratum_3_pressure_is_kinetic_plus_collisional():
     assert float(collisional) == pytest.approx(want[1], rel=1e-12)
 
 
-@pytest.mark.parametrize("dim,chi_fn,eos,coefficient", [
-    (3, lambda f: (1 - f / 2) / (1 - f) ** 3, lambda f: (1 + f + f**2 - f**3) / (1 - f) ** 3, 4),
-    (2, lambda f: (1 - 7 * f / 16) / (1 - f) ** 2, lambda f: (1 + f**2 / 8) / (1 - f) ** 2, 2),
-])
+@pytest.mark.parametrize(
+    "dim,chi_fn,eos,coefficient",
+    [
+        (3, lambda f: (1 - f / 2) / (1 - f) ** 3, lambda f: (1 + f + f**2 - f**3) / (1 - f) ** 3, 4),
+        (2, lambda f: (1 - 7 * f / 16) / (1 - f) ** 2, lambda f: (1 + f**2 / 8) / (1 - f) ** 2, 2),
+    ],
+)
 def test_erratum_3_elastic_single_species_equation_of_state(dim, chi_fn, eos, coefficient):
     """Elastic identical species: p/(nT) = 1 + 2^(d-1) phi chi, i.e. Carnahan-Starling (d=3)
     and Henderson (d=2)."""
@@ -124,8 +129,11 @@ def test_erratum_3_elastic_mixture_is_bmcsl():
     kinetic, collisional = pressure_parts(zeroth_order(mix))
     rho = mix.number_density
     xi = [math.pi / 6 * rho * (x1 * s1**k + (1 - x1) * s2**k) for k in range(4)]
-    bmcsl = 6 / (math.pi * rho) * (xi[0] / (1 - xi[3]) + 3 * xi[1] * xi[2] / (1 - xi[3]) ** 2
-                                   + (3 - xi[3]) * xi[2] ** 3 / (1 - xi[3]) ** 3)
+    bmcsl = (
+        6
+        / (math.pi * rho)
+        * (xi[0] / (1 - xi[3]) + 3 * xi[1] * xi[2] / (1 - xi[3]) ** 2 + (3 - xi[3]) * xi[2] ** 3 / (1 - xi[3]) ** 3)
+    )
     np.testing.assert_allclose(kinetic + collisional, bmcsl, rtol=1e-12)
 
 
@@ -135,10 +143,17 @@ def test_erratum_4_zeroth_order_is_the_hcs_equation():
     Gaussian thermostat and free cooling; only first order (lambda zeta) differs."""
     rng = np.random.default_rng(4)
     n = 50
-    mix = Mixture(x1=rng.uniform(0.05, 0.95, n), m1=10 ** rng.uniform(-2, 2, n), m2=1.3,
-                  sigma1=10 ** rng.uniform(-0.7, 0.7, n), sigma2=0.8, phi=rng.uniform(0.01, 0.4, n),
-                  alpha11=rng.uniform(0.2, 0.95, n), alpha22=rng.uniform(0.2, 0.95, n),
-                  alpha12=rng.uniform(0.2, 0.95, n))
+    mix = Mixture(
+        x1=rng.uniform(0.05, 0.95, n),
+        m1=10 ** rng.uniform(-2, 2, n),
+        m2=1.3,
+        sigma1=10 ** rng.uniform(-0.7, 0.7, n),
+        sigma2=0.8,
+        phi=rng.uniform(0.01, 0.4, n),
+        alpha11=rng.uniform(0.2, 0.95, n),
+        alpha22=rng.uniform(0.2, 0.95, n),
+        alpha12=rng.uniform(0.2, 0.95, n),
+    )
     g = zeroth_order(mix, thermostat="gaussian")
     f = zeroth_order(mix, thermostat="free-cooling")
     np.testing.assert_array_equal(g.temperature_ratio, f.temperature_ratio)
@@ -152,8 +167,7 @@ def test_erratum_4_zeroth_order_is_the_hcs_equation():
 
 # ---------------------------------------------------------------- item 5
 def test_erratum_5_grundke_henderson_refuses_disks():
-    mix = Mixture(x1=0.5, m1=2.0, m2=1.0, sigma1=1.5, sigma2=1.0, phi=0.2, alpha11=0.9, alpha22=0.9,
-                  alpha12=0.9, dim=2)
+    mix = Mixture(x1=0.5, m1=2.0, m2=1.0, sigma1=1.5, sigma2=1.0, phi=0.2, alpha11=0.9, alpha22=0.9, alpha12=0.9, dim=2)
     with pytest.raises(ParameterError, match="dim") as info:
         evaluate(mix, ["gdh"], chi="grundke-henderson")
     assert info.value.field == "dim"
@@ -172,16 +186,16 @@ def test_erratum_5_disk_form_reduces_to_henderson():
     phi = np.linspace(0.01, 0.69, 12)
     for x1, sigma in ((0.2, 1.7), (0.7, 0.3)):
         state = zeroth_order(_identical(x1, 1.0, sigma, phi, 0.8, 2), chi="jenkins-mancini")
-        np.testing.assert_allclose(state.chi, np.broadcast_to((1 - 7 * phi / 16) / (1 - phi) ** 2, (2, 2, 12)),
-                                   rtol=1e-13)
+        np.testing.assert_allclose(
+            state.chi, np.broadcast_to((1 - 7 * phi / 16) / (1 - phi) ** 2, (2, 2, 12)), rtol=1e-13
+        )
 
 
 def test_erratum_5_grundke_henderson_reduces_to_carnahan_starling():
     phi = np.linspace(0.01, 0.49, 12)
     for x1, sigma in ((0.2, 1.7), (0.7, 0.3)):
         state = zeroth_order(_identical(x1, 1.0, sigma, phi, 0.8, 3), chi="grundke-henderson")
-        np.testing.assert_allclose(state.chi, np.broadcast_to((1 - phi / 2) / (1 - phi) ** 3, (2, 2, 12)),
-                                   rtol=1e-13)
+        np.testing.assert_allclose(state.chi, np.broadcast_to((1 - phi / 2) / (1 - phi) ** 3, (2, 2, 12)), rtol=1e-13)
 
 
 def test_erratum_5_sphere_formula_is_wrong_for_disks():

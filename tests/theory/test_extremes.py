@@ -32,8 +32,18 @@ def corner_mixture(dim):
     rows = list(itertools.product(MOLE_FRACTIONS, MASS_RATIOS, SIZE_RATIOS, phi_values(dim), ALPHAS, ALPHAS, ALPHAS))
     x1, mr, sr, phi, a11, a22, a12 = (np.array(c) for c in zip(*rows))
     # absolute scales other than 1, so that sigma_12 != 1 and m_12 != 1/2
-    return Mixture(x1=x1, m1=2.7 * mr, m2=2.7, sigma1=0.35 * sr, sigma2=0.35, phi=phi, alpha11=a11, alpha22=a22,
-                   alpha12=a12, dim=dim)
+    return Mixture(
+        x1=x1,
+        m1=2.7 * mr,
+        m2=2.7,
+        sigma1=0.35 * sr,
+        sigma2=0.35,
+        phi=phi,
+        alpha11=a11,
+        alpha22=a22,
+        alpha12=a12,
+        dim=dim,
+    )
 
 
 def _quiet_call(fn, *args, **kwargs):
@@ -67,8 +77,10 @@ def test_corners_are_finite_without_numpy_warnings(corners, thermostat):
 def test_freezing_warning_is_the_only_user_warning(corners):
     """Above freezing a UserWarning is given; below it, nothing but (possibly) PhysicsWarning."""
     below = corners.phi < get("chi", default_chi(corners.dim)).phi_freeze(corners.dim)
-    sub = Mixture(**{f: np.broadcast_to(getattr(corners, f), corners.shape)[below] for f in corners.parameter_names()},
-                  dim=corners.dim)
+    sub = Mixture(
+        **{f: np.broadcast_to(getattr(corners, f), corners.shape)[below] for f in corners.parameter_names()},
+        dim=corners.dim,
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warnings.filterwarnings("ignore", category=PhysicsWarning)

@@ -17,8 +17,12 @@ from kinmix_plugins.gdh import eta_c_gdh
 from . import reference as ref
 
 # unequal mixtures (x1, m1, m2, sigma1, sigma2)
-UNEQUAL = [(0.5, 4.0, 1.0, 2.0, 1.0), (0.2, 0.3, 2.5, 0.7, 1.9), (0.85, 37.0, 1.3, 0.4, 1.1),
-           (0.35, 1.7, 0.02, 3.5, 0.8)]
+UNEQUAL = [
+    (0.5, 4.0, 1.0, 2.0, 1.0),
+    (0.2, 0.3, 2.5, 0.7, 1.9),
+    (0.85, 37.0, 1.3, 0.4, 1.1),
+    (0.35, 1.7, 0.02, 3.5, 0.8),
+]
 
 
 def _mixture(spec, phi, alpha, dim, **alphas):
@@ -80,8 +84,9 @@ def test_gdh_without_kinetic_part_equals_maxwellian(dim, alpha):
 
 # ------------------------------------------------------------ one species
 def _identical(x1, m, sigma, phi, alpha, dim):
-    return Mixture(x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=phi, alpha11=alpha, alpha22=alpha,
-                   alpha12=alpha, dim=dim)
+    return Mixture(
+        x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=phi, alpha11=alpha, alpha22=alpha, alpha12=alpha, dim=dim
+    )
 
 
 def carnahan_starling(phi):
@@ -115,8 +120,13 @@ def test_single_species_gdh_ratio_eq_6_3_to_6_6(x1, m, sigma):
     (elas,) = evaluate(_identical(x1, m, sigma, phi, 1.0, 3), ["gdh"])
     for alpha in ALPHAS:
         (inel,) = evaluate(_identical(x1, m, sigma, phi, alpha, 3), ["gdh"])
-        B = (5 * math.pi / (16 * phi * chi) * (1 - 2 / 5 * (1 + alpha) * (1 - 3 * alpha) * phi * chi)
-             / ((1 + alpha) * (2 + alpha)))
+        B = (
+            5
+            * math.pi
+            / (16 * phi * chi)
+            * (1 - 2 / 5 * (1 + alpha) * (1 - 3 * alpha) * phi * chi)
+            / ((1 + alpha) * (2 + alpha))
+        )
         A = (1 + B) / (1 + C)
         np.testing.assert_allclose(inel.eta_c / elas.eta_c, (1 + alpha) / 2 * A, rtol=1e-12)
 
@@ -132,8 +142,18 @@ def test_single_species_eta_k(x1, m, sigma, dim, thermostat, lam):
         mix = _identical(x1, m, sigma, phi, alpha, dim)
         (r,) = evaluate(mix, ["gdh"], thermostat=thermostat)
         for k, ph in enumerate(phi):
-            p = ref.Params(x1=x1, m1=m, m2=m, sigma1=sigma, sigma2=sigma, phi=ph, alpha11=alpha, alpha22=alpha,
-                           alpha12=alpha, dim=dim)
+            p = ref.Params(
+                x1=x1,
+                m1=m,
+                m2=m,
+                sigma1=sigma,
+                sigma2=sigma,
+                phi=ph,
+                alpha11=alpha,
+                alpha22=alpha,
+                alpha12=alpha,
+                dim=dim,
+            )
             n = ref.total_density(p)
             eta_phys = ref.single_species_eta_k(dim, n, sigma, m, alpha, chi_fn(ph), lam=lam)
             assert float(r.eta_k[k]) == pytest.approx(ref.reduced(p, eta_phys), rel=1e-12)
@@ -153,8 +173,13 @@ def test_single_species_pair_correlation(dim):
 
 
 # ------------------------------------------------------- dilute, elastic
-CC_MIXTURES = [(0.5, 4.0, 2.0, 3.0, 1.5), (0.2, 0.2, 2.0, 4.5, 1.5), (0.9, 100.0, 2.0, 0.45, 1.5),
-               (0.3, 2.0, 2.0, 2.55, 1.5), (0.6, 0.03, 0.7, 0.2, 0.9)]
+CC_MIXTURES = [
+    (0.5, 4.0, 2.0, 3.0, 1.5),
+    (0.2, 0.2, 2.0, 4.5, 1.5),
+    (0.9, 100.0, 2.0, 0.45, 1.5),
+    (0.3, 2.0, 2.0, 2.55, 1.5),
+    (0.6, 0.03, 0.7, 0.2, 0.9),
+]
 
 
 @pytest.mark.parametrize("x1,m1,m2,s1,s2", CC_MIXTURES)
@@ -172,7 +197,8 @@ def test_chapman_cowling_reference_reduces_to_one_species():
     """The Chapman-Cowling formula itself: equal species give 5/(16 sigma^2) sqrt(m T/pi)."""
     for x1 in (0.1, 0.5, 0.8):
         assert ref.chapman_cowling_dilute(x1, 3.0, 3.0, 1.7, 1.7) == pytest.approx(
-            5 / (16 * 1.7**2) * math.sqrt(3.0 / math.pi), rel=1e-13)
+            5 / (16 * 1.7**2) * math.sqrt(3.0 / math.pi), rel=1e-13
+        )
 
 
 # ------------------------------------------------------------------ dilute

@@ -31,15 +31,26 @@ def random_mixtures(dim, seed):
     s2 = 10 ** rng.uniform(-0.5, 0.5, N)
     phi = rng.uniform(1e-3, 0.45 if dim == 3 else 0.65, N)  # below freezing
     a11, a22, a12 = rng.uniform(0.05, 1.0, (3, N))
-    params = [ref.Params(x1=x1[k], m1=m1[k], m2=m2[k], sigma1=s1[k], sigma2=s2[k], phi=phi[k],
-                         alpha11=a11[k], alpha22=a22[k], alpha12=a12[k], dim=dim) for k in range(N)]
-    mix = Mixture(x1=x1, m1=m1, m2=m2, sigma1=s1, sigma2=s2, phi=phi, alpha11=a11, alpha22=a22, alpha12=a12,
-                  dim=dim)
+    params = [
+        ref.Params(
+            x1=x1[k],
+            m1=m1[k],
+            m2=m2[k],
+            sigma1=s1[k],
+            sigma2=s2[k],
+            phi=phi[k],
+            alpha11=a11[k],
+            alpha22=a22[k],
+            alpha12=a12[k],
+            dim=dim,
+        )
+        for k in range(N)
+    ]
+    mix = Mixture(x1=x1, m1=m1, m2=m2, sigma1=s1, sigma2=s2, phi=phi, alpha11=a11, alpha22=a22, alpha12=a12, dim=dim)
     return params, mix
 
 
-@pytest.fixture(scope="module", params=[(d, t) for d in (2, 3) for t in THERMOSTATS],
-                ids=lambda p: f"d{p[0]}-{p[1]}")
+@pytest.fixture(scope="module", params=[(d, t) for d in (2, 3) for t in THERMOSTATS], ids=lambda p: f"d{p[0]}-{p[1]}")
 def case(request):
     dim, thermostat = request.param
     params, mix = random_mixtures(dim, seed=10 * dim + len(thermostat))

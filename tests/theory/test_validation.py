@@ -13,12 +13,32 @@ GOOD = dict(x1=0.4, m1=3.0, m2=1.2, sigma1=1.3, sigma2=0.6, phi=0.2, alpha11=0.8
 
 NAN, INF = float("nan"), float("inf")
 BAD = [
-    ("x1", 0.0), ("x1", 1.0), ("x1", -0.2), ("x1", 1.5), ("x1", NAN), ("x1", INF),
-    ("phi", 0.0), ("phi", -0.1), ("phi", 1.0), ("phi", NAN), ("phi", INF),
-    ("alpha11", 0.0), ("alpha11", 1.0 + 1e-9), ("alpha22", -0.5), ("alpha12", 2.0), ("alpha12", NAN),
+    ("x1", 0.0),
+    ("x1", 1.0),
+    ("x1", -0.2),
+    ("x1", 1.5),
+    ("x1", NAN),
+    ("x1", INF),
+    ("phi", 0.0),
+    ("phi", -0.1),
+    ("phi", 1.0),
+    ("phi", NAN),
+    ("phi", INF),
+    ("alpha11", 0.0),
+    ("alpha11", 1.0 + 1e-9),
+    ("alpha22", -0.5),
+    ("alpha12", 2.0),
+    ("alpha12", NAN),
     ("alpha22", INF),
-    ("m1", 0.0), ("m1", -1.0), ("m2", 0.0), ("m2", NAN), ("m1", INF),
-    ("sigma1", 0.0), ("sigma2", -2.0), ("sigma1", NAN), ("sigma2", INF),
+    ("m1", 0.0),
+    ("m1", -1.0),
+    ("m2", 0.0),
+    ("m2", NAN),
+    ("m1", INF),
+    ("sigma1", 0.0),
+    ("sigma2", -2.0),
+    ("sigma1", NAN),
+    ("sigma2", INF),
 ]
 
 
@@ -62,6 +82,7 @@ def test_valid_edges_are_accepted():
 
 def test_evolve_revalidates():
     import attrs
+
     mix = Mixture(**GOOD)
     with pytest.raises(ParameterError, match="x1"):
         attrs.evolve(mix, x1=0.0)
@@ -72,10 +93,15 @@ def test_shapes_that_do_not_broadcast():
         Mixture(**{**GOOD, "x1": np.full(3, 0.5), "phi": np.full(4, 0.1)})
 
 
-@pytest.mark.parametrize("kwargs,field", [
-    (dict(mass_ratio=0.0), "mass_ratio"), (dict(mass_ratio=-2.0), "mass_ratio"),
-    (dict(diameter_ratio=NAN), "diameter_ratio"), (dict(diameter_ratio=INF), "diameter_ratio"),
-])
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        (dict(mass_ratio=0.0), "mass_ratio"),
+        (dict(mass_ratio=-2.0), "mass_ratio"),
+        (dict(diameter_ratio=NAN), "diameter_ratio"),
+        (dict(diameter_ratio=INF), "diameter_ratio"),
+    ],
+)
 def test_from_ratios_names_the_ratio(kwargs, field):
     args = dict(x1=0.5, mass_ratio=2.0, diameter_ratio=1.5, phi=0.1, alpha=0.9)
     with pytest.raises(ParameterError) as info:
@@ -120,11 +146,14 @@ def test_freezing_warns_but_evaluates():
     assert np.isfinite(r.eta)
 
 
-@pytest.mark.parametrize("kind,kwargs,available", [
-    ("theory", lambda: dict(theories=["no-such-theory"]), ["gdh", "maxwellian", "sm"]),
-    ("chi", lambda: dict(chi="no-such-chi"), ["grundke-henderson", "jenkins-mancini"]),
-    ("thermostat", lambda: dict(thermostat="no-such-thermostat"), ["free-cooling", "gaussian"]),
-])
+@pytest.mark.parametrize(
+    "kind,kwargs,available",
+    [
+        ("theory", lambda: dict(theories=["no-such-theory"]), ["gdh", "maxwellian", "sm"]),
+        ("chi", lambda: dict(chi="no-such-chi"), ["grundke-henderson", "jenkins-mancini"]),
+        ("thermostat", lambda: dict(thermostat="no-such-thermostat"), ["free-cooling", "gaussian"]),
+    ],
+)
 def test_unknown_plugin_lists_the_available_names(kind, kwargs, available):
     with pytest.raises(UnknownPluginError) as info:
         evaluate(Mixture(**GOOD), **kwargs())
@@ -164,6 +193,7 @@ def test_plugin_instances_are_accepted():
     from kinmix_plugins.gaussian import Gaussian
     from kinmix_plugins.gdh import GDH
     from kinmix_plugins.grundke_henderson import GrundkeHenderson
+
     mix = Mixture(**GOOD)
     (a,) = evaluate(mix, [GDH()], chi=GrundkeHenderson(), thermostat=Gaussian())
     (b,) = evaluate(mix, ["gdh"])

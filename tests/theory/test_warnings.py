@@ -18,8 +18,18 @@ def _grid(dim, phi):
     x1 = np.array([0.01, 0.2, 0.5, 0.8, 0.99])
     alpha = np.array([0.05, 0.15, 0.3])
     G = np.meshgrid(x1, mr, sr, phi, alpha, indexing="ij")
-    return Mixture(x1=G[0], m1=1.3 * G[1], m2=1.3, sigma1=0.7 * G[2], sigma2=0.7, phi=G[3], alpha11=G[4],
-                   alpha22=G[4], alpha12=G[4], dim=dim)
+    return Mixture(
+        x1=G[0],
+        m1=1.3 * G[1],
+        m2=1.3,
+        sigma1=0.7 * G[2],
+        sigma2=0.7,
+        phi=G[3],
+        alpha11=G[4],
+        alpha22=G[4],
+        alpha12=G[4],
+        dim=dim,
+    )
 
 
 def _negative_point(dim, phi):
@@ -30,8 +40,9 @@ def _negative_point(dim, phi):
     negative = np.argwhere(r.eta_k < 0)
     assert len(negative), "no negative eta_k on the grid"
     index = tuple(negative[0])
-    return Mixture(**{f: float(np.broadcast_to(getattr(mix, f), mix.shape)[index]) for f in mix.parameter_names()},
-                   dim=dim)
+    return Mixture(
+        **{f: float(np.broadcast_to(getattr(mix, f), mix.shape)[index]) for f in mix.parameter_names()}, dim=dim
+    )
 
 
 def test_negative_eta_k_warns_below_freezing_d3():
@@ -41,9 +52,18 @@ def test_negative_eta_k_warns_below_freezing_d3():
         (r,) = evaluate(mix, ["gdh"])
     assert float(r.eta_k) < 0 and np.isfinite(r.eta)
     # the reference agrees that it is negative: a property of the truncation, not a bug
-    p = ref.Params(x1=float(mix.x1), m1=float(mix.m1), m2=float(mix.m2), sigma1=float(mix.sigma1),
-                   sigma2=float(mix.sigma2), phi=float(mix.phi), alpha11=float(mix.alpha11),
-                   alpha22=float(mix.alpha22), alpha12=float(mix.alpha12), dim=3)
+    p = ref.Params(
+        x1=float(mix.x1),
+        m1=float(mix.m1),
+        m2=float(mix.m2),
+        sigma1=float(mix.sigma1),
+        sigma2=float(mix.sigma2),
+        phi=float(mix.phi),
+        alpha11=float(mix.alpha11),
+        alpha22=float(mix.alpha22),
+        alpha12=float(mix.alpha12),
+        dim=3,
+    )
     assert ref.evaluate(p)["gdh"]["eta_k"] == pytest.approx(float(r.eta_k), rel=1e-9)
 
 
@@ -56,9 +76,11 @@ def test_negative_eta_k_warns_d2():
 def test_single_species_eta_k_changes_sign_where_the_formula_says():
     """One species, alpha = 0.05 (d=3): the numerator 1 - (2/5)(1+a)(1-3a) phi chi vanishes
     between phi = 0.45 and 0.494, so eta_k > 0 before and < 0 after, with the warning."""
+
     def numerator(phi):
         chi = (1 - phi / 2) / (1 - phi) ** 3
         return 1 - 2 / 5 * 1.05 * (1 - 3 * 0.05) * phi * chi
+
     assert numerator(0.45) > 0 > numerator(0.494)
     common = dict(x1=0.4, m1=2.0, m2=2.0, sigma1=1.6, sigma2=1.6, alpha11=0.05, alpha22=0.05, alpha12=0.05)
     with warnings.catch_warnings():
@@ -73,8 +95,10 @@ def test_single_species_eta_k_changes_sign_where_the_formula_says():
 def test_no_physics_warning_for_an_ordinary_mixture():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        evaluate(Mixture(x1=0.5, m1=4, m2=1, sigma1=2, sigma2=1, phi=0.1, alpha11=0.8, alpha22=0.8, alpha12=0.8),
-                 ["gdh", "sm", "maxwellian"])
+        evaluate(
+            Mixture(x1=0.5, m1=4, m2=1, sigma1=2, sigma2=1, phi=0.1, alpha11=0.8, alpha22=0.8, alpha12=0.8),
+            ["gdh", "sm", "maxwellian"],
+        )
 
 
 class _Tuned(Thermostat):
@@ -103,8 +127,17 @@ def test_near_singular_system_warns():
     tr, det = tau[0][0] + tau[1][1], tau[0][0] * tau[1][1] - tau[0][1] * tau[1][0]
     eigenvalue = 0.5 * (tr - (tr * tr - 4 * det) ** 0.5)
     weight = eigenvalue / z * (1 + 1e-12)
-    mix = Mixture(x1=p.x1, m1=p.m1, m2=p.m2, sigma1=p.sigma1, sigma2=p.sigma2, phi=p.phi, alpha11=p.alpha11,
-                  alpha22=p.alpha22, alpha12=p.alpha12)
+    mix = Mixture(
+        x1=p.x1,
+        m1=p.m1,
+        m2=p.m2,
+        sigma1=p.sigma1,
+        sigma2=p.sigma2,
+        phi=p.phi,
+        alpha11=p.alpha11,
+        alpha22=p.alpha22,
+        alpha12=p.alpha12,
+    )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         evaluate(mix, ["gdh"], thermostat=_Tuned(weight))
