@@ -33,7 +33,7 @@ import numpy as np
 from .. import limits as L
 
 #: no designed point runs for less than this fraction of the total length
-MIN_LENGTH_FRACTION = 0.15
+MIN_LENGTH_FRACTION = 0.2
 #: the largest designed a* (the design points are then at smaller Wi)
 MAX_DESIGN_SHEAR_RATE = 0.6
 
