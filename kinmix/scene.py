@@ -116,6 +116,9 @@ SIMULATION_KEYS = (
     "time_step",
     "sample_every",
     "bin_collisions",
+    "target_error",
+    "target_quantity",
+    "max_time",
 )
 PLOT_KEYS = (
     "quantity",
@@ -479,8 +482,16 @@ def _validate_simulation(path, table, partial=False) -> dict:
         out["sample_every"] = _number(j("sample_every"), table["sample_every"], 0.01, 1000.0)
     if "bin_collisions" in table:
         out["bin_collisions"] = _number(j("bin_collisions"), table["bin_collisions"], 0.01, 1e5)
+    if "target_error" in table:
+        out["target_error"] = _number(j("target_error"), table["target_error"], 0.0, 1.0, low_open=True, high_open=True)
+    if "target_quantity" in table:
+        out["target_quantity"] = _choice(j("target_quantity"), table["target_quantity"], L.TARGET_QUANTITIES)
+    if "max_time" in table:
+        out["max_time"] = _number(j("max_time"), table["max_time"], 0.0, 1e7, low_open=True)
     if partial:
         return out
+    if "target_error" in out and "collisions_per_particle" not in out:
+        out["collisions_per_particle"] = L.MAX_TARGET_COLLISIONS_PER_PARTICLE  # the most a run may reach
     for key, value in SIMULATION_DEFAULTS.items():
         out.setdefault(key, copy.deepcopy(value))
     if out["protocol"] == "transient":
@@ -490,6 +501,11 @@ def _validate_simulation(path, table, partial=False) -> dict:
         _fail(j("warmup"), out["warmup"], f"< collisions_per_particle ({cpp:g})")
     if "warmup" in out and out["protocol"] == "transient" and out["warmup"] != 0:
         _fail(j("warmup"), out["warmup"], "0 or left out for the transient protocol")
+    for key in ("target_quantity", "max_time"):
+        if key in out and "target_error" not in out:
+            _fail(j(key), out[key], "left out unless target_error is given")
+    if "target_error" in out and out["protocol"] != "steady":
+        _fail(j("target_error"), out["target_error"], "left out for the transient protocol")
     if out.get("sample_every", 0.5) > cpp:
         _fail(j("sample_every"), out["sample_every"], f"<= collisions_per_particle ({cpp:g})")
     if "bin_collisions" in out:

@@ -304,9 +304,11 @@ def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
     }
     if shear_rates is not None:  # else designed (kinmix.esmc.design)
         config["shear_rates"] = [float(a) for a in shear_rates]
-    for key in ("warmup", "time_step", "sample_every"):
+    for key in ("warmup", "time_step", "sample_every", "target_error", "max_time"):
         if key in sim:
             config[key] = float(sim[key])
+    if "target_quantity" in sim:
+        config["target_quantity"] = sim["target_quantity"]
     return config
 
 
@@ -367,6 +369,8 @@ def estimated_store_bytes(scene: Scene) -> int:
     sim = scene.simulation
     samples = sim["collisions_per_particle"] / sim.get("sample_every", 0.5) + 2
     per_task = samples * 18 * 8 + 4096
+    if "target_error" in sim:  # one task per point, which stores the result alone
+        per_task = 65536.0
     n_rates = 1 if sim["protocol"] == "transient" else len(sim.get("shear_rates") or L.DEFAULT_WEISSENBERG)
     n_points = len(scene.grid()) * (len(sim["shear_rates"]) if sim["protocol"] == "transient" else 1)
     replicas = sim["replicas"]

@@ -242,19 +242,30 @@ def build(point: Point):
     return sim, config
 
 
+#: the task of a point with a target error: the whole run, in one worker
+WHOLE_RUN = (-1, -1)
+
+
 def run_task(point: Point, shear_rate_index: int, replica_index: int) -> dict:
-    """One task of a sweep (runs in a worker): the replica's outcome arrays and ``wall_time_s``."""
+    """One task of a sweep (runs in a worker): the replica's outcome arrays and ``wall_time_s``.
+
+    :data:`WHOLE_RUN` runs the whole point (a point with a target error, whose
+    rounds need every replica): its arrays are the result as JSON bytes.
+    """
     start = time.perf_counter()
     sim, config = build(point)
-    outcome = sim.run_replica(config, shear_rate_index, replica_index)
-    arrays = outcome.as_arrays()
+    if (shear_rate_index, replica_index) == WHOLE_RUN:
+        result = _plain(sim.run(config).as_dict())
+        arrays = {"result": np.frombuffer(json.dumps(result).encode(), dtype=np.uint8)}
+    else:
+        arrays = sim.run_replica(config, shear_rate_index, replica_index).as_arrays()
     arrays["wall_time_s"] = np.array(time.perf_counter() - start)
     return arrays
 
 
 # ----------------------------------------------------------------- the store
 def _task_name(a: int, r: int) -> str:
-    return f"a{a}_r{r}.npz"
+    return "run.npz" if (a, r) == WHOLE_RUN else f"a{a}_r{r}.npz"
 
 
 def count_stored(store) -> tuple[int, int]:
@@ -294,6 +305,8 @@ class _Plan:
 
     @property
     def tasks(self) -> list:
+        if self.config.target_error is not None:
+            return [WHOLE_RUN]  # the rounds to a target error need every replica's samples
         return [(a, r) for a in range(len(self.config.shear_rates)) for r in range(self.config.replicas)]
 
     def pending(self) -> list:
@@ -389,12 +402,15 @@ def _load_stored(plan: _Plan) -> None:
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: data[k] for k in data.files}
-            ok = (
-                float(arrays["astar"]) == plan.config.shear_rates[a]
-                and int(arrays["index"]) == r
-                and "samples" in arrays
-                and "wall_time_s" in arrays
-            )
+            if (a, r) == WHOLE_RUN:
+                ok = "result" in arrays and "wall_time_s" in arrays
+            else:
+                ok = (
+                    float(arrays["astar"]) == plan.config.shear_rates[a]
+                    and int(arrays["index"]) == r
+                    and "samples" in arrays
+                    and "wall_time_s" in arrays
+                )
         except Exception as exc:  # noqa: BLE001 - a damaged task file is recomputed, never trusted
             warnings.warn(f"{path}: unreadable ({exc}); running the task again", stacklevel=3)
             continue
@@ -438,8 +454,11 @@ class _Recorder:
 
         ordered = [plan.arrays[t] for t in plan.tasks]
         wall = float(sum(float(x["wall_time_s"]) for x in ordered))
-        result = plan.sim.estimate(plan.config, [ReplicaOutcome.from_arrays(x) for x in ordered], wall_time_s=wall)
-        out = _plain(result.as_dict())
+        if plan.tasks == [WHOLE_RUN]:
+            out = json.loads(bytes(ordered[0]["result"]).decode())
+        else:
+            outcomes = [ReplicaOutcome.from_arrays(x) for x in ordered]
+            out = _plain(plan.sim.estimate(plan.config, outcomes, wall_time_s=wall).as_dict())
         out["wall_time_s"] = wall
         plan.result = json.loads(_write_json(plan.directory / "result.json", out))
         plan.arrays = {}

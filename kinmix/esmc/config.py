@@ -15,8 +15,7 @@ from ..errors import ParameterError
 from ..limits import MAX_PARTICLES, MAX_REPLICAS, MEMORY_FRACTION, MIN_PER_SPECIES, available_memory_bytes
 
 PROTOCOLS = ("transient", "steady")
-#: the quantities a target error may be set on
-TARGET_QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
+TARGET_QUANTITIES = L.TARGET_QUANTITIES
 
 
 def _int_at_least(minimum, allowed=None, maximum=None):

@@ -452,3 +452,38 @@ def test_transient_series_scene_end_to_end(tmp_path, capsys):
     ns = [r for r in rows if r["quantity"] == "eta_ns_ratio"]
     assert len(ns) == 2 and all(float(r["astar2"]) == 0 for r in ns)
     assert (out / "series.png").is_file() and (out / "series.pdf").is_file()
+
+
+def test_scene_with_a_target_error_runs_each_point_to_it(tmp_path, capsys):
+    """``target_error`` in [simulation]: each point runs whole (one task) until the error is reached."""
+    pytest.importorskip("kinmix.sweep")
+    sim = {"protocol": "steady", "particles": 1000, "replicas": 4, "seed": 3, "target_error": 0.05}
+    scene = tiny_scene(
+        tmp_path, simulation=sim, plot={"quantity": "eta", "x": "alpha"}, outputs={"png": False, "pdf": False}
+    )
+    out = tmp_path / "out"
+    status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet")
+    assert status == 0, err
+    rows = [r for r in read_csv(out / "tiny.csv") if r["source"] == "esmc"]
+    assert rows and all(float(r["err"]) <= 0.05 * float(r["value"]) for r in rows)
+    results = list((out / ".store").glob("*/result.json"))
+    assert results and all(json.loads(p.read_text())["target"]["met"] for p in results)
+    # a second run finds every point stored and runs nothing
+    status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet", "--force")
+    assert status == 0, err
+
+
+@pytest.mark.parametrize(
+    "extra, path",
+    [
+        ({"target_error": 1.5}, "simulation.target_error"),
+        ({"target_quantity": "eta"}, "simulation.target_quantity"),  # without target_error
+        ({"target_error": 0.01, "target_quantity": "p"}, "simulation.target_quantity"),
+        ({"target_error": 0.01, "protocol": "transient", "shear_rates": [0.2]}, "simulation.target_error"),
+    ],
+)
+def test_bad_target_keys_in_a_scene_name_their_path(tmp_path, capsys, extra, path):
+    sim = {"protocol": "steady", "particles": 400, "replicas": 2, "seed": 3, **extra}
+    scene = tiny_scene(tmp_path, simulation=sim, plot={"quantity": "eta", "x": "alpha"})
+    status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "out", "--quiet")
+    assert status == 2 and path in err and "Traceback" not in err
