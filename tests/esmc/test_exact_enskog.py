@@ -5,8 +5,8 @@ mixture converged in the Sonine order (pykingas, with kinmix's Grundke-Henderson
 contact values injected), shipped in ``tests/data/enskog_reference.json`` with the
 script that made them (``benchmarks/exact_enskog/``). The default estimator
 (steady, three shear rates designed from the Weissenberg number, a quadratic in
-a*^2 extrapolated to 0; kinmix.esmc.design) agrees within 2 standard errors + 0.3 %
-for four mixtures: one with m1/m2 = 10, one with phi = 0.3, and the single-species
+a*^2 extrapolated to 0; kinmix.esmc.design) agrees within 2.5 standard errors +
+0.1 % for four mixtures: one with m1/m2 = 10, one with phi = 0.3, and the single-species
 limit (two identical species), which replaced a 3 % test against the first Sonine
 value.
 """
@@ -45,4 +45,5 @@ def test_elastic_esmc_matches_exact_enskog(name):
     assert res.converged, res.warnings
     for q in ("eta", "eta_k", "eta_c"):
         est = res.estimates[q]
-        assert abs(est.value - ref[q]) <= 2 * est.err + 0.003 * ref[q], (name, q, est, ref[q])
+        # 2.5 errors (0.15-0.3 % here) and 0.1 % for the time step and extrapolation: a 0.6 % bias fails
+        assert abs(est.value - ref[q]) <= 2.5 * est.err + 0.001 * ref[q], (name, q, est, ref[q])
