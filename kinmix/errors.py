@@ -38,6 +38,13 @@ class UnknownPluginError(ParameterError):
         super().__init__(group, name, "one of: " + ", ".join(self.available))
 
 
+class PluginError(KinmixError, RuntimeError):
+    """A plugin broke its contract (what it returned is not what the interface promises).
+
+    The message is one line naming the plugin and what was wrong.
+    """
+
+
 class SimulationError(KinmixError, RuntimeError):
     """A simulation that went bad: names the quantity and the step."""
 

@@ -92,6 +92,25 @@ class Thermostat(Plugin):
         restores and of the rest of its energy change (viscous heating) it removes."""
 
 
+def _numbers(instance, attribute, value, species=False) -> None:
+    """A number or an array of numbers (real, not bool or str); ``species``: a leading axis of 2.
+
+    NaN is allowed here (a theory outside its domain says so with a warning, and
+    the commands refuse to print it); a string, ``None`` or a complex number is a
+    plugin's bug, refused where it is made.
+    """
+    try:
+        arr = np.asarray(value)
+        ok = arr.dtype.kind in "fiu" and arr.dtype != bool
+    except Exception:  # noqa: BLE001 - anything numpy cannot take is not a number
+        ok = False
+    if ok and species:
+        ok = arr.ndim >= 1 and arr.shape[0] == 2
+    if not ok:
+        what = "an array of shape (2, ...) of real numbers" if species else "a real number or an array of them"
+        raise TypeError(f"TheoryResult.{attribute.name} = {value!r:.60}: must be {what}")
+
+
 @attrs.frozen(eq=False)
 class TheoryResult:
     """Reduced Navier-Stokes shear viscosity and its companions, in the units of eq. (5.1.1).
@@ -99,14 +118,14 @@ class TheoryResult:
     Every field is a float (single mixture) or an array of the mixture's shape.
     """
 
-    theory: str
-    eta: object
-    eta_k: object
-    eta_c: object
+    theory: str = attrs.field(validator=attrs.validators.instance_of(str))
+    eta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    eta_k: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
     #: kinetic parts of the two species, shape ``(2, ...)``
-    eta_k_species: object
-    temperature_ratio: object
-    zeta: object
+    eta_k_species: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v, species=True))
+    temperature_ratio: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    zeta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
 
     def as_dict(self) -> dict:
         def plain(v):

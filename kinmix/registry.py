@@ -65,6 +65,14 @@ def get_class(kind: str, name: str):
         raise ParameterError(field, name, f"a plugin that loads (it failed: {type(exc).__name__}: {exc})") from exc
     if not (isinstance(cls, type) and issubclass(cls, Plugin)):
         raise ParameterError(field, name, f"registered to a kinmix Plugin subclass (it points to {cls!r})")
+    if getattr(cls, "name", None) != name:
+        # results, labels and stores carry the class's name: two names for one plugin would split them
+        raise ParameterError(
+            field,
+            name,
+            f"registered under its own name (the entry point points to {cls.__name__}, named "
+            f"{getattr(cls, 'name', None)!r})",
+        )
     return cls
 
 

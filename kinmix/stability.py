@@ -45,6 +45,7 @@ import warnings
 import numpy as np
 
 from .errors import KinmixError, ParameterError
+from .theory import checked_evaluate
 
 AXES = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1")
 AXIS_LABELS = {
@@ -218,7 +219,7 @@ def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, 
         t1 = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
-            result = plugin.evaluate(state)
+            result = checked_evaluate(plugin, state)
             extra = _gdh_conditioning(state) if name == "gdh" else None
         seconds = time.perf_counter() - t1
         arrays = {k: np.asarray(getattr(result, k), dtype=float) for k in OUTPUTS}

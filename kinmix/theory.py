@@ -10,6 +10,8 @@ Examples
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import registry
 from .cooling import homogeneous_state
 
@@ -27,4 +29,30 @@ def evaluate(mixture, theories=("gdh",), chi=None, thermostat="gaussian"):
     for plugin in plugins:
         plugin.check_dim(mixture.dim)
     state = zeroth_order(mixture, chi, thermostat)
-    return [plugin.evaluate(state) for plugin in plugins]
+    return [checked_evaluate(plugin, state) for plugin in plugins]
+
+
+def checked_evaluate(plugin, state):
+    """``plugin.evaluate(state)``, checked: a :class:`~kinmix.interfaces.TheoryResult` of the state's shape.
+
+    A plugin that returns something else, fields of another shape, or builds a
+    ``TheoryResult`` from what is not a number, is one
+    :class:`~kinmix.errors.PluginError` naming it.
+    """
+    from .errors import PluginError
+    from .interfaces import TheoryResult
+
+    name = getattr(plugin, "name", type(plugin).__name__)
+    try:
+        result = plugin.evaluate(state)
+    except TypeError as exc:  # a TheoryResult field that is not a number, or a wrong signature
+        raise PluginError(f"theory plugin {name!r}: {exc}") from exc
+    if not isinstance(result, TheoryResult):
+        raise PluginError(f"theory plugin {name!r}: evaluate returned {type(result).__name__}, not a TheoryResult")
+    shape = tuple(state.mixture.shape)
+    for field in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "eta_k_species"):
+        want = (2,) + shape if field == "eta_k_species" else shape
+        got = tuple(np.shape(getattr(result, field)))
+        if got != want:
+            raise PluginError(f"theory plugin {name!r}: {field} has shape {got}, the mixture needs {want}")
+    return result

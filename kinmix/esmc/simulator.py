@@ -26,6 +26,7 @@ import numpy as np
 from .. import registry, units
 from ..errors import Interrupted, ParameterError
 from ..limits import TARGET_PILOT_COLLISIONS
+from ..theory import checked_evaluate
 from .config import RunConfig
 from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
 from .replica import COL, KernelParams, Replica, ReplicaOutcome, outcome
@@ -167,7 +168,7 @@ class Simulator:
         state = self.homogeneous_state()
         out = {}
         for t in self.theories:
-            r = t.evaluate(state).as_dict()
+            r = checked_evaluate(t, state).as_dict()
             out[t.name] = {k: r[k] for k in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")}
         return out
 
@@ -176,7 +177,7 @@ class Simulator:
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
         from .design import design
 
-        eta_k = float(registry.get("theory", "gdh").evaluate(self.homogeneous_state()).eta_k)
+        eta_k = float(checked_evaluate(registry.get("theory", "gdh"), self.homogeneous_state()).eta_k)
         if not (math.isfinite(eta_k) and eta_k > 0):
             raise ParameterError(
                 "shear_rates",

@@ -56,6 +56,36 @@ class NotANumber(KineticTheory):
         return attrs.evolve(gdh, theory=self.name, eta=math.nan)
 
 
+class NotNumbers(KineticTheory):
+    """A theory that puts a string where a viscosity goes."""
+
+    name = "toy-string"
+    description = "a string for eta (test plugin)"
+    reference = "none"
+
+    def evaluate(self, state):
+        gdh = GDH().evaluate(state)
+        return attrs.evolve(gdh, theory=self.name, eta="not a number")
+
+
+class WrongShape(KineticTheory):
+    """A theory that returns one species' kinetic part only."""
+
+    name = "toy-shape"
+    description = "eta_k_species of one species (test plugin)"
+    reference = "none"
+
+    def evaluate(self, state):
+        gdh = GDH().evaluate(state)
+        return attrs.evolve(gdh, theory=self.name, eta=[gdh.eta, gdh.eta])
+
+
+class Misnamed(Toy):
+    """Registered under another name than its own."""
+
+    name = "toy-own-name"
+
+
 class ToyThermostat(Thermostat):
     """Between the Gaussian thermostat (1) and free cooling (1/2)."""
 
@@ -74,6 +104,9 @@ TOY_ENTRY_POINTS = """
 [kinmix.theories]
 toy = toy_theory:Toy
 toy-nan = toy_theory:NotANumber
+toy-string = toy_theory:NotNumbers
+toy-shape = toy_theory:WrongShape
+toy-alias = toy_theory:Misnamed
 
 [kinmix.thermostats]
 toy-thermostat = toy_theory:ToyThermostat
@@ -224,3 +257,23 @@ def test_broken_plugin_named_is_one_error_line(broken):
     # the other theories still work
     status, out, err = invoke(*BASE, "--theory", "gdh")
     assert status == 0, err
+
+
+@pytest.mark.parametrize(
+    "name, words",
+    [
+        ("toy-string", ("toy-string", "eta", "not a number")),
+        ("toy-shape", ("toy-shape", "eta", "shape")),
+    ],
+)
+def test_a_plugin_that_breaks_the_result_contract_is_one_line_naming_it(toy, name, words):
+    status, out, err = invoke(*BASE, "--theory", name)
+    assert status == 1 and out == ""
+    assert len(err.splitlines()) == 1 and err.startswith("kinmix: error: ") and "Traceback" not in err
+    assert all(w in err for w in words), err
+
+
+def test_an_entry_point_under_another_name_than_its_class_is_refused(toy):
+    status, out, err = invoke(*BASE, "--theory", "toy-alias")
+    assert status == 2 and out == ""
+    assert len(err.splitlines()) == 1 and "toy-alias" in err and "toy-own-name" in err
