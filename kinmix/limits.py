@@ -23,6 +23,7 @@ DEFAULT_TIME_STEP = 0.02
 DEFAULT_SAMPLE_EVERY = 0.5
 #: the quantities a target error may be set on
 TARGET_QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
+DEFAULT_TARGET_QUANTITY = "eta"
 #: with a target error: the first round's length, and the most a run may reach by default
 TARGET_PILOT_COLLISIONS = 100.0
 MAX_TARGET_COLLISIONS_PER_PARTICLE = 1e5

@@ -75,9 +75,10 @@ def add_arguments(parser) -> None:
     )
     run.add_argument(
         "--quantity",
-        default="eta",
+        default=L.DEFAULT_TARGET_QUANTITY,
         metavar="Q",
-        help="the quantity of --target-error: eta (default), eta_k, eta_c, temperature_ratio, zeta",
+        help=f"the quantity of --target-error: one of {', '.join(L.TARGET_QUANTITIES)} "
+        f"(default {L.DEFAULT_TARGET_QUANTITY})",
     )
     run.add_argument(
         "--max-time",

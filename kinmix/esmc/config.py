@@ -135,7 +135,7 @@ class RunConfig:
     sample_every: float = attrs.field(default=L.DEFAULT_SAMPLE_EVERY, validator=_finite_positive)
     workers: int = attrs.field(default=1, validator=_int_at_least(1))
     target_error: float | None = attrs.field(default=None)
-    target_quantity: str = attrs.field(default="eta")
+    target_quantity: str = attrs.field(default=L.DEFAULT_TARGET_QUANTITY)
     max_time: float | None = attrs.field(default=None)
 
     def __attrs_post_init__(self):

@@ -241,10 +241,10 @@ class Simulator:
             jobs = [tuple(only)]
         temperatures = self.initial_temperatures(config, n1, n2)
         return [
-            Replica(
-                params=params,
-                state=_start(
-                    K.init_state(
+            _start(
+                Replica(
+                    params=params,
+                    state=K.init_state(
                         n1,
                         n2,
                         self.mixture.dim,
@@ -252,13 +252,12 @@ class Simulator:
                         1.0,
                         np.random.SeedSequence(config.seed, spawn_key=(r, a)),
                     ),
-                    params,
-                    temperatures,
+                    shear_rate=config.shear_rates[a] * nu_coef,
+                    weights=weights,
+                    astar=config.shear_rates[a],
+                    index=r,
                 ),
-                shear_rate=config.shear_rates[a] * nu_coef,
-                weights=weights,
-                astar=config.shear_rates[a],
-                index=r,
+                temperatures,
             )
             for a, r in jobs
         ]
@@ -361,11 +360,16 @@ class Simulator:
     def _run_to_target(self, config: RunConfig, replicas: list, advance_to) -> "TargetOutcome":
         """Rounds of growing length until ``config.target_error`` is reached (see :func:`next_length`).
 
-        Each round's length is a function of the samples recorded up to the previous
-        round's end, so a run resumed from a checkpoint replays the same rounds
-        (:func:`_round_lengths`) and ends as an uninterrupted one would.
+        In the pilot the shortest shear rate runs ``TARGET_PILOT_COLLISIONS``: about the
+        least that passes the checks of a trustworthy error (100 samples after the
+        warm-up per replica, 50 statistical inefficiencies pooled). Each next round's
+        length is a function of the samples up to the previous round's end alone, so
+        a run resumed from a checkpoint goes through the rounds it has passed again
+        (advancing to them is then a no-op) and ends as an uninterrupted one would.
         """
-        lengths = _round_lengths(self, config, replicas)
+        seg = _segment_length(config)
+        pilot = TARGET_PILOT_COLLISIONS / min(config.lengths or (1.0,))
+        lengths = [float(min(config.collisions_per_particle, math.ceil(pilot / seg) * seg))]
         while True:
             mean_length = lengths[-1]
             goals = config.run_lengths(mean_length)
@@ -470,8 +474,8 @@ class Simulator:
         )
 
 
-def _start(state, params: KernelParams, temperatures):
-    """Rescale each species of a fresh Maxwellian state to exactly its temperature.
+def _start(rep: Replica, temperatures) -> Replica:
+    """Rescale each species of a fresh Maxwellian replica to exactly its temperature.
 
     The draw's own temperature scatters by ``sqrt(2/(d N_s))`` (1.3 % at N = 4000); in
     the steady protocol, which holds the energy, that would leave each replica at a
@@ -479,13 +483,12 @@ def _start(state, params: KernelParams, temperatures):
     """
     from . import kernel as K
 
-    v = state.v
-    for s, (lo, hi) in enumerate(((0, params.n0), (params.n0, params.particles))):
-        blk = v[lo:hi]
-        now = params.masses[s] * float(np.sum(blk * blk)) / (params.dim * (hi - lo))
-        blk *= math.sqrt(temperatures[s] / now)
-    state.moments[...] = K.exact_moments(v, params.masses, params.n0)
-    return state
+    now, _ = rep.temperatures()
+    p, v = rep.params, rep.state.v
+    for s, (lo, hi) in enumerate(((0, p.n0), (p.n0, p.particles))):
+        v[lo:hi] *= math.sqrt(temperatures[s] / now[s])
+    rep.state.moments[...] = K.exact_moments(v, p.masses, p.n0)
+    return rep
 
 
 #: samples per segment: replicas synchronise (and may checkpoint) at segment boundaries
@@ -550,47 +553,17 @@ def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fr
 
 def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
     """Each replica's samples up to its shear rate's goal at ``mean_length`` (as outcomes)."""
-    goals = dict(zip(config.shear_rates, config.run_lengths(mean_length)))
     out = []
-    for r in replicas:
+    for r, goal in zip(replicas, _goals_per_replica(config, replicas, mean_length)):
         table = r.sample_table()
         # up to the sample that reached the goal (a run ends a fraction of a step past it)
-        end = int(np.searchsorted(table[:, COL["cpp"]], goals[r.astar] * (1 - 1e-12), side="left")) + 1
+        end = int(np.searchsorted(table[:, COL["cpp"]], goal * (1 - 1e-12), side="left")) + 1
         out.append(
             ReplicaOutcome(
                 astar=r.astar, index=r.index, accepted=float(table[:end, COL["accepted"]].sum()), samples=table[:end]
             )
         )
     return out
-
-
-def _round_lengths(sim: "Simulator", config: RunConfig, replicas: list) -> list:
-    """The rounds' mean lengths so far: the pilot, then each from the samples up to the one before.
-
-    In the pilot the shortest shear rate runs ``TARGET_PILOT_COLLISIONS``: about the
-    least that passes the checks of a trustworthy error (100 samples after the
-    warm-up per replica, 50 statistical inefficiencies pooled).
-
-    A fresh run returns the pilot alone; a resumed one replays the rounds its
-    samples have passed, so it continues with the round it was in.
-    """
-    seg = _segment_length(config)
-    pilot = TARGET_PILOT_COLLISIONS / min(config.lengths or (1.0,))  # the shortest rate runs the pilot length
-    lengths = [float(min(config.collisions_per_particle, math.ceil(pilot / seg) * seg))]
-
-    def goals_done(mean_length):
-        goals = _goals_per_replica(config, replicas, mean_length)
-        return all(r.collisions_per_particle >= g * (1 - 1e-12) for r, g in zip(replicas, goals))
-
-    while goals_done(lengths[-1]):
-        err, warm = sim._relative_error(config, replicas, lengths[-1])
-        if err is not None and err <= config.target_error:
-            break
-        nxt = next_length(config, lengths[-1], err, warm)
-        if nxt is None:
-            break
-        lengths.append(nxt)
-    return lengths
 
 
 def _goals_per_replica(config: RunConfig, replicas: list, mean_length: float) -> list:

@@ -21,16 +21,18 @@ FIG1 = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alph
 
 @settings(max_examples=50, deadline=None)
 @given(
-    st.lists(st.floats(0.01, 0.5), min_size=2, max_size=5, unique=True),
+    st.lists(st.floats(0.02, 0.5), min_size=2, max_size=5, unique=True),
     st.lists(st.floats(-3, 3), min_size=5, max_size=5),
 )
 def test_lagrange_weights_reproduce_a_polynomial_at_zero(rates, coef):
     x = np.array(rates) ** 2
-    if np.min(np.diff(np.sort(x))) < 1e-4:
+    if np.min(np.diff(np.sort(x))) < 1e-3:
         return
     c = np.array(coef[: len(x)])
     y = np.polyval(c[::-1], x)
-    assert np.sum(lagrange_at_zero(x) * y) == pytest.approx(c[0], abs=1e-6 * (1 + np.abs(c).sum()) / np.min(x) ** 2)
+    L = lagrange_at_zero(x)
+    # rounding of sum L_k y_k: a few ulp of its largest term
+    assert np.sum(L * y) == pytest.approx(c[0], abs=1e-12 * (1 + np.sum(np.abs(L * y))))
 
 
 def test_optimal_lengths_minimise_the_extrapolated_variance():

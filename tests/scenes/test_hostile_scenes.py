@@ -101,6 +101,8 @@ NUMERIC_KEYS = {
     "simulation.warmup": bad_numbers,
     "simulation.time_step": bad_numbers,
     "simulation.sample_every": bad_numbers,
+    "simulation.target_error": bad_numbers,
+    "simulation.max_time": bad_numbers,
 }
 hostile_names = st.one_of(
     st.sampled_from(
@@ -187,6 +189,9 @@ KNOWN = {
     "time_step",
     "sample_every",
     "bin_collisions",
+    "target_error",
+    "target_quantity",
+    "max_time",
     "quantity",
     "x",
     "reference",
