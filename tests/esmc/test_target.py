@@ -54,3 +54,23 @@ def test_a_resumed_target_run_ends_as_an_uninterrupted_one(tmp_path):
     assert resumed.target == whole.target
     for q, e in whole.estimates.items():
         assert resumed.estimates[q] == e, q
+
+
+@pytest.mark.slow
+def test_errors_of_target_runs_are_calibrated_seed_to_seed():
+    """Stopping when the error reaches the target must not make the errors optimistic.
+
+    60 runs to 2 % at the Fig. 1 mixture (N = 1000): every target met, and the values
+    scatter as their reported errors say (measured: scatter / error 0.93). The z-scores'
+    SD from 60 runs is known to about 9 %, so [0.77, 1.25] is about 2.5 sigma wide; a
+    1.3x optimism fails it.
+    """
+    import numpy as np
+
+    sim = Simulator(FIG1)
+    runs = [sim.run(_config(target_error=0.02, seed=5000 + s)) for s in range(60)]
+    assert all(r.target.met for r in runs)
+    v = np.array([r.estimates["eta"].value for r in runs])
+    e = np.array([r.estimates["eta"].err for r in runs])
+    z = (v - v.mean()) / e
+    assert 0.77 <= z.std(ddof=1) <= 1.25, z.std(ddof=1)
