@@ -214,6 +214,18 @@ class HomogeneousState:
         return units.collision_frequency(self.mixture)
 
 
+def temperature_ratio_residual(state: HomogeneousState):
+    """``ln(P/Q)`` at the solved ``gamma = T1/T2``: how well ``zeta_1 = zeta_2`` (eq. 3.5.0) holds.
+
+    ``zeta_1 - zeta_2 = sqrt(T2) (P - Q)`` with ``P, Q > 0`` the positive and the
+    negative terms of eq. (3.7), so ``|ln(P/Q)|`` is ``|zeta_1 - zeta_2|`` relative
+    to the size of ``zeta``; zero up to rounding for a converged solve.  The
+    iterations the solve took are ``state.iterations``.
+    """
+    coefficients = _coefficients(state.mixture, state.chi)
+    return coefficients.residual(np.log(state.temperature_ratio))[0]
+
+
 def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState:
     """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects)."""
     chi = pair_correlation.chi(mixture)

@@ -21,9 +21,8 @@ from __future__ import annotations
 import io
 import math
 
-THEORY_LABELS = {"gdh": "GDH", "sm": "SM", "maxwellian": "Maxwellian"}
-THEORY_DASHES = {"gdh": "-", "sm": "--", "maxwellian": ":"}
-THEORY_COLORS = {"gdh": "black", "sm": "#d62728", "maxwellian": "#1f77b4"}
+from .registry import theory_style  # each theory's label, colour and dash, as its plugin declares them
+
 SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 SERIES_DASHES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
 DEFAULT_MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
@@ -228,8 +227,8 @@ def _draw_grid(ax, result):
     def line_style(theory, i):
         s = series_style(i)
         if style == "series_dash":
-            return {"color": THEORY_COLORS.get(theory, "gray"), "linestyle": s["dash"]}
-        return {"color": s["color"], "linestyle": THEORY_DASHES.get(theory, "-.")}
+            return {"color": theory_style(theory).color, "linestyle": s["dash"]}
+        return {"color": s["color"], "linestyle": theory_style(theory).dash}
 
     curve_kind = "curve" if scene.curve is not None else "point"
     unconverged = False
@@ -291,20 +290,20 @@ def _draw_grid(ax, result):
     if len(scene.theories) > 1 or not handles:
         for theory in scene.theories:
             if style == "series_dash":
-                h = Line2D([], [], color=THEORY_COLORS.get(theory, "gray"), linestyle="-")
+                h = Line2D([], [], color=theory_style(theory).color, linestyle="-")
             else:
                 h = Line2D(
                     [],
                     [],
                     color="dimgray" if len(keys) > 1 else SERIES_COLORS[0],
-                    linestyle=THEORY_DASHES.get(theory, "-."),
+                    linestyle=theory_style(theory).dash,
                 )
-            h.set_label(THEORY_LABELS.get(theory, theory))
+            h.set_label(theory_style(theory).label)
             handles.append(h)
     title = None
     if len(scene.theories) == 1 and handles and (len(keys) > 1 or scene.series_axes):
         # the series take the line styles: say once what lines and symbols are
-        name = THEORY_LABELS.get(scene.theories[0], scene.theories[0])
+        name = theory_style(scene.theories[0]).label
         title = f"lines: {name}" + ("; symbols: ESMC" if result.simulated else "")
     elif result.simulated:
         h = Line2D([], [], color="gray", marker="o", mfc="gray", linestyle="none", ms=4.5)
@@ -326,7 +325,7 @@ def _draw_series(ax, result):
             color="black",
             linestyle="-",
             linewidth=0.9,
-            label=f"{THEORY_LABELS.get(reference, reference)} (Navier–Stokes)",
+            label=f"{theory_style(reference).label} (Navier–Stokes)",
         )
     ]
     sim = scene.simulation

@@ -5,6 +5,11 @@ fails at construction (``TypeError``), not at first use.  Implementations are
 registered by name through entry points (see :mod:`kinmix.registry`); the
 built-ins in ``plugins/kinmix_plugins`` use the same mechanism as a
 third-party package would.
+
+Words: ``pair_correlation`` is a :class:`PairCorrelation` plugin, ``chi`` the
+array of its contact values ``chi_ij`` (shape ``(2, 2, ...)``).  The public
+keyword ``chi=`` of :func:`kinmix.evaluate` (like the CLI's ``--chi``) takes the
+pair correlation, as a plugin or its registered name.
 """
 
 from __future__ import annotations
@@ -30,6 +35,10 @@ class Plugin(abc.ABC):  # noqa: B024 - an ABC without abstract methods of its ow
     reference: ClassVar[str] = ""
     #: dimensions the plugin supports
     dims: ClassVar[tuple[int, ...]] = (2, 3)
+    #: the name figure legends and the stability map show, e.g. ``"GDH"``; ``""``: the registry name
+    label: ClassVar[str] = ""
+    #: where the plugin comes in the default lists (lower first; equal ranks by name)
+    rank: ClassVar[int] = 100
 
     def check_dim(self, dim: int) -> None:
         if dim not in self.dims:
@@ -92,8 +101,9 @@ class Thermostat(Plugin):
         restores and of the rest of its energy change (viscous heating) it removes."""
 
 
-def _numbers(instance, attribute, value, species=False) -> None:
-    """A number or an array of numbers (real, not bool or str); ``species``: a leading axis of 2.
+def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:
+    """A number or an array of numbers (real, not bool or str); ``species``: a leading axis of 2
+    (``scalar_species``: or a single number, the same for both species).
 
     NaN is allowed here (a theory outside its domain says so with a warning, and
     the commands refuse to print it); a string, ``None`` or a complex number is a
@@ -105,16 +115,75 @@ def _numbers(instance, attribute, value, species=False) -> None:
     except Exception:  # noqa: BLE001 - anything numpy cannot take is not a number
         ok = False
     if ok and species:
-        ok = arr.ndim >= 1 and arr.shape[0] == 2
+        ok = (arr.ndim >= 1 and arr.shape[0] == 2) or (scalar_species and arr.ndim == 0)
     if not ok:
         what = "an array of shape (2, ...) of real numbers" if species else "a real number or an array of them"
-        raise TypeError(f"TheoryResult.{attribute.name} = {value!r:.60}: must be {what}")
+        if scalar_species:
+            what = "a real number or " + what
+        raise TypeError(f"{type(instance).__name__}.{attribute.name} = {value!r:.60}: must be {what}")
+
+
+@attrs.frozen(eq=False)
+class ShearViscosity:
+    """What a :class:`KineticTheory` computes: the Navier-Stokes shear viscosity of the mixture, in parts.
+
+    Units: the physical units of the :class:`~kinmix.cooling.HomogeneousState` it
+    was computed from, that is the mixture's own densities ``n_i``, masses ``m_i``
+    and diameters ``sigma_i`` at the temperature ``T = 1`` (the state's ``T_i`` are
+    ``T_i/T``).  The formulas of the paper give exactly this; kinmix reduces it to
+    ``eta* = nu eta / (n T)`` (eq. 5.1.1) and adds ``T1/T2`` and ``zeta*``.
+
+    Every field is a float (single mixture) or an array of the mixture's shape.
+    """
+
+    #: collisional viscosity ``eta_c`` (e.g. eq. 3.15)
+    eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: kinetic parts ``eta_i^k`` of the two species, shape ``(2, ...)`` (eqs. 3.17-3.18);
+    #: a single number is the same for both (``0.0``, the default: a theory without kinetic part)
+    eta_k_species: object = attrs.field(
+        default=0.0, validator=lambda i, a, v: _numbers(i, a, v, species=True, scalar_species=True)
+    )
+
+
+@attrs.frozen(eq=False)
+class Diagnostic:
+    """A per-point number telling how far a theory's evaluation can be trusted (a determinant,
+    a condition number), from :meth:`KineticTheory.diagnostics`; the stability map summarises it.
+
+    The summary columns depend on ``worst``: ``"low"`` (small values are bad) gives
+    ``{name}_min``, ``{name}_q001`` (0.1% quantile) and ``{name}_median``, and with a
+    ``threshold`` the count of points below it in the column ``flagged``; ``"high"``
+    (large values are bad) gives ``log10_{name}_max``.
+    """
+
+    #: key, e.g. ``"rel_det"``: letters, digits and ``_``
+    name: str = attrs.field(validator=attrs.validators.matches_re(r"[a-z][a-z0-9_]*"))
+    #: the values, of the mixture's shape
+    values: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: short text for table headers, e.g. ``"rel.det"``
+    label: str = attrs.field(validator=attrs.validators.instance_of(str))
+    worst: str = attrs.field(default="high", validator=attrs.validators.in_(("low", "high")))
+    #: ``worst="low"`` only: below it the theory calls the point unreliable (and warns)
+    threshold: float | None = None
+    #: the column counting the points below ``threshold``; ``""``: ``{name}_below_threshold_points``
+    flagged: str = ""
+
+
+@attrs.frozen
+class PlotStyle:
+    """How figures draw a theory's line: a matplotlib colour and line style (dash)."""
+
+    color: str = attrs.field(validator=attrs.validators.instance_of(str))
+    dash: object = attrs.field(validator=attrs.validators.instance_of((str, tuple)))
 
 
 @attrs.frozen(eq=False)
 class TheoryResult:
     """Reduced Navier-Stokes shear viscosity and its companions, in the units of eq. (5.1.1).
 
+    What users get from :func:`kinmix.evaluate`: made by
+    :func:`kinmix.theory.checked_evaluate` from a theory's :class:`ShearViscosity`,
+    with ``T1/T2`` and ``zeta*`` of the shared homogeneous state.
     Every field is a float (single mixture) or an array of the mixture's shape.
     """
 
@@ -144,8 +213,25 @@ class TheoryResult:
 
 
 class KineticTheory(Plugin):
-    """A theory of the Navier-Stokes shear viscosity of the driven mixture."""
+    """A theory of the Navier-Stokes shear viscosity of the driven mixture.
+
+    :meth:`evaluate` returns the theory's physics only, a :class:`ShearViscosity`
+    in the state's physical units; :func:`kinmix.theory.checked_evaluate` checks it,
+    reduces it (eq. 5.1.1) and attaches ``T1/T2`` and ``zeta*`` of the state, giving
+    the :class:`TheoryResult` users see.
+    """
+
+    #: how figures draw it; ``None``: a colour and dash derived from the name
+    style: ClassVar[PlotStyle | None] = None
 
     @abc.abstractmethod
-    def evaluate(self, state) -> TheoryResult:
-        """Shear viscosity for a :class:`kinmix.cooling.HomogeneousState` (chi, T_i, zeta^(0))."""
+    def evaluate(self, state) -> ShearViscosity | TheoryResult:
+        """``eta_i^k`` and ``eta_c`` for a :class:`kinmix.cooling.HomogeneousState` (chi, T_i, zeta^(0)).
+
+        A complete :class:`TheoryResult` in reduced units (the contract before
+        :class:`ShearViscosity`) is accepted too and passed on as it is.
+        """
+
+    def diagnostics(self, state) -> tuple[Diagnostic, ...]:
+        """Per-point numbers on how well the evaluation at ``state`` is conditioned (default: none)."""
+        return ()

@@ -1,19 +1,36 @@
-"""Plugin lookup by name through entry points.
+"""Plugin lookup by name through entry points, and the default plugins, declared once here.
 
 Groups: ``kinmix.theories``, ``kinmix.pair_correlations``, ``kinmix.thermostats``.
 Entry points are read once and cached.  A plugin that fails to load, or a name
 registered twice, is a warning, not a crash; an unknown name raises
 :class:`~kinmix.errors.UnknownPluginError`, which lists the names that exist.
+
+Default theory lists are not written anywhere: :func:`default_theories` gives
+every registered theory of a dimension, so a third party's theory shows in
+``kinmix theory``, scenes, figures and the stability map once it is installed.
 """
 
 from __future__ import annotations
 
 import functools
 import warnings
+import zlib
 from importlib.metadata import entry_points
+from typing import NamedTuple
 
 from .errors import ParameterError, UnknownPluginError
-from .interfaces import Plugin
+from .interfaces import PlotStyle, Plugin
+
+#: the pair correlation of each dimension when none is named
+DEFAULT_CHI = {3: "grundke-henderson", 2: "jenkins-mancini"}
+#: the thermostat when none is named
+DEFAULT_THERMOSTAT = "gaussian"
+#: the theory the ESMC design takes eta_k* from, and what eta_ratio_vs_astar2 divides by by default
+REFERENCE_THEORY = "gdh"
+
+#: where a theory that declares no style takes its colour and dash from (by a hash of its name)
+DERIVED_COLORS = ("#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#ff7f0e")
+DERIVED_DASHES = ("-.", (0, (5, 1, 1, 1)), (0, (1, 1)), (0, (5, 2, 1, 2, 1, 2)), (0, (8, 2)))
 
 GROUPS = {
     "theory": "kinmix.theories",
@@ -84,15 +101,11 @@ def get(kind: str, name_or_instance):
 
 
 def catalogue() -> list[dict]:
-    """Every loadable plugin: kind, name, description, reference."""
+    """Every loadable plugin: kind, name, description, reference, dims, label."""
     rows = []
-    for kind, group in GROUPS.items():
-        for name in names(kind):
-            try:
-                cls = get_class(kind, name)
-            except ParameterError as exc:
-                warnings.warn(f"plugin {name!r} in {group} is unusable: {exc.allowed}", stacklevel=2)
-                continue
+    for kind in GROUPS:
+        for cls in _usable(kind):
+            name = cls.name
             rows.append(
                 {
                     "kind": kind,
@@ -100,6 +113,7 @@ def catalogue() -> list[dict]:
                     "description": cls.description,
                     "reference": cls.reference,
                     "dims": list(cls.dims),
+                    "label": cls.label or name,
                 }
             )
     return rows
@@ -112,5 +126,52 @@ def clear_cache() -> None:
 
 
 def default_chi(dim: int) -> str:
-    """The default pair correlation for a dimension."""
-    return "grundke-henderson" if dim == 3 else "jenkins-mancini"
+    """The default pair correlation for a dimension (:data:`DEFAULT_CHI`)."""
+    return DEFAULT_CHI[3] if dim == 3 else DEFAULT_CHI[2]
+
+
+def _usable(kind: str) -> list:
+    """The classes of ``kind`` that load; one that does not is a warning and left out."""
+    found = []
+    for name in names(kind):
+        try:
+            found.append(get_class(kind, name))
+        except ParameterError as exc:
+            warnings.warn(f"plugin {name!r} in {GROUPS[kind]} is unusable: {exc.allowed}", stacklevel=3)
+    return found
+
+
+def default_theories(dim: int) -> list[str]:
+    """Every registered theory that supports ``dim``, by ``rank`` then name (built-ins: gdh, sm, maxwellian).
+
+    What ``kinmix theory``, a scene without ``[theory] names`` and the stability map evaluate.
+    """
+    usable = [cls for cls in _usable("theory") if dim in cls.dims]
+    return [cls.name for cls in sorted(usable, key=lambda cls: (cls.rank, cls.name))]
+
+
+class TheoryStyle(NamedTuple):
+    """How tables and figures show a theory: its label, line colour and dash."""
+
+    label: str
+    color: str
+    dash: object
+
+
+def theory_style(name: str) -> TheoryStyle:
+    """The label and plot style a theory declares (``label``, ``style``), or ones derived from its name.
+
+    A theory that declares none is labelled by its name and drawn in a colour and
+    dash picked by a hash of the name, so two third-party theories differ.  An
+    unknown name gets the derived style too (figures do not fail on a label).
+    """
+    try:
+        cls = get_class("theory", name)
+    except ParameterError:
+        cls = None
+    label = (getattr(cls, "label", "") if cls is not None else "") or name
+    style = getattr(cls, "style", None) if cls is not None else None
+    if not isinstance(style, PlotStyle):
+        h = zlib.crc32(name.encode())
+        style = PlotStyle(color=DERIVED_COLORS[h % len(DERIVED_COLORS)], dash=DERIVED_DASHES[h % len(DERIVED_DASHES)])
+    return TheoryStyle(label, style.color, style.dash)

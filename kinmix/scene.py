@@ -644,7 +644,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             _fail(field, phi, f"< {phi_max:g} (the limit of pair correlation {chi!r}, d={dim})")
 
     theory = _validate_theory("theory", effective.get("theory", {}))
-    theories = tuple(theory.get("names", ["gdh"]))
+    theories = tuple(theory["names"] if "names" in theory else registry.default_theories(dim))
     for i, t in enumerate(theories):
         if dim not in registry.get_class("theory", t).dims:
             _fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
@@ -663,7 +663,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
                 mixture[varied[0]],
                 "a single value for eta_ratio_vs_astar2 (one mixture, one curve per initial shear rate)",
             )
-        reference = plot.setdefault("reference", "gdh")
+        reference = plot.setdefault("reference", registry.REFERENCE_THEORY)
         if reference not in theories:
             _fail("plot.reference", reference, "one of theory.names (" + ", ".join(theories) + ")")
         if "x" in plot:

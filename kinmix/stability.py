@@ -17,19 +17,20 @@ axis             range                                       spacing
 ``phi_max`` is the pair correlation's own limit (0.64 for spheres, 0.82 for
 disks); above its freezing fraction the plugin warns, and the warning is
 recorded, not raised.  Each dimension is one :class:`~kinmix.Mixture` of shape
-``(N,)*5``, one zeroth-order solve and one vectorised call per theory (gdh, sm,
-maxwellian for d=3; gdh, maxwellian for d=2).
+``(N,)*5``, one zeroth-order solve and one vectorised call per theory: every
+registered theory of the dimension (:func:`kinmix.registry.default_theories`;
+the built-ins gdh, sm, maxwellian for d=3 and gdh, maxwellian for d=2).
 
 Per point it records every output (``eta, eta_k, eta_c, eta_k_species,
 temperature_ratio, zeta``), whether each is finite, whether the result is
 physical (``eta_k >= 0``, every ``eta_i^k >= 0``, ``eta_c >= 0``, ``eta > 0``),
 the iterations of the temperature-ratio solve and its relative residual
-``|ln(P/Q)|`` (``zeta_1 - zeta_2 = sqrt(T2) (P - Q)`` with ``P, Q > 0`` its positive
-and negative terms, :mod:`kinmix.cooling`), and, for GDH, the conditioning of
-the 2x2 system ``(tau - lambda zeta) eta^k = A``: the relative determinant of
-:func:`kinmix_plugins.gdh.kinetic_viscosities` (below ``1e-10`` the plugin calls
-it near-singular) and the 2-norm condition number of the matrix, raw and with
-its rows scaled to unit size.
+``|ln(P/Q)|`` (:func:`kinmix.cooling.temperature_ratio_residual`), and each
+theory's own :meth:`~kinmix.interfaces.KineticTheory.diagnostics` (for GDH the
+conditioning of the 2x2 system ``(tau - lambda zeta) eta^k = A``: its relative
+determinant, below ``1e-10`` near-singular, and the 2-norm condition number of
+the matrix, raw and with its rows scaled to unit size), each summarised in the
+columns it declares (:class:`~kinmix.interfaces.Diagnostic`).
 
 :func:`esmc_probes` runs short ESMC simulations at the stiff corners
 (``m1/m2 = 100`` and ``1/100``, ``alpha = 0.3``, ``phi = 0.4``), both protocols,
@@ -44,8 +45,9 @@ import warnings
 
 import numpy as np
 
-from .errors import KinmixError, ParameterError
-from .theory import checked_evaluate
+from . import registry
+from .errors import KinmixError, ParameterError, PluginError
+from .theory import checked_diagnostics, checked_evaluate
 
 AXES = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1")
 AXIS_LABELS = {
@@ -59,11 +61,10 @@ AXIS_LABELS = {
 PAIRS = (("mass_ratio", "alpha"), ("diameter_ratio", "phi"), ("x1", "mass_ratio"))
 LOG_AXES = ("mass_ratio", "diameter_ratio")
 
-THEORIES = {3: ("gdh", "sm", "maxwellian"), 2: ("gdh", "maxwellian")}
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
 
-#: summary columns (one row per dimension and theory)
-COLUMNS = (
+#: summary columns before the theories' diagnostics (one row per dimension and theory)
+HEAD_COLUMNS = (
     "dim",
     "theory",
     "chi",
@@ -74,12 +75,9 @@ COLUMNS = (
     "eta_k_negative_fraction",
     "species_eta_k_negative_fraction",
     "eta_min",
-    "rel_det_min",
-    "rel_det_q001",
-    "rel_det_median",
-    "near_singular_points",
-    "log10_cond2_max",
-    "log10_cond2_scaled_max",
+)
+#: summary columns after them
+TAIL_COLUMNS = (
     "iterations_max",
     "iterations_median",
     "residual_max",
@@ -152,48 +150,73 @@ def grid_axes(points_per_axis: int, phi_max: float) -> dict:
     }
 
 
-def _cond2(B):
-    """2-norm condition numbers of 2x2 matrices ``B`` (shape ``(2, 2, ...)``)."""
-    det = np.abs(B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0])
-    F = np.sum(B**2, axis=(0, 1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = np.sqrt(np.maximum(F**2 - 4 * det**2, 0.0))
-        return (F + disc) / (2 * det)
+def diagnostic_columns(diagnostic) -> tuple[tuple[str, str], ...]:
+    """``(column, Markdown header)`` of each summary a :class:`~kinmix.interfaces.Diagnostic` declares."""
+    name, label = diagnostic.name, diagnostic.label
+    if diagnostic.worst == "high":
+        return ((f"log10_{name}_max", f"max log10 {label}"),)
+    columns: tuple[tuple[str, str], ...] = (
+        (f"{name}_min", f"min {label}"),
+        (f"{name}_q001", f"q0.001 {label}"),
+        (f"{name}_median", f"median {label}"),
+    )
+    if diagnostic.threshold is not None:
+        flagged = diagnostic.flagged or f"{name}_below_threshold_points"
+        columns += ((flagged, f"{label}<{diagnostic.threshold:g}"),)
+    return columns
 
 
-def _gdh_conditioning(state):
-    from kinmix_plugins.gdh import collision_matrix, kinetic_viscosities
+def _diagnostic_summary(diagnostic) -> dict:
+    values = np.asarray(diagnostic.values, dtype=float)
+    columns = [c for c, _ in diagnostic_columns(diagnostic)]
+    if diagnostic.worst == "high":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return {columns[0]: _quantile(np.log10(values), 1.0)}
+    out = dict(zip(columns, (_quantile(values, 0.0), _quantile(values, 0.001), _quantile(values, 0.5))))
+    if diagnostic.threshold is not None:
+        out[columns[3]] = int(np.count_nonzero(values < diagnostic.threshold))
+    return out
 
-    _, rel_det = kinetic_viscosities(state)
-    tau = collision_matrix(state)
-    shift = state.thermostat.zeta_weight() * state.zeta
-    B = tau.copy()
-    B[0, 0] = tau[0, 0] - shift
-    B[1, 1] = tau[1, 1] - shift
-    rows = np.max(np.abs(B), axis=1, keepdims=True)
-    return rel_det, _cond2(B), _cond2(B / rows)
+
+def main_theory(grid) -> str:
+    """The theory the heat maps and the marginals show: the reference theory if evaluated, else the first."""
+    names = list(grid["theories"])
+    return registry.REFERENCE_THEORY if registry.REFERENCE_THEORY in names else names[0]
 
 
 def _record(caught) -> list[str]:
     return list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
 
 
-def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, thermostat="gaussian") -> dict:
+def evaluate_grid(
+    dim: int, points_per_axis: int = 10, theories=None, chi=None, thermostat=registry.DEFAULT_THERMOSTAT
+) -> dict:
     """Every theory of ``dim`` over the grid of :func:`grid_axes`; arrays of shape ``(N,)*5``
-    (``eta_k_species``: ``(2, N, ...)``), axes in the order of :data:`AXES`."""
-    from . import registry
-    from .cooling import _coefficients
+    (``eta_k_species``: ``(2, N, ...)``), axes in the order of :data:`AXES`.
+
+    ``theories``: names or plugins (default :func:`kinmix.registry.default_theories`);
+    ``chi``: the pair correlation, a plugin or its name.  Each theory's entry holds
+    its outputs, flags, and its diagnostics by name (their objects in ``"diagnostics"``).
+    """
+    from .cooling import temperature_ratio_residual
     from .mixture import Mixture
     from .theory import zeroth_order
 
-    chi_plugin = registry.get("chi", chi if chi is not None else registry.default_chi(dim))
-    axes = grid_axes(points_per_axis, chi_plugin.phi_max(dim))
+    pair_correlation = registry.get("chi", chi if chi is not None else registry.default_chi(dim))
+    axes = grid_axes(points_per_axis, pair_correlation.phi_max(dim))
     mesh = dict(zip(AXES, np.meshgrid(*(axes[a] for a in AXES), indexing="ij")))
-    names = tuple(theories) if theories is not None else THEORIES[dim]
+    names = theories if theories is not None else registry.default_theories(dim)
     plugins = [registry.get("theory", t) for t in names]
     for p in plugins:
         p.check_dim(dim)
-    out = {"dim": dim, "chi": chi_plugin.name, "axes": axes, "shape": mesh["x1"].shape, "theories": {}, "warnings": []}
+    out = {
+        "dim": dim,
+        "pair_correlation": pair_correlation.name,
+        "axes": axes,
+        "shape": mesh["x1"].shape,
+        "theories": {},
+        "warnings": [],
+    }
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -205,22 +228,20 @@ def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, 
             alpha=mesh["alpha"],
             dim=dim,
         )
-        state = zeroth_order(mix, chi_plugin, thermostat)
+        state = zeroth_order(mix, pair_correlation, thermostat)
         with np.errstate(all="ignore"):
-            # the solved equation itself: ln(P/Q) = 0, P and Q the positive and negative parts of
-            # zeta_1 - zeta_2 (kinmix.cooling), so |ln(P/Q)| ~ |zeta_1 - zeta_2| / (zeta's size)
-            residual = np.abs(_coefficients(mix, state.chi).residual(np.log(state.temperature_ratio))[0])
+            residual = np.abs(temperature_ratio_residual(state))
     out["zeroth_order_seconds"] = time.perf_counter() - t0
     out["warnings"] += _record(caught)
     out["iterations"] = np.asarray(state.iterations)
     out["residual"] = residual
-    out["above_freezing"] = mesh["phi"] > chi_plugin.phi_freeze(dim)
-    for name, plugin in zip(names, plugins):
+    out["above_freezing"] = mesh["phi"] > pair_correlation.phi_freeze(dim)
+    for plugin in plugins:
         t1 = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
             result = checked_evaluate(plugin, state)
-            extra = _gdh_conditioning(state) if name == "gdh" else None
+            diagnostics = checked_diagnostics(plugin, state)
         seconds = time.perf_counter() - t1
         arrays = {k: np.asarray(getattr(result, k), dtype=float) for k in OUTPUTS}
         finite = np.ones(out["shape"], dtype=bool)
@@ -237,9 +258,13 @@ def evaluate_grid(dim: int, points_per_axis: int = 10, theories=None, chi=None, 
             "unphysical": unphysical & finite,
             "seconds": seconds + out["zeroth_order_seconds"],
             "warnings": _record(caught),
+            "diagnostics": diagnostics,
         }
-        if extra is not None:
-            entry["rel_det"], entry["cond2"], entry["cond2_scaled"] = extra
+        name = plugin.name or type(plugin).__name__
+        for d in diagnostics:
+            if d.name in entry:
+                raise PluginError(f"theory plugin {name!r}: diagnostic {d.name!r} is a name the stability map uses")
+            entry[d.name] = np.asarray(d.values)
         out["theories"][name] = entry
     return out
 
@@ -249,15 +274,30 @@ def _quantile(values, q):
     return float(np.quantile(v, q)) if v.size else None
 
 
+def _diagnostic_headers(grids) -> dict:
+    """``{column: Markdown header}`` of every diagnostic the theories of ``grids`` declare, in order."""
+    headers: dict = {}
+    for grid in grids:
+        for t in grid["theories"].values():
+            for d in t["diagnostics"]:
+                headers.update({c: h for c, h in diagnostic_columns(d) if c not in headers})
+    return headers
+
+
 def summarise(grid) -> list[dict]:
-    """One row per theory of an :func:`evaluate_grid` result (keys: :data:`COLUMNS`)."""
+    """One row per theory of an :func:`evaluate_grid` result (keys: :data:`HEAD_COLUMNS`, the
+    theories' diagnostic columns, :data:`TAIL_COLUMNS`).
+
+    A theory without some diagnostic column has ``None`` there.
+    """
     rows = []
     size = int(np.prod(grid["shape"]))
+    diagnostic_keys = list(_diagnostic_headers([grid]))
     for name, t in grid["theories"].items():
         row = {
             "dim": grid["dim"],
             "theory": name,
-            "chi": grid["chi"],
+            "chi": grid["pair_correlation"],
             "points": size,
             "finite_fraction": float(np.mean(t["finite"])),
             "nonfinite_points": int(size - t["finite"].sum()),
@@ -271,38 +311,17 @@ def summarise(grid) -> list[dict]:
             "above_freezing_points": int(grid["above_freezing"].sum()),
             "seconds": t["seconds"],
         }
-        if "rel_det" in t:
-            row.update(
-                {
-                    "rel_det_min": _quantile(t["rel_det"], 0.0),
-                    "rel_det_q001": _quantile(t["rel_det"], 0.001),
-                    "rel_det_median": _quantile(t["rel_det"], 0.5),
-                    "near_singular_points": int(np.count_nonzero(t["rel_det"] < 1e-10)),
-                    "log10_cond2_max": _quantile(np.log10(t["cond2"]), 1.0),
-                    "log10_cond2_scaled_max": _quantile(np.log10(t["cond2_scaled"]), 1.0),
-                }
-            )
-        else:
-            row.update(
-                {
-                    k: None
-                    for k in (
-                        "rel_det_min",
-                        "rel_det_q001",
-                        "rel_det_median",
-                        "near_singular_points",
-                        "log10_cond2_max",
-                        "log10_cond2_scaled_max",
-                    )
-                }
-            )
+        row.update(dict.fromkeys(diagnostic_keys))
+        for d in t["diagnostics"]:
+            row.update(_diagnostic_summary(d))
         rows.append(row)
     return rows
 
 
-def marginals(grid, key: str = "unphysical", theory: str = "gdh") -> dict:
-    """Per axis: the fraction of points flagged ``key`` at each value of that axis."""
-    flag = grid["theories"][theory][key]
+def marginals(grid, key: str = "unphysical", theory: str | None = None) -> dict:
+    """Per axis: the fraction of points flagged ``key`` at each value of that axis
+    (of ``theory``; default :func:`main_theory`)."""
+    flag = grid["theories"][theory if theory is not None else main_theory(grid)][key]
     out = {}
     for i, a in enumerate(AXES):
         other = tuple(j for j in range(len(AXES)) if j != i)
@@ -316,7 +335,8 @@ def stability_map(
     """The stability map: ``{"grids": {dim: evaluate_grid(...)}, "summary": [rows],
     "warnings": [...], "probes": [rows] or None}``.
 
-    ``theories`` maps a dimension to theory names (default :data:`THEORIES`);
+    ``theories`` maps a dimension to theory names (default
+    :func:`kinmix.registry.default_theories`);
     ``esmc=True`` also runs :func:`esmc_probes` (``probe_kwargs`` passed on).
     """
     grids, summary, messages = {}, [], []
@@ -453,28 +473,12 @@ def markdown_summary(result) -> str:
     )
     parts += ["", "## Theories over the grid", ""]
     s = result["summary"]
+    diagnostics = _diagnostic_headers(result["grids"].values())
     parts.append(
         _markdown_table(
-            [
-                "d",
-                "theory",
-                "points",
-                "finite",
-                "unphysical",
-                "eta_k<0",
-                "eta_i^k<0",
-                "min eta*",
-                "min rel.det",
-                "q0.001 rel.det",
-                "rel.det<1e-10",
-                "max log10 cond2",
-                "max log10 cond2 (rows scaled)",
-                "max iter",
-                "median iter",
-                "max residual",
-                "phi > freezing",
-                "s",
-            ],
+            ["d", "theory", "points", "finite", "unphysical", "eta_k<0", "eta_i^k<0", "min eta*"]
+            + list(diagnostics.values())
+            + ["max iter", "median iter", "max residual", "phi > freezing", "s"],
             [
                 [
                     r["dim"],
@@ -485,11 +489,9 @@ def markdown_summary(result) -> str:
                     r["eta_k_negative_fraction"],
                     r["species_eta_k_negative_fraction"],
                     r["eta_min"],
-                    r["rel_det_min"],
-                    r["rel_det_q001"],
-                    r["near_singular_points"],
-                    r["log10_cond2_max"],
-                    r["log10_cond2_scaled_max"],
+                ]
+                + [r.get(c) for c in diagnostics]
+                + [
                     r["iterations_max"],
                     r["iterations_median"],
                     r["residual_max"],
@@ -501,21 +503,24 @@ def markdown_summary(result) -> str:
         )
     )
     for d, g in result["grids"].items():
-        if "gdh" not in g["theories"]:
-            continue
-        m = marginals(g)
-        parts += [
-            "",
-            f"Where GDH is unphysical (d={d}): fraction of points with eta_k < 0 or some eta_i^k < 0 "
-            "at each value of an axis (the others varied over the whole grid).",
-            "",
-        ]
-        header = ["axis"] + [f"v{i + 1}" for i in range(n[d])] + ["unphysical at"]
-        rows = []
-        for a in AXES:
-            rows.append([a + " value"] + [float(v) for v in g["axes"][a]] + [""])
-            rows.append([a + " fraction"] + [float(f) for f in m[a]] + [_ranges(g["axes"][a], m[a])])
-        parts.append(_markdown_table(header, rows))
+        main = main_theory(g)
+        # the main theory always, any other where it is unphysical somewhere
+        for name, t in g["theories"].items():
+            if name != main and not t["unphysical"].any():
+                continue
+            m = marginals(g, theory=name)
+            parts += [
+                "",
+                f"Where {registry.theory_style(name).label} is unphysical (d={d}): fraction of points with "
+                "eta_k < 0 or some eta_i^k < 0 at each value of an axis (the others varied over the whole grid).",
+                "",
+            ]
+            header = ["axis"] + [f"v{i + 1}" for i in range(n[d])] + ["unphysical at"]
+            rows = []
+            for a in AXES:
+                rows.append([a + " value"] + [float(v) for v in g["axes"][a]] + [""])
+                rows.append([a + " fraction"] + [float(f) for f in m[a]] + [_ranges(g["axes"][a], m[a])])
+            parts.append(_markdown_table(header, rows))
     if result.get("probes"):
         parts += ["", "## ESMC probes at the stiff corners", ""]
         parts.append(
@@ -562,8 +567,14 @@ def markdown_summary(result) -> str:
     return "\n".join(parts) + "\n"
 
 
-def summary_csv(rows, columns=COLUMNS) -> str:
+def summary_csv(rows, columns=None) -> str:
+    """The summary rows as CSV; ``columns`` default: :data:`HEAD_COLUMNS`, the rows' diagnostic
+    columns in order, :data:`TAIL_COLUMNS`."""
     from .convergence import table_text
+
+    if columns is None:
+        keys = dict.fromkeys(k for r in rows for k in r)
+        columns = HEAD_COLUMNS + tuple(k for k in keys if k not in HEAD_COLUMNS + TAIL_COLUMNS) + TAIL_COLUMNS
 
     return table_text(
         [{k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()} for r in rows], columns
@@ -577,19 +588,28 @@ def _tick(axis, value):
 
 
 def plot_grid(grid):
-    """A matplotlib Figure (no pyplot state) of GDH's stability over :data:`PAIRS`: fraction
-    unphysical, maximal iterations, worst ``-log10`` relative determinant, worst ``log10 cond2``."""
+    """A matplotlib Figure (no pyplot state) of the :func:`main_theory`'s stability over :data:`PAIRS`:
+    fraction unphysical, maximal iterations, and the worst value of each of its diagnostics
+    (``-log10`` of one where low is bad, as GDH's relative determinant; ``log10`` of one where
+    high is bad, as its condition numbers)."""
     from matplotlib.figure import Figure
 
-    t = grid["theories"].get("gdh") or next(iter(grid["theories"].values()))
+    name = main_theory(grid)
+    t = grid["theories"][name]
+    label = registry.theory_style(name).label
     panels = [
-        ("fraction unphysical (GDH)", t["unphysical"].astype(float), np.mean, "viridis"),
+        (f"fraction unphysical ({label})", t["unphysical"].astype(float), np.mean, "viridis"),
         ("max iterations, T1/T2 solve", grid["iterations"].astype(float), np.max, "magma"),
     ]
-    if "rel_det" in t:
-        with np.errstate(divide="ignore"):
-            panels.append(("max -log10 relative det (GDH)", -np.log10(t["rel_det"]), np.max, "cividis"))
-            panels.append(("max log10 cond2 (GDH, raw)", np.log10(t["cond2"]), np.max, "plasma"))
+    colormaps = ("cividis", "plasma", "inferno", "viridis")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i, d in enumerate(t["diagnostics"]):
+            values = np.asarray(d.values, dtype=float)
+            if d.worst == "low":
+                panel = (f"max -log10 {d.label} ({label})", -np.log10(values))
+            else:
+                panel = (f"max log10 {d.label} ({label})", np.log10(values))
+            panels.append((*panel, np.max, colormaps[i % len(colormaps)]))
     fig = Figure(figsize=(4.2 * len(PAIRS), 3.4 * len(panels)))
     axes = fig.subplots(len(panels), len(PAIRS), squeeze=False)
     for r, (title, values, reduce, cmap) in enumerate(panels):
@@ -616,7 +636,8 @@ def plot_grid(grid):
             ax.set_title(title, fontsize=8)
             fig.colorbar(mesh, ax=ax)
     fig.suptitle(
-        f"d={grid['dim']}, chi={grid['chi']}: {grid['shape'][0]} points per axis (reduced over the other three axes)",
+        f"d={grid['dim']}, chi={grid['pair_correlation']}: {grid['shape'][0]} points per axis "
+        "(reduced over the other three axes)",
         fontsize=9,
     )
     fig.tight_layout()

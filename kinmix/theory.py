@@ -1,5 +1,10 @@
 """Evaluate kinetic theories for a mixture: the public entry point of the theory side.
 
+A theory computes its physics only (:class:`~kinmix.interfaces.ShearViscosity`:
+``eta_i^k`` and ``eta_c`` in the physical units of the homogeneous state); this
+module checks what came back, reduces it (eq. 5.1.1, :mod:`kinmix.units`) and
+attaches the zeroth-order ``T1/T2`` and ``zeta*`` every theory shares.
+
 Examples
 --------
 >>> from kinmix import Mixture, evaluate
@@ -12,47 +17,134 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import registry
-from .cooling import homogeneous_state
+from . import registry, units
+from .cooling import HomogeneousState, homogeneous_state
+from .errors import PluginError
+from .interfaces import Diagnostic, ShearViscosity, TheoryResult
+
+#: the fields of a TheoryResult, each checked for shape (and, on request, finiteness)
+RESULT_FIELDS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
 
 
-def zeroth_order(mixture, chi=None, thermostat="gaussian"):
-    """The shared :class:`~kinmix.cooling.HomogeneousState` (chi and thermostat by name or object)."""
-    chi_plugin = registry.get("chi", chi if chi is not None else registry.default_chi(mixture.dim))
-    thermostat_plugin = registry.get("thermostat", thermostat)
-    return homogeneous_state(mixture, chi_plugin, thermostat_plugin)
+def zeroth_order(mixture, chi=None, thermostat=registry.DEFAULT_THERMOSTAT) -> HomogeneousState:
+    """The shared :class:`~kinmix.cooling.HomogeneousState`.
+
+    ``chi`` is the pair correlation (a plugin or its name; default
+    :func:`kinmix.registry.default_chi`), ``thermostat`` a plugin or its name.
+    """
+    pair_correlation = registry.get("chi", chi if chi is not None else registry.default_chi(mixture.dim))
+    return homogeneous_state(mixture, pair_correlation, registry.get("thermostat", thermostat))
 
 
-def evaluate(mixture, theories=("gdh",), chi=None, thermostat="gaussian"):
-    """Results of each theory (names or instances), sharing one zeroth-order solve."""
+def evaluate(
+    mixture,
+    theories=(registry.REFERENCE_THEORY,),
+    chi=None,
+    thermostat=registry.DEFAULT_THERMOSTAT,
+    *,
+    require_finite: bool = False,
+) -> list[TheoryResult]:
+    """Results of each theory (names or instances), sharing one zeroth-order solve.
+
+    ``chi``: the pair correlation, a plugin or its name.  ``require_finite``: a
+    non-finite number in a result is a :class:`~kinmix.errors.PluginError` (by
+    default it is returned: a theory outside its domain may give NaN).
+    """
     plugins = [registry.get("theory", t) for t in theories]
     for plugin in plugins:
         plugin.check_dim(mixture.dim)
     state = zeroth_order(mixture, chi, thermostat)
-    return [checked_evaluate(plugin, state) for plugin in plugins]
+    return [checked_evaluate(plugin, state, require_finite=require_finite) for plugin in plugins]
 
 
-def checked_evaluate(plugin, state):
-    """``plugin.evaluate(state)``, checked: a :class:`~kinmix.interfaces.TheoryResult` of the state's shape.
+def _name(plugin) -> str:
+    return getattr(plugin, "name", "") or type(plugin).__name__
 
-    A plugin that returns something else, fields of another shape, or builds a
-    ``TheoryResult`` from what is not a number, is one
+
+def checked_evaluate(plugin, state, *, require_finite: bool = False):
+    """``plugin.evaluate(state)`` checked and reduced: a :class:`~kinmix.interfaces.TheoryResult`.
+
+    A :class:`~kinmix.interfaces.ShearViscosity` becomes ``eta* = nu eta / (n T)``
+    (eq. 5.1.1) for ``eta = eta_k + eta_c``, ``eta_k = eta_1^k + eta_2^k`` and
+    each part, with ``T1/T2`` and ``zeta* = zeta^(0)/nu`` of ``state``.  A
+    ``TheoryResult`` (the older contract) is taken as it is.
+
+    A plugin that returns something else, fields of another shape than the
+    state's (``eta_k_species``: ``(2,) + shape``), builds a result from what is
+    not a number, or (``require_finite``) gives a non-finite number, is one
     :class:`~kinmix.errors.PluginError` naming it.
     """
-    from .errors import PluginError
-    from .interfaces import TheoryResult
-
-    name = getattr(plugin, "name", type(plugin).__name__)
+    name = _name(plugin)
     try:
-        result = plugin.evaluate(state)
-    except TypeError as exc:  # a TheoryResult field that is not a number, or a wrong signature
+        returned = plugin.evaluate(state)
+    except TypeError as exc:  # a field that is not a number, or a wrong signature
         raise PluginError(f"theory plugin {name!r}: {exc}") from exc
-    if not isinstance(result, TheoryResult):
-        raise PluginError(f"theory plugin {name!r}: evaluate returned {type(result).__name__}, not a TheoryResult")
     shape = tuple(state.mixture.shape)
-    for field in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "eta_k_species"):
+    if isinstance(returned, ShearViscosity):
+        _check_parts(name, returned, shape)
+        result = _reduced(name, returned, state)
+    elif isinstance(returned, TheoryResult):
+        result = returned
+    else:
+        raise PluginError(f"theory plugin {name!r}: evaluate returned {type(returned).__name__}, not a ShearViscosity")
+    for field in RESULT_FIELDS:
         want = (2,) + shape if field == "eta_k_species" else shape
         got = tuple(np.shape(getattr(result, field)))
         if got != want:
             raise PluginError(f"theory plugin {name!r}: {field} has shape {got}, the mixture needs {want}")
+    if require_finite:
+        for field in RESULT_FIELDS:
+            bad = np.count_nonzero(~np.isfinite(np.asarray(getattr(result, field), dtype=float)))
+            if bad:
+                raise PluginError(f"theory plugin {name!r}: {field} is not finite at {bad} point(s)")
     return result
+
+
+def _check_parts(name: str, parts, shape: tuple) -> None:
+    got = tuple(np.shape(parts.eta_c))
+    if got != shape:
+        raise PluginError(f"theory plugin {name!r}: eta_c has shape {got}, the mixture needs {shape}")
+    got = tuple(np.shape(parts.eta_k_species))
+    if got not in ((), (2,) + shape):
+        raise PluginError(
+            f"theory plugin {name!r}: eta_k_species has shape {got}, the mixture needs {(2,) + shape} (or one number)"
+        )
+
+
+def _reduced(name: str, parts, state) -> TheoryResult:
+    """The reduced result of eq. (5.1.1), with the zeroth-order fields of ``state``."""
+    mixture = state.mixture
+    eta_k_species = np.broadcast_to(np.asarray(parts.eta_k_species, dtype=float), (2,) + tuple(mixture.shape))
+    eta_k = eta_k_species.sum(axis=0)
+    eta_c = parts.eta_c
+    return TheoryResult(
+        theory=name,
+        eta=units.reduced_viscosity(eta_k + eta_c, mixture),
+        eta_k=units.reduced_viscosity(eta_k, mixture),
+        eta_c=units.reduced_viscosity(eta_c, mixture),
+        eta_k_species=units.reduced_viscosity(eta_k_species, mixture),
+        temperature_ratio=state.temperature_ratio,
+        zeta=units.reduced_rate(state.zeta, mixture),
+    )
+
+
+def checked_diagnostics(plugin, state) -> tuple[Diagnostic, ...]:
+    """``plugin.diagnostics(state)``, checked: :class:`~kinmix.interfaces.Diagnostic` objects of
+    the state's shape with distinct names, or one :class:`~kinmix.errors.PluginError` naming the plugin."""
+    name = _name(plugin)
+    try:
+        found = tuple(plugin.diagnostics(state))
+    except TypeError as exc:
+        raise PluginError(f"theory plugin {name!r}: diagnostics: {exc}") from exc
+    shape = tuple(state.mixture.shape)
+    seen: set[str] = set()
+    for d in found:
+        if not isinstance(d, Diagnostic):
+            raise PluginError(f"theory plugin {name!r}: diagnostics gave a {type(d).__name__}, not a Diagnostic")
+        if d.name in seen:
+            raise PluginError(f"theory plugin {name!r}: two diagnostics named {d.name!r}")
+        seen.add(d.name)
+        got = tuple(np.shape(np.asarray(d.values)))
+        if got != shape:
+            raise PluginError(f"theory plugin {name!r}: diagnostic {d.name} has shape {got}, the mixture needs {shape}")
+    return found

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from ..errors import ParameterError
+from ..registry import DEFAULT_CHI, DEFAULT_THERMOSTAT
 from . import _common
 from ._common import UsageError, finite_float
 
 NAME = "theory"
-HELP = "shear viscosity of one mixture from the kinetic theories (GDH, SM, Maxwellian, plugins)"
+HELP = "shear viscosity of one mixture from the kinetic theories (every registered one, see 'kinmix plugins')"
 
 ALPHAS = ("alpha11", "alpha22", "alpha12")
 
@@ -23,8 +24,11 @@ _CLI_FIELDS = {
 
 
 def default_theories(dim: int) -> list[str]:
-    """Theories shown when no ``--theory`` is given: SM exists for spheres only."""
-    return ["gdh", "sm", "maxwellian"] if dim == 3 else ["gdh", "maxwellian"]
+    """Theories shown when no ``--theory`` is given: every registered one for ``dim``
+    (:func:`kinmix.registry.default_theories`; SM exists for spheres only)."""
+    from .. import registry
+
+    return registry.default_theories(dim)
 
 
 def add_arguments(parser) -> None:
@@ -49,15 +53,18 @@ def add_arguments(parser) -> None:
         dest="theories",
         action="append",
         metavar="NAME",
-        help="kinetic theory, repeatable (default: gdh sm maxwellian for d=3, gdh maxwellian for d=2)",
+        help="kinetic theory, repeatable (default: every registered theory of the dimension)",
     )
     models.add_argument(
         "--chi",
         metavar="NAME",
-        help="pair correlation at contact (default: grundke-henderson for d=3, jenkins-mancini for d=2)",
+        help=f"pair correlation at contact (default: {DEFAULT_CHI[3]} for d=3, {DEFAULT_CHI[2]} for d=2)",
     )
     models.add_argument(
-        "--thermostat", default="gaussian", metavar="NAME", help="driving of the homogeneous state (default: gaussian)"
+        "--thermostat",
+        default=DEFAULT_THERMOSTAT,
+        metavar="NAME",
+        help=f"driving of the homogeneous state (default: {DEFAULT_THERMOSTAT})",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
 
@@ -109,10 +116,10 @@ def compute(args):
     names = _common.unique(args.theories or default_theories(mixture.dim))
     theories = [_common.plugin("theory", name) for name in names]
     chi_name = args.chi if args.chi is not None else registry.default_chi(mixture.dim)
-    chi = _common.plugin("chi", chi_name)
+    pair_correlation = _common.plugin("chi", chi_name)
     thermostat = _common.plugin("thermostat", args.thermostat)
     try:
-        results = evaluate(mixture, theories=theories, chi=chi, thermostat=thermostat)
+        results = evaluate(mixture, theories=theories, chi=pair_correlation, thermostat=thermostat)
     except (ArithmeticError, FloatingPointError) as exc:
         raise _common.CommandFailed(f"theory evaluation failed: {exc}") from None
     rows = []
@@ -124,22 +131,22 @@ def compute(args):
     return mixture, chi_name, args.thermostat, rows
 
 
-def mixture_line(mixture, chi: str, thermostat: str) -> str:
+def mixture_line(mixture, chi_name: str, thermostat: str) -> str:
     m = mixture.as_dict()
     f = _common.fmt
     return (
         f"mixture: d={m['dim']} x1={f(m['x1'])} m1/m2={f(m['mass_ratio'])} "
         f"sigma1/sigma2={f(m['diameter_ratio'])} phi={f(m['phi'])} alpha11={f(m['alpha11'])} "
-        f"alpha22={f(m['alpha22'])} alpha12={f(m['alpha12'])} chi={chi} thermostat={thermostat}"
+        f"alpha22={f(m['alpha22'])} alpha12={f(m['alpha12'])} chi={chi_name} thermostat={thermostat}"
     )
 
 
 def run(args) -> int:
-    mixture, chi, thermostat, rows = compute(args)
+    mixture, chi_name, thermostat, rows = compute(args)
     if args.json:
-        _common.emit_json({"mixture": mixture.as_dict(), "thermostat": thermostat, "chi": chi, "results": rows})
+        _common.emit_json({"mixture": mixture.as_dict(), "thermostat": thermostat, "chi": chi_name, "results": rows})
         return _common.EXIT_OK
-    print(mixture_line(mixture, chi, thermostat))
+    print(mixture_line(mixture, chi_name, thermostat))
     print(
         _common.table(
             ["theory", "eta*", "eta_k*", "eta_c*", "T1/T2", "zeta*"],

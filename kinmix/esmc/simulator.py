@@ -177,7 +177,9 @@ class Simulator:
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
         from .design import design
 
-        eta_k = float(checked_evaluate(registry.get("theory", "gdh"), self.homogeneous_state()).eta_k)
+        eta_k = float(
+            checked_evaluate(registry.get("theory", registry.REFERENCE_THEORY), self.homogeneous_state()).eta_k
+        )
         if not (math.isfinite(eta_k) and eta_k > 0):
             raise ParameterError(
                 "shear_rates",

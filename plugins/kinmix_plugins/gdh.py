@@ -6,8 +6,8 @@ import warnings
 import numpy as np
 
 from kinmix.errors import PhysicsWarning
-from kinmix.interfaces import KineticTheory, TheoryResult
-from kinmix.units import reduced_rate, reduced_viscosity, thermal_speed
+from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
+from kinmix.units import thermal_speed
 
 #: relative size of det(tau - lambda zeta) below which the 2x2 system counts as singular
 SINGULAR_DET = 1e-10
@@ -131,22 +131,42 @@ class GDH(KineticTheory):
     name = "gdh"
     description = "Garzo-Dufty-Hrenya Chapman-Enskog, first Sonine (eqs. 3.13-3.21), any d"
     reference = "V. Garzo, J. W. Dufty and C. M. Hrenya, Phys. Rev. E 76, 031303 (2007)"
+    label = "GDH"
+    rank = 0
+    style = PlotStyle(color="black", dash="-")
 
     def evaluate(self, state):
-        mix = state.mixture
         eta_i, rel_det = kinetic_viscosities(state)
-        eta_c = eta_c_gdh(state, eta_i)
-        eta_k = eta_i.sum(axis=0)
-        _warn_unphysical(eta_k, rel_det)
-        return TheoryResult(
-            theory=self.name,
-            eta=reduced_viscosity(eta_k + eta_c, mix),
-            eta_k=reduced_viscosity(eta_k, mix),
-            eta_c=reduced_viscosity(eta_c, mix),
-            eta_k_species=reduced_viscosity(eta_i, mix),
-            temperature_ratio=state.temperature_ratio,
-            zeta=reduced_rate(state.zeta, mix),
+        _warn_unphysical(eta_i.sum(axis=0), rel_det)
+        return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c_gdh(state, eta_i))
+
+    def diagnostics(self, state):
+        """The conditioning of the 2x2 system ``(tau - lambda zeta) eta^k = A`` (eqs. 3.17-3.18):
+        its relative determinant (below :data:`SINGULAR_DET` :meth:`evaluate` warns) and the
+        2-norm condition number of the matrix, raw and with its rows scaled to unit size."""
+        _, rel_det = kinetic_viscosities(state)
+        B = collision_matrix(state)
+        shift = state.thermostat.zeta_weight() * state.zeta
+        B[0, 0] = B[0, 0] - shift
+        B[1, 1] = B[1, 1] - shift
+        rows = np.max(np.abs(B), axis=1, keepdims=True)
+        return (
+            Diagnostic(
+                "rel_det", rel_det, "rel.det", worst="low", threshold=SINGULAR_DET, flagged="near_singular_points"
+            ),
+            Diagnostic("cond2", condition_number(B), "cond2"),
+            Diagnostic("cond2_scaled", condition_number(B / rows), "cond2 (rows scaled)"),
         )
+
+
+def condition_number(B):
+    """2-norm condition numbers of 2x2 matrices ``B`` (shape ``(2, 2, ...)``): the ratio of the
+    singular values, ``(F + sqrt(F^2 - 4 det^2)) / (2 |det|)`` with ``F`` the squared Frobenius norm."""
+    det = np.abs(B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0])
+    F = np.sum(B**2, axis=(0, 1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(F**2 - 4 * det**2, 0.0))
+        return (F + disc) / (2 * det)
 
 
 def _warn_unphysical(eta_k, rel_det):

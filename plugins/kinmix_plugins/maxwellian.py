@@ -4,8 +4,7 @@ import math
 
 import numpy as np
 
-from kinmix.interfaces import KineticTheory, TheoryResult
-from kinmix.units import reduced_rate, reduced_viscosity
+from kinmix.interfaces import KineticTheory, PlotStyle, ShearViscosity
 
 
 def eta_c_maxwellian(state):
@@ -33,17 +32,9 @@ class Maxwellian(KineticTheory):
     name = "maxwellian"
     description = "Maxwellian collisional viscosity eta_c^M (eq. 3.4), eta_k = 0"
     reference = "M. Garcia Chamorro and V. Garzo, eq. (3.4)"
+    label = "Maxwellian"
+    rank = 2
+    style = PlotStyle(color="#1f77b4", dash=":")
 
     def evaluate(self, state):
-        mix = state.mixture
-        eta_c = reduced_viscosity(eta_c_maxwellian(state), mix)
-        zero = np.zeros_like(eta_c)
-        return TheoryResult(
-            theory=self.name,
-            eta=eta_c,
-            eta_k=zero,
-            eta_c=eta_c,
-            eta_k_species=np.stack([zero, zero]),
-            temperature_ratio=state.temperature_ratio,
-            zeta=reduced_rate(state.zeta, mix),
-        )
+        return ShearViscosity(eta_c=eta_c_maxwellian(state))

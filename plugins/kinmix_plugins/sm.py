@@ -2,10 +2,7 @@
 
 import math
 
-import numpy as np
-
-from kinmix.interfaces import KineticTheory, TheoryResult
-from kinmix.units import reduced_rate, reduced_viscosity
+from kinmix.interfaces import KineticTheory, PlotStyle, ShearViscosity
 
 
 def eta_c_sm(state):
@@ -33,18 +30,10 @@ class SolsvikManger(KineticTheory):
     description = "Solsvik-Manger collisional viscosity (eq. 3.3), d=3, eta_k = 0"
     reference = "J. Solsvik and E. Manger, Phys. Fluids 33, 043321 (2021); paper eq. (3.3)"
     dims = (3,)
+    label = "SM"
+    rank = 1
+    style = PlotStyle(color="#d62728", dash="--")
 
     def evaluate(self, state):
-        mix = state.mixture
-        self.check_dim(mix.dim)
-        eta_c = reduced_viscosity(eta_c_sm(state), mix)
-        zero = np.zeros_like(eta_c)
-        return TheoryResult(
-            theory=self.name,
-            eta=eta_c,
-            eta_k=zero,
-            eta_c=eta_c,
-            eta_k_species=np.stack([zero, zero]),
-            temperature_ratio=state.temperature_ratio,
-            zeta=reduced_rate(state.zeta, mix),
-        )
+        self.check_dim(state.mixture.dim)
+        return ShearViscosity(eta_c=eta_c_sm(state))

@@ -7,10 +7,11 @@ import pytest
 
 from kinmix import registry
 from kinmix.cooling import _MAX_ITER
-from kinmix.stability import AXES, OUTPUT_FILES, THEORIES, evaluate_grid, grid_axes, markdown_summary, stability_map
+from kinmix.stability import AXES, OUTPUT_FILES, evaluate_grid, grid_axes, markdown_summary, stability_map
 from support import invoke
 
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
+THEORIES = {3: ("gdh", "sm", "maxwellian"), 2: ("gdh", "maxwellian")}
 
 
 @pytest.fixture(scope="module")
@@ -124,3 +125,35 @@ def test_esmc_probe_records_its_outcome():
         assert np.isfinite(row["eta"])
     else:
         assert row["error"]
+
+
+def test_any_theory_is_mapped_with_its_declared_diagnostics():
+    from kinmix.errors import PluginError
+    from kinmix.interfaces import Diagnostic, KineticTheory, ShearViscosity
+    from kinmix.stability import summarise
+
+    class Flat(KineticTheory):
+        name = "flat"
+
+        def evaluate(self, state):
+            return ShearViscosity(eta_c=np.ones(state.mixture.shape))
+
+        def diagnostics(self, state):
+            return (Diagnostic("spread", np.full(state.mixture.shape, 10.0), "spread"),)
+
+    grid = evaluate_grid(3, 2, theories=["sm", Flat()])
+    assert list(grid["theories"]) == ["sm", "flat"]
+    flat, sm = grid["theories"]["flat"], grid["theories"]["sm"]
+    assert np.all(flat["spread"] == 10.0) and "spread" not in sm and sm["diagnostics"] == ()
+    rows = {r["theory"]: r for r in summarise(grid)}
+    assert rows["flat"]["log10_spread_max"] == pytest.approx(1.0) and rows["sm"]["log10_spread_max"] is None
+    assert "rel_det_min" not in rows["flat"]  # no theory here declares it
+
+    class Clash(Flat):
+        name = "clash"
+
+        def diagnostics(self, state):
+            return (Diagnostic("eta", np.ones(state.mixture.shape), "eta"),)
+
+    with pytest.raises(PluginError, match="'clash'.*'eta'"):
+        evaluate_grid(3, 2, theories=[Clash()])

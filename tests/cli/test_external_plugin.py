@@ -26,7 +26,8 @@ import math
 
 import attrs
 
-from kinmix.interfaces import KineticTheory, Thermostat, TheoryResult
+from kinmix.interfaces import KineticTheory, ShearViscosity, Thermostat, TheoryResult
+from kinmix.theory import checked_evaluate
 from kinmix_plugins.gdh import GDH
 
 
@@ -39,6 +40,18 @@ class Toy(KineticTheory):
 
     def evaluate(self, state):
         gdh = GDH().evaluate(state)
+        return ShearViscosity(eta_k_species=2 * gdh.eta_k_species, eta_c=2 * gdh.eta_c)
+
+
+class Legacy(KineticTheory):
+    """Twice the GDH viscosity, returned as a whole reduced TheoryResult (the contract before ShearViscosity)."""
+
+    name = "toy-legacy"
+    description = "twice GDH, the older contract (test plugin)"
+    reference = "none"
+
+    def evaluate(self, state):
+        gdh = checked_evaluate(GDH(), state)
         return TheoryResult(theory=self.name, eta=2 * gdh.eta, eta_k=2 * gdh.eta_k, eta_c=2 * gdh.eta_c,
                             eta_k_species=2 * gdh.eta_k_species, temperature_ratio=gdh.temperature_ratio,
                             zeta=gdh.zeta)
@@ -53,7 +66,7 @@ class NotANumber(KineticTheory):
 
     def evaluate(self, state):
         gdh = GDH().evaluate(state)
-        return attrs.evolve(gdh, theory=self.name, eta=math.nan)
+        return attrs.evolve(gdh, eta_c=math.nan)
 
 
 class NotNumbers(KineticTheory):
@@ -65,19 +78,19 @@ class NotNumbers(KineticTheory):
 
     def evaluate(self, state):
         gdh = GDH().evaluate(state)
-        return attrs.evolve(gdh, theory=self.name, eta="not a number")
+        return attrs.evolve(gdh, eta_c="not a number")
 
 
 class WrongShape(KineticTheory):
-    """A theory that returns one species' kinetic part only."""
+    """A theory that returns two values where the mixture has one."""
 
     name = "toy-shape"
-    description = "eta_k_species of one species (test plugin)"
+    description = "eta_c of the wrong shape (test plugin)"
     reference = "none"
 
     def evaluate(self, state):
         gdh = GDH().evaluate(state)
-        return attrs.evolve(gdh, theory=self.name, eta=[gdh.eta, gdh.eta])
+        return attrs.evolve(gdh, eta_c=[gdh.eta_c, gdh.eta_c])
 
 
 class Misnamed(Toy):
@@ -103,6 +116,7 @@ class ToyThermostat(Thermostat):
 TOY_ENTRY_POINTS = """
 [kinmix.theories]
 toy = toy_theory:Toy
+toy-legacy = toy_theory:Legacy
 toy-nan = toy_theory:NotANumber
 toy-string = toy_theory:NotNumbers
 toy-shape = toy_theory:WrongShape
@@ -277,3 +291,164 @@ def test_an_entry_point_under_another_name_than_its_class_is_refused(toy):
     status, out, err = invoke(*BASE, "--theory", "toy-alias")
     assert status == 2 and out == ""
     assert len(err.splitlines()) == 1 and "toy-alias" in err and "toy-own-name" in err
+
+
+def test_a_plugin_written_against_the_older_contract_still_works(toy):
+    status, out, err = invoke(*BASE, "--theory", "toy-legacy", "--theory", "toy", "--json")
+    assert status == 0, err
+    legacy, toy_row = json.loads(out)["results"]
+    assert legacy["theory"] == "toy-legacy"
+    for key in ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta"):
+        assert legacy[key] == pytest.approx(toy_row[key], rel=1e-14), key
+
+
+# ------------------------------------------------- a theory nobody names
+EXTRA_MODULE = '''
+"""A third-party theory package: theories that appear without being named (test fixture)."""
+import numpy as np
+
+from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
+from kinmix_plugins.maxwellian import eta_c_maxwellian
+
+
+class Extra(KineticTheory):
+    """Three times the Maxwellian collisional viscosity; declares a label, a style and a diagnostic."""
+
+    name = "toy-extra"
+    description = "three times Maxwellian eta_c (test plugin)"
+    reference = "none"
+    label = "Toy extra"
+    style = PlotStyle(color="#123456", dash="--")
+
+    def evaluate(self, state):
+        return ShearViscosity(eta_c=3 * eta_c_maxwellian(state))
+
+    def diagnostics(self, state):
+        x1 = np.broadcast_to(state.mixture.x[0], state.mixture.shape)
+        return (Diagnostic("toy_margin", x1, "margin", worst="low", threshold=0.5),)
+
+
+class Disks(KineticTheory):
+    """Disks only; no label, no style."""
+
+    name = "toy-disks"
+    description = "disks only (test plugin)"
+    reference = "none"
+    dims = (2,)
+
+    def evaluate(self, state):
+        return ShearViscosity(eta_c=eta_c_maxwellian(state), eta_k_species=np.zeros((2,) + state.mixture.shape))
+'''
+
+EXTRA_ENTRY_POINTS = """
+[kinmix.theories]
+toy-extra = toy_extra:Extra
+toy-disks = toy_extra:Disks
+"""
+
+
+@pytest.fixture
+def extra(tmp_path, monkeypatch):
+    write_distribution(tmp_path, "toy_extra", EXTRA_ENTRY_POINTS, EXTRA_MODULE)
+    with on_path(monkeypatch, tmp_path) as root:
+        yield root
+    sys.modules.pop("toy_extra", None)
+
+
+def test_default_theory_lists_come_from_the_registry(extra):
+    assert registry.default_theories(3) == ["gdh", "sm", "maxwellian", "toy-extra"]
+    assert registry.default_theories(2) == ["gdh", "maxwellian", "toy-disks", "toy-extra"]
+
+
+def test_an_unnamed_third_party_theory_shows_in_kinmix_theory(extra):
+    status, out, err = invoke(*BASE, "--json")
+    assert status == 0, err
+    results = {r["theory"]: r for r in json.loads(out)["results"]}
+    assert list(results) == ["gdh", "sm", "maxwellian", "toy-extra"]
+    assert results["toy-extra"]["eta_c"] == pytest.approx(3 * results["maxwellian"]["eta_c"], rel=1e-14)
+    assert results["toy-extra"]["eta_k"] == 0 and results["toy-extra"]["eta"] == results["toy-extra"]["eta_c"]
+    assert results["toy-extra"]["temperature_ratio"] == results["gdh"]["temperature_ratio"]
+    status, out, err = invoke(*BASE)
+    assert status == 0, err
+    assert [line.split()[0] for line in out.splitlines()[2:]] == ["gdh", "sm", "maxwellian", "toy-extra"]
+    status, out, err = invoke(*BASE, "--dim", "2", "--json")
+    assert status == 0, err
+    assert [r["theory"] for r in json.loads(out)["results"]] == ["gdh", "maxwellian", "toy-disks", "toy-extra"]
+
+
+def test_an_unnamed_third_party_theory_is_in_a_scenes_default_theories(extra):
+    from kinmix.scene import validate
+    from kinmix.study import theory_rows
+
+    doc = {
+        "name": "extra",
+        "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.9]},
+        "plot": {"quantity": "eta_c", "x": "alpha"},
+    }
+    scene = validate(doc)
+    assert scene.theories == ("gdh", "sm", "maxwellian", "toy-extra")
+    sources = {r["source"] for r in theory_rows(scene)}
+    assert "toy-extra" in sources
+    named = validate({**doc, "theory": {"names": ["gdh"]}})
+    assert named.theories == ("gdh",)
+
+
+def test_an_unnamed_third_party_theory_is_in_the_stability_map(extra, tmp_path):
+    from kinmix.stability import evaluate_grid, markdown_summary, stability_map, summary_csv
+
+    grid = evaluate_grid(3, 2)
+    assert list(grid["theories"]) == ["gdh", "sm", "maxwellian", "toy-extra"]
+    margin = grid["theories"]["toy-extra"]["toy_margin"]
+    assert margin.shape == grid["shape"]
+    result = stability_map(2)
+    rows = {(r["dim"], r["theory"]): r for r in result["summary"]}
+    assert set(rows) == {(3, t) for t in ("gdh", "sm", "maxwellian", "toy-extra")} | {
+        (2, t) for t in ("gdh", "maxwellian", "toy-disks", "toy-extra")
+    }
+    mine = rows[(3, "toy-extra")]
+    assert mine["toy_margin_min"] == pytest.approx(1e-3) and mine["toy_margin_below_threshold_points"] == 16
+    assert mine["rel_det_min"] is None and rows[(3, "gdh")]["toy_margin_min"] is None
+    header = summary_csv(result["summary"]).splitlines()[0].split(",")
+    assert header.index("log10_cond2_scaled_max") < header.index("toy_margin_min") < header.index("iterations_max")
+    text = markdown_summary(result)
+    assert "| min margin |" in text and "| margin<0.5 |" in text
+    assert any(line.startswith("| 3 | toy-extra |") for line in text.splitlines())
+    status, out, err = invoke("stability", "--points", "2", "--no-esmc", "--out", tmp_path / "st")
+    assert status == 0, err
+    assert "| 2 | toy-disks |" in out and "| 3 | toy-extra |" in out
+
+
+def test_figures_take_a_theorys_declared_label_and_style_or_derive_them(extra):
+    assert registry.theory_style("gdh") == ("GDH", "black", "-")
+    assert registry.theory_style("sm") == ("SM", "#d62728", "--")
+    assert registry.theory_style("maxwellian") == ("Maxwellian", "#1f77b4", ":")
+    assert registry.theory_style("toy-extra") == ("Toy extra", "#123456", "--")
+    derived = registry.theory_style("toy-disks")
+    assert derived.label == "toy-disks"
+    assert derived.color in registry.DERIVED_COLORS and derived.dash in registry.DERIVED_DASHES
+    assert registry.theory_style("toy-disks") == derived
+    # an unregistered name is derived too
+    assert registry.theory_style("toy-extra-2")[1:] != registry.theory_style("toy-extra-3")[1:]
+
+
+def test_a_third_party_theory_is_drawn_with_its_label(extra):
+    pytest.importorskip("matplotlib")
+    from kinmix.figures import draw
+    from kinmix.scene import validate
+    from kinmix.study import run
+
+    def figure(style):
+        doc = {
+            "name": "extra",
+            "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.9]},
+            "theory": {"names": ["gdh", "toy-extra"]},
+            "plot": {"quantity": "eta_c", "x": "alpha", "style": style},
+        }
+        return draw(run(validate(doc), simulate=False))
+
+    fig = figure("auto")
+    labels = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert "Toy extra" in labels and "GDH" in labels
+    assert sorted(ln.get_linestyle() for ax in fig.axes for ln in ax.get_lines()) == ["-", "--"]
+    fig = figure("series_dash")  # the theories by colour
+    assert sorted(ln.get_color() for ax in fig.axes for ln in ax.get_lines()) == ["#123456", "black"]

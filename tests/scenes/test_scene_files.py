@@ -102,7 +102,7 @@ def test_default_settings_reach_the_papers_statistics_budget():
 # ---------------------------------------------------------- validation
 def test_minimal_scene_defaults():
     s = load_doc(minimal())
-    assert s.theories == ("gdh",) and s.simulation is None and s.plot["x"] == "phi"
+    assert s.theories == ("gdh", "sm", "maxwellian") and s.simulation is None and s.plot["x"] == "phi"
     assert s.chi == "grundke-henderson" and s.thermostat == "gaussian"
     assert [p["phi"] for p in s.grid()] == [0.1]
 
