@@ -375,8 +375,8 @@ def esmc_probes(
     rows = []
     for k, mr in enumerate(mass_ratios):
         mix = Mixture.from_ratios(mass_ratio=mr, **PROBE_POINT)
-        sim = Simulator(mix, theories=["gdh"])
-        gdh = sim.theory_values()["gdh"]
+        sim = Simulator(mix, theories=[registry.REFERENCE_THEORY])  # the theory the design is scaled by
+        gdh = sim.theory_values()[registry.REFERENCE_THEORY]
         if k == 0:  # no probe pays for numba's compilation
             try:
                 _compile_kernels(sim, protocols, (0.05, 0.1), 0.2)
