@@ -43,7 +43,6 @@ Derived quantities
 from __future__ import annotations
 
 import hashlib
-import inspect
 import json
 import math
 import time
@@ -58,6 +57,8 @@ from .errors import KinmixError, ParameterError
 from .scene import ALPHAS, Scene
 
 if TYPE_CHECKING:
+    from .esmc.config import RunConfig
+    from .mixture import Mixture
     from .sweep import Point
 
 #: the columns of every row, in the CSV's order
@@ -279,23 +280,27 @@ def point_seed(base: int, params: dict, protocol: str, a0=None) -> int:
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "big")
 
 
-def _point_mixture(scene: Scene, params: dict) -> dict:
-    return {
-        "x1": params["x1"],
-        "m1": params["mass_ratio"],
-        "m2": 1.0,
-        "sigma1": params["diameter_ratio"],
-        "sigma2": 1.0,
-        "phi": params["phi"],
-        "alpha11": params["alpha11"],
-        "alpha22": params["alpha22"],
-        "alpha12": params["alpha12"],
-        "dim": scene.dim,
-    }
+def _point_mixture(scene: Scene, params: dict) -> Mixture:
+    from .mixture import Mixture
+
+    return Mixture(
+        x1=params["x1"],
+        m1=params["mass_ratio"],
+        m2=1.0,
+        sigma1=params["diameter_ratio"],
+        sigma2=1.0,
+        phi=params["phi"],
+        alpha11=params["alpha11"],
+        alpha22=params["alpha22"],
+        alpha12=params["alpha12"],
+        dim=scene.dim,
+    )
 
 
-def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
-    config = {
+def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> RunConfig:
+    from .esmc.config import RunConfig
+
+    config: dict = {
         "particles": sim["particles"],
         "replicas": int(replicas),
         "seed": seed,
@@ -309,7 +314,26 @@ def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> dict:
             config[key] = float(sim[key])
     if "target_quantity" in sim:
         config["target_quantity"] = sim["target_quantity"]
-    return config
+    return RunConfig(**config)
+
+
+def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> Point:
+    """The sweep point simulating the grid point ``params`` (transient: from ``a0``) with ``replicas`` replicas.
+
+    Its seed is :func:`point_seed` of the scene's seed and the point.
+    """
+    from .sweep import Point
+
+    sim = scene.simulation
+    rates = [a0] if a0 is not None else sim.get("shear_rates")
+    seed = point_seed(sim["seed"], params, sim["protocol"], a0)
+    return Point(
+        mixture=_point_mixture(scene, params),
+        chi=scene.chi,
+        thermostat=scene.thermostat,
+        config=_config(sim, seed, rates, replicas),
+        theories=(),
+    )
 
 
 @attrs.frozen
@@ -325,28 +349,18 @@ class PlannedPoint:
 
 def plan(scene: Scene) -> list[PlannedPoint]:
     """Every ESMC point the scene needs (grid points, then elastic references), deduplicated."""
-    from .sweep import Point
-
     sim = scene.simulation
     out, keys = [], set()
     ratio = scene.plot["quantity"] == "eta_c_ratio"
 
     def add(params, role, a0=None):
-        rates = [a0] if a0 is not None else sim.get("shear_rates")
-        seed = point_seed(sim["seed"], params, sim["protocol"], a0)
         elastic = all(params[a] == 1.0 for a in ALPHAS)
         replicas = sim.get("reference_replicas", sim["replicas"]) if ratio and elastic else sim["replicas"]
-        point = Point(
-            mixture=_point_mixture(scene, params),
-            chi=scene.chi,
-            thermostat=scene.thermostat,
-            config=_config(sim, seed, rates, replicas),
-            theories=(),
-        )
+        point = sweep_point(scene, params, a0, replicas)
         if point.key in keys:
             return
         keys.add(point.key)
-        out.append(PlannedPoint(point=point, params=params, role=role, a0=a0, seed=seed))
+        out.append(PlannedPoint(point=point, params=params, role=role, a0=a0, seed=point.config.seed))
 
     grid = [_params(p) for p in scene.grid()]
     transient_series = scene.plot["quantity"] == "eta_ratio_vs_astar2"
@@ -380,39 +394,30 @@ def estimated_store_bytes(scene: Scene) -> int:
     return int(n_points * (n_rates * replicas * per_task + 16384))
 
 
-def _call_sweep(points, store, scheduler, workers, progress, should_stop):
-    from .sweep import run_sweep
-
-    kwargs = {"scheduler": scheduler, "workers": workers, "progress": progress}
-    if should_stop is not None and "should_stop" in inspect.signature(run_sweep).parameters:
-        kwargs["should_stop"] = should_stop
-    return run_sweep(points, store, **kwargs)
+def _converged(result) -> bool:
+    """Whether a point's result (a :class:`~kinmix.store.StoredResult`) passed the simulator's convergence checks."""
+    return result.converged
 
 
-def _converged(result: dict) -> bool:
-    """Whether a point's result passed the simulator's convergence checks (the sweep always says)."""
-    return bool(result.get("converged", True))
-
-
-def _estimate(result: dict, q: str):
-    value = result.get(q)
-    err = result.get(q + "_err")
-    return (None if value is None else float(value)), (None if err is None else float(err))
+def _estimate(result, q: str) -> tuple[float | None, float | None]:
+    """``(value, err)`` of ``q`` in a point's result (a :class:`~kinmix.store.StoredResult`)."""
+    return result.estimate(q)
 
 
 def stored_tables(store, key: str, replicas: int, shear_rate_index: int = 0) -> list:
     """The sample tables (``kinmix.esmc.replica.COLUMNS``) of a finished point's replicas, from the store."""
+    from .store import Store
+    from .tasks import ReplicaTask
+
+    tasks = [ReplicaTask(shear_rate_index, r) for r in range(replicas)]
     tables = []
-    for r in range(replicas):
-        path = Path(store) / key / f"a{shear_rate_index}_r{r}.npz"
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                tables.append(np.asarray(data["samples"], dtype=float))
-        except (OSError, KeyError, ValueError) as exc:
+    for task, done in zip(tasks, Store(store).outcomes(key, tasks)):
+        if done is None:
             raise StudyFailed(
-                f"the sample series of point {key} replica {r} is not in the store {store} "
-                f"({type(exc).__name__}: {exc}); delete {Path(store) / key} and run again"
-            ) from None
+                f"the sample series of point {key} replica {task.replica} is not in the store {store}; "
+                f"delete {Path(store) / key} and run again"
+            )
+        tables.append(done.outcome.samples)
     return tables
 
 
@@ -491,8 +496,8 @@ def _esmc_rows(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                 "parameters": pp.params,
                 "a0": pp.a0,
                 "seed": pp.seed,
-                "mixture": pp.point.mixture,
-                "config": pp.point.config,
+                "mixture": pp.point.as_dict()["mixture"],
+                "config": pp.point.as_dict()["config"],
                 "chi": scene.chi,
                 "thermostat": scene.thermostat,
                 "collisions": res.get("collisions"),
@@ -619,7 +624,9 @@ def run(
     store : path
         The sweep's store (required when simulating): finished tasks are kept
         there, and a rerun recomputes none of them.
-    scheduler, workers, progress, should_stop
+    scheduler, workers
+        Where the tasks run (:func:`kinmix.executors.executor`).
+    progress, should_stop
         Passed to :func:`kinmix.sweep.run_sweep`.
     """
     start = time.perf_counter()
@@ -633,7 +640,12 @@ def run(
             raise ParameterError("store", None, "a directory for the simulation store")
         planned = plan(scene)
         t0 = time.perf_counter()
-        results = _call_sweep([pp.point for pp in planned], store, scheduler, workers, progress, should_stop)
+        from . import executors, sweep
+
+        with executors.executor(scheduler, workers) as executor:
+            results = sweep.run_sweep(
+                [pp.point for pp in planned], store, executor, progress=progress, should_stop=should_stop
+            )
         sim_s = time.perf_counter() - t0
         esmc, provenance = _esmc_rows(scene, planned, results, store)
         rows.extend(esmc)

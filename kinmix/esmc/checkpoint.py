@@ -8,39 +8,51 @@ to a temporary file in the same folder, flushed and fsync'ed, then renamed over
 the old one, so a kill at any instant leaves either the previous or the new
 checkpoint, never a torn one.
 
+Each replica's samples are kept as its :class:`~kinmix.esmc.replica.ReplicaOutcome`
+arrays, the form a sweep store keeps a finished replica in.  The metadata are
+:meth:`RunIdentity.checkpoint_record <kinmix.identity.RunIdentity.checkpoint_record>`.
+
 Resuming from a checkpoint whose metadata differ from the requested run (other
 parameters, another kinmix version) is refused, never silently mixed.
 """
 
 from __future__ import annotations
 
-import io
 import json
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..outputs import atomic_write_bytes
+from ..store import write_arrays
 from . import kernel as K
-from .replica import COLUMNS, Replica
+from .replica import COLUMNS, Replica, ReplicaOutcome, outcome
 
-FORMAT = 1
+#: the layout written; format 1 (counters instead of each replica's outcome arrays) is still read
+FORMAT = 2
+_READABLE = (1, 2)
 _ARRAYS = ("v", "frame", "moments", "kappa", "remainder", "rng")
 
 
+def _prefix(k: int) -> str:
+    return f"r{k}_"
+
+
 def save(path, metadata: dict, replicas: list[Replica]) -> None:
-    """Write every replica's state and ``metadata`` atomically to ``path`` (npz)."""
+    """Write every replica's state and ``metadata`` atomically to ``path`` (npz).
+
+    Each replica is its :class:`~kinmix.esmc.replica.ReplicaOutcome` arrays (the
+    form a sweep store keeps a finished replica in), its kernel state and its step
+    count, all named after ``r<k>_``.
+    """
     arrays = {}
     for k, rep in enumerate(replicas):
+        arrays.update(outcome(rep).as_arrays(prefix=_prefix(k)))
         for name in _ARRAYS:
-            arrays[f"r{k}_{name}"] = getattr(rep.state, name)
-        arrays[f"r{k}_samples"] = rep.sample_table()
-        arrays[f"r{k}_counters"] = np.array([rep.accepted, rep.steps], dtype=np.float64)
+            arrays[_prefix(k) + name] = getattr(rep.state, name)
+        arrays[_prefix(k) + "steps"] = np.array(rep.steps)
     meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(COLUMNS))
     arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
-    buffer = io.BytesIO()
-    np.savez(buffer, **arrays)
-    atomic_write_bytes(path, buffer.getvalue())
+    write_arrays(path, arrays)
 
 
 def read_metadata(path) -> dict:
@@ -68,7 +80,7 @@ def check_compatible(saved: dict, wanted: dict, path) -> None:
     s, w = _flatten(saved), _flatten(wanted)
     ignore = ("format", "replicas_saved", "columns")
     differ = sorted(k for k in set(s) | set(w) if k not in ignore and s.get(k) != w.get(k))
-    if saved.get("format") != FORMAT:
+    if saved.get("format") not in _READABLE:
         differ.insert(0, "format")
     if differ:
         details = "; ".join(f"{k} {s.get(k)!r} in the checkpoint, {w.get(k)!r} asked for" for k in differ[:4])
@@ -77,13 +89,19 @@ def check_compatible(saved: dict, wanted: dict, path) -> None:
 
 def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]:
     """Restore the replicas saved in ``path`` into fresh ``templates`` (same order)."""
-    check_compatible(read_metadata(path), wanted_metadata, path)
+    saved = read_metadata(path)
+    check_compatible(saved, wanted_metadata, path)
     with np.load(path, allow_pickle=False) as data:
         out = []
         for k, rep in enumerate(templates):
-            state = K.ReplicaState(*(np.ascontiguousarray(data[f"r{k}_{name}"]) for name in _ARRAYS))
-            accepted, steps = data[f"r{k}_counters"]
-            table = data[f"r{k}_samples"]
+            p = _prefix(k)
+            state = K.ReplicaState(*(np.ascontiguousarray(data[p + name]) for name in _ARRAYS))
+            if saved["format"] == 1:
+                accepted, steps = data[p + "counters"]
+                table = data[p + "samples"]
+            else:
+                done = ReplicaOutcome.from_arrays(data, prefix=p)
+                accepted, steps, table = done.accepted, data[p + "steps"], done.samples
             samples = [row.copy() for row in table]
             cand = float(table[:, COLUMNS.index("candidates")].sum()) if len(table) else 0.0
             exceed = float(table[:, COLUMNS.index("exceedances")].sum()) if len(table) else 0.0

@@ -176,21 +176,27 @@ class ReplicaOutcome:
     def sample_table(self) -> np.ndarray:
         return self.samples
 
-    def as_arrays(self) -> dict:
+    def as_arrays(self, prefix: str = "") -> dict:
+        """The outcome as named arrays (one ``.npz``): ``astar, index, accepted, samples``, each after ``prefix``.
+
+        The one stored form of a finished replica: a sweep store's task files
+        (``prefix=""``) and a checkpoint's replicas (``prefix="r<k>_"``) alike.
+        """
         return {
-            "astar": np.array(self.astar),
-            "index": np.array(self.index),
-            "accepted": np.array(self.accepted),
-            "samples": self.samples,
+            prefix + "astar": np.array(self.astar),
+            prefix + "index": np.array(self.index),
+            prefix + "accepted": np.array(self.accepted),
+            prefix + "samples": self.samples,
         }
 
     @classmethod
-    def from_arrays(cls, arrays) -> "ReplicaOutcome":
+    def from_arrays(cls, arrays, prefix: str = "") -> "ReplicaOutcome":
+        """The outcome :meth:`as_arrays` wrote (``arrays``: a mapping, such as an open ``.npz``)."""
         return cls(
-            astar=float(arrays["astar"]),
-            index=int(arrays["index"]),
-            accepted=float(arrays["accepted"]),
-            samples=np.asarray(arrays["samples"], dtype=float),
+            astar=float(arrays[prefix + "astar"]),
+            index=int(arrays[prefix + "index"]),
+            accepted=float(arrays[prefix + "accepted"]),
+            samples=np.asarray(arrays[prefix + "samples"], dtype=float),
         )
 
 

@@ -203,23 +203,20 @@ class Simulator:
         )
 
     def metadata(self, config: RunConfig) -> dict:
-        """What identifies a run (everything but the number of workers)."""
-        from .. import __version__
+        """What identifies a run's replicas, a checkpoint's metadata (everything but ``workers`` and ``max_time``).
 
-        config = self.resolve(config)
-        settings = attrs.asdict(config)
-        settings.pop("workers")
-        settings.pop("max_time")
-        for key in ("shear_rates", "lengths", "weissenberg"):
-            if settings[key] is not None:
-                settings[key] = list(settings[key])
-        return {
-            "kinmix_version": __version__,
-            "mixture": self.mixture.as_dict(),
-            "chi": self.pair_correlation.name,
-            "thermostat": self.thermostat.name,
-            "config": settings,
-        }
+        :meth:`RunIdentity.checkpoint_record <kinmix.identity.RunIdentity.checkpoint_record>`
+        of the resolved ``config``.
+        """
+        from ..identity import RunIdentity
+
+        return RunIdentity(
+            mixture=self.mixture,
+            chi=self.pair_correlation.name,
+            thermostat=self.thermostat.name,
+            config=self.resolve(config),
+            theories=tuple(t.name for t in self.theories),
+        ).checkpoint_record()
 
     def prepare(self, config: RunConfig, only=None) -> list[Replica]:
         """Fresh replicas for every (shear rate, replica) pair, in that order.

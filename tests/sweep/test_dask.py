@@ -10,6 +10,7 @@ distributed = pytest.importorskip("distributed")
 
 from kinmix import sweep  # noqa: E402
 from kinmix.errors import ParameterError  # noqa: E402
+from kinmix.executors import executor  # noqa: E402
 from kinmix.sweep import Point, count_stored, run_sweep  # noqa: E402
 from support import same_json as _same  # noqa: E402
 
@@ -43,12 +44,12 @@ N_TASKS = 6
 
 
 def _strip(results):
-    return {k: {q: v for q, v in d.items() if q != "wall_time_s"} for k, d in results.items()}
+    return {k: {q: v for q, v in d.as_dict().items() if q != "wall_time_s"} for k, d in results.items()}
 
 
 @pytest.fixture(scope="module")
 def local(tmp_path_factory):
-    return run_sweep(POINTS, tmp_path_factory.mktemp("local"), workers=1)
+    return run_sweep(POINTS, tmp_path_factory.mktemp("local"))
 
 
 @pytest.fixture(scope="module")
@@ -66,9 +67,8 @@ def cluster():
 
 def test_dask_sweep_equals_the_local_one(cluster, local, tmp_path):
     seen = []
-    results = run_sweep(
-        POINTS, tmp_path, scheduler=cluster.scheduler_address, progress=lambda done, total: seen.append((done, total))
-    )
+    with executor(scheduler=cluster.scheduler_address) as dask:
+        results = run_sweep(POINTS, tmp_path, dask, progress=lambda done, total: seen.append((done, total)))
     assert list(results) == list(local)
     assert _same(_strip(results), _strip(local))
     assert count_stored(tmp_path) == (N_TASKS, 2)
@@ -76,25 +76,27 @@ def test_dask_sweep_equals_the_local_one(cluster, local, tmp_path):
 
 
 def test_dask_continues_a_local_store(cluster, local, tmp_path):
-    run_sweep(POINTS, tmp_path, workers=1)
+    run_sweep(POINTS, tmp_path)
     key = POINTS[0].key
     (tmp_path / key / "result.json").unlink()
     (tmp_path / key / "a0_r1.npz").unlink()
     (tmp_path / key / "a1_r0.npz").unlink()
     with distributed.Client(cluster.scheduler_address, set_as_default=False) as client:
-        results = run_sweep(POINTS, tmp_path, scheduler=client)  # an existing client is used as is
+        with executor(scheduler=client) as dask:  # an existing client is used as is
+            results = run_sweep(POINTS, tmp_path, dask)
         assert client.status == "running"
     assert _same(_strip(results), _strip(local))
     assert count_stored(tmp_path) == (N_TASKS, 2)
 
 
 def test_a_failing_task_stops_the_dask_sweep(cluster, tmp_path, monkeypatch):
-    def failing_task(point, a, r):  # local: pickled by value, so the workers need not import this file
+    def failing_task(point, task):  # local: pickled by value, so the workers need not import this file
         raise RuntimeError("task failed on purpose")
 
     monkeypatch.setattr(sweep, "run_task", failing_task)
     with pytest.raises(RuntimeError, match="task failed on purpose"):
-        run_sweep(POINTS[1:], tmp_path, scheduler=cluster.scheduler_address)
+        with executor(scheduler=cluster.scheduler_address) as dask:
+            run_sweep(POINTS[1:], tmp_path, dask)
     assert count_stored(tmp_path) == (0, 0)
 
 
@@ -104,6 +106,7 @@ def test_unreachable_scheduler_is_a_parameter_error(tmp_path):
         port = s.getsockname()[1]
     start = time.monotonic()
     with pytest.raises(ParameterError, match="reachable") as info:
-        run_sweep(POINTS, tmp_path, scheduler=f"tcp://127.0.0.1:{port}", connect_timeout=1)
+        with executor(scheduler=f"tcp://127.0.0.1:{port}", connect_timeout=1):
+            pass
     assert info.value.field == "scheduler"
     assert time.monotonic() - start < 15

@@ -13,6 +13,7 @@ import pytest
 from kinmix import Mixture, sweep
 from kinmix.errors import Interrupted, ParameterError, UnknownPluginError
 from kinmix.esmc import RunConfig, Simulator
+from kinmix.executors import executor
 from kinmix.sweep import Point, count_stored, run_sweep
 from support import same_json as _same
 
@@ -69,15 +70,19 @@ def _without_wall_time(d: dict) -> dict:
 
 
 def _direct(point: Point) -> dict:
-    sim = Simulator(Mixture(**point.mixture), chi=point.chi, thermostat=point.thermostat, theories=point.theories)
-    return sim.run(RunConfig(**point.config)).as_dict()
+    sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
+    return sim.run(point.config).as_dict()
+
+
+def _records(results: dict) -> dict:
+    return {key: result.as_dict() for key, result in results.items()}
 
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     """One uninterrupted in-process sweep of ``_points()``: (store, results)."""
     store = tmp_path_factory.mktemp("reference")
-    return store, run_sweep(_points(), store, workers=1)
+    return store, run_sweep(_points(), store)
 
 
 @pytest.fixture
@@ -86,9 +91,9 @@ def count_tasks(monkeypatch):
     calls = []
     original = sweep.run_task
 
-    def counting(point, a, r):
-        calls.append((point.key, a, r))
-        return original(point, a, r)
+    def counting(point, task):
+        calls.append((point.key, task.rate_index, task.replica))
+        return original(point, task)
 
     monkeypatch.setattr(sweep, "run_task", counting)
     return calls
@@ -107,14 +112,15 @@ def test_sweep_equals_whole_runs_point_by_point(reference):
     # the store holds what was returned
     for p in points:
         saved = json.loads((store / p.key / "result.json").read_text())
-        assert _same(saved, results[p.key])
+        assert _same(saved, results[p.key].as_dict())
         assert json.loads((store / p.key / "point.json").read_text())["point"] == json.loads(json.dumps(p.as_dict()))
         assert results[p.key]["wall_time_s"] > 0
 
 
 def test_worker_count_does_not_change_a_bit(reference, tmp_path):
     _, one = reference
-    two = run_sweep(_points(), tmp_path, workers=2)
+    with executor(workers=2) as pool:
+        two = run_sweep(_points(), tmp_path, pool)
     assert list(two) == list(one)
     for key in one:
         assert _same(_without_wall_time(two[key]), _without_wall_time(one[key])), key
@@ -127,16 +133,16 @@ def test_restart_recomputes_only_the_missing_task(reference, tmp_path, count_tas
     (store / first.key / "result.json").unlink()
     (store / first.key / "a1_r0.npz").unlink()
     seen = []
-    results = run_sweep(_points(), store, workers=1, progress=lambda done, total: seen.append((done, total)))
+    results = run_sweep(_points(), store, progress=lambda done, total: seen.append((done, total)))
     assert count_tasks == [(first.key, 1, 0)]
     assert seen == [(N_TASKS - 1, N_TASKS), (N_TASKS, N_TASKS)]
     for key, want in reference[1].items():
         assert _same(_without_wall_time(results[key]), _without_wall_time(want)), key
     assert count_stored(store) == (N_TASKS, 3)
     count_tasks.clear()
-    again = run_sweep(_points(), store, workers=1)
+    again = run_sweep(_points(), store)
     assert count_tasks == []
-    assert _same(again, results)
+    assert _same(_records(again), _records(results))
 
 
 def test_all_tasks_stored_but_no_result_is_estimated_without_running(reference, tmp_path, count_tasks):
@@ -144,17 +150,18 @@ def test_all_tasks_stored_but_no_result_is_estimated_without_running(reference, 
     shutil.copytree(reference[0], store)
     for p in _points():
         (store / p.key / "result.json").unlink()
-    results = run_sweep(_points(), store, workers=1)
+    results = run_sweep(_points(), store)
     assert count_tasks == []
     for key, want in reference[1].items():
-        assert _same(results[key], want), key  # the same tasks: even the wall time sums agree
+        assert _same(results[key].as_dict(), want.as_dict()), key  # the same tasks: even the wall time sums agree
 
 
 def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again(reference, tmp_path, count_tasks):
     for p in _points():
         got = reference[1][p.key]
         assert isinstance(got["converged"], bool) and got["converged"] == (got["warnings"] == [])
-        if p.config["protocol"] == "steady":  # a few collisions per particle: flagged, with its reasons
+        assert got.converged is got["converged"] and got.warnings == tuple(got["warnings"])
+        if p.config.protocol == "steady":  # a few collisions per particle: flagged, with its reasons
             assert got["converged"] is False and all(isinstance(w, str) and w for w in got["warnings"])
     store = tmp_path / "store"
     shutil.copytree(reference[0], store)
@@ -164,11 +171,11 @@ def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again
     for name in ("converged", "warnings", "warmup"):  # a result.json written before the flag existed
         old.pop(name)
     path.write_text(json.dumps(old))
-    results = run_sweep(_points(), store, workers=1)
+    results = run_sweep(_points(), store)
     assert count_tasks == []  # estimated again from the stored tasks, nothing simulated
     for key, want in reference[1].items():
-        assert _same(results[key], want), key
-    assert _same(json.loads(path.read_text()), reference[1][first.key])
+        assert _same(results[key].as_dict(), want.as_dict()), key
+    assert _same(json.loads(path.read_text()), reference[1][first.key].as_dict())
 
 
 _CHILD = """
@@ -176,7 +183,7 @@ import json, sys, time
 from kinmix.sweep import Point, run_sweep
 points = [Point(**d) for d in json.loads(sys.argv[1])]
 # a pause after every stored task stands in for longer tasks: the kill lands mid-sweep
-run_sweep(points, sys.argv[2], workers=1, progress=lambda done, total: time.sleep(0.3))
+run_sweep(points, sys.argv[2], progress=lambda done, total: time.sleep(0.3))
 print("finished")
 """
 
@@ -201,7 +208,7 @@ def test_killed_sweep_restarts_without_recomputing(reference, tmp_path, count_ta
     assert child.returncode == -signal.SIGKILL
     stored = {(d.name, f.name) for d in store.iterdir() if d.is_dir() for f in d.glob("a*_r*.npz")}
     assert 1 <= len(stored) < N_TASKS
-    results = run_sweep(points, store, workers=1)
+    results = run_sweep(points, store)
     recomputed = {(key, f"a{a}_r{r}.npz") for key, a, r in count_tasks}
     assert len(count_tasks) == len(recomputed) == N_TASKS - len(stored)
     assert not recomputed & stored
@@ -219,7 +226,7 @@ def test_mismatching_point_json_is_refused(reference, tmp_path, count_tasks):
     saved["canonical"]["config"]["seed"] = 99
     path.write_text(json.dumps(saved))
     with pytest.raises(ParameterError, match="point.json") as info:
-        run_sweep(_points(), store, workers=1)
+        run_sweep(_points(), store)
     assert info.value.field == "store" and str(store) in str(info.value)
     assert "config" in str(info.value) and key in str(info.value)
     assert count_tasks == []
@@ -227,54 +234,65 @@ def test_mismatching_point_json_is_refused(reference, tmp_path, count_tasks):
 
 def test_bad_points_fail_before_any_simulation(tmp_path, count_tasks):
     good = _points()[1]
+    config = good.as_dict()["config"]
+    # as definitions (dicts), so that each is refused by run_sweep, which names the point
     cases = [
-        (Point(mixture=dict(MIX, phi=0.7), config=good.config), "points[1].phi"),
-        (Point(mixture=dict(MIX, x1=0.2), config=dict(good.config, particles=300)), "points[1].particles"),
-        (Point(mixture=MIX, config=dict(good.config, colisions=4)), "points[1].config"),
-        (Point(mixture={k: v for k, v in MIX.items() if k != "m2"}, config=good.config), "points[1].m2"),
-        (Point(mixture=dict(MIX, phi="dense"), config=good.config), "points[1].phi"),
-        (Point(mixture=MIX, config=good.config, chi="jenkins-mancini"), "points[1].dim"),
-        (Point(mixture=dict(MIX, dim=2), config=good.config, theories=("sm",)), "points[1].dim"),
+        (dict(mixture=dict(MIX, phi=0.7), config=config), "points[1].phi"),
+        (dict(mixture=dict(MIX, x1=0.2), config=dict(config, particles=300)), "points[1].particles"),
+        (dict(mixture=MIX, config=dict(config, colisions=4)), "points[1].config"),
+        (dict(mixture={k: v for k, v in MIX.items() if k != "m2"}, config=config), "points[1].m2"),
+        (dict(mixture=dict(MIX, phi="dense"), config=config), "points[1].phi"),
+        (dict(mixture=MIX, config=config, chi="jenkins-mancini"), "points[1].dim"),
+        (dict(mixture=dict(MIX, dim=2), config=config, theories=("sm",)), "points[1].dim"),
         (
-            Point(mixture=MIX, config=dict(good.config, protocol="steady"), thermostat="free-cooling"),
+            dict(mixture=MIX, config=dict(config, protocol="steady"), thermostat="free-cooling"),
             "points[1].thermostat",
         ),
+        (dict(mixture=MIX, config=config, colour="red"), "points[1].point"),
     ]
     for bad, field in cases:
         with pytest.raises(ParameterError) as info:
-            run_sweep([good, bad], tmp_path / "store", workers=1)
+            run_sweep([good, bad], tmp_path / "store")
         assert str(info.value).startswith(field), (field, str(info.value))
+    with pytest.raises(ParameterError, match="^alpha11: "):  # a Point itself refuses a bad mixture at once
+        Point(mixture=dict(MIX, alpha11=1.5), config=good.config)
     with pytest.raises(UnknownPluginError, match=r"^points\[0\]\.thermostat: 'no-such'"):
-        run_sweep([Point(mixture=MIX, config=good.config, thermostat="no-such")], tmp_path / "store", workers=1)
+        run_sweep([Point(mixture=MIX, config=good.config, thermostat="no-such")], tmp_path / "store")
     with pytest.raises(ParameterError, match="workers"):
-        run_sweep([good], tmp_path / "store", workers=0)
+        with executor(workers=0) as pool:
+            run_sweep([good], tmp_path / "store", pool)
     assert count_tasks == []
     assert not (tmp_path / "store").exists()
 
 
 def test_key_identifies_the_run_not_its_spelling():
     p = _points()[1]
+    given = dict(MIX, x1=0.3, m1=4.0, phi=0.2, alpha11=0.8)
+    config = dict(
+        particles=600, replicas=2, seed=2, protocol="transient", shear_rates=(0.2,), collisions_per_particle=6
+    )
     assert len(p.key) == 16 and int(p.key, 16) >= 0
     spelled_out = Point(
-        mixture={k: (int(v) if float(v).is_integer() else v) for k, v in p.mixture.items()},
+        mixture={k: (int(v) if float(v).is_integer() else v) for k, v in given.items()},
         chi=p.chi,
         thermostat=p.thermostat,
-        config=dict(p.config, workers=7, time_step=0.02, sample_every=0.5, warmup=0.0, shear_rates=[0.2]),
+        config=dict(config, workers=7, time_step=0.02, sample_every=0.5, warmup=0.0, shear_rates=[0.2]),
     )
     assert spelled_out.key == p.key
-    assert Point(mixture=Mixture(**p.mixture), chi=p.chi, config=p.config).key == p.key
+    assert Point(mixture=Mixture(**given), chi=p.chi, config=RunConfig(**config, workers=3)).key == p.key
     default_chi = Point(mixture=p.mixture, chi=None, config=p.config)
     assert default_chi.key == p.key  # grundke-henderson is the d=3 default
-    assert Point(mixture=p.mixture, chi=p.chi, config=dict(p.config, seed=3)).key != p.key
+    assert Point(mixture=p.mixture, chi=p.chi, config=dict(config, seed=3)).key != p.key
     assert Point(mixture=p.mixture, chi=p.chi, config=p.config, theories="gdh").key != p.key
     assert Point(mixture=p.mixture, chi=p.chi, config=p.config, theories="gdh").theories == ("gdh",)
     assert len({p, Point(**p.as_dict())}) == 1
-    assert "workers" not in Point(mixture=MIX, config={"workers": 3}).config
+    assert Point(mixture=MIX, config={"workers": 3}).config.workers == 1
+    assert "workers" not in Point(mixture=MIX, config={"workers": 3}).as_dict()["config"]
 
 
 def test_a_point_given_twice_runs_once(tmp_path, count_tasks):
     p = _points()[2]
-    results = run_sweep([p, Point(**p.as_dict())], tmp_path, workers=1)
+    results = run_sweep([p, Point(**p.as_dict())], tmp_path)
     assert list(results) == [p.key]
     assert len(count_tasks) == 2
 
@@ -288,15 +306,17 @@ def test_interrupt_cancels_pending_tasks_and_keeps_stored_ones(reference, tmp_pa
 
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(_points(), store, workers=2, progress=interrupt_after_first)
+        with executor(workers=2) as pool:
+            run_sweep(_points(), store, pool, progress=interrupt_after_first)
     assert time.monotonic() - start < 20
     tasks, points = count_stored(store)
     assert 1 <= tasks < N_TASKS and points == 0
     stops = iter([False, True])
     with pytest.raises(Interrupted, match="run the same sweep again"):
-        run_sweep(_points(), store, workers=1, should_stop=lambda: next(stops))
+        run_sweep(_points(), store, should_stop=lambda: next(stops))
     assert count_stored(store)[0] == tasks + 2
-    results = run_sweep(_points(), store, workers=2)
+    with executor(workers=2) as pool:
+        results = run_sweep(_points(), store, pool)
     for key, want in reference[1].items():
         assert _same(_without_wall_time(results[key]), _without_wall_time(want)), key
 
@@ -304,12 +324,14 @@ def test_interrupt_cancels_pending_tasks_and_keeps_stored_ones(reference, tmp_pa
 def test_missing_dask_is_a_parameter_error(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(ParameterError, match=r"kinmix\[dask\]") as info:
-        run_sweep(_points()[2:], tmp_path, scheduler="tcp://127.0.0.1:8786")
+        with executor(scheduler="tcp://127.0.0.1:8786"):
+            pass
     assert info.value.field == "scheduler"
 
 
 _CHILD_POOL = """
 import json, signal, sys, time
+from kinmix.executors import executor
 from kinmix.sweep import Point, run_sweep
 if __name__ == "__main__":
     # a process started with SIGINT ignored (nohup, a background job of a script) keeps it ignored:
@@ -317,7 +339,8 @@ if __name__ == "__main__":
     signal.signal(signal.SIGINT, signal.default_int_handler)
     points = [Point(**d) for d in json.loads(sys.argv[1])]
     try:
-        run_sweep(points, sys.argv[2], workers=2, progress=lambda done, total: time.sleep(0.3))
+        with executor(workers=2) as pool:
+            run_sweep(points, sys.argv[2], pool, progress=lambda done, total: time.sleep(0.3))
     except KeyboardInterrupt:
         print("interrupted", flush=True)
         sys.exit(130)

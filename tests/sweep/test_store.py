@@ -1,0 +1,269 @@
+"""Typed points, one run identity, the store's one format, and injected executors."""
+
+import hashlib
+import json
+import pickle
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture
+from kinmix.errors import Interrupted, ParameterError
+from kinmix.esmc import RunConfig, Simulator, checkpoint
+from kinmix.identity import RunIdentity
+from kinmix.store import Store, StoredResult
+from kinmix.sweep import Point, run_sweep
+from kinmix.tasks import ReplicaTask, WholeRunTask, tasks_of
+from support import same_json
+
+MIX = dict(x1=0.5, m1=2.0, m2=1.0, sigma1=1.2, sigma2=1.0, phi=0.1, alpha11=0.9, alpha22=0.9, alpha12=0.9, dim=3)
+STEADY = dict(
+    particles=400, replicas=2, seed=1, protocol="steady", shear_rates=(0.1, 0.2), collisions_per_particle=8, warmup=2.0
+)
+TARGET = dict(
+    particles=400,
+    replicas=2,
+    seed=4,
+    protocol="steady",
+    shear_rates=(0.1,),
+    collisions_per_particle=8,
+    target_error=0.5,
+)
+
+
+def _points():
+    return [
+        Point(mixture=MIX, config=STEADY, theories=("gdh",)),
+        Point(mixture=dict(MIX, phi=0.2), config=dict(STEADY, protocol="transient", shear_rates=(0.2,), seed=2)),
+    ]
+
+
+def _stored_files(store) -> dict:
+    """Every task file's arrays but the wall time, and every result but its wall time, by path."""
+    out = {}
+    for path in sorted(store.rglob("*.npz")):
+        with np.load(path) as data:
+            out[str(path.relative_to(store))] = {k: data[k].tobytes() for k in data.files if k != "wall_time_s"}
+    for path in sorted(store.rglob("result.json")):
+        record = json.loads(path.read_text())
+        record.pop("wall_time_s")
+        out[str(path.relative_to(store))] = record
+    return out
+
+
+@pytest.fixture(scope="module")
+def here(tmp_path_factory):
+    """The sweep of ``_points()`` in this process: (store, results)."""
+    store = tmp_path_factory.mktemp("here")
+    return store, run_sweep(_points(), store)
+
+
+# ------------------------------------------------------------------ points
+def test_a_point_holds_a_mixture_and_a_run_config():
+    p = Point(mixture=MIX, config=dict(STEADY, workers=4), theories="gdh")
+    assert isinstance(p.mixture, Mixture) and isinstance(p.config, RunConfig)
+    assert p.config.workers == 1 and p.theories == ("gdh",)
+    assert p.config.shear_rates == (0.1, 0.2) and p.mixture.alpha12 == 0.9
+    d = p.as_dict()
+    assert json.loads(json.dumps(d)) == d  # plain JSON
+    assert Point.from_dict(d) == p and Point.from_dict(d).key == p.key
+    assert pickle.loads(pickle.dumps(p)) == p  # what a process pool or Dask sends
+    assert Point(mixture=Mixture(**MIX), config=RunConfig(**STEADY), theories=("gdh",)) == p
+    with pytest.raises(ParameterError, match="^config: 'colisions'"):
+        Point(mixture=MIX, config=dict(STEADY, colisions=4))
+    with pytest.raises(ParameterError, match="^mixture: "):
+        Point(mixture=Mixture.from_ratios(x1=[0.3, 0.5], mass_ratio=2, diameter_ratio=1, phi=0.1, alpha=0.9))
+    with pytest.raises(ParameterError, match="^point: "):
+        Point.from_dict({"mixture": MIX, "colour": "red"})
+
+
+def test_importing_the_sweep_layer_imports_no_numba():
+    code = (
+        "import sys\n"
+        "import kinmix.sweep, kinmix.store, kinmix.tasks, kinmix.executors, kinmix.identity\n"
+        "from kinmix.sweep import Point\n"
+        f"p = Point(mixture={MIX!r}, config={STEADY!r})\n"
+        "assert len(p.key) == 16\n"
+        "assert 'numba' not in sys.modules, 'numba imported'\n"
+        "print('ok')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+# ---------------------------------------------------------------- identity
+def test_the_store_record_is_pinned():
+    """The store keys of existing stores depend on this record: it changes only with STORE_FORMAT."""
+    from kinmix import __version__
+    from kinmix import limits as L
+
+    point = Point(mixture=MIX, config=STEADY, theories=("gdh",))
+    record = point.identity.store_record()
+    text = json.dumps(record, sort_keys=True, separators=(",", ":"))
+    assert point.key == hashlib.sha256(text.encode()).hexdigest()[:16]
+    assert record == {
+        "kinmix": ".".join(__version__.split(".")[:2]),
+        "mixture": {k: float(v) for k, v in MIX.items() if k != "dim"} | {"dim": 3},
+        "chi": "grundke-henderson",
+        "thermostat": "gaussian",
+        "config": {
+            "particles": 400,
+            "replicas": 2,
+            "seed": 1,
+            "protocol": "steady",
+            "shear_rates": [0.1, 0.2],
+            "lengths": None,
+            "fit_degree": 1,
+            "weissenberg": list(L.DEFAULT_WEISSENBERG),
+            "collisions_per_particle": 8.0,
+            "warmup": 2.0,
+            "time_step": L.DEFAULT_TIME_STEP,
+            "sample_every": L.DEFAULT_SAMPLE_EVERY,
+            "target_error": None,
+            "target_quantity": "eta",
+            "max_time": None,
+        },
+        "theories": ["gdh"],
+    }
+
+
+def test_checkpoints_and_points_share_one_identity():
+    p = Point(mixture=MIX, config=STEADY, theories=("gdh",))
+    sim = Simulator(p.mixture, chi=p.chi, thermostat=p.thermostat, theories=p.theories)
+    meta = sim.metadata(p.config)
+    assert meta == RunIdentity(p.mixture, "grundke-henderson", "gaussian", sim.resolve(p.config)).checkpoint_record()
+    assert meta["mixture"]["alpha11"] == 0.9 and "theories" not in meta and "max_time" not in meta["config"]
+
+
+# ------------------------------------------------------------------- tasks
+def test_tasks_are_typed_and_name_their_files():
+    assert tasks_of(RunConfig(**STEADY)) == [ReplicaTask(a, r) for a in (0, 1) for r in (0, 1)]
+    assert ReplicaTask(1, 0).file_name == "a1_r0.npz"
+    assert tasks_of(RunConfig(**TARGET)) == [WholeRunTask()] and WholeRunTask().file_name == "run.npz"
+
+
+def test_a_target_error_point_is_one_whole_run_task_equal_to_the_direct_run(tmp_path):
+    p = Point(mixture=MIX, config=TARGET)
+    result = run_sweep([p], tmp_path)[p.key]
+    assert sorted(f.name for f in (tmp_path / p.key).iterdir()) == ["point.json", "result.json", "run.npz"]
+    direct = Simulator(p.mixture).run(p.config).as_dict()
+    got = result.as_dict()
+    assert "target" in got and got.pop("wall_time_s") > 0
+    direct.pop("wall_time_s")
+    assert same_json(got, json.loads(json.dumps(direct)))
+
+
+# ------------------------------------------------------------------- store
+def test_a_stored_result_is_typed(here):
+    store, results = here
+    for p in _points():
+        r = results[p.key]
+        assert isinstance(r, StoredResult)
+        assert r.estimate("eta") == (r["eta"], r["eta_err"])
+        assert r.converged is r["converged"] and r.wall_time_s > 0
+        again = Store(store).result(p.key)
+        assert same_json(again.as_dict(), r.as_dict())
+    assert Store(store).count() == (6, 2)
+    assert Store(store / "missing").count() == (0, 0) and Store(store).result("0" * 16) is None
+
+
+def test_a_damaged_task_file_is_run_again_with_a_warning(here, tmp_path):
+    store = tmp_path / "store"
+    shutil.copytree(here[0], store)
+    p = _points()[0]
+    (store / p.key / "result.json").unlink()
+    (store / p.key / "a0_r1.npz").write_bytes(b"torn")
+    with pytest.warns(UserWarning, match="a0_r1.npz: unreadable"):
+        results = run_sweep(_points(), store)
+    assert same_json(results[p.key].as_dict() | {"wall_time_s": 0}, here[1][p.key].as_dict() | {"wall_time_s": 0})
+
+
+def test_a_store_of_another_format_is_one_clear_error(here, tmp_path):
+    store = tmp_path / "store"
+    shutil.copytree(here[0], store)
+    p = _points()[1]
+    path = store / p.key / "point.json"
+    saved = json.loads(path.read_text())
+    path.write_text(json.dumps(dict(saved, format=99)))
+    with pytest.raises(ParameterError, match=r"^store: .*format 1 .*format 99.*new store folder") as info:
+        run_sweep(_points(), store)
+    assert "\n" not in str(info.value)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ParameterError, match="a directory"):
+        Store(tmp_path / "file")
+
+
+def test_the_study_reads_sample_tables_through_the_store(here):
+    from kinmix.study import StudyFailed, stored_tables
+
+    store, _ = here
+    p = _points()[1]
+    tables = stored_tables(store, p.key, replicas=2)
+    with np.load(store / p.key / "a0_r1.npz") as data:
+        assert np.array_equal(tables[1], data["samples"])
+    with pytest.raises(StudyFailed, match="replica 2 is not in the store"):
+        stored_tables(store, p.key, replicas=3)
+
+
+# --------------------------------------------------------------- executors
+def test_a_third_party_executor_stores_what_this_process_stores(here, tmp_path):
+    seen = []
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = run_sweep(_points(), tmp_path, pool, progress=lambda done, total: seen.append((done, total)))
+    assert seen[0] == (0, 6) and seen[-1] == (6, 6)
+    assert _stored_files(tmp_path) == _stored_files(here[0])
+    assert list(results) == list(here[1])
+
+
+def test_a_stop_request_with_a_third_party_executor_keeps_what_finished(here, tmp_path):
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        with pytest.raises(Interrupted, match="run the same sweep again"):
+            run_sweep(_points(), tmp_path, pool, should_stop=lambda: Store(tmp_path).count()[0] >= 1)
+    assert 1 <= Store(tmp_path).count()[0] < 6
+    run_sweep(_points(), tmp_path)
+    assert _stored_files(tmp_path) == _stored_files(here[0])
+
+
+def test_a_failing_task_stops_the_sweep_and_names_itself(tmp_path, monkeypatch):
+    from kinmix import sweep
+
+    def failing(point, task):
+        raise RuntimeError("task failed on purpose")
+
+    monkeypatch.setattr(sweep, "run_task", failing)
+    with pytest.raises(RuntimeError, match="task failed on purpose") as info:
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            run_sweep(_points(), tmp_path, pool)
+    assert any("a0_r0 (point 0)" in note for note in info.value.__notes__)
+    assert Store(tmp_path).count() == (0, 0)
+
+
+# -------------------------------------------------------------- checkpoints
+def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tmp_path):
+    mix = Mixture(**MIX)
+    cfg = RunConfig(particles=400, replicas=2, seed=3, collisions_per_particle=20, sample_every=0.25)
+    whole = Simulator(mix).run(cfg).as_dict()
+    ckpt = tmp_path / "c.npz"
+    calls = iter(range(100))
+    with pytest.raises(Interrupted):
+        Simulator(mix).run(cfg, checkpoint=ckpt, should_stop=lambda: next(calls) == 1)
+    with np.load(ckpt) as data:
+        arrays = {k: data[k] for k in data.files}
+    assert {"r0_astar", "r0_index", "r0_accepted", "r0_samples", "r1_steps"} <= set(arrays)
+    # the layout of format 1: counters [accepted, steps] instead of the outcome arrays
+    meta = json.loads(bytes(arrays.pop("metadata")).decode())
+    old = {"metadata": np.frombuffer(json.dumps(dict(meta, format=1)).encode(), dtype=np.uint8)}
+    for k in range(meta["replicas_saved"]):
+        p = f"r{k}_"
+        old[p + "counters"] = np.array([float(arrays[p + "accepted"]), float(arrays[p + "steps"])])
+        for name in ("samples", "v", "frame", "moments", "kappa", "remainder", "rng"):
+            old[p + name] = arrays[p + name]
+    np.savez(tmp_path / "old.npz", **old)
+    for path in (ckpt, tmp_path / "old.npz"):
+        resumed = Simulator(mix).run(cfg, resume=path).as_dict()
+        assert same_json({**resumed, "wall_time_s": 0}, {**whole, "wall_time_s": 0}), path.name
+    assert checkpoint.read_metadata(ckpt)["format"] == checkpoint.FORMAT
