@@ -51,8 +51,9 @@ def executor(scheduler=None, workers=None, *, connect_timeout: float = CONNECT_T
     scheduler : str, distributed.Client or None
         ``None``: local processes.  ``"tcp://HOST:PORT"``: a Dask distributed
         scheduler (needs ``kinmix[dask]`` here and kinmix on every worker),
-        connected to within ``connect_timeout`` seconds and closed at the end; an
-        existing ``distributed.Client`` is used as is and left open.
+        connected to on the first task (:class:`~kinmix.errors.ParameterError`
+        unless it answers within ``connect_timeout`` seconds) and closed at the
+        end; an existing ``distributed.Client`` is used as is and left open.
     workers : int, optional
         Local processes (default ``os.cpu_count()``); ``1`` gives ``None``, which
         :func:`~kinmix.sweep.run_sweep` runs in this process.  Ignored with a scheduler.
@@ -127,32 +128,58 @@ def _client(scheduler, timeout):
         ) from None
 
 
-@contextmanager
-def _dask(scheduler, timeout) -> Iterator[Executor]:
-    client, own = _client(scheduler, timeout)
-    try:
+class _Dask(Executor):
+    """A Dask client's executor, connected on the first task: a sweep with nothing left to run needs no scheduler,
+    and its points are validated before the scheduler is asked for."""
+
+    def __init__(self, scheduler, timeout: float) -> None:
+        self.scheduler, self.timeout = scheduler, timeout
+        self._client = None
+        self._own = False
+        self._executor: Executor | None = None
+
+    def _connect(self) -> Executor:
+        client, self._own = _client(self.scheduler, self.timeout)
+        self._client = client
         try:
             if not client.scheduler_info().get("workers"):
                 warnings.warn(
-                    f"the Dask scheduler {scheduler} has no workers yet; the sweep waits for one "
+                    f"the Dask scheduler {self.scheduler} has no workers yet; the sweep waits for one "
                     "(start them with `dask worker ADDRESS`)",
-                    stacklevel=5,
+                    stacklevel=4,
                 )
         except Exception:  # noqa: BLE001 - only a hint
             pass
         # pure=False: a task is a simulation, never a cached value
-        ex = client.get_executor(pure=False)
+        return client.get_executor(pure=False)
+
+    def submit(self, fn, /, *args, **kwargs):
+        if self._executor is None:
+            self._executor = self._connect()
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Stop this executor's tasks on the cluster (unless ``wait``), and close a client it opened."""
         try:
-            yield ex
-        except BaseException:
-            try:
-                ex.shutdown(wait=False)  # cancels this executor's futures on the cluster
-            except Exception:  # noqa: BLE001 - the client may be gone already
-                pass
-            raise
-    finally:
-        if own:
-            client.close()
+            if self._executor is not None:
+                self._executor.shutdown(wait=wait and not cancel_futures)  # wait=False cancels its futures
+        except Exception:  # noqa: BLE001 - the client may be gone already
+            pass
+        finally:
+            if self._own and self._client is not None:
+                self._client.close()
+            self._executor = self._client = None
+
+
+@contextmanager
+def _dask(scheduler, timeout) -> Iterator[Executor]:
+    ex = _Dask(scheduler, timeout)
+    try:
+        yield ex
+    except BaseException:
+        ex.shutdown(wait=False)
+        raise
+    ex.shutdown(wait=True)
 
 
 __all__ = ["executor", "check_workers", "check_scheduler", "CONNECT_TIMEOUT"]

@@ -106,7 +106,7 @@ def test_unreachable_scheduler_is_a_parameter_error(tmp_path):
         port = s.getsockname()[1]
     start = time.monotonic()
     with pytest.raises(ParameterError, match="reachable") as info:
-        with executor(scheduler=f"tcp://127.0.0.1:{port}", connect_timeout=1):
-            pass
+        with executor(scheduler=f"tcp://127.0.0.1:{port}", connect_timeout=1) as dask:
+            run_sweep(POINTS, tmp_path, dask)
     assert info.value.field == "scheduler"
     assert time.monotonic() - start < 15

@@ -4,6 +4,7 @@ import hashlib
 import json
 import pickle
 import shutil
+import socket
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -14,6 +15,7 @@ import pytest
 from kinmix import Mixture
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.esmc import RunConfig, Simulator, checkpoint
+from kinmix.executors import executor
 from kinmix.identity import RunIdentity
 from kinmix.store import Store, StoredResult
 from kinmix.sweep import Point, run_sweep
@@ -267,3 +269,16 @@ def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tm
         resumed = Simulator(mix).run(cfg, resume=path).as_dict()
         assert same_json({**resumed, "wall_time_s": 0}, {**whole, "wall_time_s": 0}), path.name
     assert checkpoint.read_metadata(ckpt)["format"] == checkpoint.FORMAT
+
+
+def test_a_scheduler_is_asked_for_only_when_a_task_is_left(here, tmp_path):
+    with socket.socket() as s:  # a loopback port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        nobody = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    with executor(scheduler=nobody, connect_timeout=1) as dask:
+        results = run_sweep(_points(), here[0], dask)  # all stored: nothing to submit
+    assert list(results) == list(here[1])
+    bad = dict(mixture=dict(MIX, phi=0.7), config=STEADY)
+    with pytest.raises(ParameterError, match=r"^points\[0\]\.phi"):  # the points are checked first
+        with executor(scheduler=nobody, connect_timeout=1) as dask:
+            run_sweep([bad], tmp_path, dask)

@@ -324,8 +324,8 @@ def test_interrupt_cancels_pending_tasks_and_keeps_stored_ones(reference, tmp_pa
 def test_missing_dask_is_a_parameter_error(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(ParameterError, match=r"kinmix\[dask\]") as info:
-        with executor(scheduler="tcp://127.0.0.1:8786"):
-            pass
+        with executor(scheduler="tcp://127.0.0.1:8786") as dask:
+            run_sweep(_points()[2:], tmp_path, dask)
     assert info.value.field == "scheduler"
 
 
