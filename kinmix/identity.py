@@ -32,7 +32,7 @@ _FLOAT_SETTINGS = ("collisions_per_particle", "warmup", "time_step", "sample_eve
 _TUPLE_SETTINGS = ("shear_rates", "lengths", "weissenberg")
 
 
-@attrs.frozen
+@attrs.frozen(eq=False)
 class RunIdentity:
     """The identity of one run.
 

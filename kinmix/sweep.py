@@ -208,7 +208,8 @@ class _PointProgress:
 
     index: int
     point: Point
-    key: str
+    identity: RunIdentity
+    key: str  # identity.key, computed once
     sim: Simulator
     config: RunConfig
     tasks: list
@@ -261,15 +262,18 @@ def _validated(points) -> list[_PointProgress]:
             elif not isinstance(p, Point):
                 raise ParameterError("point", p, "a kinmix.sweep.Point")
             sim, config = build(p)
-            key = p.key
+            identity = p.identity
         except UnknownPluginError as exc:
             raise UnknownPluginError(f"points[{i}].{exc.field.lstrip('-')}", exc.value, exc.allowed) from None
         except ParameterError as exc:
             raise ParameterError(f"points[{i}].{exc.field.lstrip('-')}", exc.value, exc.allowed) from None
+        key = identity.key
         if key in seen:
             continue  # the same run asked for twice: run it once
         seen.add(key)
-        runs.append(_PointProgress(index=i, point=p, key=key, sim=sim, config=config, tasks=tasks_of(config)))
+        runs.append(
+            _PointProgress(index=i, point=p, identity=identity, key=key, sim=sim, config=config, tasks=tasks_of(config))
+        )
     return runs
 
 
@@ -346,10 +350,10 @@ def run_sweep(
     """
     runs = _validated(points)
     store = store if isinstance(store, Store) else Store(store)
+    for run in runs:  # every point.json checked before any is written
+        store.check_point(run.key, run.identity.store_record())
     for run in runs:
-        store.check_point(run.key, run.point.identity.store_record())
-    for run in runs:
-        store.save_point(run.key, run.point.as_dict(), run.point.identity.store_record())
+        store.save_point(run.key, run.point.as_dict(), run.identity.store_record())
     for run in runs:
         run.load(store)
     recorder = _Recorder(runs, store, progress)
