@@ -38,15 +38,6 @@ AXIS_LABELS = {
     "diameter_ratio": r"$\sigma_1/\sigma_2$",
     "x1": r"$x_1$",
 }
-QUANTITY_LABELS = {
-    "eta": r"$\eta^*$",
-    "eta_k": r"$\eta_k^*$",
-    "eta_c": r"$\eta_c^*$",
-    "eta_c_ratio": r"$\eta_c^*(\alpha)/\eta_c^*(1)$",
-    "temperature_ratio": r"$T_1/T_2$",
-    "zeta": r"$\zeta^*$",
-    "eta_ratio_vs_astar2": r"$\eta^*(a^*)/\eta_\mathrm{E}^*$",
-}
 
 RC: dict = {
     "font.size": 9,
@@ -76,10 +67,8 @@ def _g(x) -> str:
 
 
 def y_label(scene) -> str:
-    quantity = scene.plot["quantity"]
-    if quantity == "eta_c_ratio" and scene.plot.get("x") == "phi":
-        return r"$\eta_c^*(\alpha,\phi)/\eta_c^*(1,\phi)$"
-    return QUANTITY_LABELS[quantity]
+    """The y-axis label of the scene's figure: its quantity's (:meth:`kinmix.quantity.Quantity.y_label`)."""
+    return scene.quantity.y_label(scene)
 
 
 def series_label(scene, key: tuple) -> str:
@@ -93,7 +82,7 @@ def _series_of(scene, row) -> tuple:
 
 
 def _series_keys(scene) -> list:
-    from .study import series_key
+    from .rows import series_key
 
     keys = []
     for point in scene.grid():
@@ -125,10 +114,7 @@ def draw(result):
         fig = Figure(figsize=SIZE, layout="constrained")
         FigureCanvasAgg(fig)
         ax = fig.add_subplot()
-        if result.scene.plot["quantity"] == "eta_ratio_vs_astar2":
-            _draw_series(ax, result)
-        else:
-            _draw_grid(ax, result)
+        result.scene.quantity.draw(ax, result)
         _finish_axes(ax, result.scene)
     return fig
 
@@ -145,8 +131,7 @@ def _finish_axes(ax, scene):
         from matplotlib.ticker import FuncFormatter
 
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    x = "astar2" if plot["quantity"] == "eta_ratio_vs_astar2" else plot["x"]
-    ax.set_xlabel(plot.get("xlabel") or (r"$a^{*2}$" if x == "astar2" else AXIS_LABELS[x]))
+    ax.set_xlabel(plot.get("xlabel") or scene.quantity.x_label(scene))
     ax.set_ylabel(plot.get("ylabel") or y_label(scene))
     ax.minorticks_on()
     ax.tick_params(which="both", direction="in", top=True, right=True)
@@ -208,15 +193,19 @@ def _legend(ax, scene, handles, title=None, unconverged=False):
         )
 
 
-def _draw_grid(ax, result):
+def draw_grid(ax, result, quantity):
+    """Theory lines and ESMC symbols of ``quantity`` (a :class:`~kinmix.quantity.Quantity`) against ``plot.x``.
+
+    One series (colour or line style, and marker) per combination of the other
+    varied parameters; ESMC rows that ``quantity.shown`` refuses are not drawn.
+    """
     from matplotlib.lines import Line2D
 
     scene = result.scene
-    quantity = scene.plot["quantity"]
+    name = quantity.name
     style = _styles(scene)
     keys = _series_keys(scene)
     markers = scene.plot.get("markers") or DEFAULT_MARKERS
-    skip_trivial = quantity == "eta_c_ratio"
 
     def series_style(i):
         return {
@@ -231,16 +220,16 @@ def _draw_grid(ax, result):
             return {"color": THEORY_COLORS.get(theory, "gray"), "linestyle": s["dash"]}
         return {"color": s["color"], "linestyle": THEORY_DASHES.get(theory, "-.")}
 
-    curve_kind = "curve" if scene.curve is not None else "point"
+    line_kind = "curve" if scene.curve is not None else "point"  # the rows the theory lines are drawn from
     unconverged = False
     for i, key in enumerate(keys):
         for theory in scene.theories:
             pts = sorted(
                 (_x_of(scene, r), r["value"])
                 for r in result.rows
-                if r["kind"] == curve_kind
+                if r["kind"] == line_kind
                 and r["source"] == theory
-                and r["quantity"] == quantity
+                and r["quantity"] == name
                 and _series_of(scene, r) == key
             )
             if pts:
@@ -250,9 +239,9 @@ def _draw_grid(ax, result):
             for r in result.rows
             if r["kind"] == "point"
             and r["source"] == "esmc"
-            and r["quantity"] == quantity
+            and r["quantity"] == name
             and _series_of(scene, r) == key
-            and not (skip_trivial and r["alpha11"] == r["alpha22"] == r["alpha12"] == 1.0)
+            and quantity.shown(r)
         )
         if esmc:
             s = series_style(i)
@@ -313,7 +302,8 @@ def _draw_grid(ax, result):
     _legend(ax, scene, handles, title, unconverged)
 
 
-def _draw_series(ax, result):
+def draw_series(ax, result):
+    """The transient series of ``eta_ratio_vs_astar2``: ``eta*(a*)/eta_E*`` against ``a*^2``, one curve per ``a0*``."""
     from matplotlib.lines import Line2D
 
     scene = result.scene
@@ -392,21 +382,21 @@ def _draw_series(ax, result):
     _legend(ax, scene, handles, unconverged=unconverged)
 
 
-def render(result, kinds=("png", "pdf")) -> dict:
-    """``{kind: bytes}`` of the figure in each of ``kinds`` (``png``, ``pdf``)."""
+def render(result, formats=("png", "pdf")) -> dict:
+    """``{format: bytes}`` of the figure in each of ``formats`` (``png``, ``pdf``)."""
     fig = draw(result)
     out = {}
     import matplotlib
 
     with matplotlib.rc_context(RC):
-        for kind in kinds:
+        for fmt in formats:
             buffer = io.BytesIO()
             metadata: dict[str, str | None] = {"Creator": "kinmix"}
-            if kind == "pdf":
+            if fmt == "pdf":
                 metadata["CreationDate"] = None
-            fig.savefig(buffer, format=kind, metadata=metadata)
-            out[kind] = buffer.getvalue()
+            fig.savefig(buffer, format=fmt, metadata=metadata)
+            out[fmt] = buffer.getvalue()
     return out
 
 
-__all__ = ["draw", "render", "y_label"]
+__all__ = ["draw", "render", "y_label", "draw_grid", "draw_series"]

@@ -19,6 +19,7 @@ GROUPS = {
     "theory": "kinmix.theories",
     "chi": "kinmix.pair_correlations",
     "thermostat": "kinmix.thermostats",
+    "quantity": "kinmix.quantities",
 }
 
 

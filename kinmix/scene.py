@@ -54,8 +54,8 @@ BOUNDS = {
     "alpha12": (0.01, 1.0),
 }
 
-#: quantities a scene can plot
-QUANTITIES = ("eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2")
+#: the quantity of a scene without a [plot] table (one that writes no figure)
+DEFAULT_QUANTITY = "eta"
 PROTOCOLS = ("steady", "transient")
 SCALES = ("linear", "log")
 LEGEND_LOCATIONS = (
@@ -360,6 +360,18 @@ class Scene:
         return out
 
     @property
+    def quantity(self):
+        """The plotted quantity (:class:`kinmix.quantity.Quantity`) that ``plot.quantity`` names."""
+        from . import quantity
+
+        return quantity.get(self.plot["quantity"])
+
+    @property
+    def writes_figure(self) -> bool:
+        """Whether the scene writes a figure (png or pdf)."""
+        return bool(self.outputs.get("png") or self.outputs.get("pdf"))
+
+    @property
     def simulates(self) -> bool:
         return self.simulation is not None and bool(self.simulation["enabled"])
 
@@ -529,7 +541,7 @@ def _validate_plot(path, table, partial=False) -> dict:
     out: dict[str, Any] = {}
     j = lambda key: _join(path, key)  # noqa: E731
     if "quantity" in table:
-        out["quantity"] = _choice(j("quantity"), table["quantity"], QUANTITIES)
+        out["quantity"] = _choice(j("quantity"), table["quantity"], _quantity_names())
     if "x" in table:
         out["x"] = _choice(j("x"), table["x"], AXES)
     if "reference" in table:
@@ -560,12 +572,18 @@ def _validate_plot(path, table, partial=False) -> dict:
         out["markers"] = [_choice(_join(j("markers"), i), m, MARKERS) for i, m in enumerate(value)]
     if not partial:
         if "quantity" not in out:
-            _fail(j("quantity"), MISSING, "given (one of: " + ", ".join(QUANTITIES) + ")")
+            _fail(j("quantity"), MISSING, "given (one of: " + ", ".join(_quantity_names()) + ")")
         out.setdefault("xscale", "linear")
         out.setdefault("yscale", "linear")
         out.setdefault("legend", "best")
         out.setdefault("style", "auto")
     return out
+
+
+def _quantity_names() -> tuple:
+    from . import quantity
+
+    return tuple(quantity.names())
 
 
 def _validate_outputs(path, table, partial=False) -> dict:
@@ -603,6 +621,71 @@ def _check_plugins(doc, dim):
     return chi, thermostat
 
 
+def _claimed(attribute: str) -> dict:
+    """``{key: (quantities that accept it, why)}`` for the keys the registered quantities declare in ``attribute``."""
+    from . import quantity
+
+    out: dict = {}
+    for name in quantity.names():
+        for key, why in getattr(quantity.get(name), attribute).items():
+            names, _ = out.get(key, ((), why))
+            out[key] = (names + (name,), why)
+    return out
+
+
+def _refuse_unclaimed(table: dict, section: str, attribute: str, plotted) -> None:
+    """Refuse a key of ``table`` that only other quantities than ``plotted`` accept."""
+    for key, (names, why) in _claimed(attribute).items():
+        if key in table and key not in getattr(plotted, attribute):
+            because = f" ({why})" if why else ""
+            _fail(f"{section}.{key}", table[key], "left out unless plot.quantity is " + " or ".join(names) + because)
+
+
+def _check_plotted(draft, theory: dict, figure: bool) -> None:
+    """What the plotted quantity needs of the scene: its own checks, the x axis, the keys only it accepts."""
+    from . import quantity
+
+    plot, mixture, simulation = draft.plot, draft.mixture, draft.simulation
+    plotted = quantity.get(plot["quantity"])
+    _refuse_unclaimed(plot, "plot", "plot_keys", plotted)
+    plotted.validate(draft)
+    if plotted.uses_x:
+        varied = draft.varied
+        if "x" not in plot:
+            if len(varied) == 1:
+                plot["x"] = varied[0]
+            elif "curve" in theory and "parameter" in theory["curve"]:
+                plot["x"] = theory["curve"]["parameter"]
+            elif figure:
+                _fail(
+                    "plot.x",
+                    MISSING,
+                    "given: the parameter on the x axis (the scene varies "
+                    + (", ".join(varied) if varied else "no parameter")
+                    + ")",
+                )
+        if "x" in plot and plot["x"] not in mixture:
+            _fail(
+                "plot.x",
+                plot["x"],
+                "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture) + ")",
+            )
+    several = [n for n in quantity.names() if quantity.get(n).several_shear_rates]
+    if (
+        not plotted.several_shear_rates
+        and simulation is not None
+        and simulation["protocol"] == "transient"
+        and len(simulation["shear_rates"]) != 1
+    ):
+        _fail(
+            "simulation.shear_rates",
+            simulation["shear_rates"],
+            "a single initial a* for the transient protocol (several only for " + " or ".join(several) + ")",
+        )
+    if simulation is not None:
+        _refuse_unclaimed(simulation, "simulation", "simulation_keys", plotted)
+
+
 def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256: str = "") -> Scene:
     """A :class:`Scene` from a parsed TOML document (``quick``: apply its ``[quick]`` table)."""
     from . import registry
@@ -625,11 +708,13 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             _fail(key, doc[key], "a table")
     if "mixture" not in doc:
         _fail("mixture", MISSING, "given (a [mixture] table)")
-    if "plot" not in doc:
-        _fail("plot", MISSING, "given (a [plot] table with at least quantity)")
     effective = {k: v for k, v in doc.items() if k != "quick"}
     if quick and overrides:
         effective = _merge(effective, overrides)
+    outputs = _validate_outputs("outputs", effective.get("outputs", {}))
+    figure = outputs["png"] or outputs["pdf"]
+    if "plot" not in effective and figure:
+        _fail("plot", MISSING, "given (a [plot] table with at least quantity) when a figure (png or pdf) is written")
 
     mixture = _validate_mixture("mixture", effective["mixture"])
     dim = mixture.pop("dim", 3)
@@ -648,71 +733,25 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     for i, t in enumerate(theories):
         if dim not in registry.get_class("theory", t).dims:
             _fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
-    plot = _validate_plot("plot", effective["plot"])
-    outputs = _validate_outputs("outputs", effective.get("outputs", {}))
+    plot = _validate_plot("plot", effective.get("plot", {"quantity": DEFAULT_QUANTITY}))
     simulation = _validate_simulation("simulation", effective["simulation"]) if "simulation" in effective else None
     if simulation is not None and not simulation["enabled"]:
         simulation = None
 
-    varied = [a for a in AXES if a in mixture and len(mixture[a]) > 1]
-    quantity = plot["quantity"]
-    if quantity == "eta_ratio_vs_astar2":
-        if varied:
-            _fail(
-                f"mixture.{varied[0]}",
-                mixture[varied[0]],
-                "a single value for eta_ratio_vs_astar2 (one mixture, one curve per initial shear rate)",
-            )
-        reference = plot.setdefault("reference", "gdh")
-        if reference not in theories:
-            _fail("plot.reference", reference, "one of theory.names (" + ", ".join(theories) + ")")
-        if "x" in plot:
-            _fail("plot.x", plot["x"], "left out for eta_ratio_vs_astar2 (the x axis is a*^2)")
-        if simulation is not None and simulation["protocol"] != "transient":
-            _fail("simulation.protocol", simulation["protocol"], "transient for eta_ratio_vs_astar2")
-        if "curve" in theory:
-            _fail("theory.curve", theory["curve"], "left out for eta_ratio_vs_astar2")
-    else:
-        if "reference" in plot:
-            _fail("plot.reference", plot["reference"], "left out unless plot.quantity is eta_ratio_vs_astar2")
-        if "x" not in plot:
-            if len(varied) == 1:
-                plot["x"] = varied[0]
-            elif "curve" in theory and "parameter" in theory["curve"]:
-                plot["x"] = theory["curve"]["parameter"]
-            else:
-                _fail(
-                    "plot.x",
-                    MISSING,
-                    "given: the parameter on the x axis (the scene varies "
-                    + (", ".join(varied) if varied else "no parameter")
-                    + ")",
-                )
-        if plot["x"] not in mixture:
-            _fail(
-                "plot.x",
-                plot["x"],
-                "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture) + ")",
-            )
-        if simulation is not None and simulation["protocol"] == "transient" and len(simulation["shear_rates"]) != 1:
-            _fail(
-                "simulation.shear_rates",
-                simulation["shear_rates"],
-                "a single initial a* for the transient protocol (several only for eta_ratio_vs_astar2)",
-            )
-    if simulation is not None and "reference_replicas" in simulation and quantity != "eta_c_ratio":
-        _fail(
-            "simulation.reference_replicas",
-            simulation["reference_replicas"],
-            "left out unless plot.quantity is eta_c_ratio (it sizes the elastic reference runs)",
-        )
-    if quantity == "eta_c_ratio" and not any(a in mixture for a in ("alpha",) + ALPHAS):
-        _fail("mixture.alpha", MISSING, "given for eta_c_ratio")
+    from .quantity import Draft
+
+    _check_plotted(
+        Draft(dim=dim, mixture=mixture, theories=theories, curve=theory.get("curve"), simulation=simulation, plot=plot),
+        theory,
+        figure,
+    )
 
     curve = theory.get("curve")
     if curve is not None:
         curve = dict(curve)
         parameter = curve.setdefault("parameter", plot.get("x"))
+        if parameter is None:
+            _fail("theory.curve.parameter", MISSING, "given (the parameter the curve runs along)")
         if parameter != plot.get("x"):
             _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
         if parameter not in mixture:
@@ -818,4 +857,4 @@ def load_builtin(name: str, *, quick: bool = False) -> Scene:
     return loads(data, quick=quick, source=f"kinmix:scenes/{name}.toml")
 
 
-__all__ = ["Scene", "load", "loads", "load_builtin", "builtin_names", "validate", "AXES", "QUANTITIES"]
+__all__ = ["Scene", "load", "loads", "load_builtin", "builtin_names", "validate", "AXES", "DEFAULT_QUANTITY"]

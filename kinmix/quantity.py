@@ -1,0 +1,220 @@
+"""Quantities: what a scene plots or tabulates, one registered class each.
+
+A :class:`Quantity` is a plugin of the entry-point group ``kinmix.quantities``
+(``plot.quantity`` of a scene names it).  It says everything that is
+particular to it, so that scenes, studies and figures carry no branch on a
+quantity's name:
+
+* :meth:`~Quantity.validate` -- the scene keys it needs or refuses;
+* :meth:`~Quantity.plan` -- the ESMC runs it needs (:class:`PlannedRun`);
+* :meth:`~Quantity.theory_rows`, :meth:`~Quantity.curve_rows` and
+  :meth:`~Quantity.esmc_rows` -- its tidy rows (:mod:`kinmix.rows`);
+* :meth:`~Quantity.draw` -- its figure on a matplotlib ``Axes``.
+
+The base class implements a quantity plotted against a mixture parameter:
+every grid point is one ESMC run, the theories are drawn as lines and the
+ESMC values as symbols.  A quantity that is a field of
+:class:`~kinmix.interfaces.TheoryResult` (``eta``, ``zeta`` ...) needs
+nothing but its name and label.  The built-ins live in
+``plugins/kinmix_plugins/quantities.py`` and ``transient_series.py``.
+
+Importing this module imports neither numba nor matplotlib.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar, NoReturn
+
+import attrs
+import numpy as np
+
+from .errors import ParameterError
+from .interfaces import Plugin
+from .rows import BASIC, TheoryValues, check_finite, curve_parameters, parameters, row
+
+if TYPE_CHECKING:
+    from .scene import Scene
+    from .study import PlannedPoint, StudyResult
+
+
+@attrs.frozen
+class PlannedRun:
+    """An ESMC run a quantity needs: at which parameters, what for, from which shear rate, how many replicas."""
+
+    params: dict  # the row's parameter columns
+    role: str  # "grid" (a grid point of the scene) or what else the run is for, e.g. "reference"
+    a0: float | None  # the initial shear rate of a transient run; None: the scene's shear rates
+    replicas: int
+
+
+@attrs.frozen(eq=False)
+class SimulatedPoint:
+    """A planned point and what its run gave: the estimates of :data:`~kinmix.rows.BASIC`, its flag."""
+
+    planned: PlannedPoint
+    estimates: dict  # {field: (value, err)}, None where the run gave none
+    converged: bool
+    store: Path
+    replicas: int
+
+    def estimate(self, field: str) -> tuple:
+        """``(value, err)`` of ``field`` (each ``None`` if the run gave none)."""
+        return self.estimates.get(field, (None, None))
+
+    def tables(self) -> list:
+        """The sample tables (``kinmix.esmc.replica.COLUMNS``) of the point's replicas, from the store."""
+        from .study import stored_tables
+
+        return stored_tables(self.store, self.planned.point.key, self.replicas)
+
+
+@attrs.define
+class Draft:
+    """The validated tables of a scene a quantity checks, before the :class:`~kinmix.scene.Scene` is built.
+
+    ``plot`` may be completed in place (a default the quantity gives).
+    """
+
+    dim: int
+    mixture: dict  # {axis: [values]}
+    theories: tuple
+    curve: dict | None  # [theory.curve] as given
+    simulation: dict | None
+    plot: dict
+
+    @property
+    def varied(self) -> list:
+        """The mixture axes with more than one value, in grid order."""
+        from .scene import AXES
+
+        return [a for a in AXES if a in self.mixture and len(self.mixture[a]) > 1]
+
+
+def refuse(path: str, value, allowed: str) -> NoReturn:
+    """Refuse a scene value: a one-line :class:`~kinmix.errors.ParameterError` on its key path."""
+    from .scene import _shown
+
+    raise ParameterError(path, _shown(value), allowed)
+
+
+class Quantity(Plugin):
+    """A plotted or tabulated quantity (the base: a quantity against a mixture parameter)."""
+
+    #: the y-axis label (matplotlib mathtext)
+    label: ClassVar[str] = ""
+    #: columns its rows add to :data:`kinmix.rows.COLUMNS`
+    columns: ClassVar[tuple[str, ...]] = ()
+    #: the rows' quantity that the comparison of ESMC and theories reads (``None``: :attr:`name`)
+    compared: ClassVar[str | None] = None
+    #: whether the x axis is a mixture parameter (``plot.x``)
+    uses_x: ClassVar[bool] = True
+    #: whether a transient scene may simulate several initial shear rates
+    several_shear_rates: ClassVar[bool] = False
+    #: ``[plot]`` keys only this quantity (or others that declare them) accepts: ``{key: why}``
+    plot_keys: ClassVar[dict[str, str]] = {}
+    #: ``[simulation]`` keys only this quantity (or others that declare them) accepts: ``{key: why}``
+    simulation_keys: ClassVar[dict[str, str]] = {}
+
+    @property
+    def compared_quantity(self) -> str:
+        return self.compared or self.name
+
+    # ------------------------------------------------------------ scene
+    def validate(self, draft: Draft) -> None:
+        """Refuse what the scene cannot give this quantity (:func:`refuse`); complete ``draft.plot``."""
+
+    # ------------------------------------------------------------- plan
+    def plan(self, scene: Scene) -> list[PlannedRun]:
+        """The ESMC runs of the scene: by default one per grid point (its first shear rate, if transient)."""
+        sim = scene.simulation
+        a0 = float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None
+        return [PlannedRun(parameters(p), "grid", a0, sim["replicas"]) for p in scene.grid()]
+
+    # ------------------------------------------------------------- rows
+    def theory_values(self, values: TheoryValues) -> dict:
+        """``{theory: array}``: this quantity from each theory at ``values.params``."""
+        return {t: values.values[t][self.name] for t in values.theories}
+
+    def theory_rows(self, values: TheoryValues) -> list[dict]:
+        """The theories' rows at the grid points (``values``): by default the :data:`~kinmix.rows.BASIC` fields."""
+        return [r for i in range(len(values.params)) for t in values.theories for r in values.point_rows(t, i)]
+
+    def curve_rows(self, scene: Scene) -> list[dict]:
+        """The theories along the dense curve of ``[theory.curve]`` (a non-finite point is left out)."""
+        values = TheoryValues.at(scene, curve_parameters(scene))
+        rows = []
+        for name, curve in self.theory_values(values).items():
+            for i, p in enumerate(values.params):
+                v = float(curve[i])
+                if not np.isfinite(v):
+                    continue  # a curve only loses that point; grid values are checked strictly
+                rows.append(row(scene, p, "curve", name, self.name, v))
+        return rows
+
+    def point_columns(self, point: SimulatedPoint) -> dict:
+        """The values of :attr:`columns` in the :data:`~kinmix.rows.BASIC` rows of a simulated point."""
+        return {}
+
+    def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
+        """The rows of one simulated grid point (``points``: all of them): by default its BASIC estimates."""
+        rows = []
+        for q in BASIC:
+            value, err = point.estimate(q)
+            if value is None:
+                continue
+            check_finite(f"ESMC {q} at point {point.planned.point.key}", value)
+            rows.append(
+                row(
+                    scene,
+                    point.planned.params,
+                    "point",
+                    "esmc",
+                    q,
+                    value,
+                    err,
+                    converged=point.converged,
+                    **self.point_columns(point),
+                )
+            )
+        return rows
+
+    def esmc_rows(self, scene: Scene, points: list[SimulatedPoint]) -> list[dict]:
+        """The rows of the simulated points, grid point by grid point."""
+        return [r for p in points if p.planned.role == "grid" for r in self.esmc_point_rows(scene, p, points)]
+
+    # ----------------------------------------------------------- figure
+    def shown(self, row: dict) -> bool:
+        """Whether an ESMC row of this quantity is drawn (all, by default)."""
+        return True
+
+    def x_label(self, scene: Scene) -> str:
+        from .figures import AXIS_LABELS
+
+        return AXIS_LABELS[scene.plot["x"]]
+
+    def y_label(self, scene: Scene) -> str:
+        return self.label or self.name
+
+    def draw(self, ax, result: StudyResult) -> None:
+        """Draw the result on ``ax``: theory lines and ESMC symbols against ``plot.x``, one series per curve."""
+        from .figures import draw_grid
+
+        draw_grid(ax, result, self)
+
+
+def names() -> list[str]:
+    """The registered quantities."""
+    from . import registry
+
+    return registry.names("quantity")
+
+
+def get(name: str) -> Quantity:
+    """The registered quantity ``name`` (an instance)."""
+    from . import registry
+
+    return registry.get("quantity", name)
+
+
+__all__ = ["Quantity", "PlannedRun", "SimulatedPoint", "Draft", "refuse", "names", "get"]

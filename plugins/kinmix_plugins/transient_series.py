@@ -1,0 +1,111 @@
+"""``eta_ratio_vs_astar2``: the transient runs' ``eta*(a*)`` over the Navier-Stokes value, against ``a*^2``."""
+
+from __future__ import annotations
+
+from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
+from kinmix.rows import TheoryValues, row
+from kinmix.scene import Scene
+
+
+class EtaRatioVsAstar2(Quantity):
+    """The replica-averaged ``eta*(a*)`` of each transient run over the reference theory's ``eta_E*``.
+
+    One mixture, one run (and one curve) per initial shear rate ``a0*``.  The
+    series is binned every ``simulation.bin_collisions`` collisions per particle
+    (:func:`kinmix.esmc.series.binned_series`): per bin and replica
+    ``eta* = -<P*_xy a*>/<a*>`` (time-weighted), the bin's value is the mean over
+    replicas and its error their standard error (rows of kind ``series``, quantity
+    ``eta_ratio``).  The Navier-Stokes value of a run is read at ``a*^2 -> 0``:
+    the intercept of ``eta* = eta0* + c a*^2`` fitted over the last 75% of the run
+    (``eta_ns_ratio``), not a plain average over the run, which reads low because
+    the early, large-``a*`` part is non-Newtonian.  ``eta_ratio_tail`` is the plain
+    replica average over the last quarter (:func:`kinmix.esmc.series.tail_ratio`).
+    """
+
+    name = "eta_ratio_vs_astar2"
+    description = "transient eta*(a*)/eta_E* against a*^2, one curve per initial shear rate"
+    label = r"$\eta^*(a^*)/\eta_\mathrm{E}^*$"
+    columns = ("a0", "astar2", "collisions_per_particle")
+    compared = "eta"
+    uses_x = False
+    several_shear_rates = True
+    plot_keys = {"reference": ""}
+
+    def validate(self, draft: Draft) -> None:
+        varied = draft.varied
+        if varied:
+            refuse(
+                f"mixture.{varied[0]}",
+                draft.mixture[varied[0]],
+                "a single value for eta_ratio_vs_astar2 (one mixture, one curve per initial shear rate)",
+            )
+        reference = draft.plot.setdefault("reference", "gdh")
+        if reference not in draft.theories:
+            refuse("plot.reference", reference, "one of theory.names (" + ", ".join(draft.theories) + ")")
+        if "x" in draft.plot:
+            refuse("plot.x", draft.plot["x"], "left out for eta_ratio_vs_astar2 (the x axis is a*^2)")
+        if draft.simulation is not None and draft.simulation["protocol"] != "transient":
+            refuse("simulation.protocol", draft.simulation["protocol"], "transient for eta_ratio_vs_astar2")
+        if draft.curve is not None:
+            refuse("theory.curve", draft.curve, "left out for eta_ratio_vs_astar2")
+
+    def plan(self, scene: Scene) -> list[PlannedRun]:
+        sim = scene.simulation
+        grid = [r.params for r in super().plan(scene)]
+        return [PlannedRun(p, "grid", float(a0), sim["replicas"]) for p in grid for a0 in sim["shear_rates"]]
+
+    def theory_rows(self, values: TheoryValues) -> list[dict]:
+        rows = super().theory_rows(values)
+        reference = values.scene.plot["reference"]
+        for p in values.params:
+            rows.append(row(values.scene, p, "point", reference, "eta_ratio", 1.0, a0=None, astar2=0.0))
+        return rows
+
+    def point_columns(self, point: SimulatedPoint) -> dict:
+        return {"a0": point.planned.a0, "astar2": 0.0}
+
+    def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
+        from kinmix.esmc.series import binned_series, tail_ratio
+
+        rows = super().esmc_point_rows(scene, point, points)
+        planned = point.planned
+        eta_e = TheoryValues.at(scene, [planned.params]).value(scene.plot["reference"], "eta", 0)
+        tables = point.tables()
+        converged = point.converged
+        common = {"a0": planned.a0, "converged": converged}
+        for b in binned_series(tables, scene.dim, scene.simulation.get("bin_collisions", 5.0)):
+            err = None if b["eta_err"] is None else b["eta_err"] / eta_e
+            rows.append(
+                row(
+                    scene,
+                    planned.params,
+                    "series",
+                    "esmc",
+                    "eta_ratio",
+                    b["eta"] / eta_e,
+                    err,
+                    a0=planned.a0,
+                    astar2=b["astar2"],
+                    collisions_per_particle=b["cpp"],
+                    converged=converged,
+                )
+            )
+        value, err = point.estimate("eta")
+        if value is not None:
+            ns_err = None if err is None else err / eta_e
+            rows.append(
+                row(scene, planned.params, "point", "esmc", "eta_ns_ratio", value / eta_e, ns_err, astar2=0.0, **common)
+            )
+        tail, tail_err, tail_a2 = tail_ratio(tables, scene.dim, eta_e)
+        rows.append(
+            row(scene, planned.params, "point", "esmc", "eta_ratio_tail", tail, tail_err, astar2=tail_a2, **common)
+        )
+        return rows
+
+    def x_label(self, scene: Scene) -> str:
+        return r"$a^{*2}$"
+
+    def draw(self, ax, result) -> None:
+        from kinmix.figures import draw_series
+
+        draw_series(ax, result)
