@@ -5,7 +5,10 @@
   so an interrupted run leaves either the old file or the new one, never a torn
   one.  (This module has its own writer so that theory-only runs never import
   the simulator.)
-* An existing output is not overwritten unless asked (:func:`check_overwrite`).
+* An existing output is not overwritten unless asked (:func:`check_overwrite`,
+  :func:`write_output`).
+* One CSV writer (:func:`csv_text`) serves scenes, convergence studies and
+  stability maps.
 * :func:`preflight` makes sure, before any simulation time is spent, that the
   output folder (and the simulation store) can be created and written and has
   room for the run.
@@ -133,14 +136,39 @@ def _cell(value) -> str:
     return str(value)
 
 
-def csv_bytes(rows, columns) -> bytes:
-    """Tidy CSV: a header of ``columns``, one line per row; missing and ``None`` values are empty."""
+def csv_text(rows, columns) -> str:
+    """Tidy CSV: a header of ``columns``, one line per row (a dict); missing, ``None`` and non-finite values are
+    empty, booleans ``true``/``false``, floats as ``repr`` writes them (every digit kept)."""
     buffer = io.StringIO(newline="")
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
         writer.writerow([_cell(row.get(c)) for c in columns])
-    return buffer.getvalue().encode()
+    return buffer.getvalue()
+
+
+def csv_bytes(rows, columns) -> bytes:
+    """:func:`csv_text` as UTF-8 bytes."""
+    return csv_text(rows, columns).encode()
+
+
+def figure_bytes(fig, fmt: str, tight: bool = True, dpi: int = 150) -> bytes:
+    """A matplotlib figure rendered to ``fmt`` (``png``, ``pdf`` ...) in memory."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=fmt, dpi=dpi, bbox_inches="tight" if tight else None)
+    return buffer.getvalue()
+
+
+def write_output(path, data, force: bool = False) -> Path:
+    """Write ``data`` (bytes or str) to ``path`` atomically (:func:`write_file`), creating its folder;
+    an existing ``path`` is replaced only with ``force`` (:func:`check_overwrite`)."""
+    path = Path(path)
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    check_overwrite([path], force)
+    (path.parent if str(path.parent) else Path(".")).mkdir(parents=True, exist_ok=True)
+    write_file(path, data)
+    return path
 
 
 # ----------------------------------------------------------------- planning
@@ -158,6 +186,17 @@ def check_overwrite(paths, force: bool) -> None:
             raise OutputError(path, f"{path} is a directory; choose another --out")
         if path.exists() and not force:
             raise OutputError(path, f"{path} exists; use --force to overwrite it")
+
+
+def check_outputs(directory, names, force: bool = False) -> list[Path]:
+    """The paths ``directory / name``; an :class:`OutputError` if ``directory`` is a file, or an output
+    exists and not ``force`` -- to be checked before any work."""
+    directory = Path(directory)
+    if directory.exists() and not directory.is_dir():
+        raise OutputError(directory, f"{directory} is not a directory; choose another --out")
+    paths = [directory / n for n in names]
+    check_overwrite(paths, force)
+    return paths
 
 
 def _make_dir(path: Path, what: str) -> None:
@@ -223,9 +262,13 @@ __all__ = [
     "OutputError",
     "atomic_write_bytes",
     "write_file",
+    "write_output",
+    "csv_text",
     "csv_bytes",
     "json_bytes",
+    "figure_bytes",
     "planned",
     "check_overwrite",
+    "check_outputs",
     "preflight",
 ]

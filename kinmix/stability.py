@@ -563,9 +563,9 @@ def markdown_summary(result) -> str:
 
 
 def summary_csv(rows, columns=COLUMNS) -> str:
-    from .convergence import table_text
+    from .outputs import csv_text
 
-    return table_text(
+    return csv_text(
         [{k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()} for r in rows], columns
     )
 
@@ -627,23 +627,23 @@ def write_outputs(result, directory, force: bool = False) -> list:
     """Every output file of the ``stability`` command, written atomically."""
     from pathlib import Path
 
-    from .convergence import figure_bytes, table_text, write_atomic
+    from .outputs import csv_text, figure_bytes, write_output
 
     directory = Path(directory)
     written = [
-        write_atomic(directory / "stability.csv", summary_csv(result["summary"]), force=force),
-        write_atomic(directory / "stability.md", markdown_summary(result), force=force),
+        write_output(directory / "stability.csv", summary_csv(result["summary"]), force=force),
+        write_output(directory / "stability.md", markdown_summary(result), force=force),
     ]
     for d, g in result["grids"].items():
         fig = plot_grid(g)
         for fmt in ("png", "pdf"):
             data = figure_bytes(fig, fmt, tight=False, dpi=110)
-            written.append(write_atomic(directory / f"stability_d{d}.{fmt}", data, force=force))
+            written.append(write_output(directory / f"stability_d{d}.{fmt}", data, force=force))
     if result.get("probes") is not None:
         written.append(
-            write_atomic(
+            write_output(
                 directory / PROBE_FILE,
-                table_text(
+                csv_text(
                     [
                         {k: (int(v) if isinstance(v, (bool, np.bool_)) else v) for k, v in r.items()}
                         for r in result["probes"]

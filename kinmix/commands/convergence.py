@@ -178,6 +178,9 @@ def summary_lines(analysis) -> list[str]:
 
 def run(args) -> int:
     from .. import convergence as conv
+    from .. import convergence_files as files
+    from ..convergence_analysis import analyse
+    from ..outputs import check_outputs
     from .theory import mixture_line
 
     mixture = build_mixture(args)
@@ -200,7 +203,7 @@ def run(args) -> int:
         "point": args.point,
         "grow": args.grow,
     }
-    paths = conv.check_outputs(args.out, conv.OUTPUT_FILES, force=args.force)
+    paths = check_outputs(args.out, conv.OUTPUT_FILES, force=args.force)
     rows = conv.convergence_study(
         mixture,
         budget,
@@ -212,15 +215,15 @@ def run(args) -> int:
         grow=args.grow,
         progress=_progress(args.quiet),
     )
-    analysis = conv.analyse(rows)
+    analysis = analyse(rows)
     title = mixture_line(mixture, "grundke-henderson" if mixture.dim == 3 else "jenkins-mancini", "gaussian")
     csv_path, json_path, png_path, _ = paths
-    conv.write_table(csv_path, rows, force=args.force)
-    analysis_cpu = conv.analyse(rows, clock="cpu_time_s")
-    conv.write_summary(
+    files.write_table(csv_path, rows, force=args.force)
+    analysis_cpu = analyse(rows, clock="cpu_time_s")
+    files.write_summary(
         json_path, mixture, rows, analysis, settings, force=args.force, extra={"analysis_cpu_time": analysis_cpu}
     )
-    conv.write_plot(png_path.with_suffix(""), rows, analysis, title=title.replace("mixture: ", ""), force=args.force)
+    files.write_plot(png_path.with_suffix(""), rows, analysis, title=title.replace("mixture: ", ""), force=args.force)
     print(title)
     print(
         _common.table(

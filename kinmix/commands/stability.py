@@ -49,7 +49,7 @@ def _positive_integer(field, text, minimum=1):
 
 def run(args) -> int:
     from .. import stability as st
-    from ..convergence import check_outputs
+    from ..outputs import check_outputs
 
     points = _positive_integer("points", args.points, 2)
     if points > 24:

@@ -12,13 +12,13 @@ from kinmix.convergence import (
     OUTPUT_FILES,
     POINTS,
     PROTOCOLS,
-    analyse,
     convergence_study,
     point_mixture,
-    write_atomic,
 )
+from kinmix.convergence_analysis import analyse
 from kinmix.errors import ParameterError
 from kinmix.limits import DEFAULT_SAMPLE_EVERY
+from kinmix.outputs import write_output
 from support import invoke
 
 REQUIRED = (
@@ -188,12 +188,12 @@ def test_points_and_overrides():
     assert status == 2 and stderr.startswith("kinmix: error: x1:")
 
 
-def test_write_atomic_never_overwrites_without_force(tmp_path):
+def test_write_output_never_overwrites_without_force(tmp_path):
     path = tmp_path / "a.csv"
-    write_atomic(path, "one\n")
+    write_output(path, "one\n")
     with pytest.raises(ParameterError):
-        write_atomic(path, "two\n")
+        write_output(path, "two\n")
     assert path.read_text() == "one\n"
-    write_atomic(path, "two\n", force=True)
+    write_output(path, "two\n", force=True)
     assert path.read_text() == "two\n"
     assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
