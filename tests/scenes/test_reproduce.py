@@ -149,6 +149,39 @@ print("ok")
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["tiny.csv", "tiny.json"]
 
 
+def test_kinmix_run_of_a_theory_only_scene_never_imports_numba(tmp_path):
+    """No [simulation], no [plot], a CSV alone; and the derived quantities' theory-only runs."""
+    doc = {
+        "name": "csv-only",
+        "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": [0.1, 0.2], "alpha": [0.7, 0.9]},
+        "outputs": {"csv": True, "json": False, "png": False, "pdf": False},
+    }
+    scene = tmp_path / "csv-only.toml"
+    scene.write_text(_toml.dumps(doc))
+    ratio = tiny_scene(tmp_path, name="ratio", outputs={"png": False, "pdf": False})
+    code = f"""
+import sys
+from kinmix.cli import main
+assert main(["run", {str(scene)!r}, "--out", {str(tmp_path / 'a')!r}, "--quiet"]) == 0
+assert main(["run", {str(ratio)!r}, "--theory-only", "--out", {str(tmp_path / 'b')!r}, "--quiet"]) == 0
+assert main(["reproduce", "fig1", "--theory-only", "--out", {str(tmp_path / 'c')!r}, "--quiet"]) == 0
+heavy = [m for m in ("numba", "kinmix.esmc", "kinmix.sweep") if m in sys.modules]
+assert not heavy, heavy
+print("ok")
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["csv-only.csv"]
+    rows = read_csv(tmp_path / "a" / "csv-only.csv")
+    assert len(rows) == 4 * 5 and {r["quantity"] for r in rows} == {
+        "eta",
+        "eta_k",
+        "eta_c",
+        "temperature_ratio",
+        "zeta",
+    }
+
+
 def test_default_out_directory_is_kinmix_out_name(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     status, _, err = run_cli(capsys, "reproduce", "fig5", "--theory-only", "--quiet")

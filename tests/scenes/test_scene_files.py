@@ -173,6 +173,41 @@ def test_missing_required_keys():
     assert error_of(doc).startswith("name: (missing)")
 
 
+def test_a_scene_that_writes_no_figure_needs_no_plot_table():
+    doc = minimal(outputs={"csv": True, "json": False, "png": False, "pdf": False})
+    del doc["plot"]
+    s = load_doc(doc)
+    assert s.plot["quantity"] == scenes.DEFAULT_QUANTITY == "eta" and "x" not in s.plot and not s.writes_figure
+    doc["mixture"]["phi"] = [0.1, 0.2]
+    assert load_doc(doc).plot["x"] == "phi"  # the one varied parameter, as with a [plot] table
+    doc["mixture"]["alpha"] = [0.8, 0.9]
+    assert "x" not in load_doc(doc).plot  # two varied parameters: no figure, so no x axis is needed
+    doc["theory"] = {"curve": {"start": 0.05, "stop": 0.3}}
+    assert error_of(doc).startswith("theory.curve.parameter: (missing)")
+    doc["theory"]["curve"]["parameter"] = "phi"
+    assert load_doc(doc).curve["parameter"] == "phi"
+
+
+@pytest.mark.parametrize("figure", ["png", "pdf"])
+def test_a_scene_that_writes_a_figure_needs_a_plot_table(figure):
+    doc = minimal(outputs={"csv": True, "png": figure == "png", "pdf": figure == "pdf"})
+    del doc["plot"]
+    message = error_of(doc)
+    assert message.startswith("plot: (missing)") and "figure" in message
+
+
+def test_plotted_quantities_come_from_the_registry():
+    from kinmix import quantity
+
+    names = quantity.names()
+    assert {"eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2"} <= set(names)
+    message = error_of(minimal(plot__quantity="viscosity"))
+    assert message.endswith("one of: " + ", ".join(names))
+    assert error_of(minimal(plot__reference="gdh")).endswith("left out unless plot.quantity is eta_ratio_vs_astar2")
+    message = error_of(minimal(simulation__reference_replicas=4))
+    assert message.endswith("left out unless plot.quantity is eta_c_ratio (it sizes the elastic reference runs)")
+
+
 def test_a_species_without_enough_particles_is_refused():
     message = error_of(minimal(mixture__x1=0.01, simulation__particles=2000))
     assert message.startswith("simulation.particles: 2000")
