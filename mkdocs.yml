@@ -80,5 +80,6 @@ nav:
       - kinmix.esmc: api/esmc.md
       - kinmix.interfaces: api/interfaces.md
       - kinmix.registry: api/registry.md
+      - kinmix.quantity and kinmix.rows: api/quantity.md
       - kinmix.errors: api/errors.md
       - kinmix.limits: api/limits.md
