@@ -32,9 +32,9 @@ import numpy as np
 from .errors import ParameterError
 from .interfaces import Plugin
 from .rows import BASIC, TheoryValues, check_finite, curve_parameters, parameters, row
+from .scene import AXES, Scene
 
 if TYPE_CHECKING:
-    from .scene import Scene
     from .study import PlannedPoint, StudyResult
 
 
@@ -56,7 +56,6 @@ class SimulatedPoint:
     estimates: dict  # {field: (value, err)}, None where the run gave none
     converged: bool
     store: Path
-    replicas: int
 
     def estimate(self, field: str) -> tuple:
         """``(value, err)`` of ``field`` (each ``None`` if the run gave none)."""
@@ -66,7 +65,7 @@ class SimulatedPoint:
         """The sample tables (``kinmix.esmc.replica.COLUMNS``) of the point's replicas, from the store."""
         from .study import stored_tables
 
-        return stored_tables(self.store, self.planned.point.key, self.replicas)
+        return stored_tables(self.store, self.planned.point.key, self.planned.replicas)
 
 
 @attrs.define
@@ -86,8 +85,6 @@ class Draft:
     @property
     def varied(self) -> list:
         """The mixture axes with more than one value, in grid order."""
-        from .scene import AXES
-
         return [a for a in AXES if a in self.mixture and len(self.mixture[a]) > 1]
 
 

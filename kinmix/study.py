@@ -138,6 +138,7 @@ class PlannedPoint:
     role: str  # "grid", or what the quantity needs it for (e.g. "reference": the elastic run of eta_c_ratio)
     a0: float | None  # the initial shear rate (transient series)
     seed: int
+    replicas: int
 
 
 def sweep_point(scene: Scene, params: dict, a0, replicas: int) -> Point:
@@ -166,7 +167,9 @@ def plan(scene: Scene) -> list[PlannedPoint]:
             continue
         keys.add(point.key)
         seed = point_seed(sim["seed"], run.params, sim["protocol"], run.a0)
-        out.append(PlannedPoint(point=point, params=run.params, role=run.role, a0=run.a0, seed=seed))
+        out.append(
+            PlannedPoint(point=point, params=run.params, role=run.role, a0=run.a0, seed=seed, replicas=run.replicas)
+        )
     return out
 
 
@@ -235,7 +238,6 @@ def _simulated(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                 estimates={q: _estimate(res, q) for q in BASIC},
                 converged=_converged(res),
                 store=Path(store),
-                replicas=scene.simulation["replicas"],
             )
         )
         provenance.append(

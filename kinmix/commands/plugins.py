@@ -1,11 +1,11 @@
-"""``kinmix plugins``: every registered theory, pair correlation and thermostat."""
+"""``kinmix plugins``: every registered theory, pair correlation, thermostat and quantity."""
 
 from __future__ import annotations
 
 from . import _common
 
 NAME = "plugins"
-HELP = "list the registered plugins (theories, pair correlations, thermostats)"
+HELP = "list the registered plugins (theories, pair correlations, thermostats, quantities)"
 
 
 def add_arguments(parser) -> None:
