@@ -214,4 +214,15 @@ def get(name: str) -> Quantity:
     return registry.get("quantity", name)
 
 
-__all__ = ["Quantity", "PlannedRun", "SimulatedPoint", "Draft", "refuse", "names", "get"]
+def loadable() -> list[Quantity]:
+    """Every registered quantity that loads (one that does not is left out here, and refused when named)."""
+    out = []
+    for name in names():
+        try:
+            out.append(get(name))
+        except ParameterError:
+            continue
+    return out
+
+
+__all__ = ["Quantity", "PlannedRun", "SimulatedPoint", "Draft", "refuse", "names", "get", "loadable"]

@@ -626,10 +626,10 @@ def _claimed(attribute: str) -> dict:
     from . import quantity
 
     out: dict = {}
-    for name in quantity.names():
-        for key, why in getattr(quantity.get(name), attribute).items():
+    for q in quantity.loadable():
+        for key, why in getattr(q, attribute).items():
             names, _ = out.get(key, ((), why))
-            out[key] = (names + (name,), why)
+            out[key] = (names + (q.name,), why)
     return out
 
 
@@ -646,7 +646,10 @@ def _check_plotted(draft, theory: dict, figure: bool) -> None:
     from . import quantity
 
     plot, mixture, simulation = draft.plot, draft.mixture, draft.simulation
-    plotted = quantity.get(plot["quantity"])
+    try:
+        plotted = quantity.get(plot["quantity"])
+    except ParameterError as exc:  # registered, but it does not load
+        _fail("plot.quantity", plot["quantity"], exc.allowed)
     _refuse_unclaimed(plot, "plot", "plot_keys", plotted)
     plotted.validate(draft)
     if plotted.uses_x:
@@ -670,7 +673,7 @@ def _check_plotted(draft, theory: dict, figure: bool) -> None:
                 plot["x"],
                 "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture) + ")",
             )
-    several = [n for n in quantity.names() if quantity.get(n).several_shear_rates]
+    several = [q.name for q in quantity.loadable() if q.several_shear_rates]
     if (
         not plotted.several_shear_rates
         and simulation is not None

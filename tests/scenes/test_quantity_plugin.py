@@ -173,3 +173,29 @@ def test_kinmix_plugins_lists_the_quantities(fraction, capsys):
     assert main(["plugins", "--json"]) == 0
     found = {(p["kind"], p["name"]) for p in json.loads(capsys.readouterr().out)["plugins"]}
     assert {("quantity", "eta_k_fraction"), ("quantity", "eta_c_ratio"), ("quantity", "eta")} <= found
+
+
+@pytest.fixture
+def broken_quantity(tmp_path, monkeypatch):
+    root = tmp_path / "broken"
+    root.mkdir()
+    info = root / "kinmix_broken_quantity-0.0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: kinmix-broken-quantity\nVersion: 0.0.1\n")
+    (info / "entry_points.txt").write_text("[kinmix.quantities]\nbroken = kinmix_no_such_module_anywhere:Quantity\n")
+    monkeypatch.syspath_prepend(str(root))
+    registry.clear_cache()
+    try:
+        yield root
+    finally:
+        registry.clear_cache()
+
+
+def test_a_quantity_that_does_not_load_breaks_no_other_scene(broken_quantity, tmp_path):
+    from kinmix import scene as scenes
+    from kinmix.errors import ParameterError
+
+    assert "broken" in registry.names("quantity")
+    assert scenes.load_builtin("fig2").plot["quantity"] == "eta_c_ratio"
+    with pytest.raises(ParameterError, match="^plot.quantity: 'broken'.*a plugin that loads"):
+        scenes.load(scene_file(tmp_path, plot={"quantity": "broken"}))
