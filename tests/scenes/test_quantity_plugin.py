@@ -141,6 +141,7 @@ def test_a_registered_quantity_plans_validates_and_makes_the_esmc_rows(fraction,
     from kinmix import scene as scenes
     from kinmix import study
     from kinmix.errors import ParameterError
+    from kinmix.store import StoredResult
 
     simulation = {"protocol": "steady", "particles": 400, "replicas": 2, "seed": 3, "shear_rates": [0.1, 0.2]}
     loaded = scenes.load(scene_file(tmp_path, simulation=simulation))
@@ -154,8 +155,9 @@ def test_a_registered_quantity_plans_validates_and_makes_the_esmc_rows(fraction,
     assert [r.replicas for r in loaded.quantity.plan(loaded)] == [2, 2, 1, 1]
     assert study.estimated_store_bytes(loaded) > 0
 
-    def fake_sweep(points, store, **kwargs):
-        return {p.key: {"eta": 2.0, "eta_err": 0.1, "eta_k": 0.5, "eta_k_err": 0.05, "converged": True} for p in points}
+    def fake_sweep(points, store, executor=None, **kwargs):
+        record = {"eta": 2.0, "eta_err": 0.1, "eta_k": 0.5, "eta_k_err": 0.05, "converged": True}
+        return {p.key: StoredResult(record) for p in points}
 
     monkeypatch.setattr(kinmix.sweep, "run_sweep", fake_sweep)
     result = study.run(loaded, tmp_path / "store")

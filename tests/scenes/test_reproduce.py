@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from kinmix import outputs
+from kinmix import outputs, registry
 from kinmix.cli import main
 
 from . import _toml
@@ -173,7 +173,9 @@ print("ok")
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["csv-only.csv"]
     rows = read_csv(tmp_path / "a" / "csv-only.csv")
-    assert len(rows) == 4 * 5 and {r["quantity"] for r in rows} == {
+    theories = registry.default_theories(3)  # a scene without [theory] names: every registered theory
+    assert {r["source"] for r in rows} == set(theories)
+    assert len(rows) == 4 * 5 * len(theories) and {r["quantity"] for r in rows} == {
         "eta",
         "eta_k",
         "eta_c",
