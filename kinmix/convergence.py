@@ -32,7 +32,7 @@ import time
 
 import numpy as np
 
-from . import limits
+from . import limits, registry
 from .errors import ParameterError
 
 #: the issue's benchmark: Fig. 2's mixture at alpha = 0.7
@@ -118,16 +118,6 @@ def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, tra
     )
 
 
-def _compile_kernels(sim, protocols, steady_rates, transient_rate):
-    """One tiny run per protocol, so that no timed run pays for numba's compilation."""
-    from .limits import MIN_PER_SPECIES
-
-    x1 = float(sim.mixture.x1)
-    n = int(math.ceil(MIN_PER_SPECIES / min(x1, 1 - x1))) + 2
-    for protocol in protocols:
-        sim.run(_config(protocol, 2.0, n, 1, 0, 1, steady_rates, transient_rate))
-
-
 def convergence_study(
     mixture,
     budget_s: float = 120.0,
@@ -143,7 +133,7 @@ def convergence_study(
     max_lengths: int = 20,
     grow: str = "length",
     chi=None,
-    thermostat="gaussian",
+    thermostat=registry.DEFAULT_THERMOSTAT,
     progress=None,
 ) -> list[dict]:
     """Run ``mixture`` at doubling run lengths for each protocol; one row per (protocol, length).
@@ -205,9 +195,9 @@ def convergence_study(
         _config(
             p, start_collisions, particles, replicas, seed, workers, steady_shear_rates, transient_shear_rate
         ).species_counts(float(mixture.x1))
-    sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=["gdh"])
-    gdh = sim.theory_values()["gdh"]
-    _compile_kernels(sim, protocols, steady_shear_rates, transient_shear_rate)
+    sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=[registry.REFERENCE_THEORY])
+    gdh = sim.theory_values()[registry.REFERENCE_THEORY]
+    sim.compile_kernels(["transient" if p == "transient" else "steady" for p in protocols])
 
     share = budget_s / len(protocols)
     spent = {p: 0.0 for p in protocols}

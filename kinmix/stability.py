@@ -368,7 +368,6 @@ def esmc_probes(
     ``finite``: every estimate (eta, eta_k, eta_c, T1/T2, zeta) exists and is
     finite.  ``physical``: also ``T1/T2 > 0`` and ``eta > 0``.
     """
-    from .convergence import _compile_kernels
     from .esmc import RunConfig, Simulator
     from .mixture import Mixture
 
@@ -379,7 +378,7 @@ def esmc_probes(
         gdh = sim.theory_values()[registry.REFERENCE_THEORY]
         if k == 0:  # no probe pays for numba's compilation
             try:
-                _compile_kernels(sim, protocols, (0.05, 0.1), 0.2)
+                sim.compile_kernels(protocols)
             except (KinmixError, ArithmeticError):
                 pass  # the probe itself will record what goes wrong
         for protocol in protocols:

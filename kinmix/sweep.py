@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 import attrs
 
+from . import registry
 from .errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
 from .esmc.config import RunConfig
 from .identity import RunIdentity
@@ -135,7 +136,7 @@ class Point:
 
     mixture: Mixture = attrs.field(converter=_to_mixture)
     chi: str | None = attrs.field(default=None, validator=_name_or_none)
-    thermostat: str = attrs.field(default="gaussian", validator=_name)
+    thermostat: str = attrs.field(default=registry.DEFAULT_THERMOSTAT, validator=_name)
     config: RunConfig = attrs.field(factory=RunConfig, converter=_to_config)
     theories: tuple[str, ...] = attrs.field(default=(), converter=_to_theories, validator=_names)
 

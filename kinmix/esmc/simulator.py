@@ -109,7 +109,7 @@ class Simulator:
         Theories whose predictions are reported beside the measurement.
     """
 
-    def __init__(self, mixture, chi=None, thermostat="gaussian", theories=()):
+    def __init__(self, mixture, chi=None, thermostat=registry.DEFAULT_THERMOSTAT, theories=()):
         if mixture.shape != ():
             raise ParameterError("mixture", f"array of shape {mixture.shape}", "a single mixture (scalar parameters)")
         self.mixture = mixture
@@ -161,6 +161,25 @@ class Simulator:
             return 1.0, 1.0
         t2 = (n1 + n2) / (n1 * ratio + n2)
         return ratio * t2, t2
+
+    def compile_kernels(self, protocols=("steady", "transient")) -> None:
+        """Compile the numba kernels now: one tiny, short run per protocol, so that no timed run pays for it."""
+        from ..limits import MIN_PER_SPECIES
+
+        x1 = float(self.mixture.x1)
+        particles = int(math.ceil(MIN_PER_SPECIES / min(x1, 1 - x1))) + 2
+        for protocol in dict.fromkeys(protocols):
+            rates = (0.05, 0.1) if protocol == "steady" else (0.2,)
+            config = RunConfig(
+                particles=particles,
+                replicas=1,
+                seed=0,
+                protocol=protocol,
+                shear_rates=rates,
+                collisions_per_particle=2.0,
+                workers=1,
+            )
+            self.run(config)
 
     def theory_values(self) -> dict:
         if not self.theories:
