@@ -82,3 +82,4 @@ nav:
       - kinmix.registry: api/registry.md
       - kinmix.errors: api/errors.md
       - kinmix.limits: api/limits.md
+      - kinmix.parameters: api/parameters.md

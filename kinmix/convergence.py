@@ -63,6 +63,12 @@ PROTOCOLS = ("steady", "transient", "steady-0.1")
 STEADY_SHEAR_RATES = None
 LEGACY_SHEAR_RATES = limits.LEGACY_STEADY_SHEAR_RATES
 TRANSIENT_SHEAR_RATE = limits.DEFAULT_TRANSIENT_SHEAR_RATE
+#: the study's run sizes unless told otherwise (convergence_study, kinmix convergence): runs smaller than
+#: RunConfig's default and more replicas, so that the shortest ones are cheap and their scatter is measured
+STUDY_PARTICLES = 2000
+STUDY_REPLICAS = 8
+STUDY_START_COLLISIONS = 10.0
+STUDY_BUDGET_S = 120.0
 
 #: columns of the table, in order
 COLUMNS = (
@@ -144,12 +150,12 @@ def _compile_kernels(sim, protocols, steady_rates, transient_rate):
 
 def convergence_study(
     mixture,
-    budget_s: float = 120.0,
+    budget_s: float = STUDY_BUDGET_S,
     *,
     protocols=PROTOCOLS,
-    particles: int = 2000,
-    replicas: int = 8,
-    start_collisions: float = 10.0,
+    particles: int = STUDY_PARTICLES,
+    replicas: int = STUDY_REPLICAS,
+    start_collisions: float = STUDY_START_COLLISIONS,
     seed: int = 0,
     workers: int = 1,
     steady_shear_rates=STEADY_SHEAR_RATES,

@@ -52,14 +52,19 @@ class PairCorrelation(Plugin):
     def contact_values(self, mixture) -> np.ndarray:
         """``chi_ij`` as an array of shape ``(2, 2, *mixture.shape)``; no validation."""
 
+    def check_phi(self, phi, dim: int) -> None:
+        """A ParameterError on ``phi`` unless every solid fraction is below :meth:`phi_max`."""
+        phi = np.asarray(phi)
+        limit = self.phi_max(dim)
+        if np.any(phi >= limit):
+            bad = float(np.ravel(phi[phi >= limit])[0]) if phi.ndim else float(phi)
+            raise ParameterError("phi", bad, f"< {limit} for pair correlation {self.name!r} (d={dim})")
+
     def chi(self, mixture) -> np.ndarray:
         """Validated contact values: checks the dimension and the range of ``phi``."""
         self.check_dim(mixture.dim)
+        self.check_phi(mixture.phi, mixture.dim)
         phi = np.asarray(mixture.phi)
-        limit = self.phi_max(mixture.dim)
-        if np.any(phi >= limit):
-            bad = float(np.ravel(phi[phi >= limit])[0]) if phi.ndim else float(phi)
-            raise ParameterError("phi", bad, f"< {limit} for pair correlation {self.name!r} (d={mixture.dim})")
         freeze = self.phi_freeze(mixture.dim)
         if np.any(phi > freeze):
             warnings.warn(

@@ -25,6 +25,7 @@ import attrs
 import numpy as np
 
 from .errors import ParameterError
+from .parameters import MIXTURE
 
 
 def _as_float(value):
@@ -49,54 +50,33 @@ def _positive(instance, attribute, value):
     _check(attribute.name, value, lambda v: np.isfinite(v) & (v > 0), "finite and > 0")
 
 
-def _open_unit(instance, attribute, value):
-    _check(
-        attribute.name,
-        value,
-        lambda v: (v >= X1_MIN) & (v <= 1 - X1_MIN),
-        f"in (0, 1), at least {X1_MIN:g} from either end",
-    )
+def _declared(name):
+    """A validator of the declared parameter ``name`` (:mod:`kinmix.parameters`), elementwise."""
+    param = MIXTURE[name]
 
+    def check(instance, attribute, value):
+        _check(attribute.name, value, param.within, param.allowed())
 
-def _restitution(instance, attribute, value):
-    _check(attribute.name, value, lambda v: (v >= ALPHA_MIN) & (v <= 1), f"in (0, 1], at least {ALPHA_MIN:g}")
-
-
-def _volume_fraction(instance, attribute, value):
-    _check(
-        attribute.name,
-        value,
-        lambda v: (v >= PHI_MIN) & (v < 1),
-        f"in [{PHI_MIN:g}, 1) (and below the pair correlation's limit)",
-    )
+    return check
 
 
 def _dimension(instance, attribute, value):
-    if value not in (2, 3):
-        raise ParameterError("dim", value, "2 (disks) or 3 (spheres)")
+    MIXTURE["dim"].check(value)
 
 
 def _dim_converter(value):
+    dim = MIXTURE["dim"]
     try:
         as_float = float(value)
     except (TypeError, ValueError):
-        raise ParameterError("dim", value, "2 (disks) or 3 (spheres)") from None
+        raise ParameterError("dim", value, dim.allowed()) from None
     if not as_float.is_integer():
-        raise ParameterError("dim", value, "2 (disks) or 3 (spheres)")
+        raise ParameterError("dim", value, dim.allowed())
     return int(as_float)
 
 
 def _float_field(validator):
     return attrs.field(converter=_as_float, validator=validator)
-
-
-#: smallest solid fraction and mole fraction accepted (below them the reduced results underflow)
-PHI_MIN = 1e-12
-ALPHA_MIN = 1e-6
-X1_MIN = 1e-12
-#: supported ranges of m1/m2 and sigma1/sigma2: every theory is finite and tested over them
-MASS_RATIO_RANGE = (1e-6, 1e6)
-DIAMETER_RATIO_RANGE = (1e-3, 1e3)
 
 
 def ball_volume(dim: int) -> float:
@@ -124,29 +104,24 @@ class Mixture:
         Dimension, 2 (disks) or 3 (spheres).
     """
 
-    x1: float | np.ndarray = _float_field(_open_unit)
+    x1: float | np.ndarray = _float_field(_declared("x1"))
     m1: float | np.ndarray = _float_field(_positive)
     m2: float | np.ndarray = _float_field(_positive)
     sigma1: float | np.ndarray = _float_field(_positive)
     sigma2: float | np.ndarray = _float_field(_positive)
-    phi: float | np.ndarray = _float_field(_volume_fraction)
-    alpha11: float | np.ndarray = _float_field(_restitution)
-    alpha22: float | np.ndarray = _float_field(_restitution)
-    alpha12: float | np.ndarray = _float_field(_restitution)
+    phi: float | np.ndarray = _float_field(_declared("phi"))
+    alpha11: float | np.ndarray = _float_field(_declared("alpha11"))
+    alpha22: float | np.ndarray = _float_field(_declared("alpha22"))
+    alpha12: float | np.ndarray = _float_field(_declared("alpha12"))
     dim: int = attrs.field(default=3, converter=_dim_converter, validator=_dimension)
 
     def __attrs_post_init__(self):
         ratio_checks = (
-            ("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2), MASS_RATIO_RANGE),
-            ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2), DIAMETER_RATIO_RANGE),
+            ("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2)),
+            ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2)),
         )
-        for name, ratio, (lo, hi) in ratio_checks:
-            _check(
-                name,
-                ratio,
-                lambda v, lo=lo, hi=hi: (v >= lo) & (v <= hi),
-                f"in [{lo:g}, {hi:g}] (the range kinmix is tested over)",
-            )
+        for name, ratio in ratio_checks:
+            _check(name, ratio, MIXTURE[name].within, MIXTURE[name].allowed())
         try:
             np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
         except ValueError:

@@ -20,6 +20,7 @@ Loading a scene imports only the standard library and the plugin registry
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import itertools
 import math
@@ -33,7 +34,7 @@ import attrs
 
 from . import limits as L
 from .errors import ParameterError
-from .limits import MAX_PARTICLES, MAX_REPLICAS, MIN_PER_SPECIES
+from .parameters import MIXTURE, RUN, scene_field, spelled
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -42,21 +43,8 @@ NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
 AXES = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
 ALPHAS = ("alpha11", "alpha22", "alpha12")
 
-#: (low, high) inclusive bounds of each axis; phi's upper bound is the pair correlation's limit
-BOUNDS = {
-    "x1": (1e-3, 1 - 1e-3),
-    "mass_ratio": (1e-4, 1e4),
-    "diameter_ratio": (0.1, 10.0),
-    "phi": (1e-8, None),
-    "alpha": (0.01, 1.0),
-    "alpha11": (0.01, 1.0),
-    "alpha22": (0.01, 1.0),
-    "alpha12": (0.01, 1.0),
-}
-
 #: quantities a scene can plot
 QUANTITIES = ("eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2")
-PROTOCOLS = ("steady", "transient")
 SCALES = ("linear", "log")
 LEGEND_LOCATIONS = (
     "best",
@@ -77,15 +65,12 @@ MAX_THEORY_POINTS = 20000
 MAX_SIMULATION_POINTS = 500
 MAX_TEXT = 2000
 
-#: defaults of the [simulation] table (RunConfig's, except where a figure needs otherwise)
+#: the [simulation] keys filled in with their declared defaults (kinmix.parameters) when a scene simulates
 SIMULATION_DEFAULTS = {
-    "enabled": True,
-    "protocol": L.DEFAULT_PROTOCOL,
-    "particles": L.DEFAULT_PARTICLES,
-    "replicas": L.DEFAULT_REPLICAS,
-    "seed": L.DEFAULT_SEED,
-    "collisions_per_particle": L.DEFAULT_COLLISIONS_PER_PARTICLE,
+    key: RUN[key].default for key in ("enabled", "protocol", "particles", "replicas", "seed", "collisions_per_particle")
 }
+#: the most shear rates a scene may list
+MAX_SHEAR_RATES = 10
 
 TOP_KEYS = (
     "name",
@@ -103,23 +88,8 @@ TOP_KEYS = (
 MIXTURE_KEYS = ("dim",) + AXES
 THEORY_KEYS = ("names", "curve")
 CURVE_KEYS = ("parameter", "start", "stop", "points", "scale")
-SIMULATION_KEYS = (
-    "enabled",
-    "protocol",
-    "particles",
-    "replicas",
-    "reference_replicas",
-    "seed",
-    "shear_rates",
-    "collisions_per_particle",
-    "warmup",
-    "time_step",
-    "sample_every",
-    "bin_collisions",
-    "target_error",
-    "target_quantity",
-    "max_time",
-)
+#: the [simulation] keys: the run settings declared with a scene key, in declaration order
+SIMULATION_KEYS = tuple(p.key for p in RUN.values() if p.key is not None)
 PLOT_KEYS = (
     "quantity",
     "x",
@@ -388,17 +358,10 @@ def _validate_mixture(path, table, partial=False) -> dict:
     _table(path, table, MIXTURE_KEYS)
     out: dict[str, Any] = {}
     if "dim" in table:
-        out["dim"] = _integer(_join(path, "dim"), table["dim"], 2, 3)
+        out["dim"] = int(MIXTURE["dim"].check(table["dim"], _join(path, "dim")))
     for axis in AXES:
-        if axis not in table:
-            continue
-        low, high = BOUNDS[axis]
-        if axis == "phi":
-            out[axis] = _values(
-                _join(path, axis), table[axis], lambda p, v, lo=low: _number(p, v, lo, 0.8, high_open=True)
-            )
-        else:
-            out[axis] = _values(_join(path, axis), table[axis], lambda p, v, lo=low, hi=high: _number(p, v, lo, hi))
+        if axis in table:
+            out[axis] = _values(_join(path, axis), table[axis], lambda p, v, a=axis: MIXTURE[a].check(v, p))
     if partial:
         return out
     for axis in ("x1", "mass_ratio", "diameter_ratio", "phi"):
@@ -451,43 +414,19 @@ def _validate_theory(path, table, partial=False) -> dict:
 
 
 def _validate_simulation(path, table, partial=False) -> dict:
+    """The [simulation] table: each key checked as declared (kinmix.parameters); unless ``partial``,
+    the defaults filled in and the keys checked against each other."""
     _table(path, table, SIMULATION_KEYS)
     out: dict[str, Any] = {}
     j = lambda key: _join(path, key)  # noqa: E731
-    if "enabled" in table:
-        out["enabled"] = _boolean(j("enabled"), table["enabled"])
-    if "protocol" in table:
-        out["protocol"] = _choice(j("protocol"), table["protocol"], PROTOCOLS)
-    if "particles" in table:
-        out["particles"] = _integer(j("particles"), table["particles"], 2 * MIN_PER_SPECIES, MAX_PARTICLES)
-    if "replicas" in table:
-        out["replicas"] = _integer(j("replicas"), table["replicas"], 1, MAX_REPLICAS)
-    if "reference_replicas" in table:
-        out["reference_replicas"] = _integer(j("reference_replicas"), table["reference_replicas"], 1, MAX_REPLICAS)
-    if "seed" in table:
-        out["seed"] = _integer(j("seed"), table["seed"], 0, 2**32 - 1)
-    if "shear_rates" in table:
-        out["shear_rates"] = _values(
-            j("shear_rates"), table["shear_rates"], lambda p, v: _number(p, v, 0.001, 0.9), max_len=10
-        )
-    if "collisions_per_particle" in table:
-        out["collisions_per_particle"] = _number(
-            j("collisions_per_particle"), table["collisions_per_particle"], 1.0, 1e5
-        )
-    if "warmup" in table:
-        out["warmup"] = _number(j("warmup"), table["warmup"], 0.0, 1e5)
-    if "time_step" in table:
-        out["time_step"] = _number(j("time_step"), table["time_step"], 0.0, 0.5, low_open=True)
-    if "sample_every" in table:
-        out["sample_every"] = _number(j("sample_every"), table["sample_every"], 0.01, 1000.0)
-    if "bin_collisions" in table:
-        out["bin_collisions"] = _number(j("bin_collisions"), table["bin_collisions"], 0.01, 1e5)
-    if "target_error" in table:
-        out["target_error"] = _number(j("target_error"), table["target_error"], 0.0, 1.0, low_open=True, high_open=True)
-    if "target_quantity" in table:
-        out["target_quantity"] = _choice(j("target_quantity"), table["target_quantity"], L.TARGET_QUANTITIES)
-    if "max_time" in table:
-        out["max_time"] = _number(j("max_time"), table["max_time"], 0.0, 1e7, low_open=True)
+    for param in RUN.values():
+        key = param.key
+        if key is None or key not in table:
+            continue
+        if param.many:
+            out[key] = _values(j(key), table[key], lambda p, v, c=param.check: c(v, p), max_len=MAX_SHEAR_RATES)
+        else:
+            out[key] = param.check(table[key], j(key))
     if partial:
         return out
     if "target_error" in out and "collisions_per_particle" not in out:
@@ -506,7 +445,8 @@ def _validate_simulation(path, table, partial=False) -> dict:
             _fail(j(key), out[key], "left out unless target_error is given")
     if "target_error" in out and out["protocol"] != "steady":
         _fail(j("target_error"), out["target_error"], "left out for the transient protocol")
-    if out.get("sample_every", 0.5) > cpp:
+    sample_every = out.get("sample_every", RUN["sample_every"].default)
+    if sample_every > cpp:
         _fail(j("sample_every"), out["sample_every"], f"<= collisions_per_particle ({cpp:g})")
     if "bin_collisions" in out:
         if out["protocol"] != "transient":
@@ -515,11 +455,11 @@ def _validate_simulation(path, table, partial=False) -> dict:
                 out["bin_collisions"],
                 "left out for the steady protocol (it bins the transient time series)",
             )
-        if not out.get("sample_every", 0.5) <= out["bin_collisions"] <= cpp:
+        if not sample_every <= out["bin_collisions"] <= cpp:
             _fail(
                 j("bin_collisions"),
                 out["bin_collisions"],
-                f"between sample_every ({out.get('sample_every', 0.5):g}) and collisions_per_particle ({cpp:g})",
+                f"between sample_every ({sample_every:g}) and collisions_per_particle ({cpp:g})",
             )
     return out
 
@@ -639,9 +579,8 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         _fail("chi", chi, f"a pair correlation for d={dim}")
     phi_max = chi_plugin.phi_max(dim)
     for i, phi in enumerate(mixture["phi"]):
-        if phi >= phi_max:
-            field = "mixture.phi" if len(mixture["phi"]) == 1 else f"mixture.phi[{i}]"
-            _fail(field, phi, f"< {phi_max:g} (the limit of pair correlation {chi!r}, d={dim})")
+        with spelled(functools.partial(scene_field, index=i if len(mixture["phi"]) > 1 else None)):
+            chi_plugin.check_phi(phi, dim)
 
     theory = _validate_theory("theory", effective.get("theory", {}))
     theories = tuple(theory.get("names", ["gdh"]))
@@ -650,9 +589,12 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             _fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
     plot = _validate_plot("plot", effective["plot"])
     outputs = _validate_outputs("outputs", effective.get("outputs", {}))
-    simulation = _validate_simulation("simulation", effective["simulation"]) if "simulation" in effective else None
-    if simulation is not None and not simulation["enabled"]:
-        simulation = None
+    simulation = None
+    if "simulation" in effective:
+        # a disabled table is checked key by key only: nothing is demanded of what is not simulated
+        given = _validate_simulation("simulation", effective["simulation"], partial=True)
+        if given.get("enabled", SIMULATION_DEFAULTS["enabled"]):
+            simulation = _validate_simulation("simulation", effective["simulation"])
 
     varied = [a for a in AXES if a in mixture and len(mixture[a]) > 1]
     quantity = plot["quantity"]
@@ -717,17 +659,14 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
         if parameter not in mixture:
             _fail("theory.curve.parameter", parameter, "a parameter given in [mixture]")
-        low, high = BOUNDS[parameter]
+        declared = MIXTURE[parameter]
+        interval = declared.interval().removeprefix("in ")
         if parameter == "phi":
-            high = phi_max
+            interval = f"[{declared.low:g}, {phi_max:g})"
         for key in ("start", "stop"):
             value = curve[key]
-            if value < low or (parameter == "phi" and value >= high) or (parameter != "phi" and value > high):
-                _fail(
-                    f"theory.curve.{key}",
-                    value,
-                    f"within the range of {parameter} ([{low:g}, {high:g}{')' if parameter == 'phi' else ']'})",
-                )
+            if not declared.within(value) or (parameter == "phi" and value >= phi_max):
+                _fail(f"theory.curve.{key}", value, f"within the range of {parameter} ({interval})")
         if not curve["start"] < curve["stop"]:
             _fail("theory.curve.stop", curve["stop"], f"> theory.curve.start ({curve['start']:g})")
         if curve["scale"] == "log" and curve["start"] <= 0:
@@ -749,15 +688,10 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         n_sim = grid_size * (len(simulation["shear_rates"]) if simulation["protocol"] == "transient" else 1)
         if n_sim > MAX_SIMULATION_POINTS:
             _fail("mixture", f"a grid of {n_sim} simulations", f"at most {MAX_SIMULATION_POINTS} simulated points")
-        n = simulation["particles"]
-        for x1 in mixture["x1"]:
-            n1 = int(round(x1 * n))
-            if min(n1, n - n1) < MIN_PER_SPECIES:
-                _fail(
-                    "simulation.particles",
-                    n,
-                    f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1:g} (N1={n1}, N2={n - n1})",
-                )
+        with spelled(scene_field):
+            for x1 in mixture["x1"]:
+                L.species_counts(simulation["particles"], x1)
+            _check_task_memory(simulation, dim)
     return Scene(
         name=name,
         title=title,
@@ -776,6 +710,18 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         sha256=sha256,
         document=doc,
     )
+
+
+def _check_task_memory(simulation: dict, dim: int) -> None:
+    """Refuse a scene whose largest task cannot fit in memory: one replica, or with ``target_error`` a
+    whole point (every shear rate and replica at once)."""
+    if "target_error" in simulation:
+        rates = len(simulation.get("shear_rates") or L.DEFAULT_WEISSENBERG)
+        replicas = max(simulation["replicas"], simulation.get("reference_replicas", 0))
+        held, what = rates * replicas, f"{rates} shear rate(s) x {replicas} replicas (one target_error point)"
+    else:
+        held, what = 1, "one replica"
+    L.check_fits_in_memory(simulation["particles"], dim, held, what)
 
 
 # ----------------------------------------------------------------- loading

@@ -1,9 +1,11 @@
 """Helpers shared by the command modules: exit codes, argument parsing, plugins, output.
 
-Numbers are taken from the command line as strings and converted here, so
+Numbers are taken from the command line as strings and converted later, so
 that a bad value (``abc``, ``nan``, ``inf``) is reported as a one-line
 :class:`~kinmix.errors.ParameterError` that names the option, in the same
-``FIELD: VALUE is not allowed; must be ALLOWED`` form the library uses.
+``FIELD: VALUE is not allowed; must be ALLOWED`` form the library uses: the
+declared parameters by :mod:`kinmix.parameters`, the others (``--budget``,
+``--checkpoint-interval``) by :func:`finite_float` here.
 """
 
 from __future__ import annotations
@@ -85,11 +87,6 @@ def show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 # ------------------------------------------------------------------- numbers
-def field_name(flag: str) -> str:
-    """The field an option names in messages: ``--mass-ratio`` -> ``mass-ratio``."""
-    return flag.lstrip("-")
-
-
 def finite_float(field: str, text) -> float:
     """``float(text)``, or a :class:`ParameterError` naming ``field`` unless it is a finite number."""
     if isinstance(text, (int, float)) and not isinstance(text, bool):
@@ -102,26 +99,6 @@ def finite_float(field: str, text) -> float:
     if not math.isfinite(value):
         raise ParameterError(field, text, "a finite number")
     return value
-
-
-def integer(field: str, text) -> int:
-    """``int(text)`` for a finite whole number, else a :class:`ParameterError` naming ``field``."""
-    value = finite_float(field, text)
-    if not value.is_integer():
-        raise ParameterError(field, text, "an integer")
-    return int(value)
-
-
-def dimension(text, field: str = "dim") -> int:
-    """The dimension, 2 (disks) or 3 (spheres)."""
-    allowed = "2 (disks) or 3 (spheres)"
-    try:
-        value = float(str(text).strip())
-    except ValueError:
-        raise ParameterError(field, text, allowed) from None
-    if not value.is_integer() or int(value) not in (2, 3):
-        raise ParameterError(field, text, allowed)
-    return int(value)
 
 
 def add_number(parser, flag: str, *, help: str, required: bool = False, default=None, metavar: str = "X"):

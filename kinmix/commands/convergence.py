@@ -10,7 +10,8 @@ from __future__ import annotations
 import sys
 
 from ..errors import ParameterError
-from . import _common
+from ..parameters import add_options, cli_field, from_command_line, spelled
+from . import _common, theory
 from ._common import finite_float
 
 NAME = "convergence"
@@ -20,6 +21,9 @@ HELP = (
 )
 
 _POINTS = ("benchmark", "fig1", "fig2", "fig3", "fig4", "fig5")
+#: the mixture's parameters a point's value may be overridden by, and the run settings taken
+MIXTURE_OPTIONS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "dim")
+RUN_OPTIONS = ("particles", "replicas", "seed", "workers")
 
 
 def add_arguments(parser) -> None:
@@ -32,38 +36,39 @@ def add_arguments(parser) -> None:
         "alpha=0.7, d=3) or fig1 ... fig5 (a representative point of that figure); "
         "the options below override single parameters",
     )
+    from .. import convergence as conv
+
     mixture = parser.add_argument_group("mixture overrides (species 2 is the unit of mass and length)")
-    _common.add_number(mixture, "--x1", help="mole fraction of species 1, in (0, 1)")
-    _common.add_number(mixture, "--mass-ratio", help="m1/m2, > 0")
-    _common.add_number(mixture, "--diameter-ratio", help="sigma1/sigma2, > 0")
-    _common.add_number(mixture, "--phi", help="total solid volume fraction")
-    _common.add_number(mixture, "--alpha", help="common restitution coefficient, in (0, 1]")
-    mixture.add_argument("--dim", type=str, default=None, metavar="D", help="dimension: 3 spheres, 2 disks")
+    add_options(mixture, MIXTURE_OPTIONS, defaults={"dim": None})
     run = parser.add_argument_group("runs")
     _common.add_number(
         run,
         "--budget",
-        default="120",
+        default=f"{conv.STUDY_BUDGET_S:g}",
         metavar="SECONDS",
-        help="total wall time of the timed runs, shared equally by the protocols (default 120)",
+        help=f"total wall time of the timed runs, shared equally by the protocols (default {conv.STUDY_BUDGET_S:g})",
     )
-    run.add_argument("--particles", default="2000", metavar="N", help="particles per run (default 2000)")
-    run.add_argument("--replicas", default="8", metavar="R", help="replicas per run length (default 8)")
+    add_options(
+        run,
+        RUN_OPTIONS,
+        defaults={"particles": conv.STUDY_PARTICLES, "replicas": conv.STUDY_REPLICAS, "workers": 1},
+        helps={
+            "particles": "particles per run",
+            "replicas": "replicas per run length",
+            "workers": "replicas run at once (1: wall times are single-core times)",
+        },
+    )
     run.add_argument(
         "--start",
-        default="10",
+        default=f"{conv.STUDY_START_COLLISIONS:g}",
         metavar="C",
-        help="shortest run, in collisions per particle (default 10); lengths double",
+        help=f"shortest run, in collisions per particle (default {conv.STUDY_START_COLLISIONS:g}); lengths double",
     )
     run.add_argument(
         "--grow",
         default="length",
         choices=("length", "replicas"),
         help="what doubles: the run length (default) or the number of replicas at --start collisions per particle",
-    )
-    run.add_argument("--seed", default="0", metavar="S", help="root seed (default 0)")
-    run.add_argument(
-        "--workers", default="1", metavar="N", help="replicas run at once (default 1: wall times are single-core times)"
     )
     parser.add_argument(
         "--out",
@@ -76,35 +81,27 @@ def add_arguments(parser) -> None:
 
 
 def build_mixture(args):
+    """The named point's :class:`~kinmix.Mixture`, the options' overrides applied; errors name the option."""
     from ..convergence import point_mixture
 
     if args.point not in _POINTS:
         raise ParameterError("point", args.point, "one of: " + ", ".join(_POINTS))
-    overrides = {
-        field: finite_float(flag, getattr(args, field)) if getattr(args, field) is not None else None
-        for field, flag in (
-            ("x1", "x1"),
-            ("mass_ratio", "mass-ratio"),
-            ("diameter_ratio", "diameter-ratio"),
-            ("phi", "phi"),
-            ("alpha", "alpha"),
-        )
-    }
-    if args.dim is not None:
-        overrides["dim"] = _common.dimension(args.dim)
-    names = {
-        "mass_ratio": "mass-ratio",
-        "m1": "mass-ratio",
-        "diameter_ratio": "diameter-ratio",
-        "sigma1": "diameter-ratio",
-        "alpha11": "alpha",
-        "alpha22": "alpha",
-        "alpha12": "alpha",
-    }
-    try:
+    with spelled(theory.spelling(args)):
+        overrides = {name: from_command_line(args, name) for name in MIXTURE_OPTIONS}
         return point_mixture(args.point, **overrides)
-    except ParameterError as exc:
-        raise ParameterError(names.get(exc.field, exc.field), exc.value, exc.allowed) from None
+
+
+def check_run_sizes(args, mixture, start: float) -> dict:
+    """The run settings of the command line, refused before anything runs if its first runs cannot be
+    simulated (too few particles of a species, more memory than is available)."""
+    from ..esmc import RunConfig
+
+    with spelled(cli_field):
+        settings = {name: from_command_line(args, name) for name in RUN_OPTIONS}
+        config = RunConfig(collisions_per_particle=start, **settings)  # the designed shear rates: the most held
+        config.species_counts(float(mixture.x1))
+        config.check_fits_in_memory(mixture.dim)
+    return settings
 
 
 def _progress(quiet):
@@ -187,13 +184,14 @@ def run(args) -> int:
     start = finite_float("start", args.start)
     if start <= 0:
         raise ParameterError("start", args.start, "> 0 collisions per particle")
+    sizes = check_run_sizes(args, mixture, start)
     settings = {
         "budget_s": budget,
-        "particles": _common.integer("particles", args.particles),
-        "replicas": _common.integer("replicas", args.replicas),
+        "particles": sizes["particles"],
+        "replicas": sizes["replicas"],
         "start_collisions": start,
-        "seed": _common.integer("seed", args.seed),
-        "workers": _common.integer("workers", args.workers),
+        "seed": sizes["seed"],
+        "workers": sizes["workers"],
         "steady_shear_rates": None if conv.STEADY_SHEAR_RATES is None else list(conv.STEADY_SHEAR_RATES),
         "legacy_shear_rates": list(conv.LEGACY_SHEAR_RATES),
         "transient_shear_rate": conv.TRANSIENT_SHEAR_RATE,

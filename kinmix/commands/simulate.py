@@ -6,105 +6,39 @@ import os
 import sys
 from pathlib import Path
 
-from .. import limits as L
 from ..errors import Interrupted, ParameterError
+from ..parameters import add_options, cli_field, from_command_line, spelled
 from . import _common, theory
 from ._common import finite_float
 
 NAME = "simulate"
 HELP = "ESMC simulation of the heated simple shear flow: measured eta*, eta_k*, eta_c*, T1/T2, zeta* with errors"
 
-QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
+#: the run settings this command takes, as declared in kinmix.parameters
+RUN_OPTIONS = (
+    "particles",
+    "replicas",
+    "seed",
+    "protocol",
+    "shear_rates",
+    "weissenberg",
+    "collisions_per_particle",
+    "target_error",
+    "target_quantity",
+    "max_time",
+    "warmup",
+    "time_step",
+    "sample_every",
+    "workers",
+)
 
 
 def add_arguments(parser) -> None:
     theory.add_arguments(parser)
     run = parser.add_argument_group("simulation (run lengths in collisions per particle, never seconds)")
-    run.add_argument(
-        "--particles",
-        default=str(L.DEFAULT_PARTICLES),
-        metavar="N",
-        help=f"total particles N1 + N2 (>= {L.MIN_PER_SPECIES} of each; default {L.DEFAULT_PARTICLES})",
+    add_options(
+        run, RUN_OPTIONS, defaults={"workers": None}, helps={"workers": "replicas run at once (default: every core)"}
     )
-    run.add_argument(
-        "--replicas",
-        default=str(L.DEFAULT_REPLICAS),
-        metavar="R",
-        help=f"independent replicas (default {L.DEFAULT_REPLICAS})",
-    )
-    run.add_argument("--seed", default=str(L.DEFAULT_SEED), metavar="S", help=f"root seed (default {L.DEFAULT_SEED})")
-    run.add_argument(
-        "--protocol",
-        default=L.DEFAULT_PROTOCOL,
-        metavar="P",
-        help="steady (a* held, extrapolated in a*^2) or transient (the paper's: a* decays)",
-    )
-    run.add_argument(
-        "--shear-rate",
-        dest="shear_rates",
-        action="append",
-        metavar="A",
-        help="reduced shear rate a*; repeatable for steady, extrapolated linearly in a*^2 (default: "
-        "designed from the Weissenberg numbers Wi = a* eta_k* = "
-        f"{', '.join(f'{w:g}' for w in L.DEFAULT_WEISSENBERG)} and a quadratic in a*^2); the "
-        f"initial a* for transient (default {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}); 0 runs the "
-        "unsheared state",
-    )
-    run.add_argument(
-        "--weissenberg",
-        default=None,
-        metavar="W1,W2,...",
-        help="steady without --shear-rate: the Weissenberg numbers Wi = a* eta_k* of the designed "
-        f"shear rates (default {','.join(f'{w:g}' for w in L.DEFAULT_WEISSENBERG)}; larger: "
-        "smaller errors for the same run, a larger a*^6 bias; docs/simulation.md)",
-    )
-    run.add_argument(
-        "--collisions-per-particle",
-        default=None,
-        metavar="C",
-        help="run length per replica and shear rate, on average over the shear rates (default "
-        f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g}; with --target-error the most it may reach, "
-        f"default {L.MAX_TARGET_COLLISIONS_PER_PARTICLE:g})",
-    )
-    run.add_argument(
-        "--target-error",
-        default=None,
-        metavar="E",
-        help="run (steady) until the calibrated relative error of --quantity is at most E, e.g. 0.01; "
-        "exit status 3 if it is not reached",
-    )
-    run.add_argument(
-        "--quantity",
-        default=L.DEFAULT_TARGET_QUANTITY,
-        metavar="Q",
-        help=f"the quantity of --target-error: one of {', '.join(L.TARGET_QUANTITIES)} "
-        f"(default {L.DEFAULT_TARGET_QUANTITY})",
-    )
-    run.add_argument(
-        "--max-time",
-        default=None,
-        metavar="SECONDS",
-        help="with --target-error: stop after this many seconds (the result is then flagged)",
-    )
-    run.add_argument(
-        "--warmup",
-        default=None,
-        metavar="C",
-        help="collisions per particle discarded at least (steady; beyond it the warm-up is detected from the data)",
-    )
-    run.add_argument(
-        "--time-step",
-        default=f"{L.DEFAULT_TIME_STEP:g}",
-        metavar="F",
-        help=f"time step / shortest mean free time (default {L.DEFAULT_TIME_STEP:g})",
-    )
-    run.add_argument(
-        "--sample-every",
-        default=f"{L.DEFAULT_SAMPLE_EVERY:g}",
-        metavar="C",
-        help=f"collisions per particle per sample (default {L.DEFAULT_SAMPLE_EVERY:g})",
-    )
-    run.add_argument("--workers", default=None, metavar="N", help="replicas run at once (default: all cores)")
     safety = parser.add_argument_group("checkpoints")
     safety.add_argument(
         "--checkpoint", metavar="FILE", help="save the full state here periodically and on SIGINT/SIGTERM"
@@ -115,35 +49,14 @@ def add_arguments(parser) -> None:
 
 
 def build_config(args):
+    """The :class:`~kinmix.esmc.RunConfig` of the command line; errors name the command-line option."""
     from ..esmc import RunConfig
 
-    protocol = args.protocol
-    rates = args.shear_rates
-    cpp = args.collisions_per_particle
-    try:
-        return RunConfig(
-            particles=_common.integer("particles", args.particles),
-            replicas=_common.integer("replicas", args.replicas),
-            seed=_common.integer("seed", args.seed),
-            protocol=protocol,
-            shear_rates=None if rates is None else tuple(finite_float("shear-rate", r) for r in rates),
-            collisions_per_particle=None if cpp is None else finite_float("collisions-per-particle", cpp),
-            target_error=None if args.target_error is None else finite_float("target-error", args.target_error),
-            target_quantity=args.quantity,
-            **(
-                {}
-                if args.weissenberg is None
-                else {"weissenberg": tuple(finite_float("weissenberg", w) for w in args.weissenberg.split(","))}
-            ),
-            max_time=None if args.max_time is None else finite_float("max-time", args.max_time),
-            warmup=None if args.warmup is None else finite_float("warmup", args.warmup),
-            time_step=finite_float("time-step", args.time_step),
-            sample_every=finite_float("sample-every", args.sample_every),
-            workers=_common.integer("workers", args.workers) if args.workers is not None else (os.cpu_count() or 1),
-        )
-    except ParameterError as exc:
-        flag = {"shear_rates": "shear-rate", "target_quantity": "quantity"}.get(exc.field, exc.field.replace("_", "-"))
-        raise ParameterError(flag, exc.value, exc.allowed) from None
+    with spelled(cli_field):
+        given = {name: from_command_line(args, name) for name in RUN_OPTIONS}
+        if given["workers"] is None:
+            given["workers"] = os.cpu_count() or 1
+        return RunConfig(**{k: v for k, v in given.items() if v is not None})  # None: RunConfig's default
 
 
 def _writable_file(field, path) -> Path:
@@ -165,6 +78,7 @@ def _writable_file(field, path) -> Path:
 
 def run(args) -> int:
     from ..esmc import Simulator
+    from ..esmc.estimate import QUANTITIES
 
     mixture = theory.build_mixture(args)
     config = build_config(args)
@@ -187,8 +101,9 @@ def run(args) -> int:
         from ..esmc import checkpoint as ckpt
 
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
-    config.species_counts(float(mixture.x1))
-    config.check_fits_in_memory(mixture.dim)
+    with spelled(cli_field):
+        config.species_counts(float(mixture.x1))
+        config.check_fits_in_memory(mixture.dim)
 
     stop = _common.StopFlag()
     previous = stop.install()

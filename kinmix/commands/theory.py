@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-from ..errors import ParameterError
+from ..parameters import add_options, cli_field, from_command_line, spelled
 from . import _common
-from ._common import UsageError, finite_float
+from ._common import UsageError
 
 NAME = "theory"
 HELP = "shear viscosity of one mixture from the kinetic theories (GDH, SM, Maxwellian, plugins)"
 
 ALPHAS = ("alpha11", "alpha22", "alpha12")
-
-#: the mixture's parameter names as the command line spells them
-_CLI_FIELDS = {
-    "mass_ratio": "mass-ratio",
-    "m1": "mass-ratio",
-    "m2": "mass-ratio",
-    "diameter_ratio": "diameter-ratio",
-    "sigma1": "diameter-ratio",
-    "sigma2": "diameter-ratio",
-}
+#: the mixture's options, as declared in kinmix.parameters
+MIXTURE_OPTIONS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha") + ALPHAS + ("dim",)
+RATIOS = ("x1", "mass_ratio", "diameter_ratio", "phi")
 
 
 def default_theories(dim: int) -> list[str]:
@@ -29,19 +22,7 @@ def default_theories(dim: int) -> list[str]:
 
 def add_arguments(parser) -> None:
     mixture = parser.add_argument_group("mixture (species 2 is the unit of mass and length)")
-    _common.add_number(mixture, "--x1", required=True, help="mole fraction of species 1, in (0, 1)")
-    _common.add_number(mixture, "--mass-ratio", required=True, help="m1/m2, > 0")
-    _common.add_number(mixture, "--diameter-ratio", required=True, help="sigma1/sigma2, > 0")
-    _common.add_number(
-        mixture,
-        "--phi",
-        required=True,
-        help="total solid volume fraction, in (0, 1) and below the pair correlation's limit",
-    )
-    _common.add_number(mixture, "--alpha", help="all three restitution coefficients, in (0, 1]")
-    for name in ALPHAS:
-        _common.add_number(mixture, f"--{name}", help=f"{name}, overrides --alpha")
-    mixture.add_argument("--dim", type=str, default="3", metavar="D", help="dimension: 3 spheres (default), 2 disks")
+    add_options(mixture, MIXTURE_OPTIONS, required=RATIOS)
 
     models = parser.add_argument_group("models (registered plugins, see 'kinmix plugins')")
     models.add_argument(
@@ -64,8 +45,8 @@ def add_arguments(parser) -> None:
 
 def restitution(args) -> dict:
     """``alpha11, alpha22, alpha12``: ``--alpha`` for all three, each overridable."""
-    common = finite_float("alpha", args.alpha) if args.alpha is not None else None
-    given = {name: finite_float(name, getattr(args, name)) for name in ALPHAS if getattr(args, name) is not None}
+    common = from_command_line(args, "alpha")
+    given = {name: from_command_line(args, name) for name in ALPHAS if getattr(args, name) is not None}
     missing = [name for name in ALPHAS if name not in given]
     if common is None and missing:
         raise UsageError(
@@ -75,29 +56,27 @@ def restitution(args) -> dict:
     return {name: given.get(name, common) for name in ALPHAS}
 
 
+def spelling(args):
+    """How this command line names a library field: its option; a coefficient set through ``--alpha`` as that."""
+    individual = {name for name in ALPHAS if getattr(args, name, None) is not None}
+
+    def spell(field: str) -> str:
+        if field in ALPHAS and field not in individual:
+            return "alpha"
+        return cli_field(field)
+
+    return spell
+
+
 def build_mixture(args):
     """The :class:`~kinmix.Mixture` of the command line; errors name the command-line option."""
     from ..mixture import Mixture
 
-    dim = _common.dimension(args.dim)
-    numbers = {
-        field: finite_float(_common.field_name(flag), getattr(args, field))
-        for field, flag in (
-            ("x1", "--x1"),
-            ("mass_ratio", "--mass-ratio"),
-            ("diameter_ratio", "--diameter-ratio"),
-            ("phi", "--phi"),
-        )
-    }
-    alphas = restitution(args)
-    individual = {name for name in ALPHAS if getattr(args, name) is not None}
-    try:
+    with spelled(spelling(args)):
+        dim = from_command_line(args, "dim")
+        numbers = {name: from_command_line(args, name) for name in RATIOS}
+        alphas = restitution(args)
         return Mixture.from_ratios(dim=dim, **numbers, **alphas)
-    except ParameterError as exc:
-        field = _CLI_FIELDS.get(exc.field, exc.field)
-        if field in ALPHAS and field not in individual:
-            field = "alpha"
-        raise ParameterError(field, exc.value, exc.allowed) from None
 
 
 def compute(args):

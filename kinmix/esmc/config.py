@@ -12,52 +12,36 @@ import attrs
 
 from .. import limits as L
 from ..errors import ParameterError
-from ..limits import MAX_PARTICLES, MAX_REPLICAS, MEMORY_FRACTION, MIN_PER_SPECIES, available_memory_bytes
-
-PROTOCOLS = ("transient", "steady")
-TARGET_QUANTITIES = L.TARGET_QUANTITIES
+from ..parameters import RUN
 
 
-def _int_at_least(minimum, allowed=None, maximum=None):
-    def check(instance, attribute, value):
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int)
-            or value < minimum
-            or (maximum is not None and value > maximum)
-        ):
-            default = f"an integer in [{minimum}, {maximum}]" if maximum is not None else f"an integer >= {minimum}"
-            raise ParameterError(attribute.name, value, allowed or default)
-
-    return check
-
-
-def _finite_positive(instance, attribute, value):
-    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
-        raise ParameterError(attribute.name, value, "a finite number > 0")
+def _declared(instance, attribute, value):
+    """Validates the run setting named like the field as :mod:`kinmix.parameters` declares it; None passes."""
+    if value is None:
+        return
+    param = RUN[attribute.name]
+    param.check(value)
+    if param.kind == "integer" and not isinstance(value, int):
+        raise ParameterError(attribute.name, value, param.allowed())
 
 
 def _shear_rates(value):
+    """The reduced shear rates as a tuple of floats, each as declared; None passes (designed)."""
     if value is None:
         return None
+    param = RUN["shear_rates"]
     values = (value,) if isinstance(value, (int, float)) else tuple(value)
     if not values:
-        raise ParameterError("shear_rate", value, "at least one reduced shear rate a* >= 0")
-    for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-            raise ParameterError("shear_rate", v, "finite and >= 0 (reduced shear rate a*)")
-        if v >= 1.0:
-            raise ParameterError("shear_rate", v, "< 1 (a reduced shear rate a* far beyond Navier-Stokes)")
-    return tuple(float(v) for v in values)
+        raise ParameterError("shear_rates", value, f"at least one reduced shear rate a*, each {param.allowed()}")
+    return tuple(float(param.check(v)) for v in values)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _optional_tuple(value):
     return None if value is None else tuple(value)
-
-
-def _protocol(instance, attribute, value):
-    if value not in PROTOCOLS:
-        raise ParameterError("protocol", value, "one of: " + ", ".join(PROTOCOLS))
 
 
 @attrs.frozen
@@ -119,56 +103,45 @@ class RunConfig:
         Replicas run concurrently (threads; results do not depend on it).
     """
 
-    particles: int = attrs.field(
-        default=L.DEFAULT_PARTICLES, validator=_int_at_least(2 * MIN_PER_SPECIES, maximum=MAX_PARTICLES)
-    )
-    replicas: int = attrs.field(default=L.DEFAULT_REPLICAS, validator=_int_at_least(1, maximum=MAX_REPLICAS))
-    seed: int = attrs.field(default=L.DEFAULT_SEED, validator=_int_at_least(0, "an integer >= 0"))
-    protocol: str = attrs.field(default=L.DEFAULT_PROTOCOL, validator=_protocol)
+    particles: int = attrs.field(default=RUN["particles"].default, validator=_declared)
+    replicas: int = attrs.field(default=RUN["replicas"].default, validator=_declared)
+    seed: int = attrs.field(default=RUN["seed"].default, validator=_declared)
+    protocol: str = attrs.field(default=RUN["protocol"].default, validator=_declared)
     shear_rates: tuple | None = attrs.field(default=None, converter=_shear_rates)
     lengths: tuple | None = attrs.field(default=None, converter=_optional_tuple)
     fit_degree: int | None = attrs.field(default=None)
-    weissenberg: tuple = attrs.field(default=L.DEFAULT_WEISSENBERG, converter=tuple)
-    collisions_per_particle: float | None = attrs.field(default=None)
-    warmup: float = attrs.field(default=None)
-    time_step: float = attrs.field(default=L.DEFAULT_TIME_STEP, validator=_finite_positive)
-    sample_every: float = attrs.field(default=L.DEFAULT_SAMPLE_EVERY, validator=_finite_positive)
-    workers: int = attrs.field(default=1, validator=_int_at_least(1))
-    target_error: float | None = attrs.field(default=None)
-    target_quantity: str = attrs.field(default=L.DEFAULT_TARGET_QUANTITY)
-    max_time: float | None = attrs.field(default=None)
+    weissenberg: tuple = attrs.field(default=RUN["weissenberg"].default, converter=tuple)
+    collisions_per_particle: float | None = attrs.field(default=None, validator=_declared)
+    warmup: float = attrs.field(default=None, validator=_declared)
+    time_step: float = attrs.field(default=RUN["time_step"].default, validator=_declared)
+    sample_every: float = attrs.field(default=RUN["sample_every"].default, validator=_declared)
+    workers: int = attrs.field(default=RUN["workers"].default, validator=_declared)
+    target_error: float | None = attrs.field(default=None, validator=_declared)
+    target_quantity: str = attrs.field(default=RUN["target_quantity"].default, validator=_declared)
+    max_time: float | None = attrs.field(default=None, validator=_declared)
 
     def __attrs_post_init__(self):
         def put(name, value):
             object.__setattr__(self, name, value)
 
         if self.warmup is None:
-            put("warmup", 0.0)
-        if self.target_error is not None:
-            t = self.target_error
-            if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or not 0 < t < 1:
-                raise ParameterError("target_error", t, "a relative error in (0, 1), e.g. 0.01")
-            if self.protocol != "steady":
-                raise ParameterError("target_error", t, "only with the steady protocol")
-            if self.target_quantity not in TARGET_QUANTITIES:
-                raise ParameterError("target_quantity", self.target_quantity, "one of: " + ", ".join(TARGET_QUANTITIES))
-        if self.max_time is not None:
-            _finite_positive(self, attrs.fields(RunConfig).max_time, self.max_time)
-            if self.target_error is None:
-                raise ParameterError("max_time", self.max_time, "only with target_error")
+            put("warmup", RUN["warmup"].default)
+        if self.target_error is not None and self.protocol != "steady":
+            raise ParameterError("target_error", self.target_error, "only with the steady protocol")
+        if self.max_time is not None and self.target_error is None:
+            raise ParameterError("max_time", self.max_time, "only with target_error")
         if self.collisions_per_particle is None:
             put(
                 "collisions_per_particle",
                 L.MAX_TARGET_COLLISIONS_PER_PARTICLE
                 if self.target_error is not None
-                else L.DEFAULT_COLLISIONS_PER_PARTICLE,
+                else RUN["collisions_per_particle"].default,
             )
-        _finite_positive(self, attrs.fields(RunConfig).collisions_per_particle, self.collisions_per_particle)
         if self.shear_rates is None and self.protocol == "transient":
             put("shear_rates", (L.DEFAULT_TRANSIENT_SHEAR_RATE,))
-        for wi in self.weissenberg:
-            if isinstance(wi, bool) or not isinstance(wi, (int, float)) or not (math.isfinite(wi) and 0 < wi < 1):
-                raise ParameterError("weissenberg", list(self.weissenberg), "numbers in (0, 1)")
+        wi = RUN["weissenberg"]
+        if not all(_is_number(w) and wi.within(w) for w in self.weissenberg):
+            raise ParameterError("weissenberg", list(self.weissenberg), "numbers " + wi.interval())
         if len(set(self.weissenberg)) < 2:
             raise ParameterError("weissenberg", list(self.weissenberg), "at least two different Weissenberg numbers")
         n_rates = len(self.weissenberg) if self.shear_rates is None else len(self.shear_rates)
@@ -196,14 +169,12 @@ class RunConfig:
         elif self.shear_rates is not None:
             put("fit_degree", 1)
         w = self.warmup
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
-            raise ParameterError("warmup", w, "a finite number >= 0 (collisions per particle)")
         if self.protocol == "steady" and w >= self.collisions_per_particle:
             raise ParameterError("warmup", w, f"< collisions_per_particle ({self.collisions_per_particle})")
-        if self.time_step > 0.5:
-            raise ParameterError("time_step", self.time_step, "<= 0.5 (fraction of the shortest mean free time)")
         if self.protocol == "transient" and len(self.shear_rates) != 1:
-            raise ParameterError("shear_rate", list(self.shear_rates), "a single initial a* for the transient protocol")
+            raise ParameterError(
+                "shear_rates", list(self.shear_rates), "a single initial a* for the transient protocol"
+            )
 
     @property
     def designed(self) -> bool:
@@ -221,29 +192,17 @@ class RunConfig:
 
     def memory_bytes(self, dim: int) -> int:
         """Memory of the run's velocity arrays: every (shear rate, replica) is held at once."""
-        return 8 * dim * self.particles * (self.n_shear_rates * self.replicas + 1)
+        return L.run_memory_bytes(self.particles, dim, self.n_shear_rates * self.replicas)
 
     def check_fits_in_memory(self, dim: int) -> None:
         """Refuse, before anything is allocated, a run whose arrays cannot fit in memory."""
-        need = self.memory_bytes(dim)
-        have = available_memory_bytes()
-        if have is not None and need > MEMORY_FRACTION * have:
-            raise ParameterError(
-                "particles",
-                self.particles,
-                f"a run that fits in memory: {self.n_shear_rates} shear rate(s) x "
-                f"{self.replicas} replicas x {self.particles} particles need about "
-                f"{need / 1e9:.1f} GB, {have / 1e9:.1f} GB are available",
-            )
+        L.check_fits_in_memory(
+            self.particles,
+            dim,
+            self.n_shear_rates * self.replicas,
+            f"{self.n_shear_rates} shear rate(s) x {self.replicas} replicas",
+        )
 
     def species_counts(self, x1: float) -> tuple[int, int]:
-        """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach 100."""
-        n1 = int(round(x1 * self.particles))
-        n2 = self.particles - n1
-        if min(n1, n2) < MIN_PER_SPECIES:
-            raise ParameterError(
-                "particles",
-                self.particles,
-                f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1} (got N1={n1}, N2={n2})",
-            )
-        return n1, n2
+        """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach :data:`kinmix.limits.MIN_PER_SPECIES`."""
+        return L.species_counts(self.particles, x1)

@@ -75,7 +75,8 @@ def assert_one_line_refusal(status, stdout, stderr, out, field=None):
 nan_inf = st.sampled_from([float("nan"), float("inf"), float("-inf")])
 huge = st.one_of(st.floats(min_value=1e10, max_value=1e308), st.integers(min_value=10**10, max_value=2**63 - 1))
 negative = st.one_of(st.floats(min_value=-1e308, max_value=-1e-300), st.integers(min_value=-(2**63), max_value=-1))
-tiny = st.floats(min_value=1e-300, max_value=1e-9)
+#: below the smallest value of every mixture parameter (x1 and phi from 1e-12; kinmix.parameters)
+tiny = st.floats(min_value=1e-300, max_value=1e-13)
 junk_strings = st.text(max_size=30)
 wrong_types = st.one_of(
     junk_strings,
@@ -95,9 +96,10 @@ NUMERIC_KEYS = {
     "mixture.alpha": bad_numbers_or_tiny,
     "simulation.particles": bad_numbers_or_tiny,
     "simulation.replicas": bad_numbers_or_tiny,
-    "simulation.seed": bad_numbers_or_tiny,
-    "simulation.collisions_per_particle": bad_numbers_or_tiny,
-    "simulation.shear_rates": bad_numbers_or_tiny,
+    # any integer >= 0 is a seed; a tiny run length or shear rate is within its range
+    "simulation.seed": st.one_of(nan_inf, negative, wrong_types, tiny),
+    "simulation.collisions_per_particle": bad_numbers,
+    "simulation.shear_rates": bad_numbers,
     "simulation.warmup": bad_numbers,
     "simulation.time_step": bad_numbers,
     "simulation.sample_every": bad_numbers,

@@ -1,0 +1,102 @@
+"""The documentation's parameter tables, written from the declarations of :mod:`kinmix.parameters`.
+
+``python -m kinmix.parameter_tables --markdown`` prints every table after a
+``<!-- parameters: NAME -->`` line; the pages hold each between that line and
+``<!-- parameters: end -->``, and ``tests/scenes/test_parameters.py`` keeps them
+equal to what is printed here.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .parameters import MIXTURE, RUN, Parameter
+
+#: the mixture's keys a scene must give
+REQUIRED = ("x1", "mass_ratio", "diameter_ratio", "phi")
+
+
+def _row(*cells: str) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
+def _header(*names: str) -> list[str]:
+    return [_row(*names), _row(*("---" for _ in names))]
+
+
+def _help(p: Parameter, same_as: str) -> str:
+    return p.help or f"as {same_as}"
+
+
+def scene_mixture() -> str:
+    lines = _header("key", "type", "range")
+    for p in MIXTURE.values():
+        if p.name == "dim":
+            lines.append(_row("`dim`", "integer", "3 (spheres, default) or 2 (disks)"))
+            continue
+        kind = "number or list" + (", *required*" if p.name in REQUIRED else "")
+        lines.append(_row(f"`{p.key}`", kind, f"{_help(p, '`alpha11`')}, {p.allowed()}"))
+    return "\n".join(lines)
+
+
+def scene_simulation() -> str:
+    lines = _header("key", "type", "default", "unit", "meaning")
+    for p in RUN.values():
+        if p.key is not None:
+            lines.append(_row(f"`{p.key}`", _scene_type(p), p.shown_default(), p.unit, p.help))
+    return "\n".join(lines)
+
+
+def cli_mixture() -> str:
+    lines = _header("option", "value", "meaning")
+    for p in MIXTURE.values():
+        value = "3 (default) or 2" if p.name == "dim" else p.allowed()
+        if p.name in REQUIRED:
+            value += ", required"
+        lines.append(_row(f"`{p.flag} {p.metavar}`", value, _help(p, "`--alpha11`")))
+    return "\n".join(lines)
+
+
+def cli_run() -> str:
+    lines = _header("option", "value", "default", "unit", "meaning")
+    for p in RUN.values():
+        if p.flag is not None:
+            lines.append(_row(f"`{p.flag} {p.metavar}`", p.allowed(), p.shown_default(), p.unit, p.help))
+    return "\n".join(lines)
+
+
+def _scene_type(p: Parameter) -> str:
+    if p.kind == "boolean":
+        return "boolean"
+    if p.kind == "choice":
+        return ", ".join(f'`"{c}"`' for c in p.choices)
+    if p.kind == "integer":
+        return p.allowed()
+    return ("number or list " if p.many else "number ") + p.interval()
+
+
+#: every table, by the name the pages mark it with
+TABLES = {
+    "scene-mixture": scene_mixture,
+    "scene-simulation": scene_simulation,
+    "cli-mixture": cli_mixture,
+    "cli-run": cli_run,
+}
+
+
+def markdown() -> str:
+    """Every table after its ``<!-- parameters: NAME -->`` line."""
+    return "\n\n".join(f"<!-- parameters: {name} -->\n{table()}" for name, table in TABLES.items()) + "\n"
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv != ["--markdown"]:
+        sys.stderr.write("usage: python -m kinmix.parameter_tables --markdown\n")
+        return 2
+    sys.stdout.write(markdown())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

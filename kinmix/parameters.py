@@ -1,0 +1,573 @@
+"""Every user-facing parameter, declared once: range, default, unit, command-line flag, scene key, help.
+
+The mixture's parameters (:class:`~kinmix.Mixture`, ``Mixture.from_ratios``)
+and the run settings (:class:`~kinmix.esmc.RunConfig`, a scene's
+``[simulation]`` table) are each one :class:`Parameter` in :data:`MIXTURE` or
+:data:`RUN`.  From these declarations come
+
+* the library's checks (``Mixture``'s validators, ``RunConfig``'s converters),
+* a scene's checks of ``[mixture]`` and ``[simulation]`` (:mod:`kinmix.scene`),
+* the options of ``kinmix theory``, ``simulate`` and ``convergence``
+  (:func:`add_options`, :func:`from_command_line`),
+* the parameter tables of ``docs/scenes.md`` and ``docs/cli.md``
+  (:mod:`kinmix.parameter_tables`; a test keeps the pages equal to them).
+
+The library raises :class:`~kinmix.errors.ParameterError` with its own field
+names (``mass_ratio``, ``shear_rates``); the command line and the scene loader
+spell them for their users through :func:`spelled` with :func:`cli_field` or
+:func:`scene_field`, so every layer names a parameter through this one table.
+
+No numba and no numpy here: scenes and the command line's checks import it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import attrs
+
+from . import limits as L
+from .errors import ParameterError
+
+#: kinds of value: a real number, an integer, one of ``choices``, true/false
+KINDS = ("real", "integer", "choice", "boolean")
+
+
+def _g(x: float) -> str:
+    return f"{x:g}"
+
+
+@attrs.frozen(kw_only=True)
+class Parameter:
+    """One parameter: its name in the library, its range, and how users spell and read it.
+
+    ``low``/``high`` are the inclusive bounds (exclusive with ``low_open``/``high_open``;
+    ``None``: unbounded); ``allowed_text`` overrides the text that says so in messages.
+    ``many``: a list of values in a scene (a grid axis, the shear rates).  ``flag`` is the
+    command-line option (``None``: none; ``cli_list``: ``"append"`` a repeatable one,
+    ``","`` comma-separated values), ``key`` the key of the scene table
+    ``table`` (``None``: not in scenes).  ``default`` is the value taken when it
+    is not given (``None``: none, or computed: ``default_text`` says how).
+    """
+
+    name: str
+    kind: str
+    help: str
+    unit: str = ""
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple = ()
+    allowed_text: str | None = None
+    many: bool = False
+    default: Any = None
+    default_text: str | None = None
+    flag: str | None = None
+    cli_list: str | None = None
+    metavar: str = "X"
+    key: str | None = None
+    table: str = "simulation"
+
+    # ------------------------------------------------------------ the range
+    def allowed(self) -> str:
+        """What a message says would be accepted (``in [1e-06, 1e+06]``, ``one of: ...``)."""
+        if self.allowed_text is not None:
+            return self.allowed_text
+        if self.kind == "boolean":
+            return "true or false"
+        if self.kind == "choice":
+            return "one of: " + ", ".join(str(c) for c in self.choices)
+        if self.kind == "integer":
+            if self.high is None:
+                return f"an integer >= {self.low}"
+            return f"an integer in [{self.low}, {self.high}]"
+        return self.interval()
+
+    def interval(self) -> str:
+        """The range as an interval: ``[0.01, 1]``, ``(0, 0.5]``, ``>= 0``."""
+        if self.high is None:
+            return f"{'>' if self.low_open else '>='} {_g(self.low)}" if self.low is not None else "any finite number"
+        lo = "(" if self.low_open else "["
+        hi = ")" if self.high_open else "]"
+        return f"in {lo}{_g(self.low if self.low is not None else -math.inf)}, {_g(self.high)}{hi}"
+
+    def within(self, value):
+        """``value`` (a number or a numpy array) within the bounds, elementwise; NaN is not."""
+        ok = value == value  # False for NaN, elementwise for arrays
+        if self.low is not None:
+            ok = ok & ((value > self.low) if self.low_open else (value >= self.low))
+        if self.high is not None:
+            ok = ok & ((value < self.high) if self.high_open else (value <= self.high))
+        return ok
+
+    # ------------------------------------------------------------- checking
+    def check(self, value, field: str | None = None):
+        """``value`` as its kind (float, int, str, bool) if allowed, else a ParameterError on ``field``."""
+        field = self.name if field is None else field
+        if self.kind == "boolean":
+            if not isinstance(value, bool):
+                raise ParameterError(field, value, self.allowed())
+            return value
+        if self.kind == "choice":
+            if isinstance(value, bool) or value not in self.choices:
+                raise ParameterError(field, value, self.allowed())
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(field, value, self.allowed() if self.kind == "integer" else "a number")
+        if self.kind == "integer":
+            if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
+                raise ParameterError(field, value, self.allowed())
+            number: float | int = int(value)
+        else:
+            try:
+                number = float(value)
+            except OverflowError:  # an integer beyond the floats
+                raise ParameterError(field, value, "a finite number") from None
+            if not math.isfinite(number):
+                raise ParameterError(field, value, "a finite number")
+        if not self.within(number):
+            raise ParameterError(field, value, self.allowed())
+        return number
+
+    def parse(self, text: str, field: str | None = None):
+        """A command-line string as the parameter's value (checked)."""
+        field = self.name if field is None else field
+        value: Any
+        if self.kind == "choice":
+            value = text if not isinstance(self.choices[0], int) else _whole(field, text, self.allowed())
+        elif self.kind == "integer":
+            value = _whole(field, text, self.allowed())
+        else:
+            value = _finite(field, text)
+        try:
+            return self.check(value, field)
+        except ParameterError as exc:  # shown as it was typed
+            raise ParameterError(
+                field, text if isinstance(text, str) and self.kind == "integer" else exc.value, exc.allowed
+            ) from None
+
+    # ------------------------------------------------------------------ docs
+    def shown_default(self) -> str:
+        """The default as the documentation shows it."""
+        if self.default_text is not None:
+            return self.default_text
+        if self.default is None:
+            return "none"
+        if isinstance(self.default, bool):
+            return "true" if self.default else "false"
+        if isinstance(self.default, str):
+            return f"`{self.default}`"
+        if isinstance(self.default, tuple):
+            return ", ".join(_g(v) for v in self.default)
+        return _g(self.default)
+
+
+def _finite(field: str, text) -> float:
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        value = float(text)
+    else:
+        try:
+            value = float(str(text).strip())
+        except ValueError:
+            raise ParameterError(field, text, "a finite number") from None
+    if not math.isfinite(value):
+        raise ParameterError(field, text, "a finite number")
+    return value
+
+
+def _whole(field: str, text, allowed: str) -> int:
+    try:
+        value = _finite(field, text)
+    except ParameterError:
+        raise ParameterError(field, text, allowed) from None
+    if not value.is_integer():
+        raise ParameterError(field, text, allowed)
+    return int(value)
+
+
+# --------------------------------------------------------------- the mixture
+#: x1, phi and alpha end this close to 0 (below, reduced results underflow); the ratios' ranges are those
+#: every theory is finite and tested over
+X1_MIN = 1e-12
+PHI_MIN = 1e-12
+ALPHA_MIN = 1e-6
+MASS_RATIO_RANGE = (1e-6, 1e6)
+DIAMETER_RATIO_RANGE = (1e-3, 1e3)
+
+
+def _restitution(name: str, help: str) -> Parameter:
+    return Parameter(
+        name=name,
+        kind="real",
+        help=help,
+        low=ALPHA_MIN,
+        high=1.0,
+        allowed_text=f"in (0, 1], at least {ALPHA_MIN:g}",
+        many=True,
+        flag=f"--{name}",
+        key=name,
+        table="mixture",
+    )
+
+
+_MIXTURE = (
+    Parameter(
+        name="dim",
+        kind="choice",
+        help="dimension",
+        choices=(3, 2),
+        allowed_text="2 (disks) or 3 (spheres)",
+        default=3,
+        flag="--dim",
+        metavar="D",
+        key="dim",
+        table="mixture",
+    ),
+    Parameter(
+        name="x1",
+        kind="real",
+        help="mole fraction of species 1, n1/n",
+        low=X1_MIN,
+        high=1 - X1_MIN,
+        allowed_text=f"in (0, 1), at least {X1_MIN:g} from either end",
+        many=True,
+        flag="--x1",
+        key="x1",
+        table="mixture",
+    ),
+    Parameter(
+        name="mass_ratio",
+        kind="real",
+        help="m1/m2 (species 2 is the unit of mass)",
+        low=MASS_RATIO_RANGE[0],
+        high=MASS_RATIO_RANGE[1],
+        allowed_text=f"in [{MASS_RATIO_RANGE[0]:g}, {MASS_RATIO_RANGE[1]:g}] (the range kinmix is tested over)",
+        many=True,
+        flag="--mass-ratio",
+        key="mass_ratio",
+        table="mixture",
+    ),
+    Parameter(
+        name="diameter_ratio",
+        kind="real",
+        help="sigma1/sigma2 (species 2 is the unit of length)",
+        low=DIAMETER_RATIO_RANGE[0],
+        high=DIAMETER_RATIO_RANGE[1],
+        allowed_text=f"in [{DIAMETER_RATIO_RANGE[0]:g}, {DIAMETER_RATIO_RANGE[1]:g}] (the range kinmix is tested over)",
+        many=True,
+        flag="--diameter-ratio",
+        key="diameter_ratio",
+        table="mixture",
+    ),
+    Parameter(
+        name="phi",
+        kind="real",
+        help="total solid volume fraction",
+        low=PHI_MIN,
+        high=1.0,
+        high_open=True,
+        allowed_text=f"in [{PHI_MIN:g}, 1) (and below the pair correlation's limit)",
+        many=True,
+        flag="--phi",
+        key="phi",
+        table="mixture",
+    ),
+    _restitution("alpha", "all three coefficients of normal restitution"),
+    _restitution("alpha11", "one coefficient each, overriding alpha"),
+    _restitution("alpha22", ""),
+    _restitution("alpha12", ""),
+)
+
+# ------------------------------------------------------------ the run settings
+_RUN = (
+    Parameter(
+        name="enabled",
+        kind="boolean",
+        help="false keeps the table but does not simulate",
+        default=True,
+        key="enabled",
+    ),
+    Parameter(
+        name="protocol",
+        kind="choice",
+        help="steady: a* held fixed at each shear rate, extrapolated in a*^2 -> 0; "
+        "transient: the paper's, a* decays from its initial value",
+        choices=L.PROTOCOLS,
+        default=L.DEFAULT_PROTOCOL,
+        flag="--protocol",
+        metavar="P",
+        key="protocol",
+    ),
+    Parameter(
+        name="shear_rates",
+        kind="real",
+        help="steady: the shear rates extrapolated linearly in a*^2 (two or more); transient: the "
+        "initial a0* (in a scene several only for eta_ratio_vs_astar2, one curve each); 0 runs the unsheared state",
+        unit="reduced, a* (eq. 5.1.2)",
+        low=0.0,
+        high=1.0,
+        high_open=True,
+        allowed_text="in [0, 1) (a reduced shear rate a*)",
+        many=True,
+        default_text="steady: designed from the Weissenberg numbers (three a*, a quadratic in a*^2; "
+        f"docs/simulation.md, \"Shear rates\"); transient: {L.DEFAULT_TRANSIENT_SHEAR_RATE:g}",
+        flag="--shear-rate",
+        cli_list="append",
+        metavar="A",
+        key="shear_rates",
+    ),
+    Parameter(
+        name="weissenberg",
+        kind="real",
+        help="steady without shear rates: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates "
+        "(larger: smaller errors for the same run, a larger a*^6 bias), comma-separated",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        high_open=True,
+        many=True,
+        default=L.DEFAULT_WEISSENBERG,
+        flag="--weissenberg",
+        cli_list=",",
+        metavar="W1,W2,...",
+    ),
+    Parameter(
+        name="particles",
+        kind="integer",
+        help=f"N = N1 + N2 per replica; each species needs >= {L.MIN_PER_SPECIES} at every x1",
+        low=2 * L.MIN_PER_SPECIES,
+        high=L.MAX_PARTICLES,
+        default=L.DEFAULT_PARTICLES,
+        flag="--particles",
+        metavar="N",
+        key="particles",
+    ),
+    Parameter(
+        name="replicas",
+        kind="integer",
+        help="independent replicas per shear rate (their scatter gives the standard error)",
+        low=1,
+        high=L.MAX_REPLICAS,
+        default=L.DEFAULT_REPLICAS,
+        flag="--replicas",
+        metavar="R",
+        key="replicas",
+    ),
+    Parameter(
+        name="reference_replicas",
+        kind="integer",
+        help="replicas of the elastic reference runs of eta_c_ratio (each is shared by a whole curve)",
+        low=1,
+        high=L.MAX_REPLICAS,
+        default_text="`replicas`",
+        key="reference_replicas",
+    ),
+    Parameter(
+        name="seed",
+        kind="integer",
+        help="root seed; replica r at shear rate a uses SeedSequence(seed, spawn_key=(r, a)); in a scene "
+        "each point's seed is derived from it and the point's parameters",
+        low=0,
+        default=L.DEFAULT_SEED,
+        flag="--seed",
+        metavar="S",
+        key="seed",
+    ),
+    Parameter(
+        name="collisions_per_particle",
+        kind="real",
+        help="run length per replica and shear rate, on average over the shear rates (with target_error: "
+        "the most a run may reach)",
+        unit="collisions per particle",
+        low=0.0,
+        high=L.MAX_COLLISIONS_PER_PARTICLE,
+        low_open=True,
+        default=L.DEFAULT_COLLISIONS_PER_PARTICLE,
+        default_text=f"{L.DEFAULT_COLLISIONS_PER_PARTICLE:g} ({L.MAX_TARGET_COLLISIONS_PER_PARTICLE:g} "
+        "with target_error)",
+        flag="--collisions-per-particle",
+        metavar="C",
+        key="collisions_per_particle",
+    ),
+    Parameter(
+        name="warmup",
+        kind="real",
+        help="steady: discarded at least at the start; beyond it the warm-up is detected from the data",
+        unit="collisions per particle",
+        low=0.0,
+        high=L.MAX_COLLISIONS_PER_PARTICLE,
+        default=0.0,
+        flag="--warmup",
+        metavar="C",
+        key="warmup",
+    ),
+    Parameter(
+        name="time_step",
+        kind="real",
+        help="time step as a fraction of the shortest mean free time of any species pair",
+        low=0.0,
+        high=0.5,
+        low_open=True,
+        default=L.DEFAULT_TIME_STEP,
+        flag="--time-step",
+        metavar="F",
+        key="time_step",
+    ),
+    Parameter(
+        name="sample_every",
+        kind="real",
+        help="between two recorded samples",
+        unit="collisions per particle",
+        low=L.MIN_SAMPLE_EVERY,
+        high=L.MAX_COLLISIONS_PER_PARTICLE,
+        default=L.DEFAULT_SAMPLE_EVERY,
+        flag="--sample-every",
+        metavar="C",
+        key="sample_every",
+    ),
+    Parameter(
+        name="bin_collisions",
+        kind="real",
+        help="transient only: per plotted point of the time series",
+        unit="collisions per particle",
+        low=L.MIN_SAMPLE_EVERY,
+        high=L.MAX_COLLISIONS_PER_PARTICLE,
+        default_text="5",
+        key="bin_collisions",
+    ),
+    Parameter(
+        name="target_error",
+        kind="real",
+        help="steady: run until the calibrated relative error of target_quantity is at most this (a target "
+        "not met is reported as not converged, exit status 3)",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        high_open=True,
+        allowed_text="a relative error in (0, 1), e.g. 0.01",
+        flag="--target-error",
+        metavar="E",
+        key="target_error",
+    ),
+    Parameter(
+        name="target_quantity",
+        kind="choice",
+        help="the quantity of target_error",
+        choices=L.TARGET_QUANTITIES,
+        default=L.DEFAULT_TARGET_QUANTITY,
+        flag="--quantity",
+        metavar="Q",
+        key="target_quantity",
+    ),
+    Parameter(
+        name="max_time",
+        kind="real",
+        help="with target_error: stop after this long (the result is then flagged not converged)",
+        unit="seconds",
+        low=0.0,
+        low_open=True,
+        flag="--max-time",
+        metavar="SECONDS",
+        key="max_time",
+    ),
+    Parameter(
+        name="workers",
+        kind="integer",
+        help="replicas run at once (threads; results do not depend on it)",
+        low=1,
+        default=1,
+        default_text="1 (kinmix simulate: every core)",
+        flag="--workers",
+        metavar="N",
+    ),
+)
+
+#: the mixture's parameters, by library name (``alpha`` sets alpha11, alpha22 and alpha12)
+MIXTURE: dict[str, Parameter] = {p.name: p for p in _MIXTURE}
+#: the run settings, by library name (RunConfig's fields; enabled, reference_replicas, bin_collisions:
+#: scenes only)
+RUN: dict[str, Parameter] = {p.name: p for p in _RUN}
+ALL: dict[str, Parameter] = {**MIXTURE, **RUN}
+
+#: library fields that a parameter above stands for (Mixture's masses and diameters: the ratios)
+ALIASES = {"m1": "mass_ratio", "m2": "mass_ratio", "sigma1": "diameter_ratio", "sigma2": "diameter_ratio"}
+
+
+# ------------------------------------------------------------------- spelling
+def cli_field(name: str) -> str:
+    """How the command line names a library field in messages: its option without dashes (``mass-ratio``)."""
+    param = ALL.get(ALIASES.get(name, name))
+    if param is None or param.flag is None:
+        return name
+    return param.flag.lstrip("-")
+
+
+def scene_field(name: str, index: int | None = None) -> str:
+    """How a scene names a library field: its key path (``simulation.particles``, ``mixture.phi[1]``)."""
+    param = ALL.get(ALIASES.get(name, name))
+    if param is None or param.key is None:
+        return name
+    path = f"{param.table}.{param.key}"
+    return path if index is None else f"{path}[{index}]"
+
+
+@contextlib.contextmanager
+def spelled(spelling: Callable[[str], str]) -> Iterator[None]:
+    """Re-raise a :class:`ParameterError` of the block with its field as ``spelling(field)`` names it."""
+    try:
+        yield
+    except ParameterError as exc:
+        raise ParameterError(spelling(exc.field), exc.value, exc.allowed) from None
+
+
+# --------------------------------------------------------------- command line
+def add_options(group, names, *, required=(), defaults=None, helps=None) -> None:
+    """argparse options for the parameters ``names`` (values kept as strings: see :func:`from_command_line`).
+
+    ``defaults``/``helps`` override a parameter's default or help for one command (a default of ``None``:
+    not given, the library decides).  A parameter whose default is computed (``default_text``) is not
+    given either, unless the command sets one.
+    """
+    defaults = defaults or {}
+    helps = helps or {}
+    for name in names:
+        p = ALL[name]
+        if name in defaults:
+            default = defaults[name]
+            shown = None if default is None else _shown(default)
+        else:
+            default = None if p.default_text is not None else p.default
+            shown = None if p.shown_default() == "none" else p.shown_default().replace("`", "")
+        described = helps.get(name, p.help) + (f" ({p.unit})" if p.unit and name not in helps else "")
+        text = "; ".join(part for part in (described, p.allowed()) if part)
+        if shown is not None and name not in required:
+            text += f" (default {shown})"
+        kwargs: dict[str, Any] = dict(dest=name, metavar=p.metavar, help=text.replace("%", "%%"))
+        if p.cli_list == "append":
+            kwargs["action"] = "append"
+        elif default is not None and not isinstance(default, tuple):
+            kwargs["default"] = _shown(default)
+        group.add_argument(p.flag, required=name in required, type=str, **kwargs)
+
+
+def _shown(value) -> str:
+    if isinstance(value, tuple):
+        return ",".join(_shown(v) for v in value)
+    return _g(value) if isinstance(value, float) else str(value)
+
+
+def from_command_line(args, name: str):
+    """The value of ``name`` in parsed ``args``, converted and checked; ``None`` where not given."""
+    p = ALL[name]
+    text = getattr(args, name)
+    if text is None:
+        return None
+    if p.cli_list == "append":
+        return tuple(p.parse(t) for t in text)
+    if p.cli_list is not None:
+        return tuple(p.parse(t) for t in str(text).split(p.cli_list))
+    return p.parse(text)
