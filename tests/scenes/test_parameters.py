@@ -267,3 +267,31 @@ def test_a_disabled_simulation_is_checked_key_by_key_only():
     with pytest.raises(ParameterError) as info:
         scene.loads(_toml.dumps({**scene_doc(), "simulation": {"enabled": False, "particles": -5}}))
     assert info.value.field == "simulation.particles"
+
+
+@pytest.mark.parametrize(
+    "settings, field",
+    [
+        (dict(particles=10**99), "particles"),
+        (dict(particles=1e99), "particles"),
+        (dict(replicas=10**99), "replicas"),
+        (dict(particles=100_000_000, replicas=4), "particles"),
+        (dict(collisions_per_particle=1e300), "collisions_per_particle"),
+    ],
+)
+def test_the_library_refuses_a_run_too_big_at_once(settings, field):
+    t = time.perf_counter()
+    with pytest.raises(ParameterError) as info:
+        RunConfig(**settings)
+    assert info.value.field == field and time.perf_counter() - t < 1.0
+
+
+def test_a_scene_refuses_a_run_too_big_in_one_line(tmp_path):
+    sim = {"particles": 10**12, "replicas": 4}
+    path = tmp_path / "big.toml"
+    path.write_text(_toml.dumps({**scene_doc(), "simulation": sim}))
+    t = time.perf_counter()
+    status, out, err = invoke("run", str(path), "--out", str(tmp_path / "out"), "--quiet")
+    assert time.perf_counter() - t < 1.0
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith("kinmix: error: simulation.particles: 1000000000000 is not allowed"), err
