@@ -83,3 +83,4 @@ nav:
       - kinmix.quantity and kinmix.rows: api/quantity.md
       - kinmix.errors: api/errors.md
       - kinmix.limits: api/limits.md
+      - kinmix.parameters: api/parameters.md
