@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import io
 import math
+from typing import Any
 
 from .registry import theory_style  # each theory's label, colour and dash, as its plugin declares them
 
 SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
-SERIES_DASHES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
+SERIES_DASHES: tuple[Any, ...] = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
 DEFAULT_MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
 
 AXIS_LABELS = {
@@ -61,7 +62,7 @@ SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
 UNCONVERGED_NOTE = "open symbols: not converged"
 
 
-def _g(x) -> str:
+def number_text(x) -> str:
     return f"{x:g}"
 
 
@@ -71,7 +72,7 @@ def y_label(scene) -> str:
 
 
 def series_label(scene, key: tuple) -> str:
-    return ", ".join(f"{AXIS_LABELS[a]}$\\,=\\,${_g(v)}" for a, v in zip(scene.series_axes, key))
+    return ", ".join(f"{AXIS_LABELS[a]}$\\,=\\,${number_text(v)}" for a, v in zip(scene.series_axes, key))
 
 
 def _series_of(scene, row) -> tuple:
@@ -136,11 +137,11 @@ def _finish_axes(ax, scene):
     ax.tick_params(which="both", direction="in", top=True, right=True)
 
 
-def _unconverged(row) -> bool:
+def is_unconverged(row) -> bool:
     return row.get("converged") is False
 
 
-def _errorbars(ax, points, marker, color, **style):
+def errorbars(ax, points, marker, color, **style):
     """ESMC ``(x, value, err, converged)`` points: filled symbols, open where not converged."""
     for converged in (True, False):
         pts = [p for p in points if bool(p[3]) is converged]
@@ -164,7 +165,7 @@ def _note_handle(color="gray"):
     return Line2D([], [], color=color, marker="o", mfc="white", linestyle="none", ms=4.5, label=UNCONVERGED_NOTE)
 
 
-def _legend(ax, scene, handles, title=None, unconverged=False):
+def legend(ax, scene, handles, title=None, unconverged=False):
     loc = scene.plot.get("legend", "best")
     if unconverged:
         if loc != "none":
@@ -220,7 +221,7 @@ def draw_grid(ax, result, quantity):
         return {"color": s["color"], "linestyle": theory_style(theory).dash}
 
     line_kind = "curve" if scene.curve is not None else "point"  # the rows the theory lines are drawn from
-    unconverged = False
+    any_unconverged = False
     for i, key in enumerate(keys):
         for theory in scene.theories:
             pts = sorted(
@@ -234,7 +235,7 @@ def draw_grid(ax, result, quantity):
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], **line_style(theory, i), zorder=2)
         esmc = sorted(
-            (_x_of(scene, r), r["value"], r["err"], not _unconverged(r))
+            (_x_of(scene, r), r["value"], r["err"], not is_unconverged(r))
             for r in result.rows
             if r["kind"] == "point"
             and r["source"] == "esmc"
@@ -245,10 +246,10 @@ def draw_grid(ax, result, quantity):
         if esmc:
             s = series_style(i)
             color = "black" if style == "series_dash" else s["color"]
-            _errorbars(
+            errorbars(
                 ax, esmc, s["marker"], color, ms=4.5, mew=1.0, elinewidth=0.9, capsize=2.0, zorder=3, linestyle="none"
             )
-            unconverged = unconverged or not all(p[3] for p in esmc)
+            any_unconverged = any_unconverged or not all(p[3] for p in esmc)
 
     handles = []
     if len(keys) > 1 or scene.series_axes:
@@ -298,87 +299,7 @@ def draw_grid(ax, result, quantity):
         h = Line2D([], [], color="gray", marker="o", mfc="gray", linestyle="none", ms=4.5)
         h.set_label("ESMC")
         handles.append(h)
-    _legend(ax, scene, handles, title, unconverged)
-
-
-def draw_series(ax, result):
-    """The transient series of ``eta_ratio_vs_astar2``: ``eta*(a*)/eta_E*`` against ``a*^2``, one curve per ``a0*``."""
-    from matplotlib.lines import Line2D
-
-    scene = result.scene
-    reference = scene.plot["reference"]
-    ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
-    handles = [
-        Line2D(
-            [],
-            [],
-            color="black",
-            linestyle="-",
-            linewidth=0.9,
-            label=f"{theory_style(reference).label} (Navier–Stokes)",
-        )
-    ]
-    sim = scene.simulation
-    a0s = list(sim["shear_rates"]) if sim else []
-    letters = "abcdefghij"
-    xmax = max([a * a for a in a0s], default=0.16)
-    unconverged = False
-    for i, a0 in enumerate(a0s):
-        color = SERIES_COLORS[(i + 1) % len(SERIES_COLORS)] if i else SERIES_COLORS[0]
-        rows = sorted(
-            (r["astar2"], r["value"], r["err"]) for r in result.rows if r["kind"] == "series" and r["a0"] == a0
-        )
-        if not rows:
-            continue
-        x = [r[0] for r in rows]
-        y = [r[1] for r in rows]
-        ax.plot(x, y, color=color, linewidth=0.9, linestyle=SERIES_DASHES[i % len(SERIES_DASHES)], zorder=2)
-        errs = [r[2] for r in rows]
-        if all(e is not None for e in errs):
-            ax.fill_between(
-                x,
-                [v - e for v, e in zip(y, errs)],
-                [v + e for v, e in zip(y, errs)],
-                color=color,
-                alpha=0.15,
-                linewidth=0,
-                zorder=1,
-            )
-        ns = [
-            r
-            for r in result.rows
-            if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0
-        ]
-        marker = DEFAULT_MARKERS[i % len(DEFAULT_MARKERS)]
-        _errorbars(
-            ax,
-            [(0.0, r["value"], r["err"], not _unconverged(r)) for r in ns],
-            marker,
-            color,
-            ms=4.5,
-            capsize=2.0,
-            elinewidth=0.9,
-            zorder=3,
-            clip_on=False,
-        )
-        unconverged = unconverged or any(_unconverged(r) for r in ns)
-        handles.append(
-            Line2D(
-                [],
-                [],
-                color=color,
-                linestyle=SERIES_DASHES[i % len(SERIES_DASHES)],
-                marker=marker if ns else None,
-                mfc=color,
-                ms=4.5,
-                label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${_g(a0)}",
-            )
-        )
-    if "xlim" not in scene.plot:
-        ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
-    if "ylim" not in scene.plot and a0s:
-        ax.set_ylim(0.6, 1.1)
-    _legend(ax, scene, handles, unconverged=unconverged)
+    legend(ax, scene, handles, title, any_unconverged)
 
 
 def render(result, formats=("png", "pdf")) -> dict:
@@ -398,4 +319,4 @@ def render(result, formats=("png", "pdf")) -> dict:
     return out
 
 
-__all__ = ["draw", "render", "y_label", "draw_grid", "draw_series"]
+__all__ = ["draw", "render", "y_label", "draw_grid", "errorbars", "legend", "is_unconverged", "number_text"]

@@ -172,10 +172,10 @@ def write_output(path, data, force: bool = False) -> Path:
 
 
 # ----------------------------------------------------------------- planning
-def planned(out_dir, name: str, kinds) -> dict:
-    """``{kind: path}`` of the outputs ``<out_dir>/<name>.<suffix>`` for the enabled kinds."""
+def planned(out_dir, name: str, formats) -> dict:
+    """``{format: path}`` of the outputs ``<out_dir>/<name>.<suffix>`` for the enabled formats."""
     out_dir = Path(out_dir)
-    return {k: out_dir / f"{name}{SUFFIXES[k]}" for k in SUFFIXES if k in kinds}
+    return {k: out_dir / f"{name}{SUFFIXES[k]}" for k in SUFFIXES if k in formats}
 
 
 def check_overwrite(paths, force: bool) -> None:

@@ -34,8 +34,8 @@ def scene_mixture() -> str:
         if p.name == "dim":
             lines.append(_row("`dim`", "integer", "3 (spheres, default) or 2 (disks)"))
             continue
-        kind = "number or list" + (", *required*" if p.name in REQUIRED else "")
-        lines.append(_row(f"`{p.key}`", kind, f"{_help(p, '`alpha11`')}, {p.allowed()}"))
+        described = "number or list" + (", *required*" if p.name in REQUIRED else "")
+        lines.append(_row(f"`{p.key}`", described, f"{_help(p, '`alpha11`')}, {p.allowed()}"))
     return "\n".join(lines)
 
 
@@ -66,11 +66,11 @@ def cli_run() -> str:
 
 
 def _scene_type(p: Parameter) -> str:
-    if p.kind == "boolean":
+    if p.value_type == "boolean":
         return "boolean"
-    if p.kind == "choice":
+    if p.value_type == "choice":
         return ", ".join(f'`"{c}"`' for c in p.choices)
-    if p.kind == "integer":
+    if p.value_type == "integer":
         return p.allowed()
     return ("number or list " if p.many else "number ") + p.interval()
 

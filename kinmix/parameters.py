@@ -32,8 +32,8 @@ import attrs
 from . import limits as L
 from .errors import ParameterError
 
-#: kinds of value: a real number, an integer, one of ``choices``, true/false
-KINDS = ("real", "integer", "choice", "boolean")
+#: value types: a real number, an integer, one of ``choices``, true/false
+VALUE_TYPES = ("real", "integer", "choice", "boolean")
 
 
 def _g(x: float) -> str:
@@ -54,7 +54,7 @@ class Parameter:
     """
 
     name: str
-    kind: str
+    value_type: str
     help: str
     unit: str = ""
     low: float | None = None
@@ -77,11 +77,11 @@ class Parameter:
         """What a message says would be accepted (``in [1e-06, 1e+06]``, ``one of: ...``)."""
         if self.allowed_text is not None:
             return self.allowed_text
-        if self.kind == "boolean":
+        if self.value_type == "boolean":
             return "true or false"
-        if self.kind == "choice":
+        if self.value_type == "choice":
             return "one of: " + ", ".join(str(c) for c in self.choices)
-        if self.kind == "integer":
+        if self.value_type == "integer":
             if self.high is None:
                 return f"an integer >= {self.low}"
             return f"an integer in [{self.low}, {self.high}]"
@@ -106,19 +106,19 @@ class Parameter:
 
     # ------------------------------------------------------------- checking
     def check(self, value, field: str | None = None):
-        """``value`` as its kind (float, int, str, bool) if allowed, else a ParameterError on ``field``."""
+        """``value`` as its value type (float, int, str, bool) if allowed, else a ParameterError on ``field``."""
         field = self.name if field is None else field
-        if self.kind == "boolean":
+        if self.value_type == "boolean":
             if not isinstance(value, bool):
                 raise ParameterError(field, value, self.allowed())
             return value
-        if self.kind == "choice":
+        if self.value_type == "choice":
             if isinstance(value, bool) or value not in self.choices:
                 raise ParameterError(field, value, self.allowed())
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(field, value, self.allowed() if self.kind == "integer" else "a number")
-        if self.kind == "integer":
+            raise ParameterError(field, value, self.allowed() if self.value_type == "integer" else "a number")
+        if self.value_type == "integer":
             if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
                 raise ParameterError(field, value, self.allowed())
             number: float | int = int(value)
@@ -137,9 +137,9 @@ class Parameter:
         """A command-line string as the parameter's value (checked)."""
         field = self.name if field is None else field
         value: Any
-        if self.kind == "choice":
+        if self.value_type == "choice":
             value = text if not isinstance(self.choices[0], int) else _whole(field, text, self.allowed())
-        elif self.kind == "integer":
+        elif self.value_type == "integer":
             value = _whole(field, text, self.allowed())
         else:
             value = _finite(field, text)
@@ -147,7 +147,7 @@ class Parameter:
             return self.check(value, field)
         except ParameterError as exc:  # shown as it was typed
             raise ParameterError(
-                field, text if isinstance(text, str) and self.kind == "integer" else exc.value, exc.allowed
+                field, text if isinstance(text, str) and self.value_type == "integer" else exc.value, exc.allowed
             ) from None
 
     # ------------------------------------------------------------------ docs
@@ -202,7 +202,7 @@ DIAMETER_RATIO_RANGE = (1e-3, 1e3)
 def _restitution(name: str, help: str) -> Parameter:
     return Parameter(
         name=name,
-        kind="real",
+        value_type="real",
         help=help,
         low=ALPHA_MIN,
         high=1.0,
@@ -217,7 +217,7 @@ def _restitution(name: str, help: str) -> Parameter:
 _MIXTURE = (
     Parameter(
         name="dim",
-        kind="choice",
+        value_type="choice",
         help="dimension",
         choices=(3, 2),
         allowed_text="2 (disks) or 3 (spheres)",
@@ -229,7 +229,7 @@ _MIXTURE = (
     ),
     Parameter(
         name="x1",
-        kind="real",
+        value_type="real",
         help="mole fraction of species 1, n1/n",
         low=X1_MIN,
         high=1 - X1_MIN,
@@ -241,7 +241,7 @@ _MIXTURE = (
     ),
     Parameter(
         name="mass_ratio",
-        kind="real",
+        value_type="real",
         help="m1/m2 (species 2 is the unit of mass)",
         low=MASS_RATIO_RANGE[0],
         high=MASS_RATIO_RANGE[1],
@@ -253,7 +253,7 @@ _MIXTURE = (
     ),
     Parameter(
         name="diameter_ratio",
-        kind="real",
+        value_type="real",
         help="sigma1/sigma2 (species 2 is the unit of length)",
         low=DIAMETER_RATIO_RANGE[0],
         high=DIAMETER_RATIO_RANGE[1],
@@ -265,7 +265,7 @@ _MIXTURE = (
     ),
     Parameter(
         name="phi",
-        kind="real",
+        value_type="real",
         help="total solid volume fraction",
         low=PHI_MIN,
         high=1.0,
@@ -286,14 +286,14 @@ _MIXTURE = (
 _RUN = (
     Parameter(
         name="enabled",
-        kind="boolean",
+        value_type="boolean",
         help="false keeps the table but does not simulate",
         default=True,
         key="enabled",
     ),
     Parameter(
         name="protocol",
-        kind="choice",
+        value_type="choice",
         help="steady: a* held fixed at each shear rate, extrapolated in a*^2 -> 0; "
         "transient: the paper's, a* decays from its initial value",
         choices=L.PROTOCOLS,
@@ -304,7 +304,7 @@ _RUN = (
     ),
     Parameter(
         name="shear_rates",
-        kind="real",
+        value_type="real",
         help="steady: the shear rates extrapolated linearly in a*^2 (two or more); transient: the "
         "initial a0* (in a scene several only for eta_ratio_vs_astar2, one curve each); 0 runs the unsheared state",
         unit="reduced, a* (eq. 5.1.2)",
@@ -322,7 +322,7 @@ _RUN = (
     ),
     Parameter(
         name="weissenberg",
-        kind="real",
+        value_type="real",
         help="steady without shear rates: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates "
         "(larger: smaller errors for the same run, a larger a*^6 bias), comma-separated",
         low=0.0,
@@ -337,7 +337,7 @@ _RUN = (
     ),
     Parameter(
         name="particles",
-        kind="integer",
+        value_type="integer",
         help=f"N = N1 + N2 per replica; each species needs >= {L.MIN_PER_SPECIES} at every x1",
         low=2 * L.MIN_PER_SPECIES,
         high=L.MAX_PARTICLES,
@@ -348,7 +348,7 @@ _RUN = (
     ),
     Parameter(
         name="replicas",
-        kind="integer",
+        value_type="integer",
         help="independent replicas per shear rate (their scatter gives the standard error)",
         low=1,
         high=L.MAX_REPLICAS,
@@ -359,7 +359,7 @@ _RUN = (
     ),
     Parameter(
         name="reference_replicas",
-        kind="integer",
+        value_type="integer",
         help="replicas of the elastic reference runs of eta_c_ratio (each is shared by a whole curve)",
         low=1,
         high=L.MAX_REPLICAS,
@@ -368,7 +368,7 @@ _RUN = (
     ),
     Parameter(
         name="seed",
-        kind="integer",
+        value_type="integer",
         help="root seed; replica r at shear rate a uses SeedSequence(seed, spawn_key=(r, a)); in a scene "
         "each point's seed is derived from it and the point's parameters",
         low=0,
@@ -379,7 +379,7 @@ _RUN = (
     ),
     Parameter(
         name="collisions_per_particle",
-        kind="real",
+        value_type="real",
         help="run length per replica and shear rate, on average over the shear rates (with target_error: "
         "the most a run may reach)",
         unit="collisions per particle",
@@ -395,7 +395,7 @@ _RUN = (
     ),
     Parameter(
         name="warmup",
-        kind="real",
+        value_type="real",
         help="steady: discarded at least at the start; beyond it the warm-up is detected from the data",
         unit="collisions per particle",
         low=0.0,
@@ -407,7 +407,7 @@ _RUN = (
     ),
     Parameter(
         name="time_step",
-        kind="real",
+        value_type="real",
         help="time step as a fraction of the shortest mean free time of any species pair",
         low=0.0,
         high=0.5,
@@ -419,7 +419,7 @@ _RUN = (
     ),
     Parameter(
         name="sample_every",
-        kind="real",
+        value_type="real",
         help="between two recorded samples",
         unit="collisions per particle",
         low=L.MIN_SAMPLE_EVERY,
@@ -431,7 +431,7 @@ _RUN = (
     ),
     Parameter(
         name="bin_collisions",
-        kind="real",
+        value_type="real",
         help="transient only: per plotted point of the time series",
         unit="collisions per particle",
         low=L.MIN_SAMPLE_EVERY,
@@ -441,7 +441,7 @@ _RUN = (
     ),
     Parameter(
         name="target_error",
-        kind="real",
+        value_type="real",
         help="steady: run until the calibrated relative error of target_quantity is at most this (a target "
         "not met is reported as not converged, exit status 3)",
         low=0.0,
@@ -455,7 +455,7 @@ _RUN = (
     ),
     Parameter(
         name="target_quantity",
-        kind="choice",
+        value_type="choice",
         help="the quantity of target_error",
         choices=L.TARGET_QUANTITIES,
         default=L.DEFAULT_TARGET_QUANTITY,
@@ -465,7 +465,7 @@ _RUN = (
     ),
     Parameter(
         name="max_time",
-        kind="real",
+        value_type="real",
         help="with target_error: stop after this long (the result is then flagged not converged)",
         unit="seconds",
         low=0.0,
@@ -476,7 +476,7 @@ _RUN = (
     ),
     Parameter(
         name="workers",
-        kind="integer",
+        value_type="integer",
         help="replicas run at once (threads; results do not depend on it)",
         low=1,
         default=1,

@@ -216,13 +216,13 @@ def execute(scene, args) -> int:
     out_dir = Path(args.out) if args.out is not None else default_out(scene.name)
     simulate = scene.simulates and not args.theory_only
     store = out_dir / ".store" if simulate else None
-    kinds = [k for k in outputs.SUFFIXES if scene.outputs.get(k)]
-    paths = outputs.planned(out_dir, scene.name, kinds)
+    formats = [k for k in outputs.SUFFIXES if scene.outputs.get(k)]
+    paths = outputs.planned(out_dir, scene.name, formats)
 
     # everything that can fail on the outputs fails here, before any simulation time is spent
     outputs.check_overwrite(paths.values(), args.force)
     outputs.preflight(out_dir, store, study.estimated_store_bytes(scene) if simulate else 0)
-    if "png" in kinds or "pdf" in kinds:
+    if "png" in formats or "pdf" in formats:
         try:
             import matplotlib  # noqa: F401  (only whether it is there)
         except ImportError:
@@ -251,24 +251,24 @@ def execute(scene, args) -> int:
         stop.restore(previous)
 
     blobs = {}
-    if "csv" in kinds:
+    if "csv" in formats:
         blobs["csv"] = outputs.csv_bytes(result.rows, result.columns)
-    figures = [k for k in ("png", "pdf") if k in kinds]
+    figures = [k for k in ("png", "pdf") if k in formats]
     if figures:
         from .. import figures as fig
 
         blobs.update(fig.render(result, figures))
     wall = time.perf_counter() - start
-    if "json" in kinds:
+    if "json" in formats:
         blobs["json"] = outputs.json_bytes(provenance(scene, result, args, {"out": out_dir, **paths}, wall))
-    for kind in kinds:  # CSV, JSON, PNG, PDF: each one atomically
-        outputs.write_file(paths[kind], blobs[kind])
+    for fmt in formats:  # CSV, JSON, PNG, PDF: each one atomically
+        outputs.write_file(paths[fmt], blobs[fmt])
     if not args.quiet:
         table = _summary(result)
         if table:
             print(table)
-        for kind in kinds:
-            print(f"wrote {paths[kind]}")
+        for fmt in formats:
+            print(f"wrote {paths[fmt]}")
         print(
             f"{scene.name}: {'quick, ' if scene.quick else ''}{'theory only' if not result.simulated else ''}"
             f"{'' if not result.simulated else str(len(result.points)) + ' simulated points'}"

@@ -21,7 +21,7 @@ def _declared(instance, attribute, value):
         return
     param = RUN[attribute.name]
     param.check(value)
-    if param.kind == "integer" and not isinstance(value, int):
+    if param.value_type == "integer" and not isinstance(value, int):
         raise ParameterError(attribute.name, value, param.allowed())
 
 

@@ -107,6 +107,88 @@ class EtaRatioVsAstar2(Quantity):
         return r"$a^{*2}$"
 
     def draw(self, ax, result) -> None:
-        from kinmix.figures import draw_series
+        _draw(ax, result)
 
-        draw_series(ax, result)
+
+def _draw(ax, result) -> None:
+    """The transient series of ``eta_ratio_vs_astar2``: ``eta*(a*)/eta_E*`` against ``a*^2``, one curve per ``a0*``."""
+    from matplotlib.lines import Line2D
+
+    from kinmix import figures
+
+    scene = result.scene
+    reference = scene.plot["reference"]
+    ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
+    handles = [
+        Line2D(
+            [],
+            [],
+            color="black",
+            linestyle="-",
+            linewidth=0.9,
+            label=f"{registry.theory_style(reference).label} (Navier–Stokes)",
+        )
+    ]
+    sim = scene.simulation
+    a0s = list(sim["shear_rates"]) if sim else []
+    letters = "abcdefghij"
+    xmax = max([a * a for a in a0s], default=0.16)
+    unconverged = False
+    for i, a0 in enumerate(a0s):
+        color = figures.SERIES_COLORS[(i + 1) % len(figures.SERIES_COLORS)] if i else figures.SERIES_COLORS[0]
+        rows = sorted(
+            (r["astar2"], r["value"], r["err"]) for r in result.rows if r["kind"] == "series" and r["a0"] == a0
+        )
+        if not rows:
+            continue
+        x = [r[0] for r in rows]
+        y = [r[1] for r in rows]
+        ax.plot(
+            x, y, color=color, linewidth=0.9, linestyle=figures.SERIES_DASHES[i % len(figures.SERIES_DASHES)], zorder=2
+        )
+        errs = [r[2] for r in rows]
+        if all(e is not None for e in errs):
+            ax.fill_between(
+                x,
+                [v - e for v, e in zip(y, errs)],
+                [v + e for v, e in zip(y, errs)],
+                color=color,
+                alpha=0.15,
+                linewidth=0,
+                zorder=1,
+            )
+        ns = [
+            r
+            for r in result.rows
+            if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0
+        ]
+        marker = figures.DEFAULT_MARKERS[i % len(figures.DEFAULT_MARKERS)]
+        figures.errorbars(
+            ax,
+            [(0.0, r["value"], r["err"], not figures.is_unconverged(r)) for r in ns],
+            marker,
+            color,
+            ms=4.5,
+            capsize=2.0,
+            elinewidth=0.9,
+            zorder=3,
+            clip_on=False,
+        )
+        unconverged = unconverged or any(figures.is_unconverged(r) for r in ns)
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=color,
+                linestyle=figures.SERIES_DASHES[i % len(figures.SERIES_DASHES)],
+                marker=marker if ns else None,
+                mfc=color,
+                ms=4.5,
+                label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${figures.number_text(a0)}",
+            )
+        )
+    if "xlim" not in scene.plot:
+        ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
+    if "ylim" not in scene.plot and a0s:
+        ax.set_ylim(0.6, 1.1)
+    figures.legend(ax, scene, handles, unconverged=unconverged)

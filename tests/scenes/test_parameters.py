@@ -14,7 +14,7 @@ from kinmix.cli import main
 from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig
 from kinmix.parameter_tables import TABLES, markdown
-from kinmix.parameters import ALL, KINDS, MIXTURE, RUN, cli_field, scene_field, spelled
+from kinmix.parameters import ALL, MIXTURE, RUN, VALUE_TYPES, cli_field, scene_field, spelled
 
 from . import _toml
 
@@ -61,7 +61,7 @@ def test_the_tables_are_printed():
 
 def test_every_declaration_is_complete():
     for p in ALL.values():
-        assert p.kind in KINDS
+        assert p.value_type in VALUE_TYPES
         assert p.flag is not None or p.key is not None, p.name
         assert p.allowed()
         defaults = p.default if isinstance(p.default, tuple) else (p.default,)
