@@ -447,19 +447,23 @@ def _validate_simulation(path, table, partial=False) -> dict:
         out.setdefault(key, copy.deepcopy(value))
     if out["protocol"] == "transient":
         out.setdefault("shear_rates", [L.DEFAULT_TRANSIENT_SHEAR_RATE])
+    from .esmc.config import check_consistent  # plain attrs: no numba
+
     cpp = out["collisions_per_particle"]
-    if "warmup" in out and out["protocol"] == "steady" and out["warmup"] >= cpp:
-        _fail(j("warmup"), out["warmup"], f"< collisions_per_particle ({cpp:g})")
+    sample_every = out.get("sample_every", RUN["sample_every"].default)
+    with spelled(j):
+        check_consistent(
+            out["protocol"],
+            cpp,
+            out.get("warmup", RUN["warmup"].default),
+            sample_every,
+            out.get("target_error"),
+            out.get("max_time"),
+        )
     if "warmup" in out and out["protocol"] == "transient" and out["warmup"] != 0:
         _fail(j("warmup"), out["warmup"], "0 or left out for the transient protocol")
-    for key in ("target_quantity", "max_time"):
-        if key in out and "target_error" not in out:
-            _fail(j(key), out[key], "left out unless target_error is given")
-    if "target_error" in out and out["protocol"] != "steady":
-        _fail(j("target_error"), out["target_error"], "left out for the transient protocol")
-    sample_every = out.get("sample_every", RUN["sample_every"].default)
-    if sample_every > cpp:
-        _fail(j("sample_every"), out["sample_every"], f"<= collisions_per_particle ({cpp:g})")
+    if "target_quantity" in out and "target_error" not in out:
+        _fail(j("target_quantity"), out["target_quantity"], "left out unless target_error is given")
     if "bin_collisions" in out:
         if out["protocol"] != "transient":
             _fail(

@@ -44,6 +44,22 @@ def _optional_tuple(value):
     return None if value is None else tuple(value)
 
 
+def check_consistent(protocol, collisions_per_particle, warmup, sample_every, target_error, max_time) -> None:
+    """The rules that tie run settings together (each setting alone is checked as declared).
+
+    Shared by :class:`RunConfig` and a scene's ``[simulation]`` table, which
+    checks them before any run is planned.
+    """
+    if target_error is not None and protocol != "steady":
+        raise ParameterError("target_error", target_error, "only with the steady protocol")
+    if max_time is not None and target_error is None:
+        raise ParameterError("max_time", max_time, "only with target_error")
+    if protocol == "steady" and warmup >= collisions_per_particle:
+        raise ParameterError("warmup", warmup, f"< collisions_per_particle ({collisions_per_particle:g})")
+    if sample_every > collisions_per_particle:
+        raise ParameterError("sample_every", sample_every, f"<= collisions_per_particle ({collisions_per_particle:g})")
+
+
 @attrs.frozen
 class RunConfig:
     """How to run a simulation.
@@ -126,10 +142,6 @@ class RunConfig:
 
         if self.warmup is None:
             put("warmup", RUN["warmup"].default)
-        if self.target_error is not None and self.protocol != "steady":
-            raise ParameterError("target_error", self.target_error, "only with the steady protocol")
-        if self.max_time is not None and self.target_error is None:
-            raise ParameterError("max_time", self.max_time, "only with target_error")
         if self.collisions_per_particle is None:
             put(
                 "collisions_per_particle",
@@ -168,9 +180,14 @@ class RunConfig:
                 )
         elif self.shear_rates is not None:
             put("fit_degree", 1)
-        w = self.warmup
-        if self.protocol == "steady" and w >= self.collisions_per_particle:
-            raise ParameterError("warmup", w, f"< collisions_per_particle ({self.collisions_per_particle})")
+        check_consistent(
+            self.protocol,
+            self.collisions_per_particle,
+            self.warmup,
+            self.sample_every,
+            self.target_error,
+            self.max_time,
+        )
         if self.protocol == "transient" and len(self.shear_rates) != 1:
             raise ParameterError(
                 "shear_rates", list(self.shear_rates), "a single initial a* for the transient protocol"

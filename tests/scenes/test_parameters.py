@@ -295,3 +295,25 @@ def test_a_scene_refuses_a_run_too_big_in_one_line(tmp_path):
     assert time.perf_counter() - t < 1.0
     assert status == 2 and out == "" and err.count("\n") == 1
     assert err.startswith("kinmix: error: simulation.particles: 1000000000000 is not allowed"), err
+
+
+@pytest.mark.parametrize(
+    "settings, field",
+    [
+        ({"protocol": "transient", "shear_rates": [0.2], "target_error": 0.01}, "target_error"),
+        ({"max_time": 10.0}, "max_time"),
+        ({"collisions_per_particle": 50.0, "warmup": 50.0}, "warmup"),
+        ({"collisions_per_particle": 5.0, "sample_every": 10.0}, "sample_every"),
+    ],
+)
+def test_the_rules_between_run_settings_are_one_check_for_library_and_scene(settings, field):
+    """RunConfig and a scene's [simulation] refuse the same combinations, on the same field, with one message."""
+    with pytest.raises(ParameterError) as lib:
+        RunConfig(**settings)
+    doc = scene_doc(x1=0.5, mass_ratio=2.0, diameter_ratio=1.5, phi=0.1, alpha=0.9)
+    doc["simulation"] = dict(settings)
+    with pytest.raises(ParameterError) as sc:
+        scene.loads(_toml.dumps(doc))
+    assert lib.value.field == field
+    assert sc.value.field == f"simulation.{field}"
+    assert (sc.value.value, sc.value.allowed) == (lib.value.value, lib.value.allowed)

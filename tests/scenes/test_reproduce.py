@@ -138,7 +138,8 @@ def test_theory_only_path_never_imports_numba_and_figures_only_when_asked(tmp_pa
 import sys
 from kinmix.cli import main
 assert main(["run", {str(scene)!r}, "--theory-only", "--out", {str(tmp_path / 'a')!r}, "--quiet"]) == 0
-assert "numba" not in sys.modules and "kinmix.esmc" not in sys.modules, "simulator imported"
+heavy = [m for m in ("numba", "kinmix.esmc.simulator", "kinmix.esmc.kernel") if m in sys.modules]
+assert not heavy, "simulator imported: " + ", ".join(heavy)
 assert "matplotlib" not in sys.modules, "matplotlib imported without a figure"
 assert main(["reproduce", "fig4", "--theory-only", "--out", {str(tmp_path / 'b')!r}, "--quiet"]) == 0
 assert "numba" not in sys.modules, "numba imported by a theory-only reproduce"
@@ -165,7 +166,7 @@ from kinmix.cli import main
 assert main(["run", {str(scene)!r}, "--out", {str(tmp_path / 'a')!r}, "--quiet"]) == 0
 assert main(["run", {str(ratio)!r}, "--theory-only", "--out", {str(tmp_path / 'b')!r}, "--quiet"]) == 0
 assert main(["reproduce", "fig1", "--theory-only", "--out", {str(tmp_path / 'c')!r}, "--quiet"]) == 0
-heavy = [m for m in ("numba", "kinmix.esmc", "kinmix.sweep") if m in sys.modules]
+heavy = [m for m in ("numba", "kinmix.esmc.simulator", "kinmix.esmc.kernel", "kinmix.sweep") if m in sys.modules]
 assert not heavy, heavy
 print("ok")
 """
