@@ -3,12 +3,15 @@
 ``python -m kinmix.parameter_tables --markdown`` prints every table after a
 ``<!-- parameters: NAME -->`` line; the pages hold each between that line and
 ``<!-- parameters: end -->``, and ``tests/scenes/test_parameters.py`` keeps them
-equal to what is printed here.
+equal to what is printed here.  ``--write PAGE...`` rewrites those tables in
+the pages after a declaration changed.
 """
 
 from __future__ import annotations
 
+import re
 import sys
+from pathlib import Path
 
 from .parameters import MIXTURE, RUN, Parameter
 
@@ -89,13 +92,26 @@ def markdown() -> str:
     return "\n\n".join(f"<!-- parameters: {name} -->\n{table()}" for name, table in TABLES.items()) + "\n"
 
 
+_SECTION = re.compile(r"(<!-- parameters: ([a-z-]+) -->\n)(.*?)(\n<!-- parameters: end -->)", re.S)
+
+
+def rewrite(text: str) -> str:
+    """``text`` with each table between its markers replaced by the generated one."""
+    return _SECTION.sub(lambda m: m.group(1) + TABLES[m.group(2)]() + m.group(4), text)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv != ["--markdown"]:
-        sys.stderr.write("usage: python -m kinmix.parameter_tables --markdown\n")
-        return 2
-    sys.stdout.write(markdown())
-    return 0
+    if argv == ["--markdown"]:
+        sys.stdout.write(markdown())
+        return 0
+    if len(argv) > 1 and argv[0] == "--write":
+        for page in argv[1:]:
+            path = Path(page)
+            path.write_text(rewrite(path.read_text()))
+        return 0
+    sys.stderr.write("usage: python -m kinmix.parameter_tables --markdown | --write PAGE...\n")
+    return 2
 
 
 if __name__ == "__main__":

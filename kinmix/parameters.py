@@ -324,7 +324,7 @@ _RUN = (
         name="weissenberg",
         value_type="real",
         help="steady without shear rates: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates "
-        "(larger: smaller errors for the same run, a larger a*^6 bias), comma-separated",
+        "(larger: smaller errors for the same run, a larger a*^6 bias)",
         low=0.0,
         high=1.0,
         low_open=True,
@@ -334,6 +334,7 @@ _RUN = (
         flag="--weissenberg",
         cli_list=",",
         metavar="W1,W2,...",
+        key="weissenberg",
     ),
     Parameter(
         name="particles",

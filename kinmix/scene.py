@@ -462,6 +462,13 @@ def _validate_simulation(path, table, partial=False) -> dict:
         )
     if "warmup" in out and out["protocol"] == "transient" and out["warmup"] != 0:
         _fail(j("warmup"), out["warmup"], "0 or left out for the transient protocol")
+    if "weissenberg" in out:
+        if out["protocol"] != "steady" or "shear_rates" in out:
+            _fail(
+                j("weissenberg"), out["weissenberg"], "left out unless steady shear rates are designed (no shear_rates)"
+            )
+        if len(out["weissenberg"]) < 2:
+            _fail(j("weissenberg"), out["weissenberg"], "at least two different Weissenberg numbers")
     if "target_quantity" in out and "target_error" not in out:
         _fail(j("target_quantity"), out["target_quantity"], "left out unless target_error is given")
     if "bin_collisions" in out:

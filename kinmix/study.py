@@ -130,6 +130,8 @@ def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> RunConfig
             config[key] = float(sim[key])
     if "target_quantity" in sim:
         config["target_quantity"] = sim["target_quantity"]
+    if "weissenberg" in sim:
+        config["weissenberg"] = tuple(float(w) for w in sim["weissenberg"])
     return RunConfig(**config)
 
 
@@ -189,7 +191,11 @@ def estimated_store_bytes(scene: Scene) -> int:
     per_task = samples * 18 * 8 + 4096
     if "target_error" in sim:  # one task per point, which stores the result alone
         per_task = 65536.0
-    n_rates = 1 if sim["protocol"] == "transient" else len(sim.get("shear_rates") or L.DEFAULT_WEISSENBERG)
+    n_rates = (
+        1
+        if sim["protocol"] == "transient"
+        else len(sim.get("shear_rates") or sim.get("weissenberg") or L.DEFAULT_WEISSENBERG)
+    )
     runs: list[PlannedRun] = scene.quantity.plan(scene)  # before deduplication: generous
     n_points = len(runs)
     replicas = max((r.replicas for r in runs), default=sim["replicas"])

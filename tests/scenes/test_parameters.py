@@ -317,3 +317,17 @@ def test_the_rules_between_run_settings_are_one_check_for_library_and_scene(sett
     assert lib.value.field == field
     assert sc.value.field == f"simulation.{field}"
     assert (sc.value.value, sc.value.allowed) == (lib.value.value, lib.value.allowed)
+
+
+def test_a_scene_sets_the_designed_weissenberg_numbers():
+    """[simulation] weissenberg reaches the run's RunConfig; with shear_rates, or one number alone, it is refused."""
+    from kinmix import study
+
+    doc = scene_doc(x1=0.5, mass_ratio=2.0, diameter_ratio=1.5, phi=0.1, alpha=0.9)
+    doc["simulation"] = {"weissenberg": [0.15, 0.3, 0.45], "particles": 400, "replicas": 2}
+    (planned,) = study.plan(scene.loads(_toml.dumps(doc)))
+    assert planned.point.config.weissenberg == (0.15, 0.3, 0.45) and planned.point.config.designed
+    for bad in ({"weissenberg": [0.2, 0.3], "shear_rates": [0.05, 0.1]}, {"weissenberg": [0.2]}):
+        doc["simulation"] = bad
+        with pytest.raises(ParameterError, match="^simulation.weissenberg: "):
+            scene.loads(_toml.dumps(doc))
