@@ -34,6 +34,7 @@ import numpy as np
 
 from . import limits, registry
 from .errors import ParameterError
+from .parameters import RUN
 
 #: the issue's benchmark: Fig. 2's mixture at alpha = 0.7
 BENCHMARK = {"x1": 0.5, "mass_ratio": 10.0, "diameter_ratio": 0.5, "phi": 0.2, "alpha": 0.7, "dim": 3}
@@ -49,7 +50,8 @@ POINTS = {
     "fig5": {"x1": 0.5, "mass_ratio": 10.0, "diameter_ratio": 1.0, "phi": 0.1, "alpha": 0.7, "dim": 3},
 }
 
-PROTOCOLS = ("steady", "transient", "steady-0.1")
+#: the estimators a convergence study compares (steady-0.1: kinmix 0.1's steady shear rates)
+STUDY_PROTOCOLS = ("steady", "transient", "steady-0.1")
 #: None: designed (kinmix.esmc.design)
 STEADY_SHEAR_RATES = None
 LEGACY_SHEAR_RATES = limits.LEGACY_STEADY_SHEAR_RATES
@@ -85,7 +87,8 @@ COLUMNS = (
 #: output files of the ``convergence`` command, in the folder given
 OUTPUT_FILES = ("convergence.csv", "convergence.json", "convergence.png", "convergence.pdf")
 
-QUANTITIES = ("eta", "eta_c")
+#: the quantities whose error a convergence study follows
+STUDY_QUANTITIES = ("eta", "eta_c")
 
 
 def point_mixture(name: str = "benchmark", **overrides):
@@ -128,7 +131,7 @@ def convergence_study(
     mixture,
     budget_s: float = STUDY_BUDGET_S,
     *,
-    protocols=PROTOCOLS,
+    protocols=STUDY_PROTOCOLS,
     particles: int = STUDY_PARTICLES,
     replicas: int = STUDY_REPLICAS,
     start_collisions: float = STUDY_START_COLLISIONS,
@@ -166,7 +169,8 @@ def convergence_study(
         The reduced shear rates a* of the steady protocol (None: designed) and the
         initial one of the transient.
     max_lengths : int
-        At most this many lengths per protocol.
+        At most this many lengths per protocol; the study also ends before a run longer or with more
+        replicas than a run may have (``collisions_per_particle``, ``replicas`` in :mod:`kinmix.parameters`).
     grow : str
         ``"length"`` (default): the run length doubles, ``replicas`` fixed;
         ``"replicas"``: the number of replicas doubles from ``replicas``, each run
@@ -194,8 +198,8 @@ def convergence_study(
         raise ParameterError("grow", grow, "length or replicas")
     protocols = tuple(dict.fromkeys(protocols))
     for p in protocols:
-        if p not in PROTOCOLS:
-            raise ParameterError("protocol", p, "one of: " + ", ".join(PROTOCOLS))
+        if p not in STUDY_PROTOCOLS:
+            raise ParameterError("protocol", p, "one of: " + ", ".join(STUDY_PROTOCOLS))
     # validate every setting before anything runs
     for p in protocols:
         _config(
@@ -213,11 +217,13 @@ def convergence_study(
     for k in range(max_lengths):
         cpp = start_collisions * 2**k if grow == "length" else start_collisions
         n_rep = replicas if grow == "length" else replicas * 2**k
+        if not (RUN["collisions_per_particle"].within(cpp) and RUN["replicas"].within(n_rep)):
+            break  # the next doubling is larger than a run may be: the study ends with the runs it has
         for p in list(active):
             if k > 0 and spent[p] + 2.0 * last[p] > share:
                 active.remove(p)
                 continue
-            run_seed = _run_seed(seed, PROTOCOLS.index(p), k)
+            run_seed = _run_seed(seed, STUDY_PROTOCOLS.index(p), k)
             config = _config(p, cpp, particles, n_rep, run_seed, workers, steady_shear_rates, transient_shear_rate)
             cpu0 = time.process_time()
             result = sim.run(config)
@@ -241,7 +247,7 @@ def convergence_study(
                 "converged": bool(result.converged),
                 "warnings": list(result.warnings),
             }
-            for q in QUANTITIES:
+            for q in STUDY_QUANTITIES:
                 v = row[q]
                 row["abs_dev_" + q] = None if v is None else abs(float(v) - row["gdh_" + q])
             rows.append(row)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .convergence import PROTOCOLS, QUANTITIES
+from .convergence import STUDY_PROTOCOLS, STUDY_QUANTITIES
 from .errors import ParameterError
 
 #: a run agrees with the reference if within this many combined standard errors
@@ -188,7 +188,7 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
     """
     if clock not in ("wall_time_s", "cpu_time_s"):
         raise ParameterError("clock", clock, "wall_time_s or cpu_time_s")
-    protocols = [p for p in PROTOCOLS if any(r["protocol"] == p for r in rows)]
+    protocols = [p for p in STUDY_PROTOCOLS if any(r["protocol"] == p for r in rows)]
     out: dict[str, Any] = {
         "clock": clock,
         "reference": {},
@@ -196,7 +196,7 @@ def analyse(rows, targets=(0.05, 0.02, 0.01), clock: str = "wall_time_s") -> dic
         "comparison": {},
         "targets": [float(t) for t in targets],
     }
-    for q in QUANTITIES:
+    for q in STUDY_QUANTITIES:
         ref = _reference(rows, protocols, q)
         out["reference"][q] = ref
         for p in protocols:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .convergence import QUANTITIES
+from .convergence import STUDY_QUANTITIES
 from .convergence_analysis import usable_runs
 
 _COLOURS = {"steady": "tab:blue", "transient": "tab:orange", "steady-0.1": "tab:grey"}
@@ -27,7 +27,7 @@ def plot_convergence(rows, analysis, title: str = ""):
 
     fig = Figure(figsize=(11, 7.2))
     axes = fig.subplots(1, 2)
-    for ax, q in zip(axes, QUANTITIES):
+    for ax, q in zip(axes, STUDY_QUANTITIES):
         t_all: list[float] = []
         c_all: list[float] = []
         crossed = False

@@ -11,7 +11,7 @@ from kinmix.convergence import (
     COLUMNS,
     OUTPUT_FILES,
     POINTS,
-    PROTOCOLS,
+    STUDY_PROTOCOLS,
     convergence_study,
     point_mixture,
 )
@@ -49,7 +49,7 @@ def doubling_rows():
 
 
 def test_rows_have_the_table_columns(doubling_rows):
-    assert [r["protocol"] for r in doubling_rows] == list(PROTOCOLS) * 5
+    assert [r["protocol"] for r in doubling_rows] == list(STUDY_PROTOCOLS) * 5
     for r in doubling_rows:
         assert set(COLUMNS) <= set(r)
         assert r["particles"] == 1000 and r["replicas"] == 4 and r["wall_time_s"] > 0
@@ -61,7 +61,7 @@ def test_rows_have_the_table_columns(doubling_rows):
 
 
 def test_standard_error_decreases_with_run_length(doubling_rows):
-    for protocol in PROTOCOLS:
+    for protocol in STUDY_PROTOCOLS:
         runs = [r for r in doubling_rows if r["protocol"] == protocol]
         assert [r["collisions_per_particle"] for r in runs] == [10, 20, 40, 80, 160]
         for q in ("eta", "eta_c"):
@@ -79,7 +79,7 @@ def test_same_seed_same_rows():
 def test_budget_stops_the_doubling():
     mix = point_mixture("fig1")
     rows = convergence_study(mix, budget_s=1e-9, particles=400, replicas=2, start_collisions=4, seed=1)
-    assert [(r["protocol"], r["collisions_per_particle"]) for r in rows] == [(p, 4.0) for p in PROTOCOLS]
+    assert [(r["protocol"], r["collisions_per_particle"]) for r in rows] == [(p, 4.0) for p in STUDY_PROTOCOLS]
 
 
 def _synthetic(c_steady, c_transient, eta=2.0, gdh=2.2, c_legacy=None):
@@ -156,7 +156,7 @@ def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     with open(out / "convergence.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert list(rows[0])[: len(REQUIRED)] == list(REQUIRED)
-    assert {r["protocol"] for r in rows} == set(PROTOCOLS)
+    assert {r["protocol"] for r in rows} == set(STUDY_PROTOCOLS)
     assert {r["converged"] for r in rows} <= {"true", "false"}
     assert rows[0]["protocol"] == "steady" and rows[0]["converged"] == "false"  # 5 collisions per particle
     assert "not converged: " in stdout
@@ -164,7 +164,7 @@ def test_command_writes_table_and_plot_and_refuses_to_overwrite(tmp_path):
     assert (out / "convergence.pdf").read_bytes()[:4] == b"%PDF"
     summary = json.loads((out / "convergence.json").read_text())
     assert summary["mixture"]["mass_ratio"] == BENCHMARK["mass_ratio"]
-    assert set(summary["analysis"]["protocols"]) == set(PROTOCOLS)
+    assert set(summary["analysis"]["protocols"]) == set(STUDY_PROTOCOLS)
     runs = summary["runs"]
     assert [r["converged"] for r in runs] == [r["converged"] == "true" for r in rows]
     assert all(bool(r["warnings"]) == (not r["converged"]) for r in runs)
@@ -197,3 +197,21 @@ def test_write_output_never_overwrites_without_force(tmp_path):
     write_output(path, "two\n", force=True)
     assert path.read_text() == "two\n"
     assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+
+
+def test_growing_replicas_stops_at_the_largest_run_allowed():
+    """Doubling the replicas ends the study before a run of more than MAX_REPLICAS (it was refused mid-study)."""
+    from kinmix.limits import MAX_REPLICAS
+
+    rows = convergence_study(
+        point_mixture("benchmark"),
+        budget_s=1e6,
+        protocols=("transient",),
+        particles=250,
+        replicas=300,
+        start_collisions=2,
+        grow="replicas",
+        max_lengths=4,
+    )
+    assert [r["replicas"] for r in rows] == [300, 600]
+    assert 2 * rows[-1]["replicas"] > MAX_REPLICAS
