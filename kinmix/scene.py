@@ -453,13 +453,10 @@ def _validate_simulation(path, table, partial=False) -> dict:
     sample_every = out.get("sample_every", RUN["sample_every"].default)
     with spelled(j):
         check_consistent(
-            out["protocol"],
-            cpp,
-            out.get("warmup", RUN["warmup"].default),
-            sample_every,
-            out.get("target_error"),
-            out.get("max_time"),
+            out["protocol"], cpp, out.get("warmup", RUN["warmup"].default), out.get("target_error"), out.get("max_time")
         )
+    if sample_every > cpp:  # a scene's runs each need samples; the library leaves this to the run's own checks
+        _fail(j("sample_every"), sample_every, f"<= collisions_per_particle ({cpp:g})")
     if "warmup" in out and out["protocol"] == "transient" and out["warmup"] != 0:
         _fail(j("warmup"), out["warmup"], "0 or left out for the transient protocol")
     if "weissenberg" in out:

@@ -44,7 +44,7 @@ def _optional_tuple(value):
     return None if value is None else tuple(value)
 
 
-def check_consistent(protocol, collisions_per_particle, warmup, sample_every, target_error, max_time) -> None:
+def check_consistent(protocol, collisions_per_particle, warmup, target_error, max_time) -> None:
     """The rules that tie run settings together (each setting alone is checked as declared).
 
     Shared by :class:`RunConfig` and a scene's ``[simulation]`` table, which
@@ -56,8 +56,6 @@ def check_consistent(protocol, collisions_per_particle, warmup, sample_every, ta
         raise ParameterError("max_time", max_time, "only with target_error")
     if protocol == "steady" and warmup >= collisions_per_particle:
         raise ParameterError("warmup", warmup, f"< collisions_per_particle ({collisions_per_particle:g})")
-    if sample_every > collisions_per_particle:
-        raise ParameterError("sample_every", sample_every, f"<= collisions_per_particle ({collisions_per_particle:g})")
 
 
 @attrs.frozen

@@ -172,12 +172,12 @@ def test_extreme_mass_ratios_run_and_are_finite():
     [
         (dict(particles=150), "particles"),
         (dict(replicas=0), "replicas"),
-        (dict(shear_rates=(-0.1,)), "shear_rate"),
-        (dict(shear_rates=(float("nan"),)), "shear_rate"),
+        (dict(shear_rates=(-0.1,)), "shear_rates"),
+        (dict(shear_rates=(float("nan"),)), "shear_rates"),
         (dict(collisions_per_particle=0), "collisions_per_particle"),
         (dict(protocol="sometimes"), "protocol"),
         (dict(seed=-1), "seed"),
-        (dict(protocol="transient", shear_rates=(0.1, 0.2)), "shear_rate"),
+        (dict(protocol="transient", shear_rates=(0.1, 0.2)), "shear_rates"),
     ],
 )
 def test_bad_run_settings_name_the_field(kwargs, field):

@@ -303,7 +303,6 @@ def test_a_scene_refuses_a_run_too_big_in_one_line(tmp_path):
         ({"protocol": "transient", "shear_rates": [0.2], "target_error": 0.01}, "target_error"),
         ({"max_time": 10.0}, "max_time"),
         ({"collisions_per_particle": 50.0, "warmup": 50.0}, "warmup"),
-        ({"collisions_per_particle": 5.0, "sample_every": 10.0}, "sample_every"),
     ],
 )
 def test_the_rules_between_run_settings_are_one_check_for_library_and_scene(settings, field):
