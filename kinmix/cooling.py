@@ -1,11 +1,16 @@
-"""Zeroth order: partial cooling rates and the temperature ratio, eqs. (3.5.0)-(3.7).
+"""Zeroth order: partial cooling rates and the partial temperatures, eqs. (3.5.0)-(3.7).
 
 The homogeneous state (Gaussian-thermostatted or freely cooling, eq. 3.9) has
-partial temperatures ``T_i`` fixed by ``zeta_1 = zeta_2`` (eq. 3.5.0), with the
-partial cooling rates in the Maxwellian approximation (eq. 3.7).  The ratio
-``gamma = T1/T2`` is computed here once and shared by every theory.
+partial temperatures ``T_i`` fixed by ``zeta_1 = ... = zeta_s`` (eq. 3.5.0) and
+``sum_i x_i T_i = T`` (eq. 3.12), with the partial cooling rates in the
+Maxwellian approximation (eq. 3.7), for ``s`` species
 
-Writing ``T1 = gamma T2``, each ``zeta_i`` is ``sqrt(T2) h_i(gamma)`` with
+    zeta_i = C sum_j n_j sigma_ij^(d-1) chi_ij mu_ji (1 + alpha_ij) sqrt(2 T_i/m_i + 2 T_j/m_j)
+             [1 - (mu_ji/2)(1 + alpha_ij)(1 + m_i T_j/(m_j T_i))].
+
+The temperatures are computed here once and shared by every theory.
+
+Binary mixtures (``s = 2``): writing ``T1 = gamma T2``, each ``zeta_i`` is ``sqrt(T2) h_i(gamma)`` with
 
     h_1 = p11 sqrt(gamma) + p12 S [1 - q12 (1 + m1/(m2 gamma))]
     h_2 = p22             + p21 S [1 - q21 (1 + m2 gamma/m1)]
@@ -15,11 +20,19 @@ so ``h_1 - h_2`` is solved for ``y = ln gamma`` by a bracketed Newton iteration,
 vectorised over every mixture in the array.  ``h_1 - h_2 -> -inf`` as
 ``gamma -> 0`` and ``+inf`` as ``gamma -> inf`` (whenever ``0 < x1 < 1``), so
 the bracket ``[-_Y_BOUND, _Y_BOUND]`` always holds a root.
+
+``s > 2``: the ``s - 1`` unknowns ``y_i = ln(T_i/T_s)`` solve
+``ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+) = 0`` (``zeta_i^±`` the positive
+and negative terms of ``zeta_i``: for ``s = 2`` the residual of the binary
+solve) by a damped Newton iteration with a step bound and backtracking on the
+residual's norm, vectorised over the mixtures (:func:`solve_temperatures`; it
+gives the binary solve's ``T_i`` to 1e-12 for ``s = 2``, tested).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import attrs
 import numpy as np
@@ -28,6 +41,8 @@ from . import units
 
 _Y_BOUND = 300.0
 _MAX_ITER = 200
+#: iterations the s-species solve may take (the slowest extreme mixtures need ~250)
+_MAX_NEWTON = 600
 
 
 def cooling_prefactor(dim: int) -> float:
@@ -36,11 +51,86 @@ def cooling_prefactor(dim: int) -> float:
 
 
 def partial_cooling_rates(mixture, chi, temperatures):
-    """Partial cooling rates ``(zeta_1, zeta_2)`` of eq. (3.7) for given ``T_i`` (shape ``(2, ...)``)."""
-    T = np.asarray(temperatures, dtype=float)
-    c = _coefficients(mixture, chi)
-    h1, h2 = c.rates(np.log(T[0] / T[1]))
-    return np.sqrt(T[1]) * np.stack([h1, h2])
+    """Partial cooling rates ``zeta_i`` of eq. (3.7) for given ``T_i`` (shape ``(s, ...)``)."""
+    plus, minus = _PairRates.of(mixture, chi).parts(np.asarray(temperatures, dtype=float))
+    return plus - minus
+
+
+@attrs.frozen(eq=False)
+class _PairRates:
+    """Eq. (3.7) as ``zeta_i = zeta_i^+ - zeta_i^-``, both sums of non-negative terms over ``j``:
+
+    ``zeta_i^+ = sum_j A_ij c_ij S_ij``, ``zeta_i^- = sum_(j != i) A_ij q_ij S_ij m_i T_j/(m_j T_i)``,
+    ``A_ij = C n_j sigma_ij^(d-1) chi_ij mu_ji (1 + alpha_ij)``, ``q_ij = mu_ji (1 + alpha_ij)/2``,
+    ``c_ij = 1 - q_ij (1 + delta_ij)`` (the self term ``(1 - alpha_ii)/2 >= 0``),
+    ``S_ij = sqrt(2 T_i/m_i + 2 T_j/m_j)``.
+    Arrays are ``(s, s, N)`` (flat mixture axis last) or ``(s, s, ...)``.
+    """
+
+    plus: np.ndarray  # A c
+    minus: np.ndarray  # A q m_i/m_j, zero on the diagonal
+    m: np.ndarray
+
+    @classmethod
+    def of(cls, mixture, chi):
+        d = mixture.dim
+        s = mixture.n_species
+        mu_ji = np.swapaxes(mixture.mu_ij, 0, 1)
+        a = mixture.alpha_ij
+        n, m = mixture.densities, mixture.masses
+        A = cooling_prefactor(d) * n[None, :] * mixture.sigma_ij ** (d - 1) * chi * mu_ji * (1 + a)
+        q = mu_ji * (1 + a) / 2
+        eye = np.eye(s).reshape((s, s) + (1,) * (A.ndim - 2))
+        return cls(plus=A * (1 - q * (1 + eye)), minus=A * q * (1 - eye) * m[:, None] / m[None, :], m=m)
+
+    def take(self, index):
+        """The coefficients of a subset of flat mixtures (flat index or mask on the last axis)."""
+        return _PairRates(plus=self.plus[..., index], minus=self.minus[..., index], m=self.m[..., index])
+
+    def parts(self, T):
+        """``(zeta^+, zeta^-)`` at temperatures ``T`` (``(s, ...)``)."""
+        u = T / self.m
+        S = np.sqrt(2 * (u[:, None] + u[None, :]))
+        r = T[None, :] / T[:, None]
+        return np.sum(self.plus * S, axis=1), np.sum(self.minus * S * r, axis=1)
+
+    def _with_derivatives(self, y):
+        """``zeta^+, zeta^-`` at ``T = e^y`` (``y``: ``(s, N)``) and their derivatives
+        ``d zeta_i^±/d y_k`` (``(s, s, N)``)."""
+        T = np.exp(y)
+        u = T / self.m
+        S = np.sqrt(2 * (u[:, None] + u[None, :]))
+        F = self.minus * (T[None, :] / T[:, None])  # zeta_i^- = sum_j F_ij S_ij
+        FS = F * S
+        P, M = (self.plus * S).sum(axis=1), FS.sum(axis=1)
+        # d S_ij/d y_k = (delta_ik u_i + delta_jk u_j)/S_ij ;  d r_ij/d y_k = r_ij (delta_jk - delta_ik)
+        s = T.shape[0]
+        eye = np.eye(s).reshape((s, s) + (1,) * (T.ndim - 1))
+        dP = eye * (u * (self.plus / S).sum(axis=1))[:, None] + self.plus / S * u[None, :]
+        dM = eye * (u * (F / S).sum(axis=1) - M)[:, None] + F / S * u[None, :] + FS
+        return P, M, dP, dM
+
+    def residual(self, y):
+        """``G_i = ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+)`` (``i < s``) at ``T = (e^y, 1)``,
+        with its Jacobian ``dG_i/dy_k``; ``y`` is ``(s - 1, N)``."""
+        P, M, dP, dM = self._with_derivatives(np.concatenate([y, np.zeros((1,) + y.shape[1:])]))
+        dP, dM = dP[:, :-1], dM[:, :-1]
+        num, den = P[:-1] + M[-1], M[:-1] + P[-1]
+        J = (dP[:-1] + dM[-1][None]) / num[:, None] - (dM[:-1] + dP[-1][None]) / den[:, None]
+        return np.log(num / den), J
+
+    def balance(self, y):
+        """``H_i = ln zeta_i^+ - ln(zeta_i^- + 1)`` at ``T = e^y`` (``y``: ``(s, N)``), with its
+        Jacobian ``dH_i/dy_k``: zero where every ``zeta_i = 1``.
+
+        ``zeta_i`` is homogeneous of degree 1/2 in the ``T_j``, so the temperatures at
+        which every rate is 1 are the solution up to the scale that ``sum_i x_i T_i = T``
+        fixes.  Each species' equation is scaled by its own terms, which keeps a
+        dilute or very heavy species' temperature well determined.
+        """
+        P, M, dP, dM = self._with_derivatives(y)
+        den = M + 1.0
+        return np.log(P / den), dP / P[:, None] - dM / den[:, None]
 
 
 @attrs.frozen(eq=False)
@@ -179,6 +269,87 @@ def _solve(coefficients, shape):
     return np.exp(y_out).reshape(shape), iterations.reshape(shape)
 
 
+#: largest Newton step in any ``ln T_i`` (a trust region in log space) and the halvings tried per step
+_MAX_STEP = 4.0
+_MAX_HALVINGS = 60
+
+
+def solve_temperatures(mixture, chi):
+    """``(temperatures, iterations)``: ``T_i/T`` (``(s, ...)``) solving ``zeta_1 = ... = zeta_s`` with
+    ``sum_i x_i T_i = T`` (eqs. 3.5.0, 3.7, 3.12), any ``s``.
+
+    Damped Newton on :meth:`_PairRates.balance` (every ``zeta_i = 1``, unknowns ``ln T_i``),
+    started from equal temperatures at which the energy-weighted mean rate is 1; each step
+    is bounded in ``ln T`` and halved until ``sum_i H_i^2`` decreases.  A mixture with every
+    ``alpha_ij = 1`` has ``zeta = 0`` and ``T_i = T`` (equipartition), set directly.
+    Vectorised; converged points leave the working set.
+    """
+    shape = mixture.shape
+    s = mixture.n_species
+    size = int(np.prod(shape))
+    c = _PairRates.of(mixture, chi)
+    c = _PairRates(
+        plus=np.broadcast_to(c.plus, (s, s) + shape).reshape(s, s, size),
+        minus=np.broadcast_to(c.minus, (s, s) + shape).reshape(s, s, size),
+        m=np.broadcast_to(c.m, (s,) + shape).reshape(s, size),
+    )
+    x = np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size)
+    elastic = np.all(np.broadcast_to(mixture.alpha_ij, (s, s) + shape).reshape(s, s, size) == 1, axis=(0, 1))
+    y_out = np.zeros((s, size))
+    iterations = np.zeros(size, dtype=int)
+    index = np.flatnonzero(~elastic)
+    c = c.take(index)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        P, M = c.parts(np.ones((s, index.size)))
+        mean_rate = np.sum(x[:, index] * (P - M), axis=0)  # > 0: the energy loss rate at equal T
+        y = np.broadcast_to(-2 * np.log(mean_rate), (s, index.size)).copy()
+        H, J = c.balance(y)
+        merit = np.sum(H**2, axis=0)
+        for it in range(1, _MAX_NEWTON + 1):
+            step = -_solve_stacked(J, H)
+            big = np.max(np.abs(step), axis=0)
+            step = step * np.where(big > _MAX_STEP, _MAX_STEP / big, 1.0)
+            tiny = big <= 1e-9 * np.maximum(1.0, np.max(np.abs(y), axis=0))
+            t = np.ones(index.size)
+            y_new = y + step
+            H_new, J_new = c.balance(y_new)
+            merit_new = np.sum(H_new**2, axis=0)
+            for _ in range(_MAX_HALVINGS):
+                worse = ~tiny & ~(merit_new < merit) & np.all(np.isfinite(step), axis=0)
+                if not worse.any():
+                    break
+                t = np.where(worse, 0.5 * t, t)
+                y_try = y[:, worse] + t[worse] * step[:, worse]
+                H_try, J_try = c.take(worse).balance(y_try)
+                y_new[:, worse], H_new[:, worse], J_new[:, :, worse] = y_try, H_try, J_try
+                merit_new[worse] = np.sum(H_try**2, axis=0)
+            converged = tiny | (merit_new == 0)
+            y, H, J, merit = y_new, H_new, J_new, merit_new
+            if converged.any():
+                done = index[converged]
+                y_out[:, done] = y[:, converged]
+                iterations[done] = it
+                keep = ~converged
+                index, y, H, J, merit, c = index[keep], y[:, keep], H[:, keep], J[:, :, keep], merit[keep], c.take(keep)
+            if index.size == 0:
+                break
+    if index.size:
+        raise ArithmeticError(f"temperature iteration did not converge for {index.size} mixture(s)")
+    T = np.exp(y_out - y_out.max(axis=0))
+    T = T / np.sum(x * T, axis=0)
+    return T.reshape((s,) + shape), iterations.reshape(shape)
+
+
+def _solve_stacked(J, G):
+    """``J^{-1} G`` for ``J`` of shape ``(k, k, N)`` and ``G`` of shape ``(k, N)``; a singular ``J`` gives NaN."""
+    Jm = np.moveaxis(J, (0, 1), (-2, -1))
+    Gm = np.moveaxis(G, 0, -1)[..., None]
+    try:
+        return np.moveaxis(np.linalg.solve(Jm, Gm)[..., 0], -1, 0)
+    except np.linalg.LinAlgError:
+        return np.moveaxis((np.linalg.pinv(Jm) @ Gm)[..., 0], -1, 0)
+
+
 @attrs.frozen(eq=False)
 class HomogeneousState:
     """The zeroth-order state every theory starts from (at ``T = 1``).
@@ -187,19 +358,19 @@ class HomogeneousState:
     ----------
     mixture, pair_correlation, thermostat
         What it was built from.
-    chi : array (2, 2, ...)
+    chi : array (s, s, ...)
         Contact values ``chi_ij``.
     temperature_ratio : array
-        ``gamma = T1/T2``.
-    temperatures : array (2, ...)
-        ``T_i/T`` with ``x1 T1 + x2 T2 = T`` (eq. 3.12).
+        ``gamma = T1/T2``, of species 1 and 2 (the pair of the reduced units) for any ``s``.
+    temperatures : array (s, ...)
+        ``T_i/T`` with ``sum_i x_i T_i = T`` (eq. 3.12).
     zeta : array
         Cooling rate ``zeta^(0)`` at ``T = 1`` (physical units, eq. 3.6.0).
     iterations : array of int
-        Steps the temperature-ratio solve took.
+        Steps the temperature solve took.
     """
 
-    mixture: object
+    mixture: Any
     pair_correlation: object
     thermostat: object
     chi: np.ndarray
@@ -215,26 +386,42 @@ class HomogeneousState:
 
 
 def temperature_ratio_residual(state: HomogeneousState):
-    """``ln(P/Q)`` at the solved ``gamma = T1/T2``: how well ``zeta_1 = zeta_2`` (eq. 3.5.0) holds.
+    """How well ``zeta_1 = ... = zeta_s`` (eq. 3.5.0) holds at the solved temperatures.
 
-    ``zeta_1 - zeta_2 = sqrt(T2) (P - Q)`` with ``P, Q > 0`` the positive and the
-    negative terms of eq. (3.7), so ``|ln(P/Q)|`` is ``|zeta_1 - zeta_2|`` relative
-    to the size of ``zeta``; zero up to rounding for a converged solve.  The
-    iterations the solve took are ``state.iterations``.
+    ``zeta_i - zeta_s = (zeta_i^+ + zeta_s^-) - (zeta_i^- + zeta_s^+)``, the positive
+    and the negative terms of eq. (3.7); the residual is ``ln`` of their ratio,
+    ``|zeta_i - zeta_s|`` relative to the size of ``zeta``, for the ``i`` where it is
+    largest (``s = 2``: the ``ln(P/Q)`` of the binary solve).  Zero up to rounding
+    for a converged solve; the iterations it took are ``state.iterations``.
     """
-    coefficients = _coefficients(state.mixture, state.chi)
-    return coefficients.residual(np.log(state.temperature_ratio))[0]
+    T = np.asarray(state.temperatures)
+    if state.mixture.n_species == 2:  # the binary state's unknown is its T1/T2
+        y = np.log(np.asarray(state.temperature_ratio, dtype=float))[None]
+    else:
+        y = np.log(T[:-1] / T[-1])
+    G, _ = _PairRates.of(state.mixture, state.chi).residual(y)
+    worst = np.argmax(np.abs(G), axis=0)
+    return np.take_along_axis(G, worst[None], axis=0)[0]
 
 
 def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState:
-    """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects)."""
+    """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects).
+
+    ``s = 2`` takes the bracketed binary solve (bitwise today's), ``s > 2``
+    :func:`solve_temperatures`; ``zeta^(0)`` is ``zeta_1`` at the solved ``T_i``.
+    """
     chi = pair_correlation.chi(mixture)
-    coefficients = _coefficients(mixture, chi)
-    gamma, iterations = _solve(coefficients, mixture.shape)
-    x1 = mixture.x[0]
-    T2 = 1.0 / (x1 * gamma + (1 - x1))
-    temperatures = np.stack([gamma * T2, T2])
-    zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
+    if mixture.n_species == 2:
+        coefficients = _coefficients(mixture, chi)
+        gamma, iterations = _solve(coefficients, mixture.shape)
+        x1 = mixture.x[0]
+        T2 = 1.0 / (x1 * gamma + (1 - x1))
+        temperatures = np.stack([gamma * T2, T2])
+        zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
+    else:
+        temperatures, iterations = solve_temperatures(mixture, chi)
+        gamma = temperatures[0] / temperatures[1]
+        zeta = partial_cooling_rates(mixture, chi, temperatures)[0]
     return HomogeneousState(
         mixture=mixture,
         pair_correlation=pair_correlation,

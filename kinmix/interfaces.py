@@ -7,7 +7,7 @@ built-ins in ``plugins/kinmix_plugins`` use the same mechanism as a
 third-party package would.
 
 Words: ``pair_correlation`` is a :class:`PairCorrelation` plugin, ``chi`` the
-array of its contact values ``chi_ij`` (shape ``(2, 2, ...)``).  The public
+array of its contact values ``chi_ij`` (shape ``(s, s, ...)`` for ``s`` species).  The public
 keyword ``chi=`` of :func:`kinmix.evaluate` (like the CLI's ``--chi``) takes the
 pair correlation, as a plugin or its registered name.
 """
@@ -59,7 +59,7 @@ class PairCorrelation(Plugin):
 
     @abc.abstractmethod
     def contact_values(self, mixture) -> np.ndarray:
-        """``chi_ij`` as an array of shape ``(2, 2, *mixture.shape)``; no validation."""
+        """``chi_ij`` as an array of shape ``(s, s, *mixture.shape)``; no validation."""
 
     def chi(self, mixture) -> np.ndarray:
         """Validated contact values: checks the dimension and the range of ``phi``."""
@@ -102,8 +102,9 @@ class Thermostat(Plugin):
 
 
 def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:
-    """A number or an array of numbers (real, not bool or str); ``species``: a leading axis of 2
-    (``scalar_species``: or a single number, the same for both species).
+    """A number or an array of numbers (real, not bool or str); ``species``: a leading species axis
+    of length ``s >= 2`` (``scalar_species``: or a single number, the same for every species; the
+    length ``s`` of the mixture is checked by :func:`kinmix.theory.checked_evaluate`).
 
     NaN is allowed here (a theory outside its domain says so with a warning, and
     the commands refuse to print it); a string, ``None`` or a complex number is a
@@ -115,12 +116,17 @@ def _numbers(instance, attribute, value, species=False, scalar_species=False) ->
     except Exception:  # noqa: BLE001 - anything numpy cannot take is not a number
         ok = False
     if ok and species:
-        ok = (arr.ndim >= 1 and arr.shape[0] == 2) or (scalar_species and arr.ndim == 0)
+        ok = (arr.ndim >= 1 and arr.shape[0] >= 2) or (scalar_species and arr.ndim == 0)
     if not ok:
-        what = "an array of shape (2, ...) of real numbers" if species else "a real number or an array of them"
+        what = "an array of shape (s, ...) of real numbers" if species else "a real number or an array of them"
         if scalar_species:
             what = "a real number or " + what
         raise TypeError(f"{type(instance).__name__}.{attribute.name} = {value!r:.60}: must be {what}")
+
+
+def _optional_species(instance, attribute, value) -> None:
+    if value is not None:
+        _numbers(instance, attribute, value, species=True)
 
 
 @attrs.frozen(eq=False)
@@ -138,8 +144,8 @@ class ShearViscosity:
 
     #: collisional viscosity ``eta_c`` (e.g. eq. 3.15)
     eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
-    #: kinetic parts ``eta_i^k`` of the two species, shape ``(2, ...)`` (eqs. 3.17-3.18);
-    #: a single number is the same for both (``0.0``, the default: a theory without kinetic part)
+    #: kinetic parts ``eta_i^k`` of the species, shape ``(s, ...)`` (eqs. 3.17-3.18);
+    #: a single number is the same for all (``0.0``, the default: a theory without kinetic part)
     eta_k_species: object = attrs.field(
         default=0.0, validator=lambda i, a, v: _numbers(i, a, v, species=True, scalar_species=True)
     )
@@ -183,18 +189,23 @@ class TheoryResult:
 
     What users get from :func:`kinmix.evaluate`: made by
     :func:`kinmix.theory.checked_evaluate` from a theory's :class:`ShearViscosity`,
-    with ``T1/T2`` and ``zeta*`` of the shared homogeneous state.
-    Every field is a float (single mixture) or an array of the mixture's shape.
+    with ``T1/T2``, ``T_i/T`` and ``zeta*`` of the shared homogeneous state.
+    Every field is a float (single mixture) or an array of the mixture's shape,
+    the per-species ones with a leading axis of the ``s`` species.
     """
 
     theory: str = attrs.field(validator=attrs.validators.instance_of(str))
     eta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
     eta_k: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
     eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
-    #: kinetic parts of the two species, shape ``(2, ...)``
+    #: kinetic parts of the species, shape ``(s, ...)``
     eta_k_species: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v, species=True))
+    #: ``T1/T2`` of species 1 and 2 (the pair of the reduced units), for any ``s``
     temperature_ratio: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
     zeta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: partial temperatures ``T_i/T``, shape ``(s, ...)``; ``None`` (a plugin's own result):
+    #: :func:`kinmix.theory.checked_evaluate` fills in the state's
+    temperatures: object = attrs.field(default=None, validator=lambda i, a, v: _optional_species(i, a, v))
 
     def as_dict(self) -> dict:
         def plain(v):

@@ -1,4 +1,4 @@
-"""The binary mixture: control parameters and the quantities derived from them.
+"""The mixture of s >= 2 species: control parameters and the quantities derived from them.
 
 A :class:`Mixture` holds the paper's control parameters (Sec. II): dimension
 ``d``, mole fraction ``x1``, masses ``m1, m2``, diameters ``sigma1, sigma2``,
@@ -7,9 +7,15 @@ total solid volume fraction ``phi`` and the restitution coefficients
 broadcast against each other, so a whole curve or grid is one object and one
 call of a theory.
 
+A mixture of ``s`` species is built with :meth:`Mixture.from_species`; it keeps
+its species in a :class:`Species` table (``Mixture.species``), and the binary
+fields then name species 1 and 2 of the list (``x1 = x_1``, ...).  The binary
+constructor is the spelling of the case ``s = 2`` (``species is None``).
+
 Derived quantities are exposed as arrays whose *leading* axes index species:
-``(2, ...)`` for species quantities and ``(2, 2, ...)`` for pair quantities,
-the trailing axes being the broadcast shape of the parameters.
+``(s, ...)`` for species quantities and ``(s, s, ...)`` for pair quantities,
+the trailing axes being the broadcast shape of the parameters.  Every formula
+is written once over these arrays, for any ``s``.
 
 Units: masses and lengths are in whatever units the user chose; only ratios
 enter the reduced outputs.  The temperature is ``T = 1`` throughout the theory
@@ -20,6 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import Any
 
 import attrs
 import numpy as np
@@ -104,6 +111,124 @@ def ball_volume(dim: int) -> float:
     return math.pi ** (dim / 2) / (2**dim * math.gamma(dim / 2 + 1))
 
 
+def _first(value):
+    return float(np.ravel(value)[0])
+
+
+#: how far the mole fractions of :meth:`Mixture.from_species` may sum from 1
+X_SUM_TOLERANCE = 1e-12
+
+
+@attrs.frozen(eq=False)
+class Species:
+    """The species table of a mixture of ``s >= 2`` species (built by :meth:`Mixture.from_species`).
+
+    Attributes
+    ----------
+    x, m, sigma : array (s, ...)
+        Mole fractions, masses and diameters.
+    alpha : array (s, s, ...)
+        Symmetric restitution matrix ``alpha_ij``.
+    """
+
+    x: np.ndarray
+    m: np.ndarray
+    sigma: np.ndarray
+    alpha: np.ndarray
+
+    @property
+    def n_species(self) -> int:
+        return int(self.x.shape[0])
+
+    @property
+    def shape(self) -> tuple:
+        return tuple(self.x.shape[1:])
+
+    def triples(self) -> list:
+        """``[(x_i, m_i, sigma_i), ...]``, the spelling :meth:`Mixture.from_species` takes."""
+        return [(_as_float(x), _as_float(m), _as_float(sg)) for x, m, sg in zip(self.x, self.m, self.sigma)]
+
+    def relabelled(self, order) -> "Species":
+        """The table with species ``order[k]`` in place ``k``."""
+        order = list(order)
+        return Species(x=self.x[order], m=self.m[order], sigma=self.sigma[order], alpha=self.alpha[order][:, order])
+
+    @classmethod
+    def build(cls, species, alpha) -> "Species":
+        """Validate ``[(x, m, sigma), ...]`` and ``alpha`` (scalar or ``(s, s, ...)``) into a table."""
+        try:
+            rows = [tuple(row) for row in species]
+        except TypeError:
+            raise ParameterError("species", repr(species)[:60], "a list of (x, m, sigma) triples") from None
+        if len(rows) < 2 or any(len(row) != 3 for row in rows):
+            raise ParameterError("species", repr(species)[:60], "a list of at least 2 (x, m, sigma) triples")
+        columns: dict[str, list[np.ndarray]] = {}
+        for k, row in enumerate(rows):
+            for name, value in zip(("x", "m", "sigma"), row):
+                field = f"species[{k}].{name}"
+                try:
+                    arr = np.asarray(value, dtype=float)
+                except (TypeError, ValueError):
+                    raise ParameterError(field, repr(value)[:60], "a real number or an array of them") from None
+                if name == "x":
+                    _check(
+                        field,
+                        arr,
+                        lambda v: (v >= X1_MIN) & (v <= 1 - X1_MIN),
+                        f"in (0, 1), at least {X1_MIN:g} from either end",
+                    )
+                else:
+                    _check(field, arr, lambda v: np.isfinite(v) & (v > 0), "finite and > 0")
+                columns.setdefault(name, []).append(arr)
+        a = np.asarray(alpha, dtype=float) if alpha is not None else None
+        if a is None:
+            raise ParameterError("alpha", None, "a number, or an (s, s) symmetric matrix")
+        s = len(rows)
+        if a.ndim >= 2 and a.shape[:2] == (s, s):
+            matrix = a
+        elif a.ndim == 0:
+            matrix = np.broadcast_to(a, (s, s))
+        else:
+            raise ParameterError("alpha", f"shape {a.shape}", f"a number, or an ({s}, {s}) symmetric matrix")
+        for i in range(s):
+            for j in range(s):
+                _check(
+                    f"alpha[{i}][{j}]",
+                    matrix[i, j],
+                    lambda v: (v >= ALPHA_MIN) & (v <= 1),
+                    f"in (0, 1], at least {ALPHA_MIN:g}",
+                )
+                if not np.array_equal(matrix[i, j], matrix[j, i]):
+                    raise ParameterError(
+                        f"alpha[{i}][{j}]", _first(matrix[i, j]), f"equal to alpha[{j}][{i}] (symmetric)"
+                    )
+        try:
+            shape = np.broadcast_shapes(*(np.shape(v) for col in columns.values() for v in col), matrix.shape[2:])
+        except ValueError:
+            raise ParameterError(
+                "species", "shapes that do not broadcast", "arrays that broadcast against each other"
+            ) from None
+        x, m, sigma = (np.stack([np.broadcast_to(v, shape) for v in columns[k]]) for k in ("x", "m", "sigma"))
+        total = x.sum(axis=0)
+        _check(
+            "species.x",
+            total,
+            lambda v: np.abs(v - 1) <= X_SUM_TOLERANCE,
+            f"mole fractions summing to 1 (within {X_SUM_TOLERANCE:g})",
+        )
+        for name, values, (_, hi) in (("m", m, MASS_RATIO_RANGE), ("sigma", sigma, DIAMETER_RATIO_RANGE)):
+            ratio_hi = values / values.min(axis=0)
+            for k in range(s):
+                _check(
+                    f"species[{k}].{name}",
+                    ratio_hi[k],
+                    lambda v, hi=hi: v <= hi,
+                    f"within a factor {hi:g} of every other species' {name} (the range kinmix is tested over)",
+                )
+        matrix = matrix.reshape((s, s) + (1,) * (len(shape) - (matrix.ndim - 2)) + matrix.shape[2:])
+        return cls(x=x, m=m, sigma=sigma, alpha=np.broadcast_to(matrix, (s, s) + shape).copy())
+
+
 @attrs.frozen(eq=False)
 class Mixture:
     """A binary granular mixture of smooth inelastic hard disks or spheres.
@@ -134,8 +259,14 @@ class Mixture:
     alpha22: float | np.ndarray = _float_field(_restitution)
     alpha12: float | np.ndarray = _float_field(_restitution)
     dim: int = attrs.field(default=3, converter=_dim_converter, validator=_dimension)
+    #: the s species of a mixture made by :meth:`from_species`; ``None``: the binary of the fields above
+    species: Any = attrs.field(
+        default=None, kw_only=True, validator=attrs.validators.optional(attrs.validators.instance_of(Species))
+    )
 
     def __attrs_post_init__(self):
+        if self.species is not None:
+            self._check_species_fields()
         ratio_checks = (
             ("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2), MASS_RATIO_RANGE),
             ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2), DIAMETER_RATIO_RANGE),
@@ -174,6 +305,70 @@ class Mixture:
             coefficients[name] = chosen
         return cls(x1=x1, m1=mass_ratio, m2=1.0, sigma1=diameter_ratio, sigma2=1.0, phi=phi, dim=dim, **coefficients)
 
+    @classmethod
+    def from_species(cls, species, *, phi, alpha, dim=3) -> "Mixture":
+        """A mixture of ``s >= 2`` species from a list of ``(x, m, sigma)`` triples.
+
+        Species 1 and 2 of the list are the pair of the reduced units (eq. 5.1.2);
+        the fields ``x1, m1, m2, sigma1, sigma2, alpha11, alpha22, alpha12`` are theirs.
+        A bad entry is a :class:`~kinmix.errors.ParameterError` naming it, e.g. ``species[2].x``.
+
+        Parameters
+        ----------
+        species : sequence of (x, m, sigma)
+            Mole fraction (in (0, 1), summing to 1), mass and diameter of each
+            species; each may be a scalar or an array (they broadcast).
+        phi : float or array
+            Total solid volume fraction.
+        alpha : float, array, or (s, s) nested sequence / array
+            A restitution coefficient common to every pair, or the symmetric
+            matrix ``alpha_ij`` (its trailing axes, if any, broadcast with the rest).
+        dim : int
+            2 (disks) or 3 (spheres).
+
+        Examples
+        --------
+        >>> mix = Mixture.from_species([(0.5, 1.0, 1.0), (0.3, 2.0, 1.5), (0.2, 8.0, 2.0)], phi=0.2, alpha=0.9)
+        >>> mix.n_species, mix.masses.tolist()
+        (3, [1.0, 2.0, 8.0])
+        """
+        table = Species.build(species, alpha)
+        a = table.alpha
+        return cls(
+            x1=table.x[0],
+            m1=table.m[0],
+            m2=table.m[1],
+            sigma1=table.sigma[0],
+            sigma2=table.sigma[1],
+            phi=phi,
+            alpha11=a[0, 0],
+            alpha22=a[1, 1],
+            alpha12=a[0, 1],
+            dim=dim,
+            species=table,
+        )
+
+    def _check_species_fields(self):
+        t = self.species
+        pairs = (
+            ("x1", t.x[0]),
+            ("m1", t.m[0]),
+            ("m2", t.m[1]),
+            ("sigma1", t.sigma[0]),
+            ("sigma2", t.sigma[1]),
+            ("alpha11", t.alpha[0, 0]),
+            ("alpha22", t.alpha[1, 1]),
+            ("alpha12", t.alpha[0, 1]),
+        )
+        for name, value in pairs:
+            if not np.array_equal(np.broadcast_to(getattr(self, name), np.shape(value)), value):
+                raise ParameterError(name, _first(getattr(self, name)), "the value of species 1/2 in `species`")
+
+    @property
+    def n_species(self) -> int:
+        """The number of species ``s``."""
+        return 2 if self.species is None else self.species.n_species
+
     @staticmethod
     def parameter_names():
         return ("x1", "m1", "m2", "sigma1", "sigma2", "phi", "alpha11", "alpha22", "alpha12")
@@ -182,25 +377,37 @@ class Mixture:
     @functools.cached_property
     def shape(self) -> tuple:
         """Broadcast shape of the parameters (``()`` for a single mixture)."""
-        return np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
+        shapes = [np.shape(getattr(self, f)) for f in self.parameter_names()]
+        if self.species is not None:
+            shapes.append(self.species.shape)
+        return np.broadcast_shapes(*shapes)
 
     def _species(self, a, b):
         return np.stack(np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float), np.empty(self.shape)))[:2]
 
+    def _table(self, values):
+        return np.broadcast_to(values, values.shape[:1] + self.shape)
+
     # ------------------------------------------------------------- species
     @functools.cached_property
     def x(self) -> np.ndarray:
-        """Mole fractions ``(x1, x2)``, shape ``(2, ...)``."""
+        """Mole fractions ``x_i``, shape ``(s, ...)``."""
+        if self.species is not None:
+            return self._table(self.species.x)
         return self._species(self.x1, 1.0 - np.asarray(self.x1))
 
     @functools.cached_property
     def masses(self) -> np.ndarray:
-        """Masses ``(m1, m2)``, shape ``(2, ...)``."""
+        """Masses ``m_i``, shape ``(s, ...)``."""
+        if self.species is not None:
+            return self._table(self.species.m)
         return self._species(self.m1, self.m2)
 
     @functools.cached_property
     def diameters(self) -> np.ndarray:
-        """Diameters ``(sigma1, sigma2)``, shape ``(2, ...)``."""
+        """Diameters ``sigma_i``, shape ``(s, ...)``."""
+        if self.species is not None:
+            return self._table(self.species.sigma)
         return self._species(self.sigma1, self.sigma2)
 
     @functools.cached_property
@@ -211,31 +418,33 @@ class Mixture:
 
     @functools.cached_property
     def densities(self) -> np.ndarray:
-        """Partial number densities ``n_i = x_i n``, shape ``(2, ...)``."""
+        """Partial number densities ``n_i = x_i n``, shape ``(s, ...)``."""
         return self.x * self.number_density
 
     # ---------------------------------------------------------------- pairs
     @functools.cached_property
     def sigma_ij(self) -> np.ndarray:
-        """Contact distances ``sigma_ij = (sigma_i + sigma_j)/2``, shape ``(2, 2, ...)``."""
+        """Contact distances ``sigma_ij = (sigma_i + sigma_j)/2``, shape ``(s, s, ...)``."""
         s = self.diameters
         return 0.5 * (s[:, None] + s[None, :])
 
     @functools.cached_property
     def mu_ij(self) -> np.ndarray:
-        """Mass ratios ``mu_ij = m_i/(m_i + m_j)``, shape ``(2, 2, ...)`` (``mu[i, j]``)."""
+        """Mass ratios ``mu_ij = m_i/(m_i + m_j)``, shape ``(s, s, ...)`` (``mu[i, j]``)."""
         m = self.masses
         return m[:, None] / (m[:, None] + m[None, :])
 
     @functools.cached_property
     def reduced_mass_ij(self) -> np.ndarray:
-        """Reduced masses ``m_ij = m_i m_j/(m_i + m_j)``, shape ``(2, 2, ...)``."""
+        """Reduced masses ``m_ij = m_i m_j/(m_i + m_j)``, shape ``(s, s, ...)``."""
         m = self.masses
         return m[:, None] * m[None, :] / (m[:, None] + m[None, :])
 
     @functools.cached_property
     def alpha_ij(self) -> np.ndarray:
-        """Restitution matrix, shape ``(2, 2, ...)``; ``alpha_12 = alpha_21``."""
+        """Restitution matrix, shape ``(s, s, ...)``; ``alpha_ij = alpha_ji``."""
+        if self.species is not None:
+            return np.broadcast_to(self.species.alpha, self.species.alpha.shape[:2] + self.shape)
         a11, a22, a12 = np.broadcast_arrays(
             np.asarray(self.alpha11, float),
             np.asarray(self.alpha22, float),
@@ -254,6 +463,14 @@ class Mixture:
 
     def swapped(self) -> "Mixture":
         """The same mixture with the species labels 1 and 2 exchanged."""
+        if self.species is not None:
+            order = [1, 0] + list(range(2, self.n_species))
+            return Mixture.from_species(
+                self.species.relabelled(order).triples(),
+                phi=self.phi,
+                alpha=self.species.relabelled(order).alpha,
+                dim=self.dim,
+            )
         return attrs.evolve(
             self,
             x1=1.0 - np.asarray(self.x1),
@@ -267,10 +484,15 @@ class Mixture:
 
     def as_dict(self) -> dict:
         """Parameters as plain Python values (lists for arrays), for JSON."""
-        out = {"dim": self.dim}
+        out: dict[str, Any] = {"dim": self.dim}
         for name in self.parameter_names():
             value = getattr(self, name)
             out[name] = value.tolist() if isinstance(value, np.ndarray) else value
+        if self.species is not None:
+            out["species"] = [
+                {"x": _listify(x), "m": _listify(m), "sigma": _listify(sg)} for x, m, sg in self.species.triples()
+            ]
+            out["alpha"] = _listify(self.species.alpha)
         out["mass_ratio"] = _listify(self.mass_ratio)
         out["diameter_ratio"] = _listify(self.diameter_ratio)
         return out

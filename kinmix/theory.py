@@ -3,7 +3,8 @@
 A theory computes its physics only (:class:`~kinmix.interfaces.ShearViscosity`:
 ``eta_i^k`` and ``eta_c`` in the physical units of the homogeneous state); this
 module checks what came back, reduces it (eq. 5.1.1, :mod:`kinmix.units`) and
-attaches the zeroth-order ``T1/T2`` and ``zeta*`` every theory shares.
+attaches the zeroth-order ``T1/T2``, ``T_i/T`` and ``zeta*`` every theory shares.
+Mixtures of any number ``s`` of species take the same path.
 
 Examples
 --------
@@ -15,6 +16,7 @@ Examples
 
 from __future__ import annotations
 
+import attrs
 import numpy as np
 
 from . import registry, units
@@ -23,7 +25,9 @@ from .errors import PluginError
 from .interfaces import Diagnostic, ShearViscosity, TheoryResult
 
 #: the fields of a TheoryResult, each checked for shape (and, on request, finiteness)
-RESULT_FIELDS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
+RESULT_FIELDS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta", "temperatures")
+#: the fields with a leading species axis
+SPECIES_FIELDS = ("eta_k_species", "temperatures")
 
 
 def zeroth_order(mixture, chi=None, thermostat=registry.DEFAULT_THERMOSTAT) -> HomogeneousState:
@@ -65,12 +69,13 @@ def checked_evaluate(plugin, state, *, require_finite: bool = False):
     """``plugin.evaluate(state)`` checked and reduced: a :class:`~kinmix.interfaces.TheoryResult`.
 
     A :class:`~kinmix.interfaces.ShearViscosity` becomes ``eta* = nu eta / (n T)``
-    (eq. 5.1.1) for ``eta = eta_k + eta_c``, ``eta_k = eta_1^k + eta_2^k`` and
-    each part, with ``T1/T2`` and ``zeta* = zeta^(0)/nu`` of ``state``.  A
-    ``TheoryResult`` (the older contract) is taken as it is.
+    (eq. 5.1.1) for ``eta = eta_k + eta_c``, ``eta_k = sum_i eta_i^k`` and
+    each part, with ``T1/T2``, ``T_i/T`` and ``zeta* = zeta^(0)/nu`` of ``state``.
+    A ``TheoryResult`` (the older contract) is taken as it is (its missing
+    ``temperatures`` taken from ``state``).
 
     A plugin that returns something else, fields of another shape than the
-    state's (``eta_k_species``: ``(2,) + shape``), builds a result from what is
+    state's (``eta_k_species``: ``(s,) + shape``), builds a result from what is
     not a number, or (``require_finite``) gives a non-finite number, is one
     :class:`~kinmix.errors.PluginError` naming it.
     """
@@ -80,15 +85,18 @@ def checked_evaluate(plugin, state, *, require_finite: bool = False):
     except TypeError as exc:  # a field that is not a number, or a wrong signature
         raise PluginError(f"theory plugin {name!r}: {exc}") from exc
     shape = tuple(state.mixture.shape)
+    species = (state.mixture.n_species,)
     if isinstance(returned, ShearViscosity):
-        _check_parts(name, returned, shape)
+        _check_parts(name, returned, shape, species)
         result = _reduced(name, returned, state)
     elif isinstance(returned, TheoryResult):
         result = returned
+        if result.temperatures is None:
+            result = attrs.evolve(result, temperatures=state.temperatures)
     else:
         raise PluginError(f"theory plugin {name!r}: evaluate returned {type(returned).__name__}, not a ShearViscosity")
     for field in RESULT_FIELDS:
-        want = (2,) + shape if field == "eta_k_species" else shape
+        want = species + shape if field in SPECIES_FIELDS else shape
         got = tuple(np.shape(getattr(result, field)))
         if got != want:
             raise PluginError(f"theory plugin {name!r}: {field} has shape {got}, the mixture needs {want}")
@@ -100,21 +108,23 @@ def checked_evaluate(plugin, state, *, require_finite: bool = False):
     return result
 
 
-def _check_parts(name: str, parts, shape: tuple) -> None:
+def _check_parts(name: str, parts, shape: tuple, species: tuple) -> None:
     got = tuple(np.shape(parts.eta_c))
     if got != shape:
         raise PluginError(f"theory plugin {name!r}: eta_c has shape {got}, the mixture needs {shape}")
     got = tuple(np.shape(parts.eta_k_species))
-    if got not in ((), (2,) + shape):
+    if got not in ((), species + shape):
         raise PluginError(
-            f"theory plugin {name!r}: eta_k_species has shape {got}, the mixture needs {(2,) + shape} (or one number)"
+            f"theory plugin {name!r}: eta_k_species has shape {got}, "
+            f"the mixture needs {species + shape} (or one number)"
         )
 
 
 def _reduced(name: str, parts, state) -> TheoryResult:
     """The reduced result of eq. (5.1.1), with the zeroth-order fields of ``state``."""
     mixture = state.mixture
-    eta_k_species = np.broadcast_to(np.asarray(parts.eta_k_species, dtype=float), (2,) + tuple(mixture.shape))
+    species_shape = (mixture.n_species,) + tuple(mixture.shape)
+    eta_k_species = np.broadcast_to(np.asarray(parts.eta_k_species, dtype=float), species_shape)
     eta_k = eta_k_species.sum(axis=0)
     eta_c = parts.eta_c
     return TheoryResult(
@@ -125,6 +135,7 @@ def _reduced(name: str, parts, state) -> TheoryResult:
         eta_k_species=units.reduced_viscosity(eta_k_species, mixture),
         temperature_ratio=state.temperature_ratio,
         zeta=units.reduced_rate(state.zeta, mixture),
+        temperatures=state.temperatures,
     )
 
 

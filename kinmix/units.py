@@ -6,6 +6,14 @@
 * reduced shear rate     ``a* = a / nu``
 * reduced cooling rate   ``zeta* = zeta / nu``
 * reduced pressure       ``P* = P / (n T)``
+
+With ``s`` species the units keep the paper's definition with species 1 and 2
+of the list: ``sigma_12``, ``m_12`` are theirs, ``n`` is the total density.
+Relabelling species ``3..s`` changes nothing; exchanging species 1 and 2 with
+species ``k, l`` multiplies ``nu`` by ``(sigma_kl/sigma_12)^(d-1) sqrt(m_12/m_kl)``,
+hence ``eta*`` by that factor and ``zeta*`` by its inverse.  Each pair's own
+thermal speed (:func:`pair_thermal_speed`) is a physics quantity of the collision
+integrals, not a unit.
 """
 
 from __future__ import annotations
@@ -15,9 +23,14 @@ import math
 import numpy as np
 
 
+def pair_thermal_speed(mixture, temperature=1.0):
+    """``v_ij = sqrt(2 T / m_ij)`` of every pair, shape ``(s, s, ...)`` (velocity units of the mixture)."""
+    return np.sqrt(2.0 * temperature / mixture.reduced_mass_ij)
+
+
 def thermal_speed(mixture, temperature=1.0):
-    """``v_th = sqrt(2 T / m_12)`` (velocity units of the mixture)."""
-    return np.sqrt(2.0 * temperature / mixture.reduced_mass_ij[0, 1])
+    """``v_th = sqrt(2 T / m_12)``, the pair (1, 2) of :func:`pair_thermal_speed` (the unit of velocity)."""
+    return pair_thermal_speed(mixture, temperature)[0, 1]
 
 
 def collision_frequency(mixture, temperature=1.0):

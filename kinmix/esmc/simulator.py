@@ -112,6 +112,10 @@ class Simulator:
     def __init__(self, mixture, chi=None, thermostat="gaussian", theories=()):
         if mixture.shape != ():
             raise ParameterError("mixture", f"array of shape {mixture.shape}", "a single mixture (scalar parameters)")
+        if mixture.n_species != 2:
+            raise ParameterError(
+                "mixture", f"{mixture.n_species} species", "2 species (the ESMC of s species is not implemented yet)"
+            )
         self.mixture = mixture
         self.pair_correlation = registry.get("chi", chi if chi is not None else registry.default_chi(mixture.dim))
         self.thermostat = registry.get("thermostat", thermostat)

@@ -7,72 +7,55 @@ import numpy as np
 
 from kinmix.errors import PhysicsWarning
 from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
-from kinmix.units import thermal_speed
+from kinmix.units import pair_thermal_speed
 
-#: relative size of det(tau - lambda zeta) below which the 2x2 system counts as singular
+#: relative size of det(tau - lambda zeta) below which the s x s system counts as singular
 SINGULAR_DET = 1e-10
 
 
-def _tau_row(d, vth, n_i, n_j, sigma_i, sigma_ij, chi_ii, chi_ij, mu_ij, mu_ji, alpha_ii, alpha_ij, theta_i, theta_j):
-    """``(tau_ii, tau_ij)`` of eqs. (3.20)-(3.21) with species ``i`` in the role of 1.
+def collision_matrix(state):
+    """``tau_ij`` of eqs. (3.20)-(3.21) for ``s`` species, shape ``(s, s, ...)``, at ``T = 1``.
 
-    Errata item 1: the cross term of ``tau_ii`` carries ``sigma_ij^(d-1)``.
+    ``tau_ii`` is the self term plus one cross term per other species ``j``
+    (eq. 3.20 with 1 -> i, 2 -> j; errata item 1: it carries ``sigma_ij^(d-1)``),
+    ``tau_ij`` is eq. (3.21).  Each pair ``(i, j)`` is written in its own thermal
+    speed ``v_ij = sqrt(2T/m_ij)``, with ``theta_i = m_i v_ij^2/(2 T_i) = T/(mu_ji T_i)``
+    (errata note); the self term ``v_th (2 theta_i)^(-1/2) = sqrt(T_i/m_i)``.
     ``(2d(d+1) - 4) / (2(d-1))`` is written ``d + 2``.
     """
-    K = 2 * math.pi ** ((d - 1) / 2) / (d * (d + 2) * math.gamma(d / 2))
-    ts = theta_i + theta_j
-    drift = (d + 3) * (mu_ij * theta_j - mu_ji * theta_i)
-    inel = (3 + 2 * d - 3 * alpha_ij) / 2 * mu_ji
-    self_term = n_i * sigma_i ** (d - 1) * chi_ii * (2 * theta_i) ** -0.5 * (3 + 2 * d - 3 * alpha_ii) * (1 + alpha_ii)
-    cross = (
-        2
-        * n_j
-        * sigma_ij ** (d - 1)
-        * chi_ij
-        * mu_ji
-        * (1 + alpha_ij)
-        * theta_i**1.5
-        * theta_j**-0.5
-        * (drift * theta_i**-2 * ts**-0.5 + inel * theta_i**-2 * ts**0.5 + (d + 2) / theta_i * ts**-0.5)
-    )
-    tau_ii = K * vth * (self_term + cross)
-    tau_ij = (
-        2
-        * K
-        * vth
-        * n_i
-        * sigma_ij ** (d - 1)
-        * chi_ij
-        * mu_ij
-        * theta_i**-0.5
-        * theta_j**1.5
-        * (1 + alpha_ij)
-        * (drift * theta_j**-2 * ts**-0.5 + inel * theta_j**-2 * ts**0.5 - (d + 2) / theta_j * ts**-0.5)
-    )
-    return tau_ii, tau_ij
-
-
-def collision_matrix(state):
-    """``tau_ij`` (eqs. 3.20-3.21, and 1<->2), shape ``(2, 2, ...)``, at ``T = 1``."""
     mix = state.mixture
     d = mix.dim
-    n, s, sij = mix.densities, mix.diameters, mix.sigma_ij
-    chi, mu, a = state.chi, mix.mu_ij, mix.alpha_ij
-    T = state.temperatures
-    theta1 = 1.0 / (mu[1, 0] * T[0])
-    theta2 = 1.0 / (mu[0, 1] * T[1])
-    vth = thermal_speed(mix)
-    t11, t12 = _tau_row(
-        d, vth, n[0], n[1], s[0], sij[0, 1], chi[0, 0], chi[0, 1], mu[0, 1], mu[1, 0], a[0, 0], a[0, 1], theta1, theta2
-    )
-    t22, t21 = _tau_row(
-        d, vth, n[1], n[0], s[1], sij[0, 1], chi[1, 1], chi[0, 1], mu[1, 0], mu[0, 1], a[1, 1], a[0, 1], theta2, theta1
-    )
-    return np.stack([np.stack([t11, t12]), np.stack([t21, t22])])
+    n, m, T = mix.densities, mix.masses, state.temperatures
+    sij, chi, mu, a = mix.sigma_ij, state.chi, mix.mu_ij, mix.alpha_ij
+    mu_ji = np.swapaxes(mu, 0, 1)
+    K = 2 * math.pi ** ((d - 1) / 2) / (d * (d + 2) * math.gamma(d / 2))
+    vth = pair_thermal_speed(mix)
+    th_i = 1.0 / (mu_ji * T[:, None])  # theta_i of the pair (i, j)
+    th_j = 1.0 / (mu * T[None, :])  # theta_j of the pair (i, j)
+    ts = th_i + th_j
+    drift = (d + 3) * (mu * th_j - mu_ji * th_i)
+    inel = (3 + 2 * d - 3 * a) / 2 * mu_ji
+    pair = 2 * K * vth * sij ** (d - 1) * chi * (1 + a) * ts**-0.5
+    cross = pair * n[None, :] * mu_ji * th_i**-0.5 * th_j**-0.5 * (drift + inel * ts + (d + 2) * th_i)
+    off = pair * n[:, None] * mu * th_i**-0.5 * th_j**-0.5 * (drift + inel * ts - (d + 2) * th_j)
+    a_ii, chi_ii = _diagonal(a), _diagonal(chi)
+    self_term = K * n * mix.diameters ** (d - 1) * chi_ii * (3 + 2 * d - 3 * a_ii) * (1 + a_ii) * np.sqrt(T / m)
+    eye = _eye_like(off)
+    return eye * (self_term + np.sum(cross * (1 - eye), axis=1))[:, None] + off * (1 - eye)
+
+
+def _diagonal(pairs):
+    """The diagonal ``p_ii`` of a pair array ``(s, s, ...)`` as ``(s, ...)``."""
+    return np.moveaxis(np.diagonal(pairs, axis1=0, axis2=1), -1, 0)
+
+
+def _eye_like(pairs):
+    s = pairs.shape[0]
+    return np.eye(s).reshape((s, s) + (1,) * (pairs.ndim - 2))
 
 
 def kinetic_sources(state):
-    """``A_i`` of eq. (3.19), shape ``(2, ...)``, at ``T = 1``."""
+    """``A_i`` of eq. (3.19), shape ``(s, ...)``, at ``T = 1``."""
     mix = state.mixture
     d = mix.dim
     n, m, T = mix.densities, mix.masses, state.temperatures
@@ -93,22 +76,74 @@ def kinetic_sources(state):
     return n * T + pref * terms.sum(axis=1)
 
 
+def shifted_matrix(state):
+    """``B = tau - lambda zeta I`` of eqs. (3.17)-(3.18), shape ``(s, s, ...)``."""
+    tau = collision_matrix(state)
+    shift = state.thermostat.zeta_weight() * state.zeta
+    return tau - _eye_like(tau) * shift
+
+
 def kinetic_viscosities(state):
-    """Per-species ``eta_i^k`` from eqs. (3.17)-(3.18) (physical units at ``T = 1``).
+    """Per-species ``eta_i^k`` solving ``B eta^k = A`` (eqs. 3.17-3.18; physical units at ``T = 1``).
 
     The thermostat enters through ``lambda`` in ``tau_ii - lambda zeta``.
     Returns ``(eta_k_species, relative_determinant)``.
     """
-    tau = collision_matrix(state)
-    A = kinetic_sources(state)
-    shift = state.thermostat.zeta_weight() * state.zeta
-    b11 = tau[0, 0] - shift
-    b22 = tau[1, 1] - shift
-    det = b11 * b22 - tau[0, 1] * tau[1, 0]
-    scale = np.abs(b11 * b22) + np.abs(tau[0, 1] * tau[1, 0])
-    eta1 = (b22 * A[0] - tau[0, 1] * A[1]) / det
-    eta2 = (b11 * A[1] - tau[1, 0] * A[0]) / det
-    return np.stack([eta1, eta2]), np.abs(det) / scale
+    B = shifted_matrix(state)
+    return solve_species(B, kinetic_sources(state)), relative_determinant(B)
+
+
+def solve_species(B, A):
+    """``B^{-1} A`` for stacked ``B`` ``(s, s, ...)`` and ``A`` ``(s, ...)``: Cramer's rule for
+    ``s = 2`` (today's binary, bitwise), ``numpy.linalg.solve`` otherwise (equal to 1e-12, tested).
+    A singular point gives ``inf``/NaN there, which the checks report."""
+    if B.shape[0] == 2:
+        det = B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.stack([(B[1, 1] * A[0] - B[0, 1] * A[1]) / det, (B[0, 0] * A[1] - B[1, 0] * A[0]) / det])
+    Bm = np.moveaxis(B, (0, 1), (-2, -1))
+    Am = np.moveaxis(A, 0, -1)[..., None]
+    try:
+        x = np.linalg.solve(Bm, Am)[..., 0]
+    except np.linalg.LinAlgError:
+        x = np.full(Am.shape[:-1], np.nan)
+        flat_B, flat_A = Bm.reshape((-1,) + Bm.shape[-2:]), Am.reshape((-1,) + Am.shape[-2:])
+        flat_x = x.reshape(-1, Am.shape[-2])
+        for k in range(flat_B.shape[0]):
+            try:
+                flat_x[k] = np.linalg.solve(flat_B[k], flat_A[k])[:, 0]
+            except np.linalg.LinAlgError:
+                pass
+    return np.moveaxis(x, -1, 0)
+
+
+def relative_determinant(B):
+    """``|det B| / perm |B|`` (in [0, 1]; ``s = 2``: ``|b11 b22 - b12 b21| / (|b11 b22| + |b12 b21|)``).
+
+    The permanent of ``|B|`` is the sum of the absolute values of the terms of
+    ``det B``, so a small value means the terms cancel.  ``s > 2``: Ryser's formula.
+    """
+    absB = np.abs(B)
+    if B.shape[0] == 2:
+        det = B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0]
+        return np.abs(det) / (absB[0, 0] * absB[1, 1] + absB[0, 1] * absB[1, 0])
+    det = np.linalg.det(np.moveaxis(B, (0, 1), (-2, -1)))
+    return np.abs(det) / permanent(absB)
+
+
+def permanent(M):
+    """Permanent of stacked ``(s, s, ...)`` matrices by Ryser's formula with a Gray-code walk."""
+    s = M.shape[0]
+    row_sums = np.zeros(M.shape[:1] + M.shape[2:])
+    total = np.zeros(M.shape[2:])
+    in_set = np.zeros(s, dtype=bool)
+    for k in range(1, 2**s):
+        j = (k & -k).bit_length() - 1  # the column that the Gray code flips
+        in_set[j] = not in_set[j]
+        row_sums = row_sums + M[:, j] if in_set[j] else row_sums - M[:, j]
+        size = int(np.count_nonzero(in_set))
+        total = total + (-1) ** size * np.prod(row_sums, axis=0)
+    return (-1) ** s * total
 
 
 def eta_c_gdh(state, eta_k_species):
@@ -136,23 +171,25 @@ class GDH(KineticTheory):
     style = PlotStyle(color="black", dash="-")
 
     def evaluate(self, state):
-        eta_i, rel_det = kinetic_viscosities(state)
-        _warn_unphysical(eta_i.sum(axis=0), rel_det)
+        B = shifted_matrix(state)
+        eta_i = solve_species(B, kinetic_sources(state))
+        _warn_unphysical(eta_i.sum(axis=0), _near_singular_points(B), B.shape[0])
         return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c_gdh(state, eta_i))
 
     def diagnostics(self, state):
-        """The conditioning of the 2x2 system ``(tau - lambda zeta) eta^k = A`` (eqs. 3.17-3.18):
+        """The conditioning of the s x s system ``(tau - lambda zeta) eta^k = A`` (eqs. 3.17-3.18):
         its relative determinant (below :data:`SINGULAR_DET` :meth:`evaluate` warns) and the
         2-norm condition number of the matrix, raw and with its rows scaled to unit size."""
-        _, rel_det = kinetic_viscosities(state)
-        B = collision_matrix(state)
-        shift = state.thermostat.zeta_weight() * state.zeta
-        B[0, 0] = B[0, 0] - shift
-        B[1, 1] = B[1, 1] - shift
+        B = shifted_matrix(state)
         rows = np.max(np.abs(B), axis=1, keepdims=True)
         return (
             Diagnostic(
-                "rel_det", rel_det, "rel.det", worst="low", threshold=SINGULAR_DET, flagged="near_singular_points"
+                "rel_det",
+                relative_determinant(B),
+                "rel.det",
+                worst="low",
+                threshold=SINGULAR_DET,
+                flagged="near_singular_points",
             ),
             Diagnostic("cond2", condition_number(B), "cond2"),
             Diagnostic("cond2_scaled", condition_number(B / rows), "cond2 (rows scaled)"),
@@ -160,8 +197,12 @@ class GDH(KineticTheory):
 
 
 def condition_number(B):
-    """2-norm condition numbers of 2x2 matrices ``B`` (shape ``(2, 2, ...)``): the ratio of the
-    singular values, ``(F + sqrt(F^2 - 4 det^2)) / (2 |det|)`` with ``F`` the squared Frobenius norm."""
+    """2-norm condition numbers of stacked matrices ``B`` (shape ``(s, s, ...)``): the ratio of the
+    extreme singular values.  ``s = 2``: ``(F + sqrt(F^2 - 4 det^2)) / (2 |det|)`` with ``F`` the
+    squared Frobenius norm (equal to ``numpy.linalg.cond``, tested)."""
+    if B.shape[0] != 2:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.linalg.cond(np.moveaxis(B, (0, 1), (-2, -1)), 2)
     det = np.abs(B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0])
     F = np.sum(B**2, axis=(0, 1))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -169,7 +210,23 @@ def condition_number(B):
         return (F + disc) / (2 * det)
 
 
-def _warn_unphysical(eta_k, rel_det):
+def _near_singular_points(B) -> int:
+    """How many points have ``relative_determinant(B) < SINGULAR_DET``; the permanent is bounded
+    above by the product of the row sums of ``|B|``, so only points that bound leaves in doubt
+    pay for the exact value."""
+    if B.shape[0] == 2:
+        return int(np.count_nonzero(relative_determinant(B) < SINGULAR_DET))
+    Bm = np.moveaxis(B, (0, 1), (-2, -1)).reshape((-1,) + B.shape[:2])
+    absdet = np.abs(np.linalg.det(Bm))
+    bound = absdet / np.prod(np.abs(Bm).sum(axis=-1), axis=-1)
+    doubt = ~(bound >= SINGULAR_DET)
+    if not doubt.any():
+        return 0
+    exact = relative_determinant(np.moveaxis(Bm[doubt], (-2, -1), (0, 1)))
+    return int(np.count_nonzero(~(exact >= SINGULAR_DET)))
+
+
+def _warn_unphysical(eta_k, singular, s):
     negative = np.count_nonzero(eta_k < 0)
     if negative:
         warnings.warn(
@@ -177,10 +234,9 @@ def _warn_unphysical(eta_k, rel_det):
             PhysicsWarning,
             stacklevel=3,
         )
-    singular = np.count_nonzero(rel_det < SINGULAR_DET)
     if singular:
         warnings.warn(
-            f"GDH 2x2 system (tau - lambda zeta) is near-singular at {singular} point(s) "
+            f"GDH {s}x{s} system (tau - lambda zeta) is near-singular at {singular} point(s) "
             f"(relative determinant < {SINGULAR_DET:g})",
             PhysicsWarning,
             stacklevel=3,

@@ -146,3 +146,42 @@ def identical_species(draw, dim: int | None = None, max_phi: float | None = None
 def scale_factors() -> st.SearchStrategy[float]:
     """Positive factors for unit changes, log-uniform in [1e-3, 1e3]."""
     return log_uniform(1e-3, 1e3)
+
+
+@st.composite
+def species_specs(
+    draw,
+    dim: int | None = None,
+    min_species: int = 2,
+    max_species: int = 6,
+    max_phi: float | None = None,
+    mass_spread: float = 1e2,
+    diameter_spread: float = 3.0,
+) -> dict:
+    """Keyword arguments of :meth:`kinmix.Mixture.from_species` for 2..6 unequal species.
+
+    Masses within a factor ``mass_spread`` of a random scale either way (so pair
+    ratios up to ``mass_spread**2``), diameters within ``diameter_spread``, mole
+    fractions from weights in [0.05, 1], a symmetric restitution matrix with each
+    entry drawn by :func:`restitution`, ``phi`` from 1e-6 to freezing.
+    """
+    d = draw(dims()) if dim is None else dim
+    s = draw(st.integers(min_species, max_species))
+    m0 = draw(log_uniform(1e-3, 1e3))
+    sigma0 = draw(log_uniform(1e-2, 1e2))
+    weights = [draw(st.floats(0.05, 1.0)) for _ in range(s)]
+    total = sum(weights)
+    species = [
+        (
+            w / total,
+            m0 * draw(log_uniform(1 / mass_spread, mass_spread)),
+            sigma0 * draw(log_uniform(1 / diameter_spread, diameter_spread)),
+        )
+        for w in weights
+    ]
+    alpha = [[1.0] * s for _ in range(s)]
+    for i in range(s):
+        for j in range(i, s):
+            alpha[i][j] = alpha[j][i] = draw(restitution())
+    phi = draw(volume_fractions(d, 1e-6, phi_freeze(d) if max_phi is None else max_phi))
+    return dict(species=species, alpha=alpha, phi=phi, dim=d)

@@ -62,7 +62,8 @@ def test_a_complete_theory_result_is_taken_as_it_is():
     [
         (lambda s: {"eta_c": 1.0}, ("fixed", "dict", "ShearViscosity")),
         (lambda s: ShearViscosity(eta_c=np.ones(2)), ("fixed", "eta_c", "shape (2,)", "(3,)")),
-        (lambda s: ShearViscosity(eta_c=np.ones(3), eta_k_species=np.ones(3)), ("fixed", "eta_k_species", "(2, ...)")),
+        (lambda s: ShearViscosity(eta_c=np.ones(3), eta_k_species=np.ones(1)), ("fixed", "eta_k_species", "(s, ...)")),
+        (lambda s: ShearViscosity(eta_c=np.ones(3), eta_k_species=np.ones(3)), ("fixed", "eta_k_species", "(2, 3)")),
         (
             lambda s: ShearViscosity(eta_c=np.ones(3), eta_k_species=np.ones((2, 2))),
             ("fixed", "eta_k_species", "(2, 3)"),
