@@ -60,6 +60,7 @@ nav:
       - Plugins: plugins.md
   - Physics and methods:
       - Kinetic theories: theory.md
+      - Polydisperse mixtures: polydisperse.md
       - Reduced units: units.md
       - The ESMC simulation: simulation.md
       - Convergence: convergence.md

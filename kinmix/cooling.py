@@ -272,6 +272,8 @@ def _solve(coefficients, shape):
 #: largest Newton step in any ``ln T_i`` (a trust region in log space) and the halvings tried per step
 _MAX_STEP = 4.0
 _MAX_HALVINGS = 60
+#: sum_i H_i^2 at which the solve stops without the last (tiny) Newton step: rounding level
+_MERIT_DONE = 1e-30
 
 
 def solve_temperatures(mixture, chi):
@@ -323,7 +325,7 @@ def solve_temperatures(mixture, chi):
                 H_try, J_try = c.take(worse).balance(y_try)
                 y_new[:, worse], H_new[:, worse], J_new[:, :, worse] = y_try, H_try, J_try
                 merit_new[worse] = np.sum(H_try**2, axis=0)
-            converged = tiny | (merit_new == 0)
+            converged = tiny | (merit_new <= _MERIT_DONE)
             y, H, J, merit = y_new, H_new, J_new, merit_new
             if converged.any():
                 done = index[converged]

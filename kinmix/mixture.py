@@ -385,8 +385,11 @@ class Mixture:
     def _species(self, a, b):
         return np.stack(np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float), np.empty(self.shape)))[:2]
 
-    def _table(self, values):
-        return np.broadcast_to(values, values.shape[:1] + self.shape)
+    def _table(self, values, species_axes=1):
+        """A species (or pair: ``species_axes=2``) array of the table, broadcast to the mixture's shape."""
+        lead, rest = values.shape[:species_axes], values.shape[species_axes:]
+        padded = values.reshape(lead + (1,) * (len(self.shape) - len(rest)) + rest)
+        return np.broadcast_to(padded, lead + self.shape)
 
     # ------------------------------------------------------------- species
     @functools.cached_property
@@ -444,7 +447,7 @@ class Mixture:
     def alpha_ij(self) -> np.ndarray:
         """Restitution matrix, shape ``(s, s, ...)``; ``alpha_ij = alpha_ji``."""
         if self.species is not None:
-            return np.broadcast_to(self.species.alpha, self.species.alpha.shape[:2] + self.shape)
+            return self._table(self.species.alpha, species_axes=2)
         a11, a22, a12 = np.broadcast_arrays(
             np.asarray(self.alpha11, float),
             np.asarray(self.alpha22, float),

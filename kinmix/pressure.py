@@ -1,4 +1,4 @@
-"""Hydrostatic pressure of the homogeneous state, eq. (3.11) (errata item 3: ``p = ...``).
+"""Hydrostatic pressure of the homogeneous state, eq. (3.11) (errata item 3: ``p = ...``), s species.
 
 ``p = sum_i n_i T_i + pi^{d/2}/(d Gamma(d/2)) sum_ij sigma_ij^d chi_ij n_i n_j mu_ji (1 + alpha_ij) T_i``
 """

@@ -35,13 +35,17 @@ def collision_matrix(state):
     ts = th_i + th_j
     drift = (d + 3) * (mu * th_j - mu_ji * th_i)
     inel = (3 + 2 * d - 3 * a) / 2 * mu_ji
-    pair = 2 * K * vth * sij ** (d - 1) * chi * (1 + a) * ts**-0.5
-    cross = pair * n[None, :] * mu_ji * th_i**-0.5 * th_j**-0.5 * (drift + inel * ts + (d + 2) * th_i)
-    off = pair * n[:, None] * mu * th_i**-0.5 * th_j**-0.5 * (drift + inel * ts - (d + 2) * th_j)
+    # theta_i^(-1/2) theta_j^(-1/2) (theta_i + theta_j)^(-1/2), one square root
+    pair = (2 * K) * vth * sij ** (d - 1) * chi * (1 + a) / np.sqrt(th_i * th_j * ts)
+    common = drift + inel * ts
+    cross = pair * n[None, :] * mu_ji * (common + (d + 2) * th_i)
+    tau = pair * n[:, None] * mu * (common - (d + 2) * th_j)
     a_ii, chi_ii = _diagonal(a), _diagonal(chi)
     self_term = K * n * mix.diameters ** (d - 1) * chi_ii * (3 + 2 * d - 3 * a_ii) * (1 + a_ii) * np.sqrt(T / m)
-    eye = _eye_like(off)
-    return eye * (self_term + np.sum(cross * (1 - eye), axis=1))[:, None] + off * (1 - eye)
+    idx = np.arange(tau.shape[0])
+    cross[idx, idx] = 0.0  # tau_ii has a cross term for every j != i
+    tau[idx, idx] = self_term + np.sum(cross, axis=1)
+    return tau
 
 
 def _diagonal(pairs):
