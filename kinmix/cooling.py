@@ -21,12 +21,12 @@ vectorised over every mixture in the array.  ``h_1 - h_2 -> -inf`` as
 ``gamma -> 0`` and ``+inf`` as ``gamma -> inf`` (whenever ``0 < x1 < 1``), so
 the bracket ``[-_Y_BOUND, _Y_BOUND]`` always holds a root.
 
-``s > 2``: the ``s - 1`` unknowns ``y_i = ln(T_i/T_s)`` solve
-``ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+) = 0`` (``zeta_i^±`` the positive
-and negative terms of ``zeta_i``: for ``s = 2`` the residual of the binary
-solve) by a damped Newton iteration with a step bound and backtracking on the
-residual's norm, vectorised over the mixtures (:func:`solve_temperatures`; it
-gives the binary solve's ``T_i`` to 1e-12 for ``s = 2``, tested).
+``s > 2``: the unknowns ``ln T_i`` and the common rate ``Z`` solve
+``ln zeta_i^+ - ln(zeta_i^- + Z) = 0`` (``zeta_i^±`` the gain and loss terms of
+species ``i``) together with ``ln sum_i x_i T_i = 0``, by a damped Newton iteration
+with a step bound and backtracking on the residual's norm, vectorised over the
+mixtures (:func:`solve_temperatures`; it gives the binary solve's ``T_i`` to 1e-12
+for ``s = 2``, tested).
 """
 
 from __future__ import annotations
@@ -99,15 +99,23 @@ class _PairRates:
         ``d zeta_i^±/d y_k`` (``(s, s, N)``)."""
         T = np.exp(y)
         u = T / self.m
-        S = np.sqrt(2 * (u[:, None] + u[None, :]))
-        F = self.minus * (T[None, :] / T[:, None])  # zeta_i^- = sum_j F_ij S_ij
+        S = u[:, None] + u[None, :]
+        S *= 2.0
+        np.sqrt(S, out=S)
+        R = 1.0 / S
+        F = T[None, :] / T[:, None]
+        F *= self.minus  # zeta_i^- = sum_j F_ij S_ij
         FS = F * S
-        P, M = (self.plus * S).sum(axis=1), FS.sum(axis=1)
+        P, M = np.einsum("ij...,ij...->i...", self.plus, S), FS.sum(axis=1)
         # d S_ij/d y_k = (delta_ik u_i + delta_jk u_j)/S_ij ;  d r_ij/d y_k = r_ij (delta_jk - delta_ik)
-        s = T.shape[0]
-        eye = np.eye(s).reshape((s, s) + (1,) * (T.ndim - 1))
-        dP = eye * (u * (self.plus / S).sum(axis=1))[:, None] + self.plus / S * u[None, :]
-        dM = eye * (u * (F / S).sum(axis=1) - M)[:, None] + F / S * u[None, :] + FS
+        PR = R * self.plus
+        F *= R  # now F_ij / S_ij
+        diag = np.arange(T.shape[0])
+        dP = PR * u[None, :]
+        dP[diag, diag] += u * PR.sum(axis=1)
+        dM = F * u[None, :]
+        dM += FS
+        dM[diag, diag] += u * F.sum(axis=1) - M
         return P, M, dP, dM
 
     def residual(self, y):
@@ -119,18 +127,33 @@ class _PairRates:
         J = (dP[:-1] + dM[-1][None]) / num[:, None] - (dM[:-1] + dP[-1][None]) / den[:, None]
         return np.log(num / den), J
 
-    def balance(self, y):
-        """``H_i = ln zeta_i^+ - ln(zeta_i^- + 1)`` at ``T = e^y`` (``y``: ``(s, N)``), with its
-        Jacobian ``dH_i/dy_k``: zero where every ``zeta_i = 1``.
+    def balance(self, v, x, scale):
+        """The equations of the s-species solve and their Jacobian in ``v = (y, w)`` (``(s + 1, N)``):
 
-        ``zeta_i`` is homogeneous of degree 1/2 in the ``T_j``, so the temperatures at
-        which every rate is 1 are the solution up to the scale that ``sum_i x_i T_i = T``
-        fixes.  Each species' equation is scaled by its own terms, which keeps a
-        dilute or very heavy species' temperature well determined.
+        ``H_i = ln zeta_i^+ - ln(zeta_i^- + Z)`` (``i = 1..s``) at ``T = e^y``, ``Z = w scale``,
+        and ``H_(s+1) = ln sum_i x_i T_i`` (eq. 3.12), all zero at the solution with ``Z = zeta``.
+
+        Each species' equation is scaled by its own terms, which keeps a dilute or very
+        heavy species' temperature well determined; the scale of the ``T_i`` is set by
+        eq. (3.12), so by the abundant species.  ``zeta_i^- > 0`` for ``s >= 2``, so ``H`` is
+        defined for ``Z > -min_i zeta_i^-``, the elastic ``Z = 0`` included.
         """
+        y = v[:-1]
         P, M, dP, dM = self._with_derivatives(y)
-        den = M + 1.0
-        return np.log(P / den), dP / P[:, None] - dM / den[:, None]
+        den = M + v[-1] * scale
+        dP /= P[:, None]
+        dM /= den[:, None]
+        dP -= dM
+        T = np.exp(y)
+        xT = x * T
+        total = xT.sum(axis=0)
+        H = np.concatenate([np.log(P / den), np.log(total)[None]])
+        s = y.shape[0]
+        J = np.zeros((s + 1, s + 1) + y.shape[1:])
+        J[:s, :s] = dP
+        J[:s, s] = -scale / den
+        J[s, :s] = xT / total
+        return H, J
 
 
 @attrs.frozen(eq=False)
@@ -272,19 +295,18 @@ def _solve(coefficients, shape):
 #: largest Newton step in any ``ln T_i`` (a trust region in log space) and the halvings tried per step
 _MAX_STEP = 4.0
 _MAX_HALVINGS = 60
-#: sum_i H_i^2 at which the solve stops without the last (tiny) Newton step: rounding level
-_MERIT_DONE = 1e-30
+#: the sum of the squared equations at which a point where no step helps any more counts as solved
+_MERIT_FLOOR = 1e-24
 
 
 def solve_temperatures(mixture, chi):
     """``(temperatures, iterations)``: ``T_i/T`` (``(s, ...)``) solving ``zeta_1 = ... = zeta_s`` with
     ``sum_i x_i T_i = T`` (eqs. 3.5.0, 3.7, 3.12), any ``s``.
 
-    Damped Newton on :meth:`_PairRates.balance` (every ``zeta_i = 1``, unknowns ``ln T_i``),
-    started from equal temperatures at which the energy-weighted mean rate is 1; each step
-    is bounded in ``ln T`` and halved until ``sum_i H_i^2`` decreases.  A mixture with every
-    ``alpha_ij = 1`` has ``zeta = 0`` and ``T_i = T`` (equipartition), set directly.
-    Vectorised; converged points leave the working set.
+    Damped Newton on :meth:`_PairRates.balance` (unknowns ``ln T_i`` and the common rate),
+    started from equal temperatures and the energy-weighted mean rate; each step is bounded
+    in ``ln T`` and halved until the sum of the squared equations decreases.  Vectorised;
+    converged points leave the working set.
     """
     shape = mixture.shape
     s = mixture.n_species
@@ -296,49 +318,57 @@ def solve_temperatures(mixture, chi):
         m=np.broadcast_to(c.m, (s,) + shape).reshape(s, size),
     )
     x = np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size)
-    elastic = np.all(np.broadcast_to(mixture.alpha_ij, (s, s) + shape).reshape(s, s, size) == 1, axis=(0, 1))
-    y_out = np.zeros((s, size))
+    v_out = np.zeros((s + 1, size))
     iterations = np.zeros(size, dtype=int)
-    index = np.flatnonzero(~elastic)
-    c = c.take(index)
+    index = np.arange(size)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        P, M = c.parts(np.ones((s, index.size)))
-        mean_rate = np.sum(x[:, index] * (P - M), axis=0)  # > 0: the energy loss rate at equal T
-        y = np.broadcast_to(-2 * np.log(mean_rate), (s, index.size)).copy()
-        H, J = c.balance(y)
+        P, M = c.parts(np.ones((s, size)))
+        scale = np.sum(x * P, axis=0)  # the size of the gains at equal temperatures
+        v = np.zeros((s + 1, size))
+        v[-1] = np.sum(x * (P - M), axis=0) / scale  # >= 0: the energy loss rate at equal temperatures
+        H, J = c.balance(v, x, scale)
         merit = np.sum(H**2, axis=0)
         for it in range(1, _MAX_NEWTON + 1):
             step = -_solve_stacked(J, H)
-            big = np.max(np.abs(step), axis=0)
+            big = np.max(np.abs(step[:-1]), axis=0)
             step = step * np.where(big > _MAX_STEP, _MAX_STEP / big, 1.0)
-            tiny = big <= 1e-9 * np.maximum(1.0, np.max(np.abs(y), axis=0))
+            tiny = np.max(np.abs(step), axis=0) <= 1e-12 * np.maximum(1.0, np.max(np.abs(v), axis=0))
             t = np.ones(index.size)
-            y_new = y + step
-            H_new, J_new = c.balance(y_new)
+            v_new = v + step
+            H_new, J_new = c.balance(v_new, x, scale)
             merit_new = np.sum(H_new**2, axis=0)
             for _ in range(_MAX_HALVINGS):
                 worse = ~tiny & ~(merit_new < merit) & np.all(np.isfinite(step), axis=0)
                 if not worse.any():
                     break
                 t = np.where(worse, 0.5 * t, t)
-                y_try = y[:, worse] + t[worse] * step[:, worse]
-                H_try, J_try = c.take(worse).balance(y_try)
-                y_new[:, worse], H_new[:, worse], J_new[:, :, worse] = y_try, H_try, J_try
+                v_try = v[:, worse] + t[worse] * step[:, worse]
+                H_try, J_try = c.take(worse).balance(v_try, x[:, worse], scale[worse])
+                v_new[:, worse], H_new[:, worse], J_new[:, :, worse] = v_try, H_try, J_try
                 merit_new[worse] = np.sum(H_try**2, axis=0)
-            converged = tiny | (merit_new <= _MERIT_DONE)
-            y, H, J, merit = y_new, H_new, J_new, merit_new
+            # no step lowers the residual: at its rounding floor, that is the solution
+            stuck = ~tiny & ~(merit_new < merit)
+            v_new[:, stuck], H_new[:, stuck], J_new[:, :, stuck], merit_new[stuck] = (
+                v[:, stuck],
+                H[:, stuck],
+                J[:, :, stuck],
+                merit[stuck],
+            )
+            converged = tiny | (merit_new == 0) | (stuck & (merit <= _MERIT_FLOOR))
+            v, H, J, merit = v_new, H_new, J_new, merit_new
             if converged.any():
                 done = index[converged]
-                y_out[:, done] = y[:, converged]
+                v_out[:, done] = v[:, converged]
                 iterations[done] = it
                 keep = ~converged
-                index, y, H, J, merit, c = index[keep], y[:, keep], H[:, keep], J[:, :, keep], merit[keep], c.take(keep)
+                index, v, H, J, merit = index[keep], v[:, keep], H[:, keep], J[:, :, keep], merit[keep]
+                c, x, scale = c.take(keep), x[:, keep], scale[keep]
             if index.size == 0:
                 break
     if index.size:
         raise ArithmeticError(f"temperature iteration did not converge for {index.size} mixture(s)")
-    T = np.exp(y_out - y_out.max(axis=0))
-    T = T / np.sum(x * T, axis=0)
+    T = np.exp(v_out[:-1])
+    T = T / np.sum(np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size) * T, axis=0)
     return T.reshape((s,) + shape), iterations.reshape(shape)
 
 
