@@ -1,11 +1,16 @@
-"""Zeroth order: partial cooling rates and the temperature ratio, eqs. (3.5.0)-(3.7).
+"""Zeroth order: partial cooling rates and the partial temperatures, eqs. (3.5.0)-(3.7).
 
 The homogeneous state (Gaussian-thermostatted or freely cooling, eq. 3.9) has
-partial temperatures ``T_i`` fixed by ``zeta_1 = zeta_2`` (eq. 3.5.0), with the
-partial cooling rates in the Maxwellian approximation (eq. 3.7).  The ratio
-``gamma = T1/T2`` is computed here once and shared by every theory.
+partial temperatures ``T_i`` fixed by ``zeta_1 = ... = zeta_s`` (eq. 3.5.0) and
+``sum_i x_i T_i = T`` (eq. 3.12), with the partial cooling rates in the
+Maxwellian approximation (eq. 3.7), for ``s`` species
 
-Writing ``T1 = gamma T2``, each ``zeta_i`` is ``sqrt(T2) h_i(gamma)`` with
+    zeta_i = C sum_j n_j sigma_ij^(d-1) chi_ij mu_ji (1 + alpha_ij) sqrt(2 T_i/m_i + 2 T_j/m_j)
+             [1 - (mu_ji/2)(1 + alpha_ij)(1 + m_i T_j/(m_j T_i))].
+
+The temperatures are computed here once and shared by every theory.
+
+Binary mixtures (``s = 2``): writing ``T1 = gamma T2``, each ``zeta_i`` is ``sqrt(T2) h_i(gamma)`` with
 
     h_1 = p11 sqrt(gamma) + p12 S [1 - q12 (1 + m1/(m2 gamma))]
     h_2 = p22             + p21 S [1 - q21 (1 + m2 gamma/m1)]
@@ -15,11 +20,19 @@ so ``h_1 - h_2`` is solved for ``y = ln gamma`` by a bracketed Newton iteration,
 vectorised over every mixture in the array.  ``h_1 - h_2 -> -inf`` as
 ``gamma -> 0`` and ``+inf`` as ``gamma -> inf`` (whenever ``0 < x1 < 1``), so
 the bracket ``[-_Y_BOUND, _Y_BOUND]`` always holds a root.
+
+``s > 2``: the unknowns ``ln T_i`` and the common rate ``Z`` solve
+``ln zeta_i^+ - ln(zeta_i^- + Z) = 0`` (``zeta_i^±`` the gain and loss terms of
+species ``i``) together with ``ln sum_i x_i T_i = 0``, by a damped Newton iteration
+with a step bound and backtracking on the residual's norm, vectorised over the
+mixtures (:func:`solve_temperatures`; it gives the binary solve's ``T_i`` to 1e-12
+for ``s = 2``, tested).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import attrs
 import numpy as np
@@ -28,6 +41,8 @@ from . import units
 
 _Y_BOUND = 300.0
 _MAX_ITER = 200
+#: iterations the s-species solve may take (the slowest extreme mixtures need ~250)
+_MAX_NEWTON = 600
 
 
 def cooling_prefactor(dim: int) -> float:
@@ -36,11 +51,109 @@ def cooling_prefactor(dim: int) -> float:
 
 
 def partial_cooling_rates(mixture, chi, temperatures):
-    """Partial cooling rates ``(zeta_1, zeta_2)`` of eq. (3.7) for given ``T_i`` (shape ``(2, ...)``)."""
-    T = np.asarray(temperatures, dtype=float)
-    c = _coefficients(mixture, chi)
-    h1, h2 = c.rates(np.log(T[0] / T[1]))
-    return np.sqrt(T[1]) * np.stack([h1, h2])
+    """Partial cooling rates ``zeta_i`` of eq. (3.7) for given ``T_i`` (shape ``(s, ...)``)."""
+    plus, minus = _PairRates.of(mixture, chi).parts(np.asarray(temperatures, dtype=float))
+    return plus - minus
+
+
+@attrs.frozen(eq=False)
+class _PairRates:
+    """Eq. (3.7) as ``zeta_i = zeta_i^+ - zeta_i^-``, both sums of non-negative terms over ``j``:
+
+    ``zeta_i^+ = sum_j A_ij c_ij S_ij``, ``zeta_i^- = sum_(j != i) A_ij q_ij S_ij m_i T_j/(m_j T_i)``,
+    ``A_ij = C n_j sigma_ij^(d-1) chi_ij mu_ji (1 + alpha_ij)``, ``q_ij = mu_ji (1 + alpha_ij)/2``,
+    ``c_ij = 1 - q_ij (1 + delta_ij)`` (the self term ``(1 - alpha_ii)/2 >= 0``),
+    ``S_ij = sqrt(2 T_i/m_i + 2 T_j/m_j)``.
+    Arrays are ``(s, s, N)`` (flat mixture axis last) or ``(s, s, ...)``.
+    """
+
+    plus: np.ndarray  # A c
+    minus: np.ndarray  # A q m_i/m_j, zero on the diagonal
+    m: np.ndarray
+
+    @classmethod
+    def of(cls, mixture, chi):
+        d = mixture.dim
+        s = mixture.n_species
+        mu_ji = np.swapaxes(mixture.mu_ij, 0, 1)
+        a = mixture.alpha_ij
+        n, m = mixture.densities, mixture.masses
+        A = cooling_prefactor(d) * n[None, :] * mixture.sigma_ij ** (d - 1) * chi * mu_ji * (1 + a)
+        q = mu_ji * (1 + a) / 2
+        eye = np.eye(s).reshape((s, s) + (1,) * (A.ndim - 2))
+        return cls(plus=A * (1 - q * (1 + eye)), minus=A * q * (1 - eye) * m[:, None] / m[None, :], m=m)
+
+    def take(self, index):
+        """The coefficients of a subset of flat mixtures (flat index or mask on the last axis)."""
+        return _PairRates(plus=self.plus[..., index], minus=self.minus[..., index], m=self.m[..., index])
+
+    def parts(self, T):
+        """``(zeta^+, zeta^-)`` at temperatures ``T`` (``(s, ...)``)."""
+        u = T / self.m
+        S = np.sqrt(2 * (u[:, None] + u[None, :]))
+        r = T[None, :] / T[:, None]
+        return np.sum(self.plus * S, axis=1), np.sum(self.minus * S * r, axis=1)
+
+    def _with_derivatives(self, y):
+        """``zeta^+, zeta^-`` at ``T = e^y`` (``y``: ``(s, N)``) and their derivatives
+        ``d zeta_i^±/d y_k`` (``(s, s, N)``)."""
+        T = np.exp(y)
+        u = T / self.m
+        S = u[:, None] + u[None, :]
+        S *= 2.0
+        np.sqrt(S, out=S)
+        R = 1.0 / S
+        F = T[None, :] / T[:, None]
+        F *= self.minus  # zeta_i^- = sum_j F_ij S_ij
+        FS = F * S
+        P, M = np.einsum("ij...,ij...->i...", self.plus, S), FS.sum(axis=1)
+        # d S_ij/d y_k = (delta_ik u_i + delta_jk u_j)/S_ij ;  d r_ij/d y_k = r_ij (delta_jk - delta_ik)
+        PR = R * self.plus
+        F *= R  # now F_ij / S_ij
+        diag = np.arange(T.shape[0])
+        dP = PR * u[None, :]
+        dP[diag, diag] += u * PR.sum(axis=1)
+        dM = F * u[None, :]
+        dM += FS
+        dM[diag, diag] += u * F.sum(axis=1) - M
+        return P, M, dP, dM
+
+    def residual(self, y):
+        """``G_i = ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+)`` (``i < s``) at ``T = (e^y, 1)``,
+        with its Jacobian ``dG_i/dy_k``; ``y`` is ``(s - 1, N)``."""
+        P, M, dP, dM = self._with_derivatives(np.concatenate([y, np.zeros((1,) + y.shape[1:])]))
+        dP, dM = dP[:, :-1], dM[:, :-1]
+        num, den = P[:-1] + M[-1], M[:-1] + P[-1]
+        J = (dP[:-1] + dM[-1][None]) / num[:, None] - (dM[:-1] + dP[-1][None]) / den[:, None]
+        return np.log(num / den), J
+
+    def balance(self, v, x, scale):
+        """The equations of the s-species solve and their Jacobian in ``v = (y, w)`` (``(s + 1, N)``):
+
+        ``H_i = ln zeta_i^+ - ln(zeta_i^- + Z)`` (``i = 1..s``) at ``T = e^y``, ``Z = w scale``,
+        and ``H_(s+1) = ln sum_i x_i T_i`` (eq. 3.12), all zero at the solution with ``Z = zeta``.
+
+        Each species' equation is scaled by its own terms, which keeps a dilute or very
+        heavy species' temperature well determined; the scale of the ``T_i`` is set by
+        eq. (3.12), so by the abundant species.  ``zeta_i^- > 0`` for ``s >= 2``, so ``H`` is
+        defined for ``Z > -min_i zeta_i^-``, the elastic ``Z = 0`` included.
+        """
+        y = v[:-1]
+        P, M, dP, dM = self._with_derivatives(y)
+        den = M + v[-1] * scale
+        dP /= P[:, None]
+        dM /= den[:, None]
+        dP -= dM
+        T = np.exp(y)
+        xT = x * T
+        total = xT.sum(axis=0)
+        H = np.concatenate([np.log(P / den), np.log(total)[None]])
+        s = y.shape[0]
+        J = np.zeros((s + 1, s + 1) + y.shape[1:])
+        J[:s, :s] = dP
+        J[:s, s] = -scale / den
+        J[s, :s] = xT / total
+        return H, J
 
 
 @attrs.frozen(eq=False)
@@ -179,6 +292,96 @@ def _solve(coefficients, shape):
     return np.exp(y_out).reshape(shape), iterations.reshape(shape)
 
 
+#: largest Newton step in any ``ln T_i`` (a trust region in log space) and the halvings tried per step
+_MAX_STEP = 4.0
+_MAX_HALVINGS = 60
+#: the sum of the squared equations at which a point where no step helps any more counts as solved
+_MERIT_FLOOR = 1e-24
+
+
+def solve_temperatures(mixture, chi):
+    """``(temperatures, iterations)``: ``T_i/T`` (``(s, ...)``) solving ``zeta_1 = ... = zeta_s`` with
+    ``sum_i x_i T_i = T`` (eqs. 3.5.0, 3.7, 3.12), any ``s``.
+
+    Damped Newton on :meth:`_PairRates.balance` (unknowns ``ln T_i`` and the common rate),
+    started from equal temperatures and the energy-weighted mean rate; each step is bounded
+    in ``ln T`` and halved until the sum of the squared equations decreases.  Vectorised;
+    converged points leave the working set.
+    """
+    shape = mixture.shape
+    s = mixture.n_species
+    size = int(np.prod(shape))
+    c = _PairRates.of(mixture, chi)
+    c = _PairRates(
+        plus=np.broadcast_to(c.plus, (s, s) + shape).reshape(s, s, size),
+        minus=np.broadcast_to(c.minus, (s, s) + shape).reshape(s, s, size),
+        m=np.broadcast_to(c.m, (s,) + shape).reshape(s, size),
+    )
+    x = np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size)
+    v_out = np.zeros((s + 1, size))
+    iterations = np.zeros(size, dtype=int)
+    index = np.arange(size)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        P, M = c.parts(np.ones((s, size)))
+        scale = np.sum(x * P, axis=0)  # the size of the gains at equal temperatures
+        v = np.zeros((s + 1, size))
+        v[-1] = np.sum(x * (P - M), axis=0) / scale  # >= 0: the energy loss rate at equal temperatures
+        H, J = c.balance(v, x, scale)
+        merit = np.sum(H**2, axis=0)
+        for it in range(1, _MAX_NEWTON + 1):
+            step = -_solve_stacked(J, H)
+            big = np.max(np.abs(step[:-1]), axis=0)
+            step = step * np.where(big > _MAX_STEP, _MAX_STEP / big, 1.0)
+            tiny = np.max(np.abs(step), axis=0) <= 1e-12 * np.maximum(1.0, np.max(np.abs(v), axis=0))
+            t = np.ones(index.size)
+            v_new = v + step
+            H_new, J_new = c.balance(v_new, x, scale)
+            merit_new = np.sum(H_new**2, axis=0)
+            for _ in range(_MAX_HALVINGS):
+                worse = ~tiny & ~(merit_new < merit) & np.all(np.isfinite(step), axis=0)
+                if not worse.any():
+                    break
+                t = np.where(worse, 0.5 * t, t)
+                v_try = v[:, worse] + t[worse] * step[:, worse]
+                H_try, J_try = c.take(worse).balance(v_try, x[:, worse], scale[worse])
+                v_new[:, worse], H_new[:, worse], J_new[:, :, worse] = v_try, H_try, J_try
+                merit_new[worse] = np.sum(H_try**2, axis=0)
+            # no step lowers the residual: at its rounding floor, that is the solution
+            stuck = ~tiny & ~(merit_new < merit)
+            v_new[:, stuck], H_new[:, stuck], J_new[:, :, stuck], merit_new[stuck] = (
+                v[:, stuck],
+                H[:, stuck],
+                J[:, :, stuck],
+                merit[stuck],
+            )
+            converged = tiny | (merit_new == 0) | (stuck & (merit <= _MERIT_FLOOR))
+            v, H, J, merit = v_new, H_new, J_new, merit_new
+            if converged.any():
+                done = index[converged]
+                v_out[:, done] = v[:, converged]
+                iterations[done] = it
+                keep = ~converged
+                index, v, H, J, merit = index[keep], v[:, keep], H[:, keep], J[:, :, keep], merit[keep]
+                c, x, scale = c.take(keep), x[:, keep], scale[keep]
+            if index.size == 0:
+                break
+    if index.size:
+        raise ArithmeticError(f"temperature iteration did not converge for {index.size} mixture(s)")
+    T = np.exp(v_out[:-1])
+    T = T / np.sum(np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size) * T, axis=0)
+    return T.reshape((s,) + shape), iterations.reshape(shape)
+
+
+def _solve_stacked(J, G):
+    """``J^{-1} G`` for ``J`` of shape ``(k, k, N)`` and ``G`` of shape ``(k, N)``; a singular ``J`` gives NaN."""
+    Jm = np.moveaxis(J, (0, 1), (-2, -1))
+    Gm = np.moveaxis(G, 0, -1)[..., None]
+    try:
+        return np.moveaxis(np.linalg.solve(Jm, Gm)[..., 0], -1, 0)
+    except np.linalg.LinAlgError:
+        return np.moveaxis((np.linalg.pinv(Jm) @ Gm)[..., 0], -1, 0)
+
+
 @attrs.frozen(eq=False)
 class HomogeneousState:
     """The zeroth-order state every theory starts from (at ``T = 1``).
@@ -187,19 +390,19 @@ class HomogeneousState:
     ----------
     mixture, pair_correlation, thermostat
         What it was built from.
-    chi : array (2, 2, ...)
+    chi : array (s, s, ...)
         Contact values ``chi_ij``.
     temperature_ratio : array
-        ``gamma = T1/T2``.
-    temperatures : array (2, ...)
-        ``T_i/T`` with ``x1 T1 + x2 T2 = T`` (eq. 3.12).
+        ``gamma = T1/T2``, of species 1 and 2 (the pair of the reduced units) for any ``s``.
+    temperatures : array (s, ...)
+        ``T_i/T`` with ``sum_i x_i T_i = T`` (eq. 3.12).
     zeta : array
         Cooling rate ``zeta^(0)`` at ``T = 1`` (physical units, eq. 3.6.0).
     iterations : array of int
-        Steps the temperature-ratio solve took.
+        Steps the temperature solve took.
     """
 
-    mixture: object
+    mixture: Any
     pair_correlation: object
     thermostat: object
     chi: np.ndarray
@@ -215,26 +418,42 @@ class HomogeneousState:
 
 
 def temperature_ratio_residual(state: HomogeneousState):
-    """``ln(P/Q)`` at the solved ``gamma = T1/T2``: how well ``zeta_1 = zeta_2`` (eq. 3.5.0) holds.
+    """How well ``zeta_1 = ... = zeta_s`` (eq. 3.5.0) holds at the solved temperatures.
 
-    ``zeta_1 - zeta_2 = sqrt(T2) (P - Q)`` with ``P, Q > 0`` the positive and the
-    negative terms of eq. (3.7), so ``|ln(P/Q)|`` is ``|zeta_1 - zeta_2|`` relative
-    to the size of ``zeta``; zero up to rounding for a converged solve.  The
-    iterations the solve took are ``state.iterations``.
+    ``zeta_i - zeta_s = (zeta_i^+ + zeta_s^-) - (zeta_i^- + zeta_s^+)``, the positive
+    and the negative terms of eq. (3.7); the residual is ``ln`` of their ratio,
+    ``|zeta_i - zeta_s|`` relative to the size of ``zeta``, for the ``i`` where it is
+    largest (``s = 2``: the ``ln(P/Q)`` of the binary solve).  Zero up to rounding
+    for a converged solve; the iterations it took are ``state.iterations``.
     """
-    coefficients = _coefficients(state.mixture, state.chi)
-    return coefficients.residual(np.log(state.temperature_ratio))[0]
+    T = np.asarray(state.temperatures)
+    if state.mixture.n_species == 2:  # the binary state's unknown is its T1/T2
+        y = np.log(np.asarray(state.temperature_ratio, dtype=float))[None]
+    else:
+        y = np.log(T[:-1] / T[-1])
+    G, _ = _PairRates.of(state.mixture, state.chi).residual(y)
+    worst = np.argmax(np.abs(G), axis=0)
+    return np.take_along_axis(G, worst[None], axis=0)[0]
 
 
 def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState:
-    """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects)."""
+    """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects).
+
+    ``s = 2`` takes the bracketed binary solve (bitwise today's), ``s > 2``
+    :func:`solve_temperatures`; ``zeta^(0)`` is ``zeta_1`` at the solved ``T_i``.
+    """
     chi = pair_correlation.chi(mixture)
-    coefficients = _coefficients(mixture, chi)
-    gamma, iterations = _solve(coefficients, mixture.shape)
-    x1 = mixture.x[0]
-    T2 = 1.0 / (x1 * gamma + (1 - x1))
-    temperatures = np.stack([gamma * T2, T2])
-    zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
+    if mixture.n_species == 2:
+        coefficients = _coefficients(mixture, chi)
+        gamma, iterations = _solve(coefficients, mixture.shape)
+        x1 = mixture.x[0]
+        T2 = 1.0 / (x1 * gamma + (1 - x1))
+        temperatures = np.stack([gamma * T2, T2])
+        zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
+    else:
+        temperatures, iterations = solve_temperatures(mixture, chi)
+        gamma = temperatures[0] / temperatures[1]
+        zeta = partial_cooling_rates(mixture, chi, temperatures)[0]
     return HomogeneousState(
         mixture=mixture,
         pair_correlation=pair_correlation,
