@@ -1,0 +1,68 @@
+"""Binaries through the kernel, replica and estimators give, bit for bit, what they
+gave when these were recorded.
+
+``data/binary_fingerprint.npz`` holds sample tables and SHA-256 hashes of the final
+kernel state of four binary replicas (d = 2, 3; steady, transient), and
+``data/binary_estimates.json`` the estimates of two small binary runs, both recorded
+with the binary-only code (commit 6f7b1f5) before any of it changed.
+"""
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture
+from kinmix.esmc import RunConfig, Simulator
+from kinmix.esmc.replica import COLUMNS
+
+DATA = Path(__file__).parent / "data"
+MIXES = {
+    3: Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=0.7),
+    2: Mixture.from_ratios(x1=0.3, mass_ratio=4, diameter_ratio=2, phi=0.3, alpha=0.8, dim=2),
+}
+
+
+def _state_hash(state) -> str:
+    h = hashlib.sha256()
+    for name in ("v", "frame", "moments", "kappa", "remainder", "rng"):
+        h.update(np.ascontiguousarray(getattr(state, name)).tobytes())
+    return h.hexdigest()
+
+
+@pytest.mark.parametrize(
+    "dim,protocol,shear_rate", [(3, "steady", 0.1), (3, "transient", 0.3), (2, "steady", 0.2), (2, "transient", 0.0)]
+)
+def test_binary_sample_tables_and_states_unchanged(dim, protocol, shear_rate):
+    cfg = RunConfig(particles=600, replicas=1, seed=5, protocol=protocol, shear_rates=(shear_rate,))
+    rep = Simulator(MIXES[dim]).prepare(cfg)[0]
+    rep.advance(25.0, 0.02, 0.5)
+    key = f"d{dim}_{protocol}"
+    with np.load(DATA / "binary_fingerprint.npz") as data:
+        expected = data[key + "_samples"]
+        expected_hash = str(data[key + "_state_sha256"])
+    table = rep.sample_table()
+    assert table.shape == expected.shape and table.shape[1] == len(COLUMNS) == 18
+    assert np.array_equal(table, expected)  # bit for bit
+    assert _state_hash(rep.state) == expected_hash
+
+
+def test_binary_estimates_unchanged():
+    expected = json.loads((DATA / "binary_estimates.json").read_text())
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=1.5, phi=0.1, alpha=0.8)
+    for protocol, rates in (("steady", (0.1, 0.2)), ("transient", (0.3,))):
+        cfg = RunConfig(
+            particles=600,
+            replicas=2,
+            seed=11,
+            protocol=protocol,
+            shear_rates=rates,
+            collisions_per_particle=60,
+            workers=1,
+        )
+        res = Simulator(mix).run(cfg)
+        for q, (value, err) in expected[protocol].items():
+            assert [res.estimates[q].value, res.estimates[q].err] == [value, err], q
+        assert list(res.warnings) == expected[protocol + "_warnings"]
