@@ -30,6 +30,9 @@ from numba import njit  # noqa: E402
 from kinmix.esmc import kernel as K  # noqa: E402
 from kinmix.esmc.rng import next_double  # noqa: E402
 
+_ACC2 = K.acc_slots(2)  # a binary's accumulator layout
+_ACCEPTED, _CANDIDATES = _ACC2.accepted, _ACC2.candidates
+
 
 # --------------------------------------------------------------------------- naive
 @njit(nogil=True, cache=True)
@@ -71,7 +74,7 @@ def naive_run_steps(
             x = 0.5 * cnt[i] * n_dens[j] * chi[i, j] * sig ** (d - 1) * wmax * dt + remainder[i, j]
             ncand = int(math.floor(x))
             remainder[i, j] = x - ncand
-            acc[K.ACC_CANDIDATES + pair] += ncand
+            acc[_CANDIDATES + pair] += ncand
             for _ in range(ncand):
                 k = start[i] + int(next_double(rng) * cnt[i])
                 if i == j:
@@ -118,7 +121,7 @@ def naive_run_steps(
                     V[k, 2] -= J / mi * sz
                     V[l, 2] += J / mj * sz
                 loss += 0.5 * mr * (1.0 - alpha[i, j] ** 2) * gs * gs
-                acc[K.ACC_ACCEPTED + pair] += 1
+                acc[_ACCEPTED + pair] += 1
         e_after = 0.0
         for k in range(n):
             m = masses[0] if k < n0 else masses[1]
@@ -168,20 +171,20 @@ def timed(fn):
 
 def bench_lazy(N, repeats, collisions_per_repeat):
     p = mixture(N)
-    st = K.init_state(p["n0"], p["n1"], p["d"], p["masses"], 1.0, np.random.SeedSequence(N))
+    st = K.init_state((p["n0"], p["n1"]), p["d"], p["masses"], 1.0, np.random.SeedSequence(N))
     args = (p["masses"], p["sigma"], p["n_dens"], p["chi"], p["alpha"], p["a"], p["dt"])
-    tail = (1.0, 1.0, p["nu_coef"], p["n0"], p["n1"])
+    tail = (1.0, 1.0, p["nu_coef"], (p["n0"], p["n1"]))
     acc = K.new_accumulators()
     K.run_steps(*st, *args, 20, *tail, acc)  # compile and settle the majorants
-    per_step = 2.0 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() / (20 * N)
+    per_step = 2.0 * acc[_ACC2.accepted : _ACC2.accepted + 4].sum() / (20 * N)
     nsteps = max(1, int(collisions_per_repeat / (0.5 * per_step * N)))
     K.run_steps(*st, *args, nsteps, *tail, K.new_accumulators())
     rows = []
     for _ in range(repeats):
         acc = K.new_accumulators()
         wall, cpu = timed(lambda acc=acc: K.run_steps(*st, *args, nsteps, *tail, acc))
-        accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
-        cand = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
+        accepted = acc[_ACC2.accepted : _ACC2.accepted + 4].sum()
+        cand = acc[_ACC2.candidates : _ACC2.candidates + 4].sum()
         rows.append((accepted / wall, accepted / cpu, cand / accepted, wall / nsteps, accepted / nsteps))
     return p, st, nsteps, rows, per_step
 
@@ -193,7 +196,7 @@ def bench_naive(N, st, p, nsteps):
     naive_run_steps(V, kappa, rem, rng, *args, 2, 1.0, 1.0, p["n0"], p["n1"], K.new_accumulators())
     acc = K.new_accumulators()
     wall, cpu = timed(lambda: naive_run_steps(V, kappa, rem, rng, *args, nsteps, 1.0, 1.0, p["n0"], p["n1"], acc))
-    accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
+    accepted = acc[_ACC2.accepted : _ACC2.accepted + 4].sum()
     return accepted / wall, accepted / cpu, wall / nsteps
 
 

@@ -124,6 +124,9 @@ def machine_limits(repeats, n_draws, n_gathers, particles=(500_000, 20_000)):
 
 
 # ------------------------------------------------------------------- the kernel
+_ACC2 = K.acc_slots(2)  # a binary's accumulator layout
+
+
 def _config(particles, cpp):
     return RunConfig(
         particles=int(particles), replicas=1, workers=1, shear_rates=(SHEAR_RATE,), collisions_per_particle=float(cpp)
@@ -159,20 +162,19 @@ def kernel_alone(sim, particles, collisions):
             rep.weights[0],
             rep.weights[1],
             p.nu_coef,
-            p.n0,
-            p.n1,
+            p.counts,
             acc,
         )
 
     acc = K.new_accumulators()
     steps(10, acc)
-    nsteps = max(1, int(collisions / (acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() / 10)))
+    nsteps = max(1, int(collisions / (acc[_ACC2.accepted : _ACC2.accepted + 4].sum() / 10)))
 
     def one():
         acc = K.new_accumulators()
         wall, cpu = _timed(lambda: steps(nsteps, acc))
-        accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
-        cand = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
+        accepted = acc[_ACC2.accepted : _ACC2.accepted + 4].sum()
+        cand = acc[_ACC2.candidates : _ACC2.candidates + 4].sum()
         return wall / cand * 1e9, wall / accepted * 1e9, cand / accepted, accepted / wall, accepted / cpu
 
     return one

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..store import write_arrays
 from . import kernel as K
-from .replica import COLUMNS, Replica, ReplicaOutcome, outcome
+from .replica import Replica, ReplicaOutcome, column_index, columns, outcome
 
 #: the layout written; format 1 (counters instead of each replica's outcome arrays) is still read
 FORMAT = 2
@@ -50,7 +50,8 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
         for name in _ARRAYS:
             arrays[_prefix(k) + name] = getattr(rep.state, name)
         arrays[_prefix(k) + "steps"] = np.array(rep.steps)
-    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(COLUMNS))
+    n_species = replicas[0].params.n_species if replicas else 2
+    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(columns(n_species)))
     arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
     write_arrays(path, arrays)
 
@@ -103,8 +104,9 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                 done = ReplicaOutcome.from_arrays(data, prefix=p)
                 accepted, steps, table = done.accepted, data[p + "steps"], done.samples
             samples = [row.copy() for row in table]
-            cand = float(table[:, COLUMNS.index("candidates")].sum()) if len(table) else 0.0
-            exceed = float(table[:, COLUMNS.index("exceedances")].sum()) if len(table) else 0.0
+            col = column_index(rep.params.n_species)
+            cand = float(table[:, col["candidates"]].sum()) if len(table) else 0.0
+            exceed = float(table[:, col["exceedances"]].sum()) if len(table) else 0.0
             out.append(
                 Replica(
                     params=rep.params,

@@ -36,10 +36,11 @@ import math
 import attrs
 import numpy as np
 
-from .replica import COL
+from .replica import COL, column_index, table_species
 from .timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
+#: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
 QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
 #: the observables whose relaxation sets the warm-up (the slowest of them wins)
 FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
@@ -70,23 +71,52 @@ class Estimate:
     err: float | None
 
 
-def sample_observables(table: np.ndarray, dim: int) -> dict:
-    """Per-sample reduced observables (arrays), from a replica's sample table."""
-    a = table[:, COL["astar"]]
+def species_quantities(n_species: int) -> tuple:
+    """The per-species quantities estimated for ``n_species`` species (species numbered from 1).
+
+    ``temperature_i = T_i/T`` for every ``s``; for ``s > 2`` also the kinetic parts
+    ``eta_k_i`` (``sum_i eta_k_i = eta_k``), whose shear stresses the sample tables of
+    more than two species carry (:func:`kinmix.esmc.kernel.sample_columns`).
+    """
+    temperatures = tuple(f"temperature_{i + 1}" for i in range(n_species))
+    kinetic = tuple(f"eta_k_{i + 1}" for i in range(n_species)) if n_species > 2 else ()
+    return temperatures + kinetic
+
+
+def quantities(n_species: int) -> tuple:
+    """Every quantity estimated for ``n_species`` species: :data:`QUANTITIES`, then :func:`species_quantities`."""
+    return QUANTITIES + species_quantities(n_species)
+
+
+def _shear_viscosity(stress: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``-P_xy/(n T a*)`` per sample (eq. 5.1.1), NaN where ``a* = 0``."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        eta_k = np.where(a > 0, -table[:, COL["pk_xy"]] / a, np.nan)
-        eta_c = np.where(a > 0, -table[:, COL["pc_xy"]] / a, np.nan)
+        return np.where(a > 0, -stress / a, np.nan)
+
+
+def sample_observables(table: np.ndarray, dim: int) -> dict:
+    """Per-sample reduced observables (arrays), from a replica's sample table of any number of species."""
+    s = table_species(table)
+    col = column_index(s)
+    a = table[:, col["astar"]]
+    eta_k = _shear_viscosity(table[:, col["pk_xy"]], a)
+    eta_c = _shear_viscosity(table[:, col["pc_xy"]], a)
     trace = ["xx", "yy", "zz"][:dim]
-    return {
+    out = {
         "astar": a,
         "eta_k": eta_k,
         "eta_c": eta_c,
         "eta": eta_k + eta_c,
-        "temperature_ratio": table[:, COL["t1"]] / table[:, COL["t2"]],
-        "zeta": table[:, COL["zeta"]],
-        "pressure_k": sum(table[:, COL["pk_" + c]] for c in trace) / dim,
-        "pressure_c": sum(table[:, COL["pc_" + c]] for c in trace) / dim,
+        "temperature_ratio": table[:, col["t1"]] / table[:, col["t2"]],
+        "zeta": table[:, col["zeta"]],
+        "pressure_k": sum(table[:, col["pk_" + c]] for c in trace) / dim,
+        "pressure_c": sum(table[:, col["pc_" + c]] for c in trace) / dim,
     }
+    for i in range(1, s + 1):
+        out[f"temperature_{i}"] = table[:, col[f"t{i}"]]
+        if s > 2:
+            out[f"eta_k_{i}"] = _shear_viscosity(table[:, col[f"pk_xy_{i}"]], a)
+    return out
 
 
 def _series(obs: dict, q: str) -> np.ndarray:
@@ -219,7 +249,7 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
-    for q in QUANTITIES:
+    for q in quantities(table_species(tables[0])):
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue
@@ -311,6 +341,8 @@ def extrapolate(shear_rates, estimates: list, degree: int = 1) -> tuple[Estimate
 def transient_fit(table: np.ndarray, dim: int, quantity: str) -> float | None:
     """``y0`` of ``y(a*) = y0 + c a*^2`` over the late part of one transient run."""
     obs = sample_observables(table, dim)
+    if quantity not in obs:
+        return None
     cpp = table[:, COL["cpp"]]
     late = cpp >= TRANSIENT_SKIP * cpp[-1]
     y = obs[quantity][late]

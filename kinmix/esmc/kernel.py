@@ -1,4 +1,9 @@
-"""Optimised ESMC kernel for a binary granular mixture in simple shear flow.
+"""Optimised ESMC kernel for a granular mixture of s >= 2 species in simple shear flow.
+
+Species ``i`` holds ``counts[i]`` consecutive rows of the velocity array (species 0
+first); every per-species array has a leading axis of length ``s`` and every pair
+array the shape ``(s, s)``. The work per step is an ``s^2`` loop over the ordered
+pairs plus the collisions.
 
 Lazy linear frame
 -----------------
@@ -27,8 +32,9 @@ One time step
 The step is split symmetrically (Strang): half the streaming, the collisions, the
 other half of the streaming, then the thermostat (a uniform rescaling, which commutes
 with streaming). The collision stage itself is symmetric: each ordered species pair
-gets its candidates for ``dt/2`` in the order (0,0), (0,1), (1,0), (1,1), then for
-another ``dt/2`` in the reverse order. Both make the step's splitting error second
+gets its candidates for ``dt/2`` in the order (0,0), (0,1), ..., (0,s-1), (1,0), ...,
+(s-1,s-1) -- for a binary (0,0), (0,1), (1,0), (1,1) -- then for another ``dt/2`` in
+the reverse order. Both make the step's splitting error second
 order in ``dt``; the kinetic tensors are averaged exactly over the streaming and the
 collision-stage quantities reduced by that stage's temperature (step 7), so that the
 accumulated observables are second-order accurate too (docs/simulation.md, "Time
@@ -36,7 +42,7 @@ step", has the measured convergence and the first-order bias this replaced).
 
 1. ``E_start`` = kinetic energy ``(1/2) sum m V^2``.
 2. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is kept.
-3. Collisions, eight sub-stages as above, each of duration ``dt/2``. With the
+3. Collisions, ``2 s^2`` sub-stages as above, each of duration ``dt/2``. With the
    per-species temperatures ``T_s = tr(sum_s m V V^T)/(d N_s)`` measured after the
    half-streaming, ``u_ij = sqrt(T_i/m_i + T_j/m_j)`` and the majorant
    ``W_max = B_d kappa_ij u_ij + S_d a sigma_ij / 2``, the pair gets
@@ -92,7 +98,8 @@ step", has the measured convergence and the first-order bias this replaced).
    stored momentum is conserved and the physical one is ``c (I - b E)`` times it, so
    its amplification is bounded by ``max c / min c <= 4``. The reference mirrors the
    fold schedule with two bookkeeping scalars so that it recenters at the same steps.
-7. Reduced accumulators, see the ``ACC_*`` slot constants below: kinetic tensors
+7. Reduced accumulators, see the ``ACC_*`` slot constants and :class:`AccSlots`
+   below: kinetic tensors, in total and per species, and the partial temperatures
    averaged over the two half-streamings (exactly: they are quadratic in the shear
    displacement), each reduced by the temperature of that same average; collisional
    transfer, inelastic loss and the shear rate reduced by the temperature of the
@@ -117,20 +124,18 @@ from numba.extending import intrinsic
 from .rng import seed_states, xo_double
 
 __all__ = [
-    "ACC_SIZE",
     "ACC_TIME",
     "ACC_STEPS",
     "ACC_PK",
     "ACC_PC",
-    "ACC_TS",
     "ACC_ZETA",
     "ACC_ASTAR",
-    "ACC_ACCEPTED",
-    "ACC_CANDIDATES",
-    "ACC_EXCEEDANCES",
     "ACC_LOSS",
     "ACC_INT_T",
     "ACC_FOLDS",
+    "ACC_HEAD",
+    "AccSlots",
+    "acc_slots",
     "STATUS_OK",
     "STATUS_BAD_ENERGY",
     "STATUS_BAD_TARGET",
@@ -139,6 +144,8 @@ __all__ = [
     "STATUS_NAMES",
     "EXACT_EVERY",
     "SAMPLE_COLUMNS",
+    "sample_columns",
+    "species_of_columns",
     "SAMPLES_DONE",
     "SAMPLES_FULL",
     "SAMPLES_STEP_FAILED",
@@ -156,29 +163,77 @@ __all__ = [
     "physical_moments",
     "fold",
     "init_state",
+    "species_starts",
     "ReplicaState",
 ]
 
 # ---------------------------------------------------------------------------
-# accumulator slots (one float64 array of length ACC_SIZE; zero it per chunk)
+# accumulator slots (one float64 array of length acc_slots(s).size; zero it per chunk)
 # tensors are stored row-major as 3x3 (9 slots); for d = 2 only [xx, xy, yx, yy]
-# (slots +0, +1, +3, +4) are non-zero. Pair slots are ordered (0,0),(0,1),(1,0),(1,1).
+# (slots +0, +1, +3, +4) are non-zero. A fixed head, then the per-species and per-pair
+# blocks (see AccSlots); pair (i, j) is slot i s + j of a pair block.
 # ---------------------------------------------------------------------------
 ACC_TIME = 0  #: sum of dt
 ACC_STEPS = 1  #: number of completed steps
 ACC_PK = 2  #: 9 slots: sum dt * <sum_all m V V^T>_step / (N <T>_step)
 ACC_PC = 11  #: 9 slots: sum over accepted collisions J sigma s s^T / (N T_c);
 #                        time average P^c/(nT) = acc[ACC_PC:+9] / acc[ACC_TIME]
-ACC_TS = 20  #: 2 slots: sum dt * <T_s>_step / <T>_step
-ACC_ZETA = 22  #: sum loss / ((d/2) N T_c nu(T_c)); time average zeta* = this / time
-ACC_ASTAR = 23  #: sum dt * a / nu(T_c)
-ACC_ACCEPTED = 24  #: 4 slots: accepted collisions per ordered pair
-ACC_CANDIDATES = 28  #: 4 slots: candidates per ordered pair
-ACC_EXCEEDANCES = 32  #: 4 slots: majorant exceedances per ordered pair
-ACC_LOSS = 36  #: sum of the raw inelastic energy loss (simulation units)
-ACC_INT_T = 37  #: sum dt * <T>_step
-ACC_FOLDS = 38  #: number of frame folds
-ACC_SIZE = 39
+ACC_ZETA = 20  #: sum loss / ((d/2) N T_c nu(T_c)); time average zeta* = this / time
+ACC_ASTAR = 21  #: sum dt * a / nu(T_c)
+ACC_LOSS = 22  #: sum of the raw inelastic energy loss (simulation units)
+ACC_INT_T = 23  #: sum dt * <T>_step
+ACC_FOLDS = 24  #: number of frame folds
+ACC_HEAD = 25  #: the slots above; the species and pair blocks follow
+
+
+@njit(inline="always")
+def _slot_ts(s):
+    return ACC_HEAD
+
+
+@njit(inline="always")
+def _slot_pk_species(s):
+    return ACC_HEAD + s
+
+
+@njit(inline="always")
+def _slot_accepted(s):
+    return ACC_HEAD + 10 * s
+
+
+@njit(inline="always")
+def _slot_candidates(s):
+    return ACC_HEAD + 10 * s + s * s
+
+
+@njit(inline="always")
+def _slot_exceedances(s):
+    return ACC_HEAD + 10 * s + 2 * s * s
+
+
+@njit(inline="always")
+def _acc_size(s):
+    return ACC_HEAD + 10 * s + 3 * s * s
+
+
+class AccSlots(NamedTuple):
+    """The first slot of each block of the accumulators of ``s`` species (:func:`acc_slots`)."""
+
+    ts: int  #: s slots: sum dt * <T_i>_step / <T>_step
+    pk_species: int  #: 9 s slots: sum dt * <sum_{k in i} m V V^T>_step / (N <T>_step), species i at +9 i
+    accepted: int  #: s^2 slots: accepted collisions per ordered pair
+    candidates: int  #: s^2 slots: candidates per ordered pair
+    exceedances: int  #: s^2 slots: majorant exceedances per ordered pair
+    size: int  #: the length of the accumulator array
+
+
+def acc_slots(s: int) -> AccSlots:
+    """The accumulator layout for ``s`` species: ``ACC_HEAD`` fixed slots, then the blocks of :class:`AccSlots`."""
+    s = int(s)
+    return AccSlots(
+        _slot_ts(s), _slot_pk_species(s), _slot_accepted(s), _slot_candidates(s), _slot_exceedances(s), _acc_size(s)
+    )
+
 
 # status codes returned by run_steps (with the index of the failing step)
 STATUS_OK = 0  #: all steps done
@@ -194,8 +249,7 @@ STATUS_NAMES = {
     STATUS_BAD_CANDIDATES: "non-finite or overflowing candidate count",
 }
 
-#: the columns of one sample row written by run_samples (time averages over the sample)
-SAMPLE_COLUMNS = (
+_HEAD_COLUMNS = (
     "cpp",
     "duration",
     "T",
@@ -208,14 +262,39 @@ SAMPLE_COLUMNS = (
     "pc_yy",
     "pc_zz",
     "pc_xy",
-    "t1",
-    "t2",
-    "zeta",
-    "accepted",
-    "candidates",
-    "exceedances",
 )
-_NCOL = len(SAMPLE_COLUMNS)
+_TAIL_COLUMNS = ("zeta", "accepted", "candidates", "exceedances")
+
+
+def sample_columns(s: int) -> tuple:
+    """The columns of one sample row for ``s`` species (time averages over the sample).
+
+    ``cpp, duration, T, astar``, the kinetic and collisional stresses ``pk_*``, ``pc_*``
+    (reduced by ``n T``), the partial temperatures ``t1 .. ts`` (``T_i/T``), ``zeta,
+    accepted, candidates, exceedances``; for ``s > 2`` then the per-species kinetic
+    shear stresses ``pk_xy_1 .. pk_xy_s`` (``sum_i pk_xy_i = pk_xy``). Species are
+    numbered from 1, as in the paper. For ``s = 2`` these are the binary columns
+    :data:`SAMPLE_COLUMNS`, which sample tables have always had.
+    """
+    s = int(s)
+    temperatures = tuple(f"t{i + 1}" for i in range(s))
+    stresses = tuple(f"pk_xy_{i + 1}" for i in range(s)) if s > 2 else ()
+    return _HEAD_COLUMNS + temperatures + _TAIL_COLUMNS + stresses
+
+
+def species_of_columns(ncols: int) -> int:
+    """The number of species ``s`` whose :func:`sample_columns` has ``ncols`` columns."""
+    base = len(_HEAD_COLUMNS) + len(_TAIL_COLUMNS)
+    if ncols == base + 2:
+        return 2
+    s, odd = divmod(ncols - base, 2)
+    if odd or s < 3:
+        raise ValueError(f"no sample table of s species has {ncols} columns")
+    return s
+
+
+#: the columns of one sample row of a binary (``sample_columns(2)``)
+SAMPLE_COLUMNS = sample_columns(2)
 
 # why run_samples returned
 SAMPLES_DONE = 0  #: the target collisions per particle were reached
@@ -306,20 +385,34 @@ def hemisphere_flux(d: int) -> float:
     return 2.0 if d == 2 else math.pi
 
 
-def new_accumulators() -> np.ndarray:
-    """A zeroed accumulator array (float64, length ACC_SIZE)."""
-    return np.zeros(ACC_SIZE, dtype=np.float64)
+def new_accumulators(s: int = 2) -> np.ndarray:
+    """A zeroed accumulator array for ``s`` species (float64, length ``acc_slots(s).size``)."""
+    return np.zeros(acc_slots(s).size, dtype=np.float64)
+
+
+def species_starts(counts) -> np.ndarray:
+    """The first row of each species in the velocity array: species ``i`` holds rows
+    ``[starts[i], starts[i] + counts[i])`` (int64, shape (s,))."""
+    counts = np.asarray(counts, dtype=np.int64)
+    return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+
+
+def _counts_array(counts) -> np.ndarray:
+    """``counts`` as the C-contiguous int64 array the jitted functions take."""
+    return np.ascontiguousarray(np.asarray(counts, dtype=np.int64).reshape(-1))
 
 
 # ---------------------------------------------------------------------------
 # jitted helpers
 # ---------------------------------------------------------------------------
 @njit(nogil=True, cache=True)
-def _exact_moments_into(v, masses, n0, out):
-    n, d = v.shape
-    for s in range(2):
-        lo = 0 if s == 0 else n0
-        hi = n0 if s == 0 else n
+def _exact_moments_into(v, masses, counts, out):
+    """out[s] = sum_{k in s} m_s v_k v_k^T; species s holds the next counts[s] rows."""
+    d = v.shape[1]
+    hi = 0
+    for s in range(counts.shape[0]):
+        lo = hi
+        hi = lo + counts[s]
         m = masses[s]
         for p in range(d):
             for q in range(d):
@@ -371,7 +464,7 @@ def _phys_moments_into(moments, c, b, out):
     """out[s] = c^2 A moments[s] A^T with A = I - b e_x e_y^T."""
     d = moments.shape[1]
     c2 = c * c
-    for s in range(2):
+    for s in range(moments.shape[0]):
         mxx = moments[s, 0, 0]
         mxy = moments[s, 0, 1]
         myy = moments[s, 1, 1]
@@ -391,7 +484,7 @@ def _phys_moments_into(moments, c, b, out):
 
 
 @njit(nogil=True, cache=True)
-def _fold_into(v, frame, masses, n0, recenter):
+def _fold_into(v, frame, masses, counts, recenter):
     """v <- physical V (c = 1, b = 0); if ``recenter``, also subtract the
     centre-of-mass velocity sum(m V)/sum(m) from every particle."""
     c = frame[0]
@@ -400,9 +493,12 @@ def _fold_into(v, frame, masses, n0, recenter):
     px = 0.0
     py = 0.0
     pz = 0.0
-    for s in range(2):
-        lo = 0 if s == 0 else n0
-        hi = n0 if s == 0 else n
+    mtot = 0.0
+    hi = 0
+    for s in range(counts.shape[0]):
+        lo = hi
+        hi = lo + counts[s]
+        mtot += masses[s] * counts[s]
         sx = 0.0
         sy = 0.0
         sz = 0.0
@@ -425,7 +521,6 @@ def _fold_into(v, frame, masses, n0, recenter):
     frame[0] = 1.0
     frame[1] = 0.0
     if recenter:
-        mtot = masses[0] * n0 + masses[1] * (n - n0)
         ux = px / mtot
         uy = py / mtot
         uz = pz / mtot
@@ -851,7 +946,7 @@ def _stream_mean_into(P, delta, weight, out):
     ``1`` adds its second half).
     """
     d = P.shape[1]
-    for s in range(2):
+    for s in range(P.shape[0]):
         for p in range(d):
             for q in range(d):
                 m = P[s, p, q]
@@ -868,32 +963,40 @@ def _stream_mean_into(P, delta, weight, out):
 
 
 @njit(nogil=True, cache=True)
-def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1):
+def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs):
     """Step 7: add one step's reduced observables to ``acc`` (see the ``ACC_*`` slots).
 
     Kinetic tensors are the step's time averages ``Pbar`` (both half-streams), each
-    reduced by the temperature of that same average. Collisional transfer, loss and
-    the shear rate belong to the collision stage, and are reduced by its temperature
-    ``T_c = (T_pre + T_post)/2`` (just before and after it): with the streaming split
-    symmetrically around the collisions, the step is then accurate to second order in
-    ``dt`` (docs/simulation.md, "Time step").
+    reduced by the temperature of that same average, in total and per species.
+    Collisional transfer, loss and the shear rate belong to the collision stage, and
+    are reduced by its temperature ``T_c = (T_pre + T_post)/2`` (just before and after
+    it): with the streaming split symmetrically around the collisions, the step is then
+    accurate to second order in ``dt`` (docs/simulation.md, "Time step"). ``trs``
+    (float64, (s,)) is scratch for the species' traces.
     """
+    ns = Pbar.shape[0]
     d = Pbar.shape[1]
-    n = n0 + n1
-    tr0 = 0.0
-    tr1 = 0.0
-    for p in range(d):
-        tr0 += Pbar[0, p, p]
-        tr1 += Pbar[1, p, p]
-    T = (tr0 + tr1) / (d * n)
+    ts0 = _slot_ts(ns)
+    pks0 = _slot_pk_species(ns)
+    tr_all = 0.0
+    for s in range(ns):
+        tr = 0.0
+        for p in range(d):
+            tr += Pbar[s, p, p]
+        trs[s] = tr
+        tr_all += tr
+    T = tr_all / (d * n)
     NT = n * T
     for p in range(d):
         for q in range(d):
-            acc[ACC_PK + 3 * p + q] += dt * (Pbar[0, p, q] + Pbar[1, p, q]) / NT
-    if n0 > 0:
-        acc[ACC_TS] += dt * (tr0 / (d * n0)) / T
-    if n1 > 0:
-        acc[ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
+            tot = 0.0
+            for s in range(ns):
+                tot += Pbar[s, p, q]
+                acc[pks0 + 9 * s + 3 * p + q] += dt * Pbar[s, p, q] / NT
+            acc[ACC_PK + 3 * p + q] += dt * tot / NT
+    for s in range(ns):
+        if counts[s] > 0:
+            acc[ts0 + s] += dt * (trs[s] / (d * counts[s])) / T
     t_c = 0.5 * (t_pre + t_post)
     NTc = n * t_c
     for p in range(9):
@@ -927,28 +1030,31 @@ def _run_steps(
     w_loss,
     w_heat,
     nu_coef,
-    n0,
-    n1,
+    counts,
     acc,
     seen,
 ):
     d = v.shape[1]
-    n = n0 + n1
+    ns = counts.shape[0]
+    npairs = ns * ns
     if d == 3:
         bd = math.pi
         sd = 4.0 * math.pi
     else:
         bd = 2.0
         sd = 2.0 * math.pi
-    ns_arr = np.empty(2, dtype=np.int64)
-    ns_arr[0] = n0
-    ns_arr[1] = n1
-    st_arr = np.empty(2, dtype=np.int64)
-    st_arr[0] = 0
-    st_arr[1] = n0
-    P = np.empty((2, d, d), dtype=np.float64)
+    st_arr = np.empty(ns, dtype=np.int64)
+    n = 0
+    for s in range(ns):
+        st_arr[s] = n
+        n += counts[s]
+    acc_pairs = _slot_accepted(ns)
+    cand_pairs = _slot_candidates(ns)
+    exc_pairs = _slot_exceedances(ns)
+    P = np.empty((ns, d, d), dtype=np.float64)
     pc = np.zeros(9, dtype=np.float64)
-    Ts = np.empty(2, dtype=np.float64)
+    Ts = np.empty(ns, dtype=np.float64)
+    trs = np.empty(ns, dtype=np.float64)
     kbuf = np.empty(BLOCK, dtype=np.int64)
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
@@ -957,19 +1063,20 @@ def _run_steps(
     dbuf = np.empty((4, BLOCK), dtype=np.float64)
     tbuf = np.empty((5, BLOCK), dtype=np.int64)
     since_exact = 0
-    Pbar = np.zeros((2, d, d), dtype=np.float64)
+    Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
     for step in range(nsteps):
         c = frame[0]
         b = frame[1]
         # 1. energy at the start of the step
         _phys_moments_into(moments, c, b, P)
-        tr0 = 0.0
-        tr1 = 0.0
-        for p in range(d):
-            tr0 += P[0, p, p]
-            tr1 += P[1, p, p]
-        e_start = 0.5 * (tr0 + tr1)
+        tr_all = 0.0
+        for s in range(ns):
+            tr = 0.0
+            for p in range(d):
+                tr += P[s, p, p]
+            tr_all += tr
+        e_start = 0.5 * tr_all
         if not (np.isfinite(e_start) and e_start > 0.0):
             return STATUS_BAD_ENERGY, step
         # 2. first half of the streaming, b += a dt/2; the kinetic tensor's mean over it
@@ -978,23 +1085,25 @@ def _run_steps(
         frame[1] = b
         # species temperatures after the half-stream
         _phys_moments_into(moments, c, b, P)
-        for s in range(2):
+        t_pre = 0.0
+        for s in range(ns):
             tr = 0.0
             for p in range(d):
                 tr += P[s, p, p]
-            Ts[s] = tr / (d * ns_arr[s]) if ns_arr[s] > 0 else 0.0
-        t_pre = (Ts[0] * ns_arr[0] + Ts[1] * ns_arr[1]) / n
+            Ts[s] = tr / (d * counts[s]) if counts[s] > 0 else 0.0
+            t_pre += Ts[s] * counts[s]
+        t_pre = t_pre / n
         # 3. collisions
         for p in range(9):
             pc[p] = 0.0
         loss = 0.0
-        for stage in range(8):
-            # the ordered pairs (0,0), (0,1), (1,0), (1,1) for dt/2 each, then in reverse
-            pair = stage if stage < 4 else 7 - stage
-            i = pair // 2
-            j = pair % 2
-            n_i = ns_arr[i]
-            n_j = ns_arr[j]
+        for stage in range(2 * npairs):
+            # the ordered pairs (0,0), (0,1), ..., (s-1,s-1) for dt/2 each, then in reverse
+            pair = stage if stage < npairs else 2 * npairs - 1 - stage
+            i = pair // ns
+            j = pair % ns
+            n_i = counts[i]
+            n_j = counts[j]
             if n_i < 1 or n_j < 1 or (i == j and n_i < 2):
                 continue
             sig = sigma[i, j]
@@ -1043,14 +1152,14 @@ def _run_steps(
                 shear,
             )
             loss += ploss
-            acc[ACC_ACCEPTED + pair] += nacc
-            acc[ACC_CANDIDATES + pair] += ncand
-            acc[ACC_EXCEEDANCES + pair] += nexc
+            acc[acc_pairs + pair] += nacc
+            acc[cand_pairs + pair] += ncand
+            acc[exc_pairs + pair] += nexc
             since_exact += nacc
         # 4. second half of the streaming
         _phys_moments_into(moments, c, b, P)
         tr = 0.0
-        for s in range(2):
+        for s in range(ns):
             for p in range(d):
                 tr += P[s, p, p]
         t_post = tr / (d * n)
@@ -1060,7 +1169,7 @@ def _run_steps(
         # 5. thermostat
         _phys_moments_into(moments, c, b, P)
         tr = 0.0
-        for s in range(2):
+        for s in range(ns):
             for p in range(d):
                 tr += P[s, p, p]
         e_after = 0.5 * tr
@@ -1076,33 +1185,73 @@ def _run_steps(
             return STATUS_BAD_FRAME, step
         # 6. fold / exact moments
         if abs(b) > 0.5 or c < 0.5 or c > 2.0:
-            _fold_into(v, frame, masses, n0, True)
-            _exact_moments_into(v, masses, n0, moments)
+            _fold_into(v, frame, masses, counts, True)
+            _exact_moments_into(v, masses, counts, moments)
             since_exact = 0
             acc[ACC_FOLDS] += 1.0
         elif since_exact >= EXACT_EVERY:
-            _exact_moments_into(v, masses, n0, moments)
+            _exact_moments_into(v, masses, counts, moments)
             since_exact = 0
         # 7. reduced accumulators: kinetic tensors averaged over the step's streaming,
         # the collisional ones and the rates at the temperature of the collision stage
-        _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, n0, n1)
+        _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs)
     return STATUS_OK, nsteps
 
 
 @njit(nogil=True, cache=True)
-def _temperatures_into(moments, c, b, n0, n1, P, ts):
+def _temperatures_into(moments, c, b, counts, P, ts):
     """Partial temperatures ``ts[s] = tr(P_s)/(d N_s)`` of the physical moments (into
     ``P``); returns the total ``T``. Summed in the order numpy sums them."""
     d = moments.shape[1]
     _phys_moments_into(moments, c, b, P)
-    tr0 = P[0, 0, 0]
-    tr1 = P[1, 0, 0]
-    for p in range(1, d):
-        tr0 += P[0, p, p]
-        tr1 += P[1, p, p]
-    ts[0] = tr0 / (d * n0)
-    ts[1] = tr1 / (d * n1)
-    return (tr0 + tr1) / (d * (n0 + n1))
+    tr_all = 0.0
+    n = 0
+    for s in range(counts.shape[0]):
+        tr = P[s, 0, 0]
+        for p in range(1, d):
+            tr += P[s, p, p]
+        ts[s] = tr / (d * counts[s])
+        tr_all += tr
+        n += counts[s]
+    return tr_all / (d * n)
+
+
+@njit(nogil=True, cache=True)
+def _row_into(row, acc, cpp, T, ns):
+    """One sample row of :func:`sample_columns` (``ns`` species) from a sample's accumulators."""
+    time = acc[ACC_TIME]
+    ts0 = _slot_ts(ns)
+    row[0] = cpp
+    row[1] = time
+    row[2] = T
+    row[3] = acc[ACC_ASTAR] / time
+    row[4] = acc[ACC_PK] / time
+    row[5] = acc[ACC_PK + 4] / time
+    row[6] = acc[ACC_PK + 8] / time
+    row[7] = acc[ACC_PK + 1] / time
+    row[8] = acc[ACC_PC] / time
+    row[9] = acc[ACC_PC + 4] / time
+    row[10] = acc[ACC_PC + 8] / time
+    row[11] = acc[ACC_PC + 1] / time
+    for s in range(ns):
+        row[12 + s] = acc[ts0 + s] / time
+    row[12 + ns] = acc[ACC_ZETA] / time
+    row[13 + ns] = _pair_sum(acc, _slot_accepted(ns), ns)
+    row[14 + ns] = _pair_sum(acc, _slot_candidates(ns), ns)
+    row[15 + ns] = _pair_sum(acc, _slot_exceedances(ns), ns)
+    if ns > 2:
+        pks0 = _slot_pk_species(ns)
+        for s in range(ns):
+            row[16 + ns + s] = acc[pks0 + 9 * s + 1] / time
+
+
+@njit(inline="always")
+def _pair_sum(acc, first, ns):
+    """The sum of a pair block of ``acc`` (``ns^2`` slots from ``first``), in pair order."""
+    tot = 0.0
+    for p in range(ns * ns):
+        tot += acc[first + p]
+    return tot
 
 
 @njit(nogil=True, cache=True)
@@ -1122,8 +1271,7 @@ def _run_samples(
     w_loss,
     w_heat,
     nu_coef,
-    n0,
-    n1,
+    counts,
     rate_coef,
     speed_coef,
     time_step,
@@ -1134,13 +1282,17 @@ def _run_samples(
     max_exceed_frac,
     rows,
 ):
-    n = n0 + n1
-    x0 = n0 / n
-    x1 = n1 / n
-    P = np.empty((2, v.shape[1], v.shape[1]), dtype=np.float64)
-    ts = np.empty(2, dtype=np.float64)
-    rates = np.empty((2, 2), dtype=np.float64)
-    acc = np.empty(ACC_SIZE, dtype=np.float64)
+    ns = counts.shape[0]
+    n = 0
+    for s in range(ns):
+        n += counts[s]
+    x = np.empty(ns, dtype=np.float64)
+    for s in range(ns):
+        x[s] = counts[s] / n
+    P = np.empty((ns, v.shape[1], v.shape[1]), dtype=np.float64)
+    ts = np.empty(ns, dtype=np.float64)
+    rates = np.empty((ns, ns), dtype=np.float64)
+    acc = np.empty(_acc_size(ns), dtype=np.float64)
     seen = np.zeros((n + 7) // 8, dtype=np.uint8)
     accepted = counters[0]
     steps = counters[1]
@@ -1156,16 +1308,17 @@ def _run_samples(
             break
         # the time step from the current partial temperatures and the Maxwellian
         # pair rates nu_ij = rate_coef_ij * mean relative speed
-        _temperatures_into(moments, frame[0], frame[1], n0, n1, P, ts)
+        _temperatures_into(moments, frame[0], frame[1], counts, P, ts)
         rmax = -np.inf
-        for i in range(2):
-            for j in range(2):
+        per_particle = 0.0
+        for i in range(ns):
+            for j in range(ns):
                 u = math.sqrt(ts[i] / masses[i] + ts[j] / masses[j])
                 r = rate_coef[i, j] * (u * speed_coef[0] * speed_coef[1] / speed_coef[2])
                 rates[i, j] = r
                 rmax = max(rmax, r)
+                per_particle += x[i] * r
         dt = time_step / rmax
-        per_particle = x0 * rates[0, 0] + x0 * rates[0, 1] + x1 * rates[1, 0] + x1 * rates[1, 1]
         want = min(sample_every, target_cpp - 2.0 * accepted / n)
         ratio = want / (per_particle * dt)
         if not (np.isfinite(dt) and dt > 0.0 and np.isfinite(ratio) and ratio < _MAX_CAND):
@@ -1192,8 +1345,7 @@ def _run_samples(
             w_loss,
             w_heat,
             nu_coef,
-            n0,
-            n1,
+            counts,
             acc,
             seen,
         )
@@ -1202,40 +1354,21 @@ def _run_samples(
             break
         steps += nsteps
         # the sample's row
-        time = acc[ACC_TIME]
-        nacc = acc[ACC_ACCEPTED] + acc[ACC_ACCEPTED + 1] + acc[ACC_ACCEPTED + 2] + acc[ACC_ACCEPTED + 3]
-        ncand = acc[ACC_CANDIDATES] + acc[ACC_CANDIDATES + 1] + acc[ACC_CANDIDATES + 2] + acc[ACC_CANDIDATES + 3]
-        nexc = acc[ACC_EXCEEDANCES] + acc[ACC_EXCEEDANCES + 1] + acc[ACC_EXCEEDANCES + 2] + acc[ACC_EXCEEDANCES + 3]
+        nacc = _pair_sum(acc, _slot_accepted(ns), ns)
         accepted += nacc
         row = rows[nrows]
-        row[0] = 2.0 * accepted / n
-        row[1] = time
-        row[2] = _temperatures_into(moments, frame[0], frame[1], n0, n1, P, ts)
-        row[3] = acc[ACC_ASTAR] / time
-        row[4] = acc[ACC_PK] / time
-        row[5] = acc[ACC_PK + 4] / time
-        row[6] = acc[ACC_PK + 8] / time
-        row[7] = acc[ACC_PK + 1] / time
-        row[8] = acc[ACC_PC] / time
-        row[9] = acc[ACC_PC + 4] / time
-        row[10] = acc[ACC_PC + 8] / time
-        row[11] = acc[ACC_PC + 1] / time
-        row[12] = acc[ACC_TS] / time
-        row[13] = acc[ACC_TS + 1] / time
-        row[14] = acc[ACC_ZETA] / time
-        row[15] = nacc
-        row[16] = ncand
-        row[17] = nexc
+        T = _temperatures_into(moments, frame[0], frame[1], counts, P, ts)
+        _row_into(row, acc, 2.0 * accepted / n, T, ns)
         finite = True
-        for q in range(_NCOL):
+        for q in range(row.shape[0]):
             if not np.isfinite(row[q]):
                 finite = False
         if not finite:
             reason = SAMPLES_NON_FINITE
             break
         nrows += 1
-        total_exceed += nexc
-        total_cand += ncand
+        total_exceed += row[15 + ns]
+        total_cand += row[14 + ns]
         if total_exceed > min_exceed and total_exceed > max_exceed_frac * total_cand:
             reason = SAMPLES_EXCEEDED
             break
@@ -1267,22 +1400,21 @@ def run_steps(
     w_loss,
     w_heat,
     nu_coef,
-    n0,
-    n1,
+    counts,
     acc,
 ):
-    """Advance one replica by ``nsteps`` time steps (see the module docstring).
+    """Advance one replica of ``s`` species by ``nsteps`` time steps (see the module docstring).
 
-    State (mutated in place): ``v`` float64 (N, d) stored velocities, species 0 in rows
-    ``[0, n0)``; ``frame`` float64 [c, b]; ``moments`` float64 (2, d, d);
-    ``kappa`` float64 (2, 2); ``remainder`` float64 (2, 2); ``rng`` uint64 (4,).
-    Parameters: ``masses`` (2,), ``sigma`` (2, 2) pair diameters sigma_ij, ``n_dens``
-    (2,) number densities n_j, ``chi`` (2, 2) contact values, ``alpha`` (2, 2)
-    restitution; scalars ``a`` (shear rate, >= 0), ``dt``, ``nsteps``, thermostat
-    weights ``w_loss``, ``w_heat``, ``nu_coef`` (nu = nu_coef sqrt(T), used only for
-    ``ACC_ZETA`` and ``ACC_ASTAR``; those slots are skipped if nu_coef <= 0), species
-    counts ``n0``, ``n1`` (each >= 2). ``acc`` float64 (ACC_SIZE,) accumulators (added
-    to, never reset here).
+    State (mutated in place): ``v`` float64 (N, d) stored velocities, species ``i`` in
+    the ``counts[i]`` rows from ``species_starts(counts)[i]``; ``frame`` float64 [c, b];
+    ``moments`` float64 (s, d, d); ``kappa`` float64 (s, s); ``remainder`` float64
+    (s, s); ``rng`` uint64 (4,). Parameters: ``masses`` (s,), ``sigma`` (s, s) pair
+    diameters sigma_ij, ``n_dens`` (s,) number densities n_j, ``chi`` (s, s) contact
+    values, ``alpha`` (s, s) restitution; scalars ``a`` (shear rate, >= 0), ``dt``,
+    ``nsteps``, thermostat weights ``w_loss``, ``w_heat``, ``nu_coef`` (nu = nu_coef
+    sqrt(T), used only for ``ACC_ZETA`` and ``ACC_ASTAR``; those slots are skipped if
+    nu_coef <= 0), species counts ``counts`` (s,) (each >= 2). ``acc`` float64
+    (``acc_slots(s).size``,) accumulators (added to, never reset here).
 
     All arrays must be C-contiguous float64 (uint64 for ``rng``); nothing is validated.
     Returns ``(status, step)``: ``(STATUS_OK, nsteps)`` or an error code and the index
@@ -1307,8 +1439,7 @@ def run_steps(
         float(w_loss),
         float(w_heat),
         float(nu_coef),
-        int(n0),
-        int(n1),
+        _counts_array(counts),
         acc,
         np.zeros((v.shape[0] + 7) // 8, dtype=np.uint8),
     )
@@ -1331,8 +1462,7 @@ def run_samples(
     w_loss,
     w_heat,
     nu_coef,
-    n0,
-    n1,
+    counts,
     time_step,
     sample_every,
     target_cpp,
@@ -1348,9 +1478,9 @@ def run_samples(
     partial temperatures, ``nu_ij = n_j chi_ij sigma_ij^(d-1) B_d <|g_ij|>`` with the
     mean relative speed ``<|g_ij|> = sqrt(2) Gamma((d+1)/2)/Gamma(d/2) u_ij``; then
     ``max(1, ceil(want / (nu dt)))`` steps (``nu = sum_ij x_i nu_ij``, ``want = min(
-    sample_every, target_cpp - cpp)``); then one row of :data:`SAMPLE_COLUMNS` (time
+    sample_every, target_cpp - cpp)``); then one row of ``sample_columns(s)`` (time
     averages over the sample, ``T`` at its end) is written into ``rows`` (float64,
-    (R, 18)), while ``cpp = 2 accepted / N < target_cpp``.
+    (R, len(sample_columns(s)))), while ``cpp = 2 accepted / N < target_cpp``.
 
     ``counters`` float64 ``[accepted, steps, candidates, exceedances]``, the replica's
     running totals, are updated in place. After each row the exceedance limit is
@@ -1365,6 +1495,11 @@ def run_samples(
     candidates and exceedances not). Releases the GIL.
     """
     d = v.shape[1]
+    counts = _counts_array(counts)
+    if rows.shape[1] != len(sample_columns(len(counts))):
+        raise ValueError(
+            f"rows have {rows.shape[1]} columns, {len(sample_columns(len(counts)))} for {len(counts)} species"
+        )
     masses = np.ascontiguousarray(masses, dtype=np.float64)
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)
     n_dens = np.ascontiguousarray(n_dens, dtype=np.float64)
@@ -1387,8 +1522,7 @@ def run_samples(
         float(w_loss),
         float(w_heat),
         float(nu_coef),
-        int(n0),
-        int(n1),
+        counts,
         rate_coef,
         speed_coef,
         float(time_step),
@@ -1410,11 +1544,12 @@ def physical_velocities(v, frame) -> np.ndarray:
     return V
 
 
-def exact_moments(v, masses, n0) -> np.ndarray:
-    """Per-species ``sum m v v^T`` over the rows of ``v``, shape (2, d, d)."""
+def exact_moments(v, masses, counts) -> np.ndarray:
+    """Per-species ``sum m v v^T`` over the rows of ``v``, shape (s, d, d)."""
     v = np.ascontiguousarray(v, dtype=np.float64)
-    out = np.empty((2, v.shape[1], v.shape[1]), dtype=np.float64)
-    _exact_moments_into(v, np.ascontiguousarray(masses, dtype=np.float64), int(n0), out)
+    counts = _counts_array(counts)
+    out = np.empty((len(counts), v.shape[1], v.shape[1]), dtype=np.float64)
+    _exact_moments_into(v, np.ascontiguousarray(masses, dtype=np.float64), counts, out)
     return out
 
 
@@ -1426,15 +1561,16 @@ def physical_moments(moments, frame) -> np.ndarray:
     return out
 
 
-def fold(v, frame, moments, masses, n0, recenter=True) -> None:
+def fold(v, frame, moments, masses, counts, recenter=True) -> None:
     """Fold the frame into ``v`` in place (c = 1, b = 0) and recompute ``moments``.
 
     With ``recenter`` (as the kernel does at every fold) the centre-of-mass velocity,
     zero up to round-off, is subtracted from every particle.
     """
     masses = np.ascontiguousarray(masses, dtype=np.float64)
-    _fold_into(v, frame, masses, int(n0), bool(recenter))
-    _exact_moments_into(v, masses, int(n0), moments)
+    counts = _counts_array(counts)
+    _fold_into(v, frame, masses, counts, bool(recenter))
+    _exact_moments_into(v, masses, counts, moments)
 
 
 class ReplicaState(NamedTuple):
@@ -1448,31 +1584,34 @@ class ReplicaState(NamedTuple):
     rng: np.ndarray
 
 
-def init_state(n0, n1, d, masses, T0, seed_sequence, kappa0=5.0) -> ReplicaState:
-    """Maxwellian initial state of one replica.
+def init_state(counts, d, masses, T0, seed_sequence, kappa0=5.0) -> ReplicaState:
+    """Maxwellian initial state of one replica of ``len(counts)`` species.
 
-    Velocities of species s are normal with variance T0/m_s per component (numpy
-    ``Generator(PCG64(seed_sequence))``), then shifted to zero mean per species (as in
-    Sec. V of the paper). The kernel's xoshiro256++ state comes from a child spawned
-    from ``seed_sequence`` (:func:`kinmix.esmc.rng.seed_states`). ``frame = [1, 0]``,
-    ``kappa = kappa0`` (5.0), ``remainder = 0``. ``seed_sequence`` may be an int.
+    Velocities of species s (the ``counts[s]`` rows after those of species ``< s``)
+    are normal with variance T0/m_s per component (numpy
+    ``Generator(PCG64(seed_sequence))``, species after species), then shifted to zero
+    mean per species (as in Sec. V of the paper). The kernel's xoshiro256++ state comes
+    from a child spawned from ``seed_sequence`` (:func:`kinmix.esmc.rng.seed_states`).
+    ``frame = [1, 0]``, ``kappa = kappa0`` (5.0), ``remainder = 0``. ``seed_sequence``
+    may be an int.
     """
     if not isinstance(seed_sequence, np.random.SeedSequence):
         seed_sequence = np.random.SeedSequence(seed_sequence)
-    n0 = int(n0)
-    n1 = int(n1)
+    counts = _counts_array(counts)
+    ns = len(counts)
     d = int(d)
     masses = np.asarray(masses, dtype=np.float64)
     gen = np.random.Generator(np.random.PCG64(seed_sequence))
-    v = np.empty((n0 + n1, d), dtype=np.float64)
-    for s, (lo, hi) in enumerate(((0, n0), (n0, n0 + n1))):
+    v = np.empty((int(counts.sum()), d), dtype=np.float64)
+    for s, lo in enumerate(species_starts(counts)):
+        hi = lo + counts[s]
         if hi > lo:
             blk = gen.standard_normal((hi - lo, d)) * math.sqrt(float(T0) / masses[s])
             blk -= blk.mean(axis=0)
             v[lo:hi] = blk
     rng = seed_states(seed_sequence, 1)[0].copy()
     frame = np.array([1.0, 0.0])
-    moments = exact_moments(v, masses, n0)
-    kappa = np.full((2, 2), float(kappa0))
-    remainder = np.zeros((2, 2))
+    moments = exact_moments(v, masses, counts)
+    kappa = np.full((ns, ns), float(kappa0))
+    remainder = np.zeros((ns, ns))
     return ReplicaState(v, frame, moments, kappa, remainder, rng)

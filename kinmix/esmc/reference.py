@@ -30,18 +30,23 @@ from .rng import PyXoshiro256pp
 __all__ = ["reference_run_steps"]
 
 
-def _kinetic_energy(V, masses, n0):
+def _species_rows(starts, counts):
+    """The row slice of each species."""
+    return [slice(int(lo), int(lo) + int(c)) for lo, c in zip(starts, counts)]
+
+
+def _kinetic_energy(V, masses, rows):
     """(1/2) sum m V^2."""
-    return 0.5 * (masses[0] * float(np.sum(V[:n0] ** 2)) + masses[1] * float(np.sum(V[n0:] ** 2)))
+    return 0.5 * sum(masses[s] * float(np.sum(V[r] ** 2)) for s, r in enumerate(rows))
 
 
-def _species_tensors(V, masses, n0):
-    """Per-species ``sum m V V^T``, shape (2, d, d)."""
-    return np.stack([masses[0] * V[:n0].T @ V[:n0], masses[1] * V[n0:].T @ V[n0:]])
+def _species_tensors(V, masses, rows):
+    """Per-species ``sum m V V^T``, shape (s, d, d)."""
+    return np.stack([masses[s] * V[r].T @ V[r] for s, r in enumerate(rows)])
 
 
 def _stream_mean(P, delta):
-    """Mean of the tensors ``P`` (2, d, d) over a streaming ``V_x -= tau V_y``, tau in [0, delta].
+    """Mean of the tensors ``P`` (s, d, d) over a streaming ``V_x -= tau V_y``, tau in [0, delta].
 
     Written out from ``V_x(tau) = V_x - tau V_y``, ``<tau> = delta/2``, ``<tau^2> = delta^2/3``.
     """
@@ -86,7 +91,9 @@ def _direction(gen, d, w, wn, W, bd):
 def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig, masses, alp, bd, shear, acc, pc):
     """All candidates of ordered pair (i, j); returns ``(inelastic loss, final W_max)``."""
     d = V.shape[1]
-    pair = 2 * i + j
+    ns = len(counts)
+    slots = _k.acc_slots(ns)
+    pair = ns * i + j
     n_i, n_j = counts[i], counts[j]
     m_i, m_j = float(masses[i]), float(masses[j])
     m_red = m_i * m_j / (m_i + m_j)
@@ -111,7 +118,7 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
             wn = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
             W = bd * wn + shear
             if W > wmax:
-                acc[_k.ACC_EXCEEDANCES + pair] += 1
+                acc[slots.exceedances + pair] += 1
                 kappa[i, j] = (W - shear) / (bd * u_ij)
                 wmax = W
             # stage 1: accept with probability W / W_max
@@ -126,7 +133,7 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
             if not (gs > 0.0 and u * (max(0.0, ws) + a * sig * 0.5) < gs):
                 continue
             # accepted: eqs (5.6)-(5.7)
-            acc[_k.ACC_ACCEPTED + pair] += 1
+            acc[slots.accepted + pair] += 1
             J = m_red * (1.0 + alp) * gs
             for p in range(d):
                 V[k, p] -= (J / m_i) * s[p]
@@ -152,8 +159,7 @@ def reference_run_steps(
     w_loss,
     w_heat,
     nu_coef,
-    n0,
-    n1,
+    counts,
     acc,
     tracker=None,
 ):
@@ -170,32 +176,37 @@ def reference_run_steps(
     if tracker is None:
         tracker = np.array([1.0, 0.0])
     d = V.shape[1]
-    n = n0 + n1
+    counts = [int(c) for c in counts]
+    ns = len(counts)
+    n = sum(counts)
+    slots = _k.acc_slots(ns)
     bd = _k.hemisphere_flux(d)
     sd = _k.sphere_area(d)
-    counts = (n0, n1)
-    starts = (0, n0)
+    starts = [int(s) for s in _k.species_starts(counts)]
+    rows = _species_rows(starts, counts)
+    # the ordered pairs for dt/2 each, then again for dt/2 in reverse order
+    pairs = [(i, j) for i in range(ns) for j in range(ns)]
+    pairs = pairs + pairs[::-1]
     gen = PyXoshiro256pp(rng)
     try:
         for step in range(nsteps):
             # 1. energy at the start of the step
-            e_start = _kinetic_energy(V, masses, n0)
+            e_start = _kinetic_energy(V, masses, rows)
             if not (math.isfinite(e_start) and e_start > 0.0):
                 return _k.STATUS_BAD_ENERGY, step
             # 2. first half of the streaming, eq (5.4.0): V_x -= a V_y dt/2 for every
             # particle; the kinetic tensors are averaged over it
             half = 0.5 * a * dt
-            Pbar = 0.5 * _stream_mean(_species_tensors(V, masses, n0), half)
+            Pbar = 0.5 * _stream_mean(_species_tensors(V, masses, rows), half)
             V[:, 0] -= half * V[:, 1]
             tracker[1] = tracker[1] + half
             # species temperatures after the half-stream
-            T_s = [masses[0] * float(np.sum(V[:n0] ** 2)) / (d * n0), masses[1] * float(np.sum(V[n0:] ** 2)) / (d * n1)]
-            t_pre = (T_s[0] * n0 + T_s[1] * n1) / n
+            T_s = [masses[s] * float(np.sum(V[r] ** 2)) / (d * counts[s]) for s, r in enumerate(rows)]
+            t_pre = sum(T_s[s] * counts[s] for s in range(ns)) / n
             # 3. collisions
             loss = 0.0
             pc = np.zeros((3, 3))
-            # the ordered pairs for dt/2 each, then again for dt/2 in reverse order
-            for i, j in ((0, 0), (0, 1), (1, 0), (1, 1), (1, 1), (1, 0), (0, 1), (0, 0)):
+            for i, j in pairs:
                 n_i, n_j = counts[i], counts[j]
                 if n_i < 1 or n_j < 1 or (i == j and n_i < 2):
                     continue
@@ -209,7 +220,7 @@ def reference_run_steps(
                     return _k.STATUS_BAD_CANDIDATES, step
                 ncand = int(math.floor(x))
                 remainder[i, j] = x - ncand
-                acc[_k.ACC_CANDIDATES + 2 * i + j] += ncand
+                acc[slots.candidates + ns * i + j] += ncand
                 ploss, wmax = _collide_pair(
                     V,
                     gen,
@@ -232,12 +243,12 @@ def reference_run_steps(
                 )
                 loss += ploss
             # 4. second half of the streaming
-            t_post = 2.0 * _kinetic_energy(V, masses, n0) / (d * n)
-            Pbar = Pbar + 0.5 * _stream_mean(_species_tensors(V, masses, n0), half)
+            t_post = 2.0 * _kinetic_energy(V, masses, rows) / (d * n)
+            Pbar = Pbar + 0.5 * _stream_mean(_species_tensors(V, masses, rows), half)
             V[:, 0] -= half * V[:, 1]
             tracker[1] = tracker[1] + half
             # 5. thermostat: V -> lambda V
-            e_after = _kinetic_energy(V, masses, n0)
+            e_after = _kinetic_energy(V, masses, rows)
             if not (math.isfinite(e_after) and e_after > 0.0):
                 return _k.STATUS_BAD_ENERGY, step
             e_target = e_after + w_loss * loss - w_heat * (e_after + loss - e_start)
@@ -248,23 +259,24 @@ def reference_run_steps(
             tracker[0] = tracker[0] * lam
             # 6. centre-of-mass recentering on the kernel's fold schedule
             if abs(tracker[1]) > 0.5 or tracker[0] < 0.5 or tracker[0] > 2.0:
-                mtot = masses[0] * n0 + masses[1] * n1
-                U = (masses[0] * V[:n0].sum(axis=0) + masses[1] * V[n0:].sum(axis=0)) / mtot
+                mtot = sum(masses[s] * counts[s] for s in range(ns))
+                U = sum(masses[s] * V[r].sum(axis=0) for s, r in enumerate(rows)) / mtot
                 V -= U
                 tracker[0] = 1.0
                 tracker[1] = 0.0
             # 7. accumulators: kinetic tensors averaged over the streaming, the rest at
             # the temperature of the collision stage
-            tr0 = float(np.trace(Pbar[0]))
-            tr1 = float(np.trace(Pbar[1]))
-            T = (tr0 + tr1) / (d * n)
+            trs = [float(np.trace(Pbar[s])) for s in range(ns)]
+            T = sum(trs) / (d * n)
             NT = n * T
-            P = Pbar[0] + Pbar[1]
+            P = Pbar.sum(axis=0)
             for p in range(d):
                 for q in range(d):
                     acc[_k.ACC_PK + 3 * p + q] += dt * P[p, q] / NT
-            acc[_k.ACC_TS] += dt * (tr0 / (d * n0)) / T
-            acc[_k.ACC_TS + 1] += dt * (tr1 / (d * n1)) / T
+                    for s in range(ns):
+                        acc[slots.pk_species + 9 * s + 3 * p + q] += dt * Pbar[s, p, q] / NT
+            for s in range(ns):
+                acc[slots.ts + s] += dt * (trs[s] / (d * counts[s])) / T
             t_c = 0.5 * (t_pre + t_post)
             acc[_k.ACC_PC : _k.ACC_PC + 9] += (pc / (n * t_c)).ravel()
             if nu_coef > 0.0:

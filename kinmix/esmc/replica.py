@@ -1,10 +1,10 @@
 """One replica of the ESMC simulation: its kernel state and its recorded samples.
 
-A replica advances in *samples* of about ``sample_every`` collisions per
-particle; each sample is one row of :data:`COLUMNS` (time averages over the
-sample, reduced units of eq. 5.1.1).  The time step is re-chosen at every sample
-from the current partial temperatures, so it follows ``T(t)`` in the transient
-protocol.
+A replica of ``s`` species advances in *samples* of about ``sample_every``
+collisions per particle; each sample is one row of :func:`columns` ``(s)`` (time
+averages over the sample, reduced units of eq. 5.1.1; :data:`COLUMNS` for a
+binary).  The time step is re-chosen at every sample from the current partial
+temperatures, so it follows ``T(t)`` in the transient protocol.
 """
 
 from __future__ import annotations
@@ -14,11 +14,30 @@ import math
 import attrs
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import ParameterError, SimulationError
 from . import kernel as K
 
+#: the columns of a binary's sample table
 COLUMNS = K.SAMPLE_COLUMNS
+#: the index of each column of a binary's sample table; the columns that every ``s`` shares
+#: (all but ``t1 .. ts``, ``zeta`` and after) are at these indices for any ``s``: see :func:`column_index`
 COL = {name: i for i, name in enumerate(COLUMNS)}
+
+
+def columns(n_species: int) -> tuple:
+    """The sample table's columns for ``n_species`` species (:func:`kinmix.esmc.kernel.sample_columns`)."""
+    return K.sample_columns(n_species)
+
+
+def column_index(n_species: int) -> dict:
+    """Column name -> index in the sample table of ``n_species`` species."""
+    return {name: i for i, name in enumerate(columns(n_species))}
+
+
+def table_species(table: np.ndarray) -> int:
+    """The number of species of a sample table, from its width."""
+    return K.species_of_columns(np.shape(table)[1])
+
 
 #: a majorant exceeded by more than this fraction of the run's candidates stops it ...
 MAX_EXCEEDANCE_FRACTION = 1e-3
@@ -33,17 +52,35 @@ class KernelParams:
     """The mixture as the kernel sees it (simulation units: ``T0 = 1``)."""
 
     dim: int
-    masses: np.ndarray  # (2,)
-    sigma: np.ndarray  # (2, 2) sigma_ij
-    densities: np.ndarray  # (2,) n_j
-    chi: np.ndarray  # (2, 2)
-    alpha: np.ndarray  # (2, 2)
+    masses: np.ndarray  # (s,)
+    sigma: np.ndarray  # (s, s) sigma_ij
+    densities: np.ndarray  # (s,) n_j
+    chi: np.ndarray  # (s, s)
+    alpha: np.ndarray  # (s, s)
     nu_coef: float  # nu(T) = nu_coef sqrt(T), eq. (5.1.2)
-    n0: int
-    n1: int
+    counts: np.ndarray = attrs.field(converter=lambda c: np.ascontiguousarray(c, dtype=np.int64))  # (s,) N_i
+
+    def __attrs_post_init__(self):
+        s = len(self.counts)
+        for name in ("masses", "densities"):
+            if np.shape(getattr(self, name)) != (s,):
+                raise ParameterError(name, np.shape(getattr(self, name)), f"shape ({s},): one per species")
+        for name in ("sigma", "chi", "alpha"):
+            if np.shape(getattr(self, name)) != (s, s):
+                raise ParameterError(name, np.shape(getattr(self, name)), f"shape ({s}, {s}): one per species pair")
+        if s < 2 or np.any(self.counts < 2):
+            raise ParameterError("counts", self.counts.tolist(), "at least 2 species of at least 2 particles each")
+        for name in ("masses", "sigma", "densities", "chi"):
+            value = getattr(self, name)
+            if not np.all(np.isfinite(value) & (value > 0)):
+                raise ParameterError(name, np.asarray(value).tolist(), "finite and > 0")
+        if not np.all((self.alpha >= 0) & (self.alpha <= 1)):
+            raise ParameterError("alpha", self.alpha.tolist(), "in [0, 1]")
 
     @classmethod
-    def from_mixture(cls, mixture, chi, nu_coef, n0, n1):
+    def from_mixture(cls, mixture, chi, nu_coef, counts):
+        """The kernel's view of ``mixture`` (its derived species and pair arrays) with ``counts`` particles."""
+
         def c(x):
             return np.ascontiguousarray(np.asarray(x, dtype=np.float64))
 
@@ -51,17 +88,25 @@ class KernelParams:
             dim=mixture.dim,
             masses=c(mixture.masses),
             sigma=c(mixture.sigma_ij),
-            densities=c(mixture.densities),
+            densities=c(mixture.x * mixture.number_density),
             chi=c(chi),
             alpha=c(mixture.alpha_ij),
             nu_coef=float(nu_coef),
-            n0=int(n0),
-            n1=int(n1),
+            counts=counts,
         )
 
     @property
+    def n_species(self) -> int:
+        return len(self.counts)
+
+    @property
     def particles(self) -> int:
-        return self.n0 + self.n1
+        return int(self.counts.sum())
+
+    @property
+    def starts(self) -> np.ndarray:
+        """The first row of each species in the velocity array."""
+        return K.species_starts(self.counts)
 
     def pair_rates(self, temperatures):
         """Enskog collision frequency of one particle of ``i`` with species ``j`` (Maxwellian estimate)."""
@@ -97,7 +142,7 @@ class Replica:
         d = self.params.dim
         mom = K.physical_moments(self.state.moments, self.state.frame)
         tr = np.trace(mom, axis1=1, axis2=2)
-        ts = tr / (d * np.array([self.params.n0, self.params.n1]))
+        ts = tr / (d * self.params.counts)
         return ts, float(tr.sum() / (d * self.params.particles))
 
     def advance(self, target_cpp: float, time_step: float, sample_every: float, on_sample=None):
@@ -114,7 +159,7 @@ class Replica:
             else:
                 left = (target_cpp - self.collisions_per_particle) / sample_every
                 capacity = int(min(MAX_BATCH, math.ceil(left) + 1))
-            rows = np.empty((capacity, len(COLUMNS)))
+            rows = np.empty((capacity, len(columns(p.n_species))))
             reason, status, step, nrows = K.run_samples(
                 s.v,
                 s.frame,
@@ -131,8 +176,7 @@ class Replica:
                 self.weights[0],
                 self.weights[1],
                 p.nu_coef,
-                p.n0,
-                p.n1,
+                p.counts,
                 time_step,
                 sample_every,
                 target_cpp,
@@ -149,7 +193,7 @@ class Replica:
             if reason == K.SAMPLES_STEP_FAILED:
                 raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step {self.steps + step}")
             if reason == K.SAMPLES_NON_FINITE:
-                bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
+                bad = [columns(p.n_species)[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
                 raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
             if reason == K.SAMPLES_EXCEEDED:
                 raise SimulationError(
@@ -161,7 +205,7 @@ class Replica:
                 on_sample(self)
 
     def sample_table(self) -> np.ndarray:
-        return np.array(self.samples).reshape(-1, len(COLUMNS))
+        return np.array(self.samples).reshape(-1, len(columns(self.params.n_species)))
 
 
 @attrs.frozen(eq=False)

@@ -28,8 +28,8 @@ from ..errors import Interrupted, ParameterError
 from ..limits import TARGET_PILOT_COLLISIONS
 from ..theory import checked_evaluate
 from .config import RunConfig
-from .estimate import QUANTITIES, Estimate, combine_replicas, extrapolate, steady, transient_fit
-from .replica import COL, KernelParams, Replica, ReplicaOutcome, outcome
+from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, transient_fit
+from .replica import COL, KernelParams, Replica, ReplicaOutcome, column_index, outcome, table_species
 
 if TYPE_CHECKING:
     from ..mixture import Mixture
@@ -40,7 +40,9 @@ class SimulationResult:
     """Measured Navier-Stokes quantities (reduced units, eq. 5.1.1) with standard errors.
 
     ``estimates`` maps each of ``eta, eta_k, eta_c, temperature_ratio, zeta,
-    pressure_k, pressure_c`` to an :class:`~kinmix.esmc.estimate.Estimate`.
+    pressure_k, pressure_c`` and the per-species quantities
+    (:func:`~kinmix.esmc.estimate.species_quantities`) to an
+    :class:`~kinmix.esmc.estimate.Estimate`.
     ``per_shear_rate`` (steady) lists the estimates at each a*; ``samples`` holds
     every replica's sample table (see :data:`kinmix.esmc.replica.COLUMNS`).
     """
@@ -145,20 +147,49 @@ class Simulator:
             self._homogeneous = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
         return self._homogeneous
 
-    def initial_temperatures(self, config: RunConfig, n1: int, n2: int) -> tuple[float, float]:
-        """The species temperatures a replica starts from (simulation units, ``(N1 T1 + N2 T2)/N = 1``).
+    @property
+    def n_species(self) -> int:
+        return len(self.mixture.x)
 
-        Steady: the homogeneous state's ratio ``T1/T2`` (eq. 3.5.0), which the sheared
-        steady state departs from only at order ``a*^2`` (at m1/m2 = 50, alpha = 0.8:
-        7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from 36 to
-        28 collisions per particle). Transient: equal temperatures, the paper's initial
-        state.
+    def species_counts(self, config: RunConfig) -> tuple:
+        """The particles of each species, ``N_i`` from the mole fractions ``x_i``.
+
+        A binary: ``config.species_counts(x1)``. More species: ``N_i = round(x_i N)``
+        with the rounding remainder given to the species of the largest ``x_i``; each
+        must reach :data:`kinmix.limits.MIN_PER_SPECIES`.
         """
-        if config.protocol != "steady":
-            return 1.0, 1.0
+        x = np.asarray(self.mixture.x, dtype=float)
+        if len(x) == 2:
+            return config.species_counts(float(x[0]))
+        from ..limits import MIN_PER_SPECIES
+
+        counts = np.rint(x * config.particles).astype(int)
+        counts[int(np.argmax(x))] += config.particles - int(counts.sum())
+        if counts.min() < MIN_PER_SPECIES:
+            raise ParameterError(
+                "particles",
+                config.particles,
+                f"enough for >= {MIN_PER_SPECIES} particles of each species (got {counts.tolist()})",
+            )
+        return tuple(int(c) for c in counts)
+
+    def initial_temperatures(self, config: RunConfig, counts) -> tuple:
+        """The species temperatures a replica starts from (simulation units, ``sum_i N_i T_i/N = 1``).
+
+        Steady binary: the homogeneous state's ratio ``T1/T2`` (eq. 3.5.0), which the
+        sheared steady state departs from only at order ``a*^2`` (at m1/m2 = 50, alpha =
+        0.8: 7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from
+        36 to 28 collisions per particle). Transient, and more than two species: equal
+        temperatures, the paper's initial state (the warm-up detection follows the
+        relaxation of the partial temperatures).
+        """
+        equal = (1.0,) * len(counts)
+        if config.protocol != "steady" or len(counts) != 2:
+            return equal
+        n1, n2 = counts
         ratio = float(self.homogeneous_state().temperature_ratio)
         if not (math.isfinite(ratio) and ratio > 0):
-            return 1.0, 1.0
+            return equal
         t2 = (n1 + n2) / (n1 * ratio + n2)
         return ratio * t2, t2
 
@@ -166,8 +197,8 @@ class Simulator:
         """Compile the numba kernels now: one tiny, short run per protocol, so that no timed run pays for it."""
         from ..limits import MIN_PER_SPECIES
 
-        x1 = float(self.mixture.x1)
-        particles = int(math.ceil(MIN_PER_SPECIES / min(x1, 1 - x1))) + 2
+        x = np.asarray(self.mixture.x, dtype=float)
+        particles = int(math.ceil(MIN_PER_SPECIES / float(x.min()))) + len(x)
         for protocol in dict.fromkeys(protocols):
             rates = (0.05, 0.1) if protocol == "steady" else (0.2,)
             config = RunConfig(
@@ -250,21 +281,20 @@ class Simulator:
         from . import kernel as K
 
         config = self.resolve(config)
-        n1, n2 = config.species_counts(float(self.mixture.x1))
+        counts = self.species_counts(config)
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
-        params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, n1, n2)
+        params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, counts)
         weights = self.thermostat_weights(config.protocol)
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
-        temperatures = self.initial_temperatures(config, n1, n2)
+        temperatures = self.initial_temperatures(config, counts)
         return [
             _start(
                 Replica(
                     params=params,
                     state=K.init_state(
-                        n1,
-                        n2,
+                        counts,
                         self.mixture.dim,
                         params.masses,
                         1.0,
@@ -448,7 +478,9 @@ class Simulator:
                 warnings.extend(analysis.warnings)
                 warmups.append(analysis.warmup)
             else:
-                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in QUANTITIES}
+                est = {
+                    q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in quantities(self.n_species)
+                }
                 if a == 0:
                     est.update({q: Estimate(None, None) for q in ("eta", "eta_k", "eta_c")})
                 if len(tables) < 2:
@@ -456,7 +488,7 @@ class Simulator:
             per_rate.append((a, est))
         if config.protocol == "steady" and len(config.shear_rates) > 1:
             estimates = {}
-            for q in QUANTITIES:
+            for q in quantities(self.n_species):
                 estimates[q], bad_fit = extrapolate(
                     config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree or 1
                 )
@@ -503,9 +535,9 @@ def _start(rep: Replica, temperatures) -> Replica:
 
     now, _ = rep.temperatures()
     p, v = rep.params, rep.state.v
-    for s, (lo, hi) in enumerate(((0, p.n0), (p.n0, p.particles))):
-        v[lo:hi] *= math.sqrt(temperatures[s] / now[s])
-    rep.state.moments[...] = K.exact_moments(v, p.masses, p.n0)
+    for s, lo in enumerate(p.starts):
+        v[lo : lo + p.counts[s]] *= math.sqrt(temperatures[s] / now[s])
+    rep.state.moments[...] = K.exact_moments(v, p.masses, p.counts)
     return rep
 
 
@@ -576,11 +608,8 @@ def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
         table = r.sample_table()
         # up to the sample that reached the goal (a run ends a fraction of a step past it)
         end = int(np.searchsorted(table[:, COL["cpp"]], goal * (1 - 1e-12), side="left")) + 1
-        out.append(
-            ReplicaOutcome(
-                astar=r.astar, index=r.index, accepted=float(table[:end, COL["accepted"]].sum()), samples=table[:end]
-            )
-        )
+        accepted = float(table[:end, column_index(table_species(table))["accepted"]].sum())
+        out.append(ReplicaOutcome(astar=r.astar, index=r.index, accepted=accepted, samples=table[:end]))
     return out
 
 

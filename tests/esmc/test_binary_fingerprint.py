@@ -1,5 +1,5 @@
-"""Binaries through the kernel, replica and estimators give, bit for bit, what they
-gave when these were recorded.
+"""Binaries through the s-species kernel, replica and estimators give what they gave
+before the generalisation, bit for bit.
 
 ``data/binary_fingerprint.npz`` holds sample tables and SHA-256 hashes of the final
 kernel state of four binary replicas (d = 2, 3; steady, transient), and
@@ -66,3 +66,6 @@ def test_binary_estimates_unchanged():
         for q, (value, err) in expected[protocol].items():
             assert [res.estimates[q].value, res.estimates[q].err] == [value, err], q
         assert list(res.warnings) == expected[protocol + "_warnings"]
+        # the binary's per-species temperatures are estimated besides
+        t1, t2 = res.estimates["temperature_1"].value, res.estimates["temperature_2"].value
+        assert t1 / t2 == pytest.approx(res.estimates["temperature_ratio"].value, rel=1e-2)

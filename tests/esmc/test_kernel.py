@@ -2,7 +2,7 @@
 
 * the jitted xoshiro256++ against a plain integer implementation;
 * the lazy-frame kernel against the eager reference (identical trajectories to
-  round-off), d = 2 and 3;
+  round-off), d = 2 and 3, two species and three (unequal masses, sizes, alphas);
 * folding, incremental moments, status codes, thread independence;
 * seeded statistical checks at equilibrium (a = 0, alpha = 1): the collision
   frequencies and the collisional pressure of eq. (3.11) (errata items 2 and 6).
@@ -14,12 +14,14 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 from numba import njit
+from species_arrays import TERNARY, species_params
 
 from kinmix.esmc import kernel as K
 from kinmix.esmc.reference import reference_run_steps
 from kinmix.esmc.rng import PyXoshiro256pp, next_double, next_u64, seed_states
 
 M64 = (1 << 64) - 1
+_ACC2 = K.acc_slots(2)  # a binary's accumulator layout
 
 
 # --------------------------------------------------------------------------- rng
@@ -99,53 +101,65 @@ def test_sincos2pi_accuracy():
 
 # ----------------------------------------------------------- kernel vs reference
 def _params(d, n0, n1, chi=(1.3, 1.5, 1.8), alpha=(0.8, 0.7, 0.9), sig=(1.0, 1.5), masses=(1.0, 3.0), n=0.1):
-    masses = np.array(masses, dtype=float)
-    s1, s2 = sig
-    sigma = np.array([[s1, 0.5 * (s1 + s2)], [0.5 * (s1 + s2), s2]])
-    x0 = n0 / (n0 + n1)
-    n_dens = np.array([x0 * n, (1.0 - x0) * n])
-    chi = np.array([[chi[0], chi[1]], [chi[1], chi[2]]])
-    alpha = np.array([[alpha[0], alpha[1]], [alpha[1], alpha[2]]])
-    return masses, sigma, n_dens, chi, alpha
+    return species_params(d, (n0, n1), masses, sig, chi, alpha, n)
 
 
 CASES = [
-    # d, n0, n1, a, dt, nsteps, (w_loss, w_heat), alpha
-    (3, 150, 250, 0.5, 0.05, 200, (1.0, 0.0), (0.8, 0.7, 0.9)),
-    (3, 120, 200, 0.3, 0.25, 60, (1.0, 1.0), (0.6, 0.75, 0.9)),  # several blocks/pair
-    (2, 150, 250, 0.5, 0.05, 200, (1.0, 0.0), (0.8, 0.7, 0.9)),
-    (2, 200, 120, 0.2, 0.1, 300, (1.0, 1.0), (0.7, 0.5, 0.95)),
-    (3, 200, 200, 0.0, 0.1, 120, (1.0, 0.0), (0.5, 0.5, 0.5)),  # a = 0: folds via c
+    # d, counts, a, dt, nsteps, (w_loss, w_heat), alpha
+    (3, (150, 250), 0.5, 0.05, 200, (1.0, 0.0), (0.8, 0.7, 0.9)),
+    (3, (120, 200), 0.3, 0.25, 60, (1.0, 1.0), (0.6, 0.75, 0.9)),  # several blocks/pair
+    (2, (150, 250), 0.5, 0.05, 200, (1.0, 0.0), (0.8, 0.7, 0.9)),
+    (2, (200, 120), 0.2, 0.1, 300, (1.0, 1.0), (0.7, 0.5, 0.95)),
+    (3, (200, 200), 0.0, 0.1, 120, (1.0, 0.0), (0.5, 0.5, 0.5)),  # a = 0: folds via c
+    (3, (150, 100, 200), 0.5, 0.05, 200, (1.0, 0.0), None),  # ternaries
+    (3, (90, 160, 120), 0.3, 0.25, 60, (1.0, 1.0), None),
+    (2, (150, 100, 200), 0.4, 0.05, 200, (1.0, 1.0), None),
 ]
 
 
-@pytest.mark.parametrize("d,n0,n1,a,dt,nsteps,weights,alpha", CASES)
-def test_kernel_matches_reference(d, n0, n1, a, dt, nsteps, weights, alpha):
-    masses, sigma, n_dens, chi, alpha = _params(d, n0, n1, alpha=alpha)
-    st = K.init_state(n0, n1, d, masses, 1.0, np.random.SeedSequence([d, n0, n1, 7]))
-    V = K.physical_velocities(st.v, st.frame)
-    kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
-    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, weights[0], weights[1], 0.7, n0, n1)
-    acc_k = K.new_accumulators()
-    acc_r = K.new_accumulators()
-    assert K.run_steps(*st, *args, acc_k) == (K.STATUS_OK, nsteps)
-    assert reference_run_steps(V, kappa, rem, rng, *args, acc_r) == (K.STATUS_OK, nsteps)
-    # the same random draws were made, the same decisions taken ...
+def _case_params(d, counts, alpha):
+    if len(counts) == 2:
+        return _params(d, *counts, alpha=alpha)
+    return species_params(d, counts, **TERNARY, n=0.1 if d == 3 else 0.4)
+
+
+def _assert_same_chain(st, V, kappa, rem, rng, acc_k, acc_r, s):
+    """Kernel and reference made the same draws and decisions, and agree to round-off."""
+    slots = K.acc_slots(s)
     assert np.array_equal(st.rng, rng)
-    for slot in (K.ACC_ACCEPTED, K.ACC_CANDIDATES, K.ACC_EXCEEDANCES):
-        assert np.array_equal(acc_k[slot : slot + 4], acc_r[slot : slot + 4])
-    # at least ~10 collisions per particle
-    assert 2 * acc_k[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 10 * (n0 + n1)
-    assert acc_k[K.ACC_FOLDS] >= 1  # the fold and the recentering were exercised
-    # ... and the trajectories agree to round-off
+    for slot in (slots.accepted, slots.candidates, slots.exceedances):
+        assert np.array_equal(acc_k[slot : slot + s * s], acc_r[slot : slot + s * s])
     Vk = K.physical_velocities(st.v, st.frame)
     assert np.allclose(Vk, V, rtol=0, atol=1e-10 * np.abs(V).max())
     assert np.allclose(st.kappa, kappa, rtol=1e-12)
     assert np.allclose(st.remainder, rem, rtol=0, atol=1e-9)
-    mask = np.ones(K.ACC_SIZE, bool)
+    mask = np.ones(slots.size, bool)
     mask[K.ACC_FOLDS] = False
     scale = np.maximum(np.abs(acc_r), 1e-300)
     assert np.all(np.abs(acc_k - acc_r)[mask] <= 1e-10 * scale[mask] + 1e-14)
+
+
+@pytest.mark.parametrize("d,counts,a,dt,nsteps,weights,alpha", CASES)
+def test_kernel_matches_reference(d, counts, a, dt, nsteps, weights, alpha):
+    s = len(counts)
+    masses, sigma, n_dens, chi, alpha = _case_params(d, counts, alpha)
+    st = K.init_state(counts, d, masses, 1.0, np.random.SeedSequence([d, *counts, 7]))
+    V = K.physical_velocities(st.v, st.frame)
+    kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
+    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, weights[0], weights[1], 0.7, counts)
+    acc_k = K.new_accumulators(s)
+    acc_r = K.new_accumulators(s)
+    assert K.run_steps(*st, *args, acc_k) == (K.STATUS_OK, nsteps)
+    assert reference_run_steps(V, kappa, rem, rng, *args, acc_r) == (K.STATUS_OK, nsteps)
+    slots = K.acc_slots(s)
+    # at least ~10 collisions per particle, in every ordered pair
+    accepted = acc_k[slots.accepted : slots.accepted + s * s]
+    assert 2 * accepted.sum() > 10 * sum(counts) and accepted.min() > 0
+    assert acc_k[K.ACC_FOLDS] >= 1  # the fold and the recentering were exercised
+    _assert_same_chain(st, V, kappa, rem, rng, acc_k, acc_r, s)
+    # the per-species kinetic tensors add up to the total
+    pk_species = acc_k[slots.pk_species : slots.pk_species + 9 * s].reshape(s, 9).sum(axis=0)
+    assert np.allclose(pk_species, acc_k[K.ACC_PK : K.ACC_PK + 9], rtol=1e-12, atol=1e-14)
 
 
 @pytest.mark.parametrize("d", [2, 3])
@@ -156,43 +170,40 @@ def test_kernel_matches_reference_with_repeated_particles_and_exceedances(d):
     # in 10 steps, and by ~20 steps a decision differs: d = 2 runs fewer steps)
     n0, n1, a, dt, nsteps = 12, 20, 0.4, 0.3, 40 if d == 3 else 8
     masses, sigma, n_dens, chi, alpha = _params(d, n0, n1, n=20.0)  # ~ BLOCK candidates a stage
-    st = K.init_state(n0, n1, d, masses, 1.0, np.random.SeedSequence([d, 99]), kappa0=0.8)
+    st = K.init_state((n0, n1), d, masses, 1.0, np.random.SeedSequence([d, 99]), kappa0=0.8)
     V = K.physical_velocities(st.v, st.frame)
     kappa, rem, rng = st.kappa.copy(), st.remainder.copy(), st.rng.copy()
-    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, 1.0, 1.0, 0.7, n0, n1)
+    args = (masses, sigma, n_dens, chi, alpha, a, dt, nsteps, 1.0, 1.0, 0.7, (n0, n1))
     acc_k = K.new_accumulators()
     acc_r = K.new_accumulators()
     assert K.run_steps(*st, *args, acc_k) == (K.STATUS_OK, nsteps)
     assert reference_run_steps(V, kappa, rem, rng, *args, acc_r) == (K.STATUS_OK, nsteps)
-    assert np.array_equal(st.rng, rng)
-    for slot in (K.ACC_ACCEPTED, K.ACC_CANDIDATES, K.ACC_EXCEEDANCES):
-        assert np.array_equal(acc_k[slot : slot + 4], acc_r[slot : slot + 4])
-    assert acc_k[K.ACC_EXCEEDANCES : K.ACC_EXCEEDANCES + 4].sum() >= 20
-    assert acc_k[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum() >= 8 * nsteps * K.BLOCK
-    Vk = K.physical_velocities(st.v, st.frame)
-    assert np.allclose(Vk, V, rtol=0, atol=1e-10 * np.abs(V).max())
-    assert np.allclose(st.kappa, kappa, rtol=1e-12)
+    slots = K.acc_slots(2)
+    assert acc_k[slots.exceedances : slots.exceedances + 4].sum() >= 20
+    assert acc_k[slots.candidates : slots.candidates + 4].sum() >= 8 * nsteps * K.BLOCK
+    _assert_same_chain(st, V, kappa, rem, rng, acc_k, acc_r, 2)
 
 
 # ------------------------------------------------------------ frame and moments
 def test_fold_keeps_physical_velocities():
     d, n0, n1 = 3, 300, 500
     masses, sigma, n_dens, chi, alpha = _params(d, n0, n1)
-    st = K.init_state(n0, n1, d, masses, 1.0, 11)
+    st = K.init_state((n0, n1), d, masses, 1.0, 11)
     acc = K.new_accumulators()
     # a few steps: b = 0.3, c != 1, no fold yet
     assert (
-        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 1.0, 0.05, 6, 1.0, 0.0, 0.7, n0, n1, acc)[0] == K.STATUS_OK
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 1.0, 0.05, 6, 1.0, 0.0, 0.7, (n0, n1), acc)[0]
+        == K.STATUS_OK
     )
     assert acc[K.ACC_FOLDS] == 0 and st.frame[1] > 0.25 and st.frame[0] != 1.0
     V0 = K.physical_velocities(st.v, st.frame)
     v, frame, mom = st.v.copy(), st.frame.copy(), st.moments.copy()
-    K.fold(v, frame, mom, masses, n0, recenter=False)
+    K.fold(v, frame, mom, masses, (n0, n1), recenter=False)
     assert np.array_equal(frame, [1.0, 0.0])
     assert np.allclose(v, V0, rtol=0, atol=1e-12 * np.abs(V0).max())
-    assert np.allclose(mom, K.exact_moments(V0, masses, n0), rtol=1e-12)
+    assert np.allclose(mom, K.exact_moments(V0, masses, (n0, n1)), rtol=1e-12)
     # recentering removes only the (round-off) centre-of-mass velocity
-    K.fold(st.v, st.frame, st.moments, masses, n0)
+    K.fold(st.v, st.frame, st.moments, masses, (n0, n1))
     assert np.allclose(st.v, V0, rtol=0, atol=1e-12 * np.abs(V0).max())
     mv = masses[0] * st.v[:n0].sum(0) + masses[1] * st.v[n0:].sum(0)
     assert np.abs(mv).max() < 1e-12 * np.abs(V0).max() * (n0 + n1)
@@ -202,16 +213,16 @@ def test_fold_keeps_physical_velocities():
 def test_incremental_moments_match_exact(a, weights, nsteps):
     d, n0, n1 = 3, 2000, 3000
     masses, sigma, n_dens, chi, alpha = _params(d, n0, n1)
-    st = K.init_state(n0, n1, d, masses, 1.0, 5)
+    st = K.init_state((n0, n1), d, masses, 1.0, 5)
     acc = K.new_accumulators()
     assert (
-        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, a, 0.06, nsteps, *weights, 0.7, n0, n1, acc)[0]
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, a, 0.06, nsteps, *weights, 0.7, (n0, n1), acc)[0]
         == K.STATUS_OK
     )
     assert acc[K.ACC_FOLDS] == 0  # all updates were incremental
-    assert 2 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 5 * (n0 + n1)
+    assert 2 * acc[_ACC2.accepted : _ACC2.accepted + 4].sum() > 5 * (n0 + n1)
     V = K.physical_velocities(st.v, st.frame)
-    exact = K.exact_moments(V, masses, n0)
+    exact = K.exact_moments(V, masses, (n0, n1))
     lazy = K.physical_moments(st.moments, st.frame)
     assert np.allclose(lazy, exact, rtol=1e-9, atol=1e-9 * np.abs(exact).max())
 
@@ -220,27 +231,27 @@ def test_status_codes():
     d, n0, n1 = 3, 100, 100
     masses, sigma, n_dens, chi, alpha = _params(d, n0, n1)
     args = (masses, sigma, n_dens, chi, alpha, 0.1, 0.05)
-    st = K.init_state(n0, n1, d, masses, 1.0, 3)
+    st = K.init_state((n0, n1), d, masses, 1.0, 3)
     st.v[7, 1] = np.nan
-    st.moments[:] = K.exact_moments(st.v, masses, n0)
-    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_ENERGY, 0)
-    st = K.init_state(n0, n1, d, masses, 1.0, 3)
-    assert K.run_steps(*st, *args, 5, -1e6, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_TARGET, 0)
-    st = K.init_state(n0, n1, d, masses, 1.0, 3)
+    st.moments[:] = K.exact_moments(st.v, masses, (n0, n1))
+    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, (n0, n1), K.new_accumulators()) == (K.STATUS_BAD_ENERGY, 0)
+    st = K.init_state((n0, n1), d, masses, 1.0, 3)
+    assert K.run_steps(*st, *args, 5, -1e6, 0.0, 1.0, (n0, n1), K.new_accumulators()) == (K.STATUS_BAD_TARGET, 0)
+    st = K.init_state((n0, n1), d, masses, 1.0, 3)
     st.kappa[1, 0] = np.inf
-    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, n0, n1, K.new_accumulators()) == (K.STATUS_BAD_CANDIDATES, 0)
+    assert K.run_steps(*st, *args, 5, 1.0, 0.0, 1.0, (n0, n1), K.new_accumulators()) == (K.STATUS_BAD_CANDIDATES, 0)
     assert set(K.STATUS_NAMES) == {0, 1, 2, 3, 4}
 
 
 def test_init_state():
-    st = K.init_state(400, 600, 2, [2.0, 1.0], 1.5, 9)
+    st = K.init_state((400, 600), 2, [2.0, 1.0], 1.5, 9)
     assert st.v.shape == (1000, 2) and st.rng.dtype == np.uint64 and st.rng.any()
     assert np.abs(st.v[:400].mean(0)).max() < 1e-14 and np.abs(st.v[400:].mean(0)).max() < 1e-14
-    assert np.allclose(st.moments, K.exact_moments(st.v, [2.0, 1.0], 400))
+    assert np.allclose(st.moments, K.exact_moments(st.v, [2.0, 1.0], (400, 600)))
     assert np.array_equal(st.kappa, np.full((2, 2), 5.0)) and not st.remainder.any()
     T = np.trace(st.moments, axis1=1, axis2=2) / (2 * np.array([400, 600]))
     assert np.allclose(T, 1.5, rtol=0.1)
-    again = K.init_state(400, 600, 2, [2.0, 1.0], 1.5, 9)
+    again = K.init_state((400, 600), 2, [2.0, 1.0], 1.5, 9)
     assert np.array_equal(again.v, st.v) and np.array_equal(again.rng, st.rng)
 
 
@@ -250,9 +261,9 @@ def test_threads_do_not_interfere():
     seeds = np.random.SeedSequence(77).spawn(2)
 
     def run(seed):
-        st = K.init_state(n0, n1, d, masses, 1.0, seed)
+        st = K.init_state((n0, n1), d, masses, 1.0, seed)
         acc = K.new_accumulators()
-        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 0.2, 0.05, 60, 1.0, 1.0, 0.7, n0, n1, acc)
+        K.run_steps(*st, masses, sigma, n_dens, chi, alpha, 0.2, 0.05, 60, 1.0, 1.0, 0.7, (n0, n1), acc)
         return st.v, acc
 
     serial = [run(s) for s in np.random.SeedSequence(77).spawn(2)]
@@ -279,18 +290,22 @@ def equilibrium_runs(request):
     masses, sigma, n_dens, chi, alpha = _eq_params(d)
     out = []
     for seed in np.random.SeedSequence(31 + d).spawn(EQ_REPLICAS):
-        st = K.init_state(EQ_N0, EQ_N1, d, masses, 1.0, seed)
+        st = K.init_state((EQ_N0, EQ_N1), d, masses, 1.0, seed)
         args = (masses, sigma, n_dens, chi, alpha, 0.0, 0.05)
-        K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, EQ_N0, EQ_N1, K.new_accumulators())
+        K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), K.new_accumulators())
         e0 = (
             0.5
-            * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses, EQ_N0), axis1=1, axis2=2).sum()
+            * np.trace(
+                K.exact_moments(K.physical_velocities(st.v, st.frame), masses, (EQ_N0, EQ_N1)), axis1=1, axis2=2
+            ).sum()
         )
         acc = K.new_accumulators()
-        assert K.run_steps(*st, *args, EQ_STEPS, 0.0, 0.0, 0.0, EQ_N0, EQ_N1, acc)[0] == 0
+        assert K.run_steps(*st, *args, EQ_STEPS, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), acc)[0] == 0
         e1 = (
             0.5
-            * np.trace(K.exact_moments(K.physical_velocities(st.v, st.frame), masses, EQ_N0), axis1=1, axis2=2).sum()
+            * np.trace(
+                K.exact_moments(K.physical_velocities(st.v, st.frame), masses, (EQ_N0, EQ_N1)), axis1=1, axis2=2
+            ).sum()
         )
         out.append((acc, e0, e1))
     return d, out
@@ -306,7 +321,7 @@ def test_equilibrium_energy_conserved(equilibrium_runs):
     for acc, e0, e1 in runs:
         assert abs(e1 - e0) <= 1e-10 * e0
         assert acc[K.ACC_LOSS] == 0.0
-        assert 2 * acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum() > 10 * (EQ_N0 + EQ_N1)
+        assert 2 * acc[_ACC2.accepted : _ACC2.accepted + 4].sum() > 10 * (EQ_N0 + EQ_N1)
 
 
 def test_equilibrium_collision_frequencies(equilibrium_runs):
@@ -318,7 +333,7 @@ def test_equilibrium_collision_frequencies(equilibrium_runs):
     ratios = []
     for acc, e0, _ in runs:
         T = 2.0 * e0 / (d * (EQ_N0 + EQ_N1))  # conserved, and T_i = T at equilibrium
-        A = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].reshape(2, 2)
+        A = acc[_ACC2.accepted : _ACC2.accepted + 4].reshape(2, 2)
         ratio = np.empty((2, 2))
         for i in range(2):
             for j in range(2):

@@ -6,25 +6,29 @@ import math
 
 import numpy as np
 import pytest
+from species_arrays import TERNARY, species_params
 
 from kinmix import Mixture
 from kinmix.errors import SimulationError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as replica_module
-from kinmix.esmc.replica import COLUMNS, MAX_EXCEEDANCE_FRACTION
+from kinmix.esmc.replica import MAX_EXCEEDANCE_FRACTION, columns
 
 
 # ------------------------------------------------- the Python loop, as it was
 def _python_record(rep, acc):
+    s = rep.params.n_species
+    slots = K.acc_slots(s)
     time = acc[K.ACC_TIME]
-    accepted = acc[K.ACC_ACCEPTED : K.ACC_ACCEPTED + 4].sum()
-    candidates = acc[K.ACC_CANDIDATES : K.ACC_CANDIDATES + 4].sum()
-    exceed = acc[K.ACC_EXCEEDANCES : K.ACC_EXCEEDANCES + 4].sum()
+    accepted = acc[slots.accepted : slots.accepted + s * s].sum()
+    candidates = acc[slots.candidates : slots.candidates + s * s].sum()
+    exceed = acc[slots.exceedances : slots.exceedances + s * s].sum()
     rep.accepted += accepted
     pk = acc[K.ACC_PK : K.ACC_PK + 9].reshape(3, 3) / time
     pc = acc[K.ACC_PC : K.ACC_PC + 9].reshape(3, 3) / time
-    ts = acc[K.ACC_TS : K.ACC_TS + 2] / time
+    ts = acc[slots.ts : slots.ts + s] / time
+    pk_species = acc[slots.pk_species : slots.pk_species + 9 * s].reshape(s, 9)[:, 1] / time
     _, T = rep.temperatures()
     row = np.array(
         [
@@ -40,16 +44,16 @@ def _python_record(rep, acc):
             pc[1, 1],
             pc[2, 2],
             pc[0, 1],
-            ts[0],
-            ts[1],
+            *ts,
             acc[K.ACC_ZETA] / time,
             accepted,
             candidates,
             exceed,
+            *(pk_species if s > 2 else ()),
         ]
     )
     if not np.all(np.isfinite(row)):
-        bad = [COLUMNS[i] for i in np.flatnonzero(~np.isfinite(row))]
+        bad = [columns(s)[i] for i in np.flatnonzero(~np.isfinite(row))]
         raise SimulationError(f"replica {rep.index}: non-finite {', '.join(bad)} at step {rep.steps}")
     rep.samples.append(row)
     rep.exceedances += exceed
@@ -64,7 +68,7 @@ def _python_record(rep, acc):
 
 def _python_advance(rep, target_cpp, time_step, sample_every):
     p, s = rep.params, rep.state
-    x = np.array([p.n0, p.n1]) / p.particles
+    x = p.counts / p.particles
     while rep.collisions_per_particle < target_cpp:
         ts, _ = rep.temperatures()
         rates = p.pair_rates(ts)
@@ -72,7 +76,7 @@ def _python_advance(rep, target_cpp, time_step, sample_every):
         per_particle = float(np.sum(x[:, None] * rates))
         want = min(sample_every, target_cpp - rep.collisions_per_particle)
         nsteps = max(1, int(math.ceil(want / (per_particle * dt))))
-        acc = K.new_accumulators()
+        acc = K.new_accumulators(p.n_species)
         status, step = K.run_steps(
             s.v,
             s.frame,
@@ -91,8 +95,7 @@ def _python_advance(rep, target_cpp, time_step, sample_every):
             rep.weights[0],
             rep.weights[1],
             p.nu_coef,
-            p.n0,
-            p.n1,
+            p.counts,
             acc,
         )
         if status != K.STATUS_OK:
@@ -194,8 +197,7 @@ def test_failed_step_and_non_finite_row_stop_with_the_same_message():
         rep.params = replica_module.KernelParams(
             **{
                 **{
-                    f: getattr(rep.params, f)
-                    for f in ("dim", "masses", "sigma", "densities", "chi", "alpha", "n0", "n1")
+                    f: getattr(rep.params, f) for f in ("dim", "masses", "sigma", "densities", "chi", "alpha", "counts")
                 },
                 "nu_coef": 1e-320,
             }
@@ -204,3 +206,56 @@ def test_failed_step_and_non_finite_row_stop_with_the_same_message():
     assert msg == _raised(lambda: _python_advance(old, 5.0, 0.02, 0.5))
     assert "non-finite" in msg and "astar" in msg
     _assert_same(old, new)
+
+
+def _ternary_pair(dim, shear_rate, weights):
+    """Two identical replicas of a ternary (unequal masses, sizes, contact values and
+    alphas), built from kernel arrays alone."""
+    counts = (150, 250, 200)
+    masses, sigma, n_dens, chi, alpha = species_params(dim, counts, **TERNARY, n=0.1 if dim == 3 else 0.4)
+    params = replica_module.KernelParams(
+        dim=dim, masses=masses, sigma=sigma, densities=n_dens, chi=chi, alpha=alpha, nu_coef=0.7, counts=counts
+    )
+
+    def make():
+        state = K.init_state(counts, dim, masses, 1.0, np.random.SeedSequence([dim, 3]))
+        return replica_module.Replica(params=params, state=state, shear_rate=shear_rate, weights=weights)
+
+    return make(), make()
+
+
+@pytest.mark.parametrize("dim,shear_rate,weights", [(3, 0.3, (1.0, 1.0)), (2, 0.2, (1.0, 0.0))])
+def test_ternary_samples_match_the_python_loop_bit_for_bit(dim, shear_rate, weights):
+    old, new = _ternary_pair(dim, shear_rate, weights)
+    for target in (3.0, 8.6):
+        _python_advance(old, target, 0.02, 0.5)
+        new.advance(target, 0.02, 0.5)
+        _assert_same(old, new)
+    table = new.sample_table()
+    assert table.shape[1] == len(columns(3)) == 22
+    col = replica_module.column_index(3)
+    # the species' kinetic shear stresses add up to the total; sum_i x_i T_i/T = 1
+    pk_species = table[:, [col[f"pk_xy_{i}"] for i in (1, 2, 3)]]
+    assert np.allclose(pk_species.sum(axis=1), table[:, col["pk_xy"]], rtol=1e-10, atol=1e-14)
+    x = np.array([150, 250, 200]) / 600
+    t = table[:, [col[f"t{i}"] for i in (1, 2, 3)]]
+    assert np.allclose(t @ x, 1.0, rtol=1e-10)
+
+
+def test_kernel_params_refuse_bad_arrays():
+    from kinmix.errors import ParameterError
+
+    masses, sigma, n_dens, chi, alpha = species_params(3, (10, 10, 10), **TERNARY)
+    good = dict(dim=3, masses=masses, sigma=sigma, densities=n_dens, chi=chi, alpha=alpha, nu_coef=0.7)
+    replica_module.KernelParams(**good, counts=(10, 10, 10))
+    bad = [
+        ({"counts": (10, 10)}, "masses"),
+        ({"counts": (10, 1, 10)}, "counts"),
+        ({"counts": (10, 10, 10), "chi": chi * np.nan}, "chi"),
+        ({"counts": (10, 10, 10), "alpha": alpha + 0.5}, "alpha"),
+        ({"counts": (10, 10, 10), "sigma": sigma[:2]}, "sigma"),
+    ]
+    for change, field in bad:
+        with pytest.raises(ParameterError) as info:
+            replica_module.KernelParams(**{**good, **change})
+        assert info.value.field == field
