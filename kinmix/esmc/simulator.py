@@ -482,7 +482,7 @@ class Simulator:
                     q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in quantities(self.n_species)
                 }
                 if a == 0:
-                    est.update({q: Estimate(None, None) for q in ("eta", "eta_k", "eta_c")})
+                    est.update({q: Estimate(None, None) for q in est if q.startswith("eta")})
                 if len(tables) < 2:
                     warnings.append("no error estimate: the transient protocol needs >= 2 replicas")
             per_rate.append((a, est))

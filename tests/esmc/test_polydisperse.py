@@ -6,7 +6,9 @@
 * a ternary whose species 2 and 3 are identical reproduces the binary it splits, in
   the steady sheared state (eta*, eta_k*, eta_c*, zeta*, the partial temperatures);
 * a ternary's sample table through the estimators (per-species temperatures and
-  kinetic parts with errors), its checkpoint and its stored outcome.
+  kinetic parts with errors), its checkpoint and its stored outcome;
+* the simulator's sweep path for a ternary that it sees only through the derived
+  species and pair arrays.
 """
 
 import math
@@ -16,6 +18,7 @@ import numpy as np
 import pytest
 from species_arrays import TERNARY, pair_matrix, species_params
 
+from kinmix.errors import ParameterError
 from kinmix.esmc import checkpoint
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as R
@@ -267,3 +270,53 @@ def test_sample_columns():
     assert slots.pk_species - slots.ts == 4 and slots.accepted - slots.pk_species == 36
     assert slots.size - slots.exceedances == 16
     assert np.array_equal(pair_matrix((1, 2, 3), 2), [[1, 2], [2, 3]])
+
+
+class _DerivedArraysTernary:
+    """A single ternary seen only through the derived arrays the simulator reads."""
+
+    dim = 3
+    shape = ()
+
+    def __init__(self, x, masses, diameters, phi, alpha):
+        self.x = np.asarray(x, dtype=float)
+        self.masses = np.asarray(masses, dtype=float)
+        self.diameters = np.asarray(diameters, dtype=float)
+        self.number_density = phi / (math.pi / 6 * float(np.sum(self.x * self.diameters**3)))
+        self.sigma_ij = 0.5 * (self.diameters[:, None] + self.diameters[None, :])
+        m = self.masses
+        self.reduced_mass_ij = m[:, None] * m[None, :] / (m[:, None] + m[None, :])
+        self.alpha_ij = np.full((3, 3), float(alpha))
+
+
+class _FixedChi:
+    """Contact values given, not computed (BMCSL of the mixture)."""
+
+    name = "fixed"
+
+    def chi(self, mixture):
+        return bmcsl_chi(mixture.x * mixture.number_density, mixture.diameters)
+
+
+def test_simulator_runs_a_ternary_from_its_derived_arrays():
+    """The sweep's path (run_replica, then estimate) for s = 3: the species counts, the
+    kernel parameters and the per-species estimates come from the derived arrays alone."""
+    from kinmix.esmc import RunConfig, Simulator
+
+    mix = _DerivedArraysTernary([0.3, 0.5, 0.2], [1.0, 2.0, 0.5], [1.0, 1.3, 0.8], phi=0.1, alpha=0.85)
+    sim = Simulator(mix, chi=_FixedChi())
+    cfg = RunConfig(particles=901, replicas=2, seed=3, shear_rates=(0.2,), collisions_per_particle=40.0)
+    assert sim.species_counts(cfg) == (270, 451, 180)
+    outcomes = [sim.run_replica(cfg, 0, r) for r in range(2)]
+    again = sim.run_replica(cfg, 0, 1)
+    assert np.array_equal(again.samples, outcomes[1].samples)  # deterministic
+    params = sim.prepare(cfg, only=(0, 0))[0].params
+    assert np.array_equal(params.counts, (270, 451, 180))
+    assert np.allclose(params.densities, mix.x * mix.number_density) and np.allclose(params.chi, _FixedChi().chi(mix))
+    result = sim.estimate(cfg, outcomes, theories=False)
+    assert set(result.estimates) == set(quantities(3))
+    for q in species_quantities(3):
+        assert result.estimates[q].value is not None and result.estimates[q].err is not None, q
+    with pytest.raises(ParameterError) as info:  # 60 particles of species 3
+        sim.species_counts(RunConfig(particles=300, replicas=1, shear_rates=(0.2,)))
+    assert info.value.field == "particles"
