@@ -4,7 +4,7 @@ Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
 
 * **Warm-up from the data.** The production part, common to the replicas, starts
   after at least :data:`WARMUP_G` statistical inefficiencies of the slowest
-  observable in :data:`FOLLOWED` (never before ``min_warmup``), and after the
+  observable in :func:`followed` (never before ``min_warmup``), and after the
   relaxation that :func:`~kinmix.esmc.timeseries.detect_equilibration` finds on the
   replica average of each of them -- so it follows the slowest relaxation: the
   temperature ratio at large mass ratios, the kinetic stress of heavy species.
@@ -88,6 +88,15 @@ def quantities(n_species: int) -> tuple:
     return QUANTITIES + species_quantities(n_species)
 
 
+def followed(n_species: int) -> tuple:
+    """The observables whose relaxation sets the warm-up and whose convergence is checked.
+
+    :data:`FOLLOWED`; for ``s > 2`` also ``T_i/T`` of species 3 to s, whose relaxation
+    ``T1/T2`` does not show.
+    """
+    return FOLLOWED + tuple(f"temperature_{i}" for i in range(3, n_species + 1))
+
+
 def _shear_viscosity(stress: np.ndarray, a: np.ndarray) -> np.ndarray:
     """``-P_xy/(n T a*)`` per sample (eq. 5.1.1), NaN where ``a* = 0``."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -148,7 +157,7 @@ class SteadyRate:
     warnings: tuple
 
 
-def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
+def _equilibration(observables: list, cpps: list, min_warmup: float, watched: tuple = FOLLOWED) -> int:
     """The first production sample, common to all replicas.
 
     At least ``WARMUP_G`` statistical inefficiencies of the slowest followed
@@ -159,12 +168,13 @@ def _equilibration(observables: list, cpps: list, min_warmup: float) -> int:
     noise reduced). A start chosen replica by replica, at the maximum of the
     effective sample count, followed each replica's own fluctuations: measured on
     200 runs at m1/m2 = 10, the values then scattered 1.12x their errors (1.08x
-    with this rule; docs/simulation.md, "Errors").
+    with this rule; docs/simulation.md, "Errors"). ``watched``: the observables
+    followed (:func:`followed`).
     """
     n = min(len(c) for c in cpps)
     start = max(int(np.searchsorted(c, min_warmup, side="right")) for c in cpps)
     series = {}
-    for q in FOLLOWED:
+    for q in watched:
         ys = [_series(o, q)[:n] for o in observables]
         if all(np.all(np.isfinite(y[start:])) for y in ys):
             series[q] = ys
@@ -235,8 +245,10 @@ def _halves(series: list, value: float):
 def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables."""
     label = "" if astar is None else f" at a* = {astar:g}"
+    n_species = table_species(tables[0])
+    watched = followed(n_species)
     full = [sample_observables(table, dim) for table in tables]
-    t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup)
+    t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup, watched)
     obs = [{k: v[t0:] for k, v in o.items()} for o in full]
     weights = [table[t0:, COL["duration"]] for table in tables]
     warmup = tuple(float(t[t0 - 1, COL["cpp"]]) if t0 > 0 else 0.0 for t in tables)
@@ -249,7 +261,7 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
-    for q in quantities(table_species(tables[0])):
+    for q in quantities(n_species):
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue
@@ -259,7 +271,7 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         values, series = zip(*(_time_average(o, w, q) for o, w in zip(obs, weights)))
         est, g, errs = _combine(values, series)
         estimates[q] = est
-        if q not in FOLLOWED or not est.err:
+        if q not in watched or not est.err:
             continue
         if sum(lengths) < MIN_LENGTH_OVER_G * g:
             short.append(f"{q} ({sum(lengths)} samples, g = {g:.1f})")

@@ -22,7 +22,7 @@ from kinmix.errors import ParameterError
 from kinmix.esmc import checkpoint
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as R
-from kinmix.esmc.estimate import quantities, species_quantities, steady, transient_fit
+from kinmix.esmc.estimate import FOLLOWED, followed, quantities, species_quantities, steady, transient_fit
 
 
 def bmcsl_chi(n_dens, diameters):
@@ -222,6 +222,8 @@ def test_ternary_estimates_have_per_species_quantities_with_errors():
         "eta_k_2",
         "eta_k_3",
     )
+    # the warm-up follows species 3 too; a binary's is unchanged
+    assert followed(3) == FOLLOWED + ("temperature_3",) and followed(2) == FOLLOWED
     for q in quantities(3):
         assert est[q].value is not None and math.isfinite(est[q].value), q
         assert est[q].err is not None and est[q].err > 0, q
