@@ -54,6 +54,10 @@ def _to_mixture(value) -> Mixture:
     if isinstance(value, Mixture):
         if value.shape != ():
             raise ParameterError("mixture", f"array of shape {value.shape}", "a single mixture (scalar parameters)")
+        if value.n_species != 2:  # the store's identity and point.json spell a binary
+            raise ParameterError(
+                "mixture", f"{value.n_species} species", "2 species in a sweep (run more with Simulator directly)"
+            )
         return value
     if not isinstance(value, dict):
         raise ParameterError("mixture", value, "a Mixture or a dict of its keyword arguments")

@@ -114,10 +114,6 @@ class Simulator:
     def __init__(self, mixture, chi=None, thermostat=registry.DEFAULT_THERMOSTAT, theories=()):
         if mixture.shape != ():
             raise ParameterError("mixture", f"array of shape {mixture.shape}", "a single mixture (scalar parameters)")
-        if mixture.n_species != 2:
-            raise ParameterError(
-                "mixture", f"{mixture.n_species} species", "2 species (the ESMC of s species is not implemented yet)"
-            )
         self.mixture = mixture
         self.pair_correlation = registry.get("chi", chi if chi is not None else registry.default_chi(mixture.dim))
         self.thermostat = registry.get("thermostat", thermostat)
@@ -183,13 +179,18 @@ class Simulator:
         Steady binary: the homogeneous state's ratio ``T1/T2`` (eq. 3.5.0), which the
         sheared steady state departs from only at order ``a*^2`` (at m1/m2 = 50, alpha =
         0.8: 7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from
-        36 to 28 collisions per particle). Transient, and more than two species: equal
-        temperatures, the paper's initial state (the warm-up detection follows the
-        relaxation of the partial temperatures).
+        36 to 28 collisions per particle); more species: the homogeneous state's ``T_i/T``
+        likewise. Transient: equal temperatures, the paper's initial state (the warm-up
+        detection follows the relaxation of the partial temperatures).
         """
         equal = (1.0,) * len(counts)
-        if config.protocol != "steady" or len(counts) != 2:
+        if config.protocol != "steady":
             return equal
+        if len(counts) != 2:
+            t = np.asarray(self.homogeneous_state().temperatures, dtype=float)
+            if not (np.all(np.isfinite(t)) and np.all(t > 0)):
+                return equal
+            return tuple(float(v) for v in t * sum(counts) / float(np.dot(counts, t)))
         n1, n2 = counts
         ratio = float(self.homogeneous_state().temperature_ratio)
         if not (math.isfinite(ratio) and ratio > 0):

@@ -274,23 +274,6 @@ def test_sample_columns():
     assert np.array_equal(pair_matrix((1, 2, 3), 2), [[1, 2], [2, 3]])
 
 
-class _DerivedArraysTernary:
-    """A single ternary seen only through the derived arrays the simulator reads."""
-
-    dim = 3
-    shape = ()
-
-    def __init__(self, x, masses, diameters, phi, alpha):
-        self.x = np.asarray(x, dtype=float)
-        self.masses = np.asarray(masses, dtype=float)
-        self.diameters = np.asarray(diameters, dtype=float)
-        self.number_density = phi / (math.pi / 6 * float(np.sum(self.x * self.diameters**3)))
-        self.sigma_ij = 0.5 * (self.diameters[:, None] + self.diameters[None, :])
-        m = self.masses
-        self.reduced_mass_ij = m[:, None] * m[None, :] / (m[:, None] + m[None, :])
-        self.alpha_ij = np.full((3, 3), float(alpha))
-
-
 class _FixedChi:
     """Contact values given, not computed (BMCSL of the mixture)."""
 
@@ -300,12 +283,13 @@ class _FixedChi:
         return bmcsl_chi(mixture.x * mixture.number_density, mixture.diameters)
 
 
-def test_simulator_runs_a_ternary_from_its_derived_arrays():
-    """The sweep's path (run_replica, then estimate) for s = 3: the species counts, the
-    kernel parameters and the per-species estimates come from the derived arrays alone."""
+def test_simulator_runs_a_ternary_task_by_task():
+    """The task path (run_replica, then estimate) for s = 3: the species counts, the
+    kernel parameters and the per-species estimates come from the derived arrays."""
+    from kinmix import Mixture
     from kinmix.esmc import RunConfig, Simulator
 
-    mix = _DerivedArraysTernary([0.3, 0.5, 0.2], [1.0, 2.0, 0.5], [1.0, 1.3, 0.8], phi=0.1, alpha=0.85)
+    mix = Mixture.from_species([(0.3, 1.0, 1.0), (0.5, 2.0, 1.3), (0.2, 0.5, 0.8)], phi=0.1, alpha=0.85)
     sim = Simulator(mix, chi=_FixedChi())
     cfg = RunConfig(particles=901, replicas=2, seed=3, shear_rates=(0.2,), collisions_per_particle=40.0)
     assert sim.species_counts(cfg) == (270, 451, 180)

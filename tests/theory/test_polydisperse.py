@@ -310,10 +310,11 @@ def test_a_ternary_result_has_species_axes_of_length_three():
         np.testing.assert_allclose(r.eta_k, np.sum(r.eta_k_species, axis=0), rtol=1e-14)
 
 
-def test_the_simulator_refuses_more_than_two_species():
-    from kinmix.esmc.simulator import Simulator
+def test_a_sweep_point_refuses_more_than_two_species():
+    """The store's identity spells a binary: a point of s > 2 species is one line, naming the mixture."""
+    from kinmix.sweep import Point
 
     with pytest.raises(ParameterError) as info:
-        Simulator(quaternary())
-    assert info.value.field == "mixture" and "s species is not implemented yet" in str(info.value)
+        Point(mixture=quaternary(), config={"particles": 2000})
+    assert info.value.field == "mixture" and "2 species in a sweep" in str(info.value)
     assert len(str(info.value).splitlines()) == 1
