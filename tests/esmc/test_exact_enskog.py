@@ -47,3 +47,17 @@ def test_elastic_esmc_matches_exact_enskog(name):
         est = res.estimates[q]
         # 2.5 errors (0.15-0.3 % here) and 0.1 % for the time step and extrapolation: a 0.6 % bias fails
         assert abs(est.value - ref[q]) <= 2.5 * est.err + 0.001 * ref[q], (name, q, est, ref[q])
+
+
+def test_a_split_ternary_matches_exact_enskog_of_its_binary():
+    """A ternary at alpha = 1 whose species 2 and 3 are the halves of the binary's species 2: the
+    exact Enskog value of the binary is the ternary's (no exact solution of a genuine ternary here)."""
+    ref = max(MIXTURES.values(), key=lambda m: m["mass_ratio"])
+    x2 = (1.0 - ref["x1"]) / 2
+    species = [(ref["x1"], ref["mass_ratio"], ref["diameter_ratio"]), (x2, 1.0, 1.0), (x2, 1.0, 1.0)]
+    mix = Mixture.from_species(species, phi=ref["phi"], alpha=1.0)
+    res = Simulator(mix).run(RunConfig(particles=20000, replicas=4, collisions_per_particle=1000, workers=2, seed=13))
+    assert res.converged, res.warnings
+    for q in ("eta", "eta_k", "eta_c"):
+        est = res.estimates[q]
+        assert abs(est.value - ref[q]) <= 2.5 * est.err + 0.001 * ref[q], (ref["name"], q, est, ref[q])
