@@ -223,6 +223,7 @@ class TheoryResult:
             "eta_k": plain(self.eta_k),
             "eta_c": plain(self.eta_c),
             "eta_k_species": plain(self.eta_k_species),
+            "temperatures": None if self.temperatures is None else plain(self.temperatures),
             "temperature_ratio": plain(self.temperature_ratio),
             "zeta": plain(self.zeta),
         }

@@ -34,6 +34,8 @@ def _help(p: Parameter, same_as: str) -> str:
 def scene_mixture() -> str:
     lines = _header("key", "type", "range")
     for p in MIXTURE.values():
+        if p.key is None:
+            continue
         if p.name == "dim":
             lines.append(_row("`dim`", "integer", "3 (spheres, default) or 2 (disks)"))
             continue
@@ -54,8 +56,10 @@ def cli_mixture() -> str:
     lines = _header("option", "value", "meaning")
     for p in MIXTURE.values():
         value = "3 (default) or 2" if p.name == "dim" else p.allowed()
-        if p.name in REQUIRED:
+        if p.name == "phi":
             value += ", required"
+        elif p.name in REQUIRED:
+            value += ", required without `--species`"
         lines.append(_row(f"`{p.flag} {p.metavar}`", value, _help(p, "`--alpha11`")))
     return "\n".join(lines)
 

@@ -32,8 +32,9 @@ import attrs
 from . import limits as L
 from .errors import ParameterError
 
-#: value types: a real number, an integer, one of ``choices``, true/false
-VALUE_TYPES = ("real", "integer", "choice", "boolean")
+#: value types: a real number, an integer, one of ``choices``, true/false, a ``key=number`` record of
+#: ``fields`` (``x=0.2,m=1,sigma=1``), a pair of 1-based indices with a number (``1,2=0.9``)
+VALUE_TYPES = ("real", "integer", "choice", "boolean", "record", "pair")
 
 
 def _g(x: float) -> str:
@@ -46,7 +47,8 @@ class Parameter:
 
     ``low``/``high`` are the inclusive bounds (exclusive with ``low_open``/``high_open``;
     ``None``: unbounded); ``allowed_text`` overrides the text that says so in messages.
-    ``many``: a list of values in a scene (a grid axis, the shear rates).  ``flag`` is the
+    ``many``: a list of values in a scene (a grid axis, the shear rates).  ``fields``: the
+    keys of a ``record``, in the order its value lists them.  ``flag`` is the
     command-line option (``None``: none; ``cli_list``: ``"append"`` a repeatable one,
     ``","`` comma-separated values), ``key`` the key of the scene table
     ``table`` (``None``: not in scenes).  ``default`` is the value taken when it
@@ -62,6 +64,7 @@ class Parameter:
     low_open: bool = False
     high_open: bool = False
     choices: tuple = ()
+    fields: tuple[str, ...] = ()
     allowed_text: str | None = None
     many: bool = False
     default: Any = None
@@ -137,6 +140,10 @@ class Parameter:
         """A command-line string as the parameter's value (checked)."""
         field = self.name if field is None else field
         value: Any
+        if self.value_type == "record":
+            return _record(field, text, self.fields, self.allowed())
+        if self.value_type == "pair":
+            return self._pair(field, text)
         if self.value_type == "choice":
             value = text if not isinstance(self.choices[0], int) else _whole(field, text, self.allowed())
         elif self.value_type == "integer":
@@ -149,6 +156,18 @@ class Parameter:
             raise ParameterError(
                 field, text if isinstance(text, str) and self.value_type == "integer" else exc.value, exc.allowed
             ) from None
+
+    def _pair(self, field: str, text) -> tuple[int, int, float]:
+        """``I,J=A`` as ``(I, J, A)``: I and J integers >= 1, A within the bounds."""
+        indices, sep, number = str(text).partition("=")
+        parts = indices.split(",")
+        if not sep or len(parts) != 2:
+            raise ParameterError(field, text, self.allowed())
+        i, j = (_whole(field, part, self.allowed()) for part in parts)
+        value = _finite(field, number)
+        if min(i, j) < 1 or not self.within(value):
+            raise ParameterError(field, text, self.allowed())
+        return i, j, value
 
     # ------------------------------------------------------------------ docs
     def shown_default(self) -> str:
@@ -177,6 +196,23 @@ def _finite(field: str, text) -> float:
     if not math.isfinite(value):
         raise ParameterError(field, text, "a finite number")
     return value
+
+
+def _record(field: str, text, keys: tuple[str, ...], allowed: str) -> tuple[float, ...]:
+    """``k1=v1,k2=v2,...`` as the numbers of ``keys`` in their order: each key once, each value finite."""
+    values: dict[str, float] = {}
+    for entry in str(text).split(","):
+        key, sep, number = entry.partition("=")
+        key = key.strip()
+        if not sep or key not in keys or key in values:
+            raise ParameterError(field, text, allowed)
+        try:
+            values[key] = _finite(field, number)
+        except ParameterError:
+            raise ParameterError(field, entry.strip(), f"{key}=NUMBER with a finite number") from None
+    if len(values) != len(keys):
+        raise ParameterError(field, text, allowed)
+    return tuple(values[key] for key in keys)
 
 
 def _whole(field: str, text, allowed: str) -> int:
@@ -280,6 +316,32 @@ _MIXTURE = (
     _restitution("alpha11", "one coefficient each, overriding alpha"),
     _restitution("alpha22", ""),
     _restitution("alpha12", ""),
+    Parameter(
+        name="species",
+        value_type="record",
+        help="one species, its mole fraction, mass and diameter; given once per species (at least 2), "
+        "instead of --x1, --mass-ratio and --diameter-ratio",
+        fields=("x", "m", "sigma"),
+        allowed_text="x=X,m=M,sigma=S: x in (0, 1), the x summing to 1; m and sigma finite and > 0, "
+        f"within factors {MASS_RATIO_RANGE[1]:g} and {DIAMETER_RATIO_RANGE[1]:g} of the other species'",
+        flag="--species",
+        cli_list="append",
+        metavar="x=X,m=M,sigma=S",
+        table="mixture",
+    ),
+    Parameter(
+        name="alpha_pair",
+        value_type="pair",
+        help="with --species: alpha_ij of the species I and J (1-based, in the order given; alpha_ji the same), "
+        "overriding --alpha; repeatable",
+        low=ALPHA_MIN,
+        high=1.0,
+        allowed_text=f"I,J=A: I and J integers >= 1 (species numbers), A in (0, 1], at least {ALPHA_MIN:g}",
+        flag="--alpha-pair",
+        cli_list="append",
+        metavar="I,J=A",
+        table="mixture",
+    ),
 )
 
 # ------------------------------------------------------------ the run settings

@@ -63,14 +63,24 @@ def test_json_equals_evaluate_d3():
     payload = json.loads(out)
     assert set(payload) == {"mixture", "thermostat", "chi", "results"}
     mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
-    assert payload["mixture"] == mixture.as_dict()
+    species = [{"x": 0.5, "m": 4.0, "sigma": 2.0}, {"x": 0.5, "m": 1.0, "sigma": 1.0}]
+    assert payload["mixture"] == {**mixture.as_dict(), "species": species, "alpha": [[0.8, 0.8], [0.8, 0.8]]}
     assert payload["chi"] == "grundke-henderson"
     assert payload["thermostat"] == "gaussian"
     expected = [r.as_dict() for r in evaluate(mixture, theories=["gdh", "sm", "maxwellian"])]
     assert payload["results"] == expected
     for row in payload["results"]:
-        assert set(row) == {"theory", "eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta"}
-        assert len(row["eta_k_species"]) == 2
+        assert set(row) == {
+            "theory",
+            "eta",
+            "eta_k",
+            "eta_c",
+            "eta_k_species",
+            "temperatures",
+            "temperature_ratio",
+            "zeta",
+        }
+        assert len(row["eta_k_species"]) == len(row["temperatures"]) == 2
 
 
 def test_json_defaults_d2_use_disk_models():
