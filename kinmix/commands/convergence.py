@@ -11,8 +11,8 @@ import sys
 
 from ..errors import ParameterError
 from ..parameters import add_options, cli_field, from_command_line, spelled
-from . import _common, theory
-from ._common import finite_float
+from . import _common, simulate, theory
+from ._common import UsageError, finite_float
 
 NAME = "convergence"
 HELP = (
@@ -23,6 +23,8 @@ HELP = (
 _POINTS = ("benchmark", "fig1", "fig2", "fig3", "fig4", "fig5")
 #: the mixture's parameters a point's value may be overridden by, and the run settings taken
 MIXTURE_OPTIONS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "dim")
+#: a mixture of s species instead of the point's binary (its phi, alpha and dim where not given)
+SPECIES_OPTIONS = theory.SPECIES_OPTIONS
 RUN_OPTIONS = ("particles", "replicas", "seed", "workers")
 
 
@@ -39,7 +41,7 @@ def add_arguments(parser) -> None:
     from .. import convergence as conv
 
     mixture = parser.add_argument_group("mixture overrides (species 2 is the unit of mass and length)")
-    add_options(mixture, MIXTURE_OPTIONS, defaults={"dim": None})
+    add_options(mixture, MIXTURE_OPTIONS + SPECIES_OPTIONS, defaults={"dim": None})
     run = parser.add_argument_group("runs")
     _common.add_number(
         run,
@@ -82,10 +84,14 @@ def add_arguments(parser) -> None:
 
 def build_mixture(args):
     """The named point's :class:`~kinmix.Mixture`, the options' overrides applied; errors name the option."""
-    from ..convergence import point_mixture
+    from ..convergence import POINTS, point_mixture
 
     if args.point not in _POINTS:
         raise ParameterError("point", args.point, "one of: " + ", ".join(_POINTS))
+    if theory.given(args, "species"):
+        return theory.species_mixture(args, defaults=POINTS[args.point])
+    if theory.given(args, "alpha_pair"):
+        raise UsageError("argument --alpha-pair: only with --species")
     with spelled(theory.spelling(args)):
         overrides = {name: from_command_line(args, name) for name in MIXTURE_OPTIONS}
         return point_mixture(args.point, **overrides)
@@ -94,13 +100,13 @@ def build_mixture(args):
 def check_run_sizes(args, mixture, start: float) -> dict:
     """The run settings of the command line, refused before anything runs if its first runs cannot be
     simulated (too few particles of a species, more memory than is available)."""
-    from ..esmc import RunConfig
+    from ..esmc import RunConfig, Simulator
 
+    Simulator(mixture)  # a mixture the simulator refuses, refused before any output
     with spelled(cli_field):
         settings = {name: from_command_line(args, name) for name in RUN_OPTIONS}
         config = RunConfig(collisions_per_particle=start, **settings)  # the designed shear rates: the most held
-        config.species_counts(float(mixture.x1))
-        config.check_fits_in_memory(mixture.dim)
+    simulate.check_run_size(config, mixture)
     return settings
 
 

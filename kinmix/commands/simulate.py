@@ -59,6 +59,15 @@ def build_config(args):
         return RunConfig(**{k: v for k, v in given.items() if v is not None})  # None: RunConfig's default
 
 
+def check_run_size(config, mixture) -> None:
+    """Refuse now a run too big for memory or, in a binary, with too few particles of a species
+    (the simulator counts the species of a larger mixture itself)."""
+    with spelled(cli_field):
+        if mixture.n_species == 2:
+            config.species_counts(float(mixture.x1))
+        config.check_fits_in_memory(mixture.dim)
+
+
 def _writable_file(field, path) -> Path:
     """Fail now, before any simulation time is spent, if ``path`` cannot be written."""
     p = Path(path)
@@ -101,9 +110,7 @@ def run(args) -> int:
         from ..esmc import checkpoint as ckpt
 
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
-    with spelled(cli_field):
-        config.species_counts(float(mixture.x1))
-        config.check_fits_in_memory(mixture.dim)
+    check_run_size(config, mixture)
 
     stop = _common.StopFlag()
     previous = stop.install()
@@ -133,7 +140,7 @@ def run(args) -> int:
 
     out = result.as_dict()
     payload = {
-        "mixture": mixture.as_dict(),
+        "mixture": theory.mixture_record(mixture),
         "chi": sim.pair_correlation.name,
         "thermostat": sim.thermostat.name,
         "config": sim.metadata(config)["config"],
