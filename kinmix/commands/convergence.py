@@ -41,7 +41,7 @@ def add_arguments(parser) -> None:
     from .. import convergence as conv
 
     mixture = parser.add_argument_group("mixture overrides (species 2 is the unit of mass and length)")
-    add_options(mixture, MIXTURE_OPTIONS + SPECIES_OPTIONS, defaults={"dim": None})
+    add_options(mixture, MIXTURE_OPTIONS + SPECIES_OPTIONS, defaults={"dim": None}, helps={"alpha": theory.ALPHA_HELP})
     run = parser.add_argument_group("runs")
     _common.add_number(
         run,

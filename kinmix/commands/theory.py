@@ -20,6 +20,7 @@ SPECIES_OPTIONS = ("species", "alpha_pair")
 #: the mixture's options, as declared in kinmix.parameters
 MIXTURE_OPTIONS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha") + ALPHAS + ("dim",) + SPECIES_OPTIONS
 RATIOS = ("x1", "mass_ratio", "diameter_ratio", "phi")
+ALPHA_HELP = "the coefficient of normal restitution of every pair (a binary's three; with --species, all s(s+1)/2)"
 #: the binary's options that --species replaces
 BINARY_OPTIONS = ("x1", "mass_ratio", "diameter_ratio") + ALPHAS
 
@@ -36,7 +37,7 @@ def add_arguments(parser) -> None:
     mixture = parser.add_argument_group(
         "mixture (species 2 is the unit of mass and length; or --species, once per species)"
     )
-    add_options(mixture, MIXTURE_OPTIONS, required=("phi",))
+    add_options(mixture, MIXTURE_OPTIONS, required=("phi",), helps={"alpha": ALPHA_HELP})
 
     models = parser.add_argument_group("models (registered plugins, see 'kinmix plugins')")
     models.add_argument(

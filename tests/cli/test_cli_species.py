@@ -168,3 +168,27 @@ def test_simulate_a_ternary_is_refused_in_one_line_or_runs():
     payload = json.loads(out)
     assert payload["mixture"]["species"] == [{"x": x, "m": m, "sigma": s} for x, m, s in TERNARY]
     assert payload["eta"] is not None
+
+
+def test_convergence_takes_species_with_the_points_phi_alpha_and_dim(tmp_path):
+    from kinmix.cli import build_parser
+    from kinmix.commands import convergence
+    from kinmix.convergence import POINTS
+
+    args = build_parser().parse_args(["convergence", "fig1", *GOOD, "--alpha-pair", "1,2=0.6"])
+    mixture = convergence.build_mixture(args)
+    point = POINTS["fig1"]
+    alpha = np.full((3, 3), point["alpha"])
+    alpha[0, 1] = alpha[1, 0] = 0.6
+    assert mixture.n_species == 3 and mixture.dim == point["dim"] and float(mixture.phi) == point["phi"]
+    np.testing.assert_array_equal(mixture.alpha_ij, alpha)
+    from kinmix.errors import ParameterError
+    from kinmix.esmc import Simulator
+
+    try:
+        Simulator(mixture)
+    except ParameterError:  # the ESMC of s > 2 species, not there yet: refused before any output
+        out = tmp_path / "out"
+        line = assert_one_error_line(*invoke("convergence", *GOOD, "--out", str(out), "--quiet"))
+        assert "species" in line or "mixture" in line, line
+        assert not out.exists()
