@@ -171,12 +171,23 @@ def run(args) -> int:
                 + [out["theory"][t].get(q, "-") for t in out["theory"]]
             )
         print(_common.table(headers, rows))
+        if mixture.n_species > 2:
+            print(_common.table(["species", "T_i/T", "+-", "eta_k_i*", "+-"], _species_rows(out)))
         if not result.converged:
             print(
                 f"NOT CONVERGED: {len(result.warnings)} warning(s) on stderr; the values and errors above "
                 "are not trustworthy"
             )
     return finish(result)
+
+
+def _species_rows(out) -> list:
+    """One row per species: the measured ``T_i/T`` and ``eta_k_i*`` with their errors."""
+    rows = []
+    for i, (t, t_err) in enumerate(zip(out["temperatures"], out["temperatures_err"])):
+        k, k_err = (out["eta_k_species"][i], out["eta_k_species_err"][i]) if "eta_k_species" in out else (None, None)
+        rows.append([i + 1] + ["-" if v is None else v for v in (t, t_err, k, k_err)])
+    return rows
 
 
 def finish(result) -> int:

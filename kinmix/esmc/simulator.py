@@ -72,11 +72,25 @@ class SimulationResult:
             max((float(t[-1, COL["cpp"]]) for t in tables if len(t)), default=0.0) for _, tables in self.samples
         )
 
+    def _species_lists(self) -> dict:
+        """The per-species estimates as lists over the species, each with its ``_err`` list:
+        ``temperatures`` (``T_i/T``), and ``eta_k_species`` where the run measured them (s > 2)."""
+        out: dict = {}
+        for name, prefix in (("temperatures", "temperature_"), ("eta_k_species", "eta_k_")):
+            found: list[Estimate] = []
+            while f"{prefix}{len(found) + 1}" in self.estimates:
+                found.append(self.estimates[f"{prefix}{len(found) + 1}"])
+            if found:
+                out[name] = [e.value for e in found]
+                out[name + "_err"] = [e.err for e in found]
+        return out
+
     def as_dict(self) -> dict:
         out = {}
         for q, e in self.estimates.items():
             out[q] = e.value
             out[q + "_err"] = e.err
+        out.update(self._species_lists())
         out["collisions"] = self.collisions
         out["wall_time_s"] = self.wall_time_s
         out["protocol"] = self.config.protocol
@@ -224,7 +238,8 @@ class Simulator:
         out = {}
         for t in self.theories:
             r = checked_evaluate(t, state).as_dict()
-            out[t.name] = {k: r[k] for k in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")}
+            keys = ("eta", "eta_k", "eta_c", "eta_k_species", "temperatures", "temperature_ratio", "zeta")
+            out[t.name] = {k: r[k] for k in keys}
         return out
 
     # ------------------------------------------------------------------ run

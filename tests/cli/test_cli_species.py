@@ -192,3 +192,20 @@ def test_convergence_takes_species_with_the_points_phi_alpha_and_dim(tmp_path):
         line = assert_one_error_line(*invoke("convergence", *GOOD, "--out", str(out), "--quiet"))
         assert "species" in line or "mixture" in line, line
         assert not out.exists()
+
+
+def test_simulate_json_of_a_ternary_lists_each_species_with_its_error():
+    """``temperatures`` and ``eta_k_species`` (lists of s) with their ``_err`` lists, and the theories' lists."""
+    argv = ["simulate", "--phi", "0.1", "--alpha", "0.9", "--particles", "1500", "--replicas", "2"]
+    argv += ["--collisions-per-particle", "60", "--theory", "gdh", "--json", "--seed", "3"]
+    for spec in ("x=0.5,m=1,sigma=1", "x=0.3,m=2,sigma=1.3", "x=0.2,m=4,sigma=1.6"):
+        argv += ["--species", spec]
+    status, out, _ = invoke(*argv)
+    assert status in (0, 3)  # 60 collisions per particle is short, and flagged so
+    doc = json.loads(out)
+    for name in ("temperatures", "eta_k_species"):
+        assert len(doc[name]) == len(doc[name + "_err"]) == 3
+        assert all(e > 0 for e in doc[name + "_err"])
+    assert abs(sum(doc["eta_k_species"]) - doc["eta_k"]) < 1e-9 * abs(doc["eta_k"])
+    assert abs(sum(x * t for x, t in zip((0.5, 0.3, 0.2), doc["temperatures"])) - 1) < 1e-9
+    assert len(doc["theory"]["gdh"]["temperatures"]) == len(doc["theory"]["gdh"]["eta_k_species"]) == 3
