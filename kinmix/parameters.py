@@ -149,7 +149,7 @@ class Parameter:
         elif self.value_type == "integer":
             value = _whole(field, text, self.allowed())
         else:
-            value = _finite(field, text)
+            value = finite_number(field, text)
         try:
             return self.check(value, field)
         except ParameterError as exc:  # shown as it was typed
@@ -164,7 +164,7 @@ class Parameter:
         if not sep or len(parts) != 2:
             raise ParameterError(field, text, self.allowed())
         i, j = (_whole(field, part, self.allowed()) for part in parts)
-        value = _finite(field, number)
+        value = finite_number(field, number)
         if min(i, j) < 1 or not self.within(value):
             raise ParameterError(field, text, self.allowed())
         return i, j, value
@@ -185,7 +185,8 @@ class Parameter:
         return _g(self.default)
 
 
-def _finite(field: str, text) -> float:
+def finite_number(field: str, text) -> float:
+    """``text`` (a number or its text) as a float, or a :class:`ParameterError` naming ``field`` unless finite."""
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         value = float(text)
     else:
@@ -207,7 +208,7 @@ def _record(field: str, text, keys: tuple[str, ...], allowed: str) -> tuple[floa
         if not sep or key not in keys or key in values:
             raise ParameterError(field, text, allowed)
         try:
-            values[key] = _finite(field, number)
+            values[key] = finite_number(field, number)
         except ParameterError:
             raise ParameterError(field, entry.strip(), f"{key}=NUMBER with a finite number") from None
     if len(values) != len(keys):
@@ -217,7 +218,7 @@ def _record(field: str, text, keys: tuple[str, ...], allowed: str) -> tuple[floa
 
 def _whole(field: str, text, allowed: str) -> int:
     try:
-        value = _finite(field, text)
+        value = finite_number(field, text)
     except ParameterError:
         raise ParameterError(field, text, allowed) from None
     if not value.is_integer():

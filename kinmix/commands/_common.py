@@ -4,8 +4,8 @@ Numbers are taken from the command line as strings and converted later, so
 that a bad value (``abc``, ``nan``, ``inf``) is reported as a one-line
 :class:`~kinmix.errors.ParameterError` that names the option, in the same
 ``FIELD: VALUE is not allowed; must be ALLOWED`` form the library uses: the
-declared parameters by :mod:`kinmix.parameters`, the others (``--budget``,
-``--checkpoint-interval``) by :func:`finite_float` here.
+declared parameters and the others (``--budget``, ``--checkpoint-interval``) alike by
+:mod:`kinmix.parameters` (:func:`~kinmix.parameters.finite_number`).
 """
 
 from __future__ import annotations
@@ -87,22 +87,8 @@ def show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 # ------------------------------------------------------------------- numbers
-def finite_float(field: str, text) -> float:
-    """``float(text)``, or a :class:`ParameterError` naming ``field`` unless it is a finite number."""
-    if isinstance(text, (int, float)) and not isinstance(text, bool):
-        value = float(text)
-    else:
-        try:
-            value = float(str(text).strip())
-        except ValueError:
-            raise ParameterError(field, text, "a finite number") from None
-    if not math.isfinite(value):
-        raise ParameterError(field, text, "a finite number")
-    return value
-
-
 def add_number(parser, flag: str, *, help: str, required: bool = False, default=None, metavar: str = "X"):
-    """An option whose value is a finite number, converted later by :func:`finite_float`."""
+    """An option whose value is a finite number, converted later by :func:`kinmix.parameters.finite_number`."""
     parser.add_argument(flag, type=str, required=required, default=default, metavar=metavar, help=help)
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 import sys
 
 from ..errors import ParameterError
-from ..parameters import add_options, cli_field, from_command_line, spelled
+from ..parameters import add_options, cli_field, finite_number, from_command_line, spelled
 from . import _common, simulate, theory
-from ._common import UsageError, finite_float
+from ._common import UsageError
 
 NAME = "convergence"
 HELP = (
@@ -187,10 +187,10 @@ def run(args) -> int:
     from .theory import mixture_line
 
     mixture = build_mixture(args)
-    budget = finite_float("budget", args.budget)
+    budget = finite_number("budget", args.budget)
     if budget <= 0:
         raise ParameterError("budget", args.budget, "> 0 seconds")
-    start = finite_float("start", args.start)
+    start = finite_number("start", args.start)
     if start <= 0:
         raise ParameterError("start", args.start, "> 0 collisions per particle")
     sizes = check_run_sizes(args, mixture, start)

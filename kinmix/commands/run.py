@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from ..errors import Interrupted, ParameterError
+from ..parameters import finite_number
 from . import _common
 
 NAME = "run"
@@ -58,7 +59,7 @@ def add_run_options(parser) -> None:
 def _workers(text):
     if text is None:
         return None
-    value = _common.finite_float("workers", text)
+    value = finite_number("workers", text)
     if not value.is_integer() or value < 1 or value > 4096:
         raise ParameterError("workers", text, "an integer in [1, 4096]")
     return int(value)

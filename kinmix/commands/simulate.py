@@ -7,9 +7,8 @@ import sys
 from pathlib import Path
 
 from ..errors import Interrupted, ParameterError
-from ..parameters import add_options, cli_field, from_command_line, spelled
+from ..parameters import add_options, cli_field, finite_number, from_command_line, spelled
 from . import _common, theory
-from ._common import finite_float
 
 NAME = "simulate"
 HELP = "ESMC simulation of the heated simple shear flow: measured eta*, eta_k*, eta_c*, T1/T2, zeta* with errors"
@@ -95,7 +94,7 @@ def run(args) -> int:
     theories = [_common.plugin("theory", n) for n in names]
     chi = _common.plugin("chi", args.chi) if args.chi is not None else None
     thermostat = _common.plugin("thermostat", args.thermostat)
-    interval = finite_float("checkpoint-interval", args.checkpoint_interval)
+    interval = finite_number("checkpoint-interval", args.checkpoint_interval)
     if interval <= 0:
         raise ParameterError("checkpoint-interval", args.checkpoint_interval, "> 0 seconds")
     resume = args.resume

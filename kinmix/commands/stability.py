@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 
 from ..errors import ParameterError
+from ..parameters import finite_number
 from . import _common
-from ._common import finite_float
 
 NAME = "stability"
 HELP = (
@@ -41,7 +41,7 @@ def add_arguments(parser) -> None:
 
 
 def _positive_integer(field, text, minimum=1):
-    value = finite_float(field, text)
+    value = finite_number(field, text)
     if not value.is_integer() or value < minimum:
         raise ParameterError(field, text, f"an integer >= {minimum}")
     return int(value)
@@ -55,7 +55,7 @@ def run(args) -> int:
     if points > 24:
         raise ParameterError("points", args.points, "<= 24 (24^5 = 8e6 mixtures per theory already)")
     probe_particles = _positive_integer("probe-particles", args.probe_particles, 200)
-    probe_collisions = finite_float("probe-collisions", args.probe_collisions)
+    probe_collisions = finite_number("probe-collisions", args.probe_collisions)
     if probe_collisions <= 0:
         raise ParameterError("probe-collisions", args.probe_collisions, "> 0 collisions per particle")
     names = st.OUTPUT_FILES + ((st.PROBE_FILE,) if args.esmc else ())
