@@ -62,6 +62,16 @@ SIZE = (3.4, 2.7)  # inches: one column of a two-column journal
 UNCONVERGED_NOTE = "open symbols: not converged"
 
 
+def axis_label(axis: str) -> str:
+    """The axis label of a grid axis (a species scene's ``m_3`` is ``$m_3$``)."""
+    if axis in AXIS_LABELS:
+        return AXIS_LABELS[axis]
+    if axis == "n_species":
+        return "number of species $s$"
+    prop, number = axis.rsplit("_", 1)
+    return f"$\\{prop}_{{{number}}}$" if prop == "sigma" else f"${prop}_{{{number}}}$"
+
+
 def number_text(x) -> str:
     return f"{x:g}"
 
@@ -72,13 +82,11 @@ def y_label(scene) -> str:
 
 
 def series_label(scene, key: tuple) -> str:
-    return ", ".join(f"{AXIS_LABELS[a]}$\\,=\\,${number_text(v)}" for a, v in zip(scene.series_axes, key))
+    return ", ".join(f"{axis_label(a)}$\\,=\\,${number_text(v)}" for a, v in zip(scene.series_axes, key))
 
 
 def _series_of(scene, row) -> tuple:
-    values = {a: row[a] for a in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha11", "alpha22", "alpha12")}
-    values["alpha"] = row["alpha"]
-    return tuple(values[a] for a in scene.series_axes)
+    return tuple(row[a] for a in scene.series_axes)
 
 
 def _series_keys(scene) -> list:
@@ -93,8 +101,7 @@ def _series_keys(scene) -> list:
 
 
 def _x_of(scene, row):
-    x = scene.plot["x"]
-    return row["alpha"] if x == "alpha" else row[x]
+    return row[scene.plot["x"]]
 
 
 def _styles(scene):

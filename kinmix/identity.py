@@ -55,9 +55,15 @@ class RunIdentity:
     config: RunConfig
     theories: tuple[str, ...] = ()
 
-    def _mixture_record(self) -> dict:
+    def mixture_record(self) -> dict:
+        """The mixture as plain JSON: the binary's fields, and for more than two species its species
+        (``x, m, sigma`` each) and ``alpha_ij`` (a binary's record, and so its key, has neither)."""
         out: dict = {name: float(getattr(self.mixture, name)) for name in Mixture.parameter_names()}
         out["dim"] = int(self.mixture.dim)
+        table = self.mixture.species
+        if table is not None and table.n_species > 2:
+            out["species"] = [{"x": float(x), "m": float(m), "sigma": float(s)} for x, m, s in table.triples()]
+            out["alpha"] = [[float(a) for a in row] for row in table.alpha]
         return out
 
     def store_record(self) -> dict:
@@ -75,7 +81,7 @@ class RunIdentity:
             settings[name] = float(settings[name])
         return {
             "kinmix": ".".join(__version__.split(".")[:2]),
-            "mixture": self._mixture_record(),
+            "mixture": self.mixture_record(),
             "chi": self.chi,
             "thermostat": self.thermostat,
             "config": settings,

@@ -132,3 +132,18 @@ def species_counts(particles: int, x1: float) -> tuple[int, int]:
             f"enough for >= {MIN_PER_SPECIES} particles of each species at x1={x1:g} (got N1={n1}, N2={n2})",
         )
     return n1, n2
+
+
+def counts_of(particles: int, x) -> tuple[int, ...]:
+    """The particles of each species, ``N_i = round(x_i N)`` with the rounding remainder given to the species
+    of the largest ``x_i``; a ParameterError on ``particles`` unless each reaches :data:`MIN_PER_SPECIES`."""
+    x = [float(v) for v in x]
+    counts = [int(round(v * particles)) for v in x]
+    counts[x.index(max(x))] += particles - sum(counts)
+    if min(counts) < MIN_PER_SPECIES:
+        raise ParameterError(
+            "particles",
+            particles,
+            f"enough for >= {MIN_PER_SPECIES} particles of each species (got {counts})",
+        )
+    return tuple(counts)

@@ -13,7 +13,7 @@ import re
 import sys
 from pathlib import Path
 
-from .parameters import MIXTURE, RUN, Parameter
+from .parameters import MIXTURE, RUN, SIZE_DISTRIBUTION, SPECIES, Parameter
 
 #: the mixture's keys a scene must give
 REQUIRED = ("x1", "mass_ratio", "diameter_ratio", "phi")
@@ -39,6 +39,16 @@ def scene_mixture() -> str:
         if p.name == "dim":
             lines.append(_row("`dim`", "integer", "3 (spheres, default) or 2 (disks)"))
             continue
+        if p.value_type == "pair":
+            lines.append(
+                _row(
+                    f"`{p.key}`",
+                    "list of `[i, j, a]`",
+                    "with `[[species]]` or `[size_distribution]`: alpha_ij of the species i and j (numbered "
+                    f"from 1; alpha_ji the same), overriding alpha; a {p.interval().removeprefix('in ')}",
+                )
+            )
+            continue
         described = "number or list" + (", *required*" if p.name in REQUIRED else "")
         lines.append(_row(f"`{p.key}`", described, f"{_help(p, '`alpha11`')}, {p.allowed()}"))
     return "\n".join(lines)
@@ -49,6 +59,23 @@ def scene_simulation() -> str:
     for p in RUN.values():
         if p.key is not None:
             lines.append(_row(f"`{p.key}`", _scene_type(p), p.shown_default(), p.unit, p.help))
+    return "\n".join(lines)
+
+
+def scene_species() -> str:
+    lines = _header("key", "type", "range")
+    for p in SPECIES.values():
+        kind = "number, *required*" if p.name == "x" else "number or list, *required*"
+        lines.append(_row(f"`{p.key}`", kind, f"{p.help}, {p.allowed()}"))
+    return "\n".join(lines)
+
+
+def scene_size_distribution() -> str:
+    lines = _header("key", "type", "default", "meaning")
+    for p in SIZE_DISTRIBUTION.values():
+        kind = f"integer or list in [{p.low}, {p.high}]" if p.many else _scene_type(p)
+        kind += ", *required*" if p.name in ("kind", "mean", "order") else ""
+        lines.append(_row(f"`{p.key}`", kind, p.shown_default(), p.help))
     return "\n".join(lines)
 
 
@@ -85,6 +112,8 @@ def _scene_type(p: Parameter) -> str:
 #: every table, by the name the pages mark it with
 TABLES = {
     "scene-mixture": scene_mixture,
+    "scene-species": scene_species,
+    "scene-size-distribution": scene_size_distribution,
     "scene-simulation": scene_simulation,
     "cli-mixture": cli_mixture,
     "cli-run": cli_run,

@@ -340,7 +340,113 @@ _MIXTURE = (
         flag="--alpha-pair",
         cli_list="append",
         metavar="I,J=A",
+        key="alpha_pairs",
         table="mixture",
+    ),
+)
+
+# ---------------------------------------------------------- a scene's species
+#: the most species a scene's mixture may have (a [[species]] list, a size distribution's order)
+MAX_SPECIES = 10
+
+_SPECIES = (
+    Parameter(
+        name="x",
+        value_type="real",
+        help="mole fraction n_i/n (the x of all species summing to 1)",
+        low=X1_MIN,
+        high=1 - X1_MIN,
+        allowed_text=f"in (0, 1), at least {X1_MIN:g} from either end",
+        many=True,
+        key="x",
+        table="species",
+    ),
+    Parameter(
+        name="m",
+        value_type="real",
+        help=f"mass (any unit; within a factor {MASS_RATIO_RANGE[1]:g} of every other species' mass)",
+        low=0.0,
+        low_open=True,
+        allowed_text="a finite number > 0",
+        many=True,
+        key="m",
+        table="species",
+    ),
+    Parameter(
+        name="sigma",
+        value_type="real",
+        help="diameter (any unit of length; within a factor "
+        f"{DIAMETER_RATIO_RANGE[1]:g} of every other species' diameter)",
+        low=0.0,
+        low_open=True,
+        allowed_text="a finite number > 0",
+        many=True,
+        key="sigma",
+        table="species",
+    ),
+)
+
+#: the size distributions a scene may give, and the keys of [size_distribution]
+DISTRIBUTIONS = ("lognormal", "gaussian")
+_SIZE_DISTRIBUTION = (
+    Parameter(
+        name="kind",
+        value_type="choice",
+        help="lognormal: ln sigma is Gaussian; gaussian: sigma is",
+        choices=DISTRIBUTIONS,
+        key="kind",
+        table="size_distribution",
+    ),
+    Parameter(
+        name="mean",
+        value_type="real",
+        help="the number mean of sigma, <sigma>",
+        low=0.0,
+        low_open=True,
+        allowed_text="a finite number > 0",
+        key="mean",
+        table="size_distribution",
+    ),
+    Parameter(
+        name="sd",
+        value_type="real",
+        help="the number standard deviation of sigma (instead of sigma_g)",
+        low=0.0,
+        low_open=True,
+        allowed_text="a finite number > 0",
+        key="sd",
+        table="size_distribution",
+    ),
+    Parameter(
+        name="sigma_g",
+        value_type="real",
+        help="lognormal only: the geometric standard deviation exp(sd of ln sigma), instead of sd",
+        low=1.0,
+        low_open=True,
+        allowed_text="a finite number > 1",
+        key="sigma_g",
+        table="size_distribution",
+    ),
+    Parameter(
+        name="order",
+        value_type="integer",
+        help="the quadrature's order: the number of species s (a list is a grid axis)",
+        low=2,
+        high=MAX_SPECIES,
+        many=True,
+        key="order",
+        table="size_distribution",
+    ),
+    Parameter(
+        name="density",
+        value_type="real",
+        help="the mass of a species is density * sigma^d",
+        low=0.0,
+        low_open=True,
+        allowed_text="a finite number > 0",
+        default=1.0,
+        key="density",
+        table="size_distribution",
     ),
 )
 
@@ -555,6 +661,10 @@ MIXTURE: dict[str, Parameter] = {p.name: p for p in _MIXTURE}
 #: scenes only)
 RUN: dict[str, Parameter] = {p.name: p for p in _RUN}
 ALL: dict[str, Parameter] = {**MIXTURE, **RUN}
+#: the keys of a scene's [[species]] tables
+SPECIES: dict[str, Parameter] = {p.name: p for p in _SPECIES}
+#: the keys of a scene's [size_distribution] table
+SIZE_DISTRIBUTION: dict[str, Parameter] = {p.name: p for p in _SIZE_DISTRIBUTION}
 
 #: library fields that a parameter above stands for (Mixture's masses and diameters: the ratios)
 ALIASES = {"m1": "mass_ratio", "m2": "mass_ratio", "sigma1": "diameter_ratio", "sigma2": "diameter_ratio"}

@@ -32,7 +32,8 @@ import numpy as np
 from .errors import ParameterError
 from .interfaces import Plugin
 from .rows import BASIC, TheoryValues, check_finite, curve_parameters, parameters, row
-from .scene import AXES, Scene
+from .scene import Scene
+from .scene_species import SceneSpecies
 
 if TYPE_CHECKING:
     from .study import PlannedPoint, StudyResult
@@ -81,11 +82,12 @@ class Draft:
     curve: dict | None  # [theory.curve] as given
     simulation: dict | None
     plot: dict
+    species: SceneSpecies | None = None  # [[species]] or [size_distribution]; None: a binary of ratios
 
     @property
     def varied(self) -> list:
         """The mixture axes with more than one value, in grid order."""
-        return [a for a in AXES if a in self.mixture and len(self.mixture[a]) > 1]
+        return [a for a in self.mixture if len(self.mixture[a]) > 1]
 
 
 def refuse(path: str, value, allowed: str) -> NoReturn:
@@ -112,6 +114,10 @@ class Quantity(Plugin):
     plot_keys: ClassVar[dict[str, str]] = {}
     #: ``[simulation]`` keys only this quantity (or others that declare them) accepts: ``{key: why}``
     simulation_keys: ClassVar[dict[str, str]] = {}
+    #: whether a scene of ``[[species]]`` or ``[size_distribution]`` may plot it
+    takes_species: ClassVar[bool] = True
+    #: whether :meth:`plan` simulates every grid point (so every one must have enough particles per species)
+    every_point_simulated: ClassVar[bool] = True
 
     @property
     def compared_quantity(self) -> str:
@@ -186,9 +192,9 @@ class Quantity(Plugin):
         return True
 
     def x_label(self, scene: Scene) -> str:
-        from .figures import AXIS_LABELS
+        from .figures import axis_label
 
-        return AXIS_LABELS[scene.plot["x"]]
+        return axis_label(scene.plot["x"])
 
     def y_label(self, scene: Scene) -> str:
         return self.label or self.name

@@ -13,6 +13,14 @@ the CSV's lines, and the figures and the JSON read them as such.
 :class:`TheoryValues` holds the theories' results at a list of parameter
 sets, evaluated in one vectorised call; no simulator (nor numba) is imported
 here.
+
+A scene of ``[[species]]`` or ``[size_distribution]`` names its species by
+columns instead of the binary's ratios (:func:`columns`)::
+
+    dim n_species x_1 m_1 sigma_1 ... x_S m_S sigma_S phi alpha kind source quantity value err converged
+
+up to the most species ``S`` of its grid (a point of fewer species leaves the
+others empty).
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ import numpy as np
 
 from .errors import KinmixError, ParameterError
 from .scene import ALPHAS, Scene
+from .scene_species import ORDER_AXIS, alpha_matrix, triples
 
 #: the columns of every row, in the CSV's order
 COLUMNS = (
@@ -47,6 +56,22 @@ COLUMNS = (
 BASIC = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
 #: a grid point's parameter columns
 PARAMETERS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha11", "alpha22", "alpha12")
+#: the columns after a row's parameters
+VALUE_COLUMNS = ("kind", "source", "quantity", "value", "err", "converged")
+
+
+def columns(scene: Scene) -> tuple:
+    """The CSV's columns of the scene's rows (:data:`COLUMNS` for a binary of ratios)."""
+    if scene.species is None:
+        return COLUMNS
+    return ("dim",) + parameter_names(scene) + VALUE_COLUMNS
+
+
+def parameter_names(scene: Scene) -> tuple:
+    """The parameter columns that tell the scene's grid points apart."""
+    if scene.species is None:
+        return PARAMETERS
+    return scene.species.columns() + ("phi", "alpha")
 
 
 class StudyFailed(KinmixError):
@@ -55,6 +80,8 @@ class StudyFailed(KinmixError):
 
 def parameters(point: dict) -> dict:
     """A grid point (``{axis: value}``) as the row's parameter columns (``alpha`` expanded)."""
+    if ORDER_AXIS in point:  # a species scene's point holds its columns already
+        return {k: (int(v) if k == ORDER_AXIS else float(v)) for k, v in point.items()}
     ratios = Scene.ratios(point)
     return {k: float(ratios[k]) for k in PARAMETERS}
 
@@ -73,6 +100,12 @@ def row(scene: Scene, params: dict, kind: str, source: str, quantity: str, value
 
     ``extra`` adds or replaces columns (``converged``, a quantity's own columns).
     """
+    if scene.species is not None:
+        out = {"dim": scene.dim, **{k: params.get(k) for k in parameter_names(scene)}}
+        out.update(kind=kind, source=source, quantity=quantity, value=None if value is None else float(value))
+        out.update(err=None if err is None else float(err), converged=None)
+        out.update(extra)
+        return out
     alphas = [params[a] for a in ALPHAS]
     out = {
         "dim": scene.dim,
@@ -134,6 +167,22 @@ def curve_parameters(scene: Scene) -> list[dict]:
     return params
 
 
+def species_mixture(scene: Scene, params_list: list):
+    """The :class:`~kinmix.Mixture` (an array over ``params_list``, all of one number of species) of a species
+    scene's parameter sets."""
+    from .mixture import Mixture
+
+    table = np.array([triples(p) for p in params_list], dtype=float)  # (n, s, 3)
+    s = table.shape[1]
+    alpha = np.array([alpha_matrix(s, p["alpha"], scene.species.pairs) for p in params_list], dtype=float)
+    return Mixture.from_species(
+        [tuple(table[:, i, k] for k in range(3)) for i in range(s)],
+        phi=np.array([p["phi"] for p in params_list], dtype=float),
+        alpha=np.moveaxis(alpha, 0, -1),
+        dim=scene.dim,
+    )
+
+
 def _mixture(scene: Scene, params_list: list):
     from .mixture import Mixture
 
@@ -168,18 +217,27 @@ class TheoryValues:
 
         if not params or not scene.theories:
             return cls(scene, list(params), {})
-        mixture = _mixture(scene, params)
-        try:
-            results = evaluate(mixture, theories=list(scene.theories), chi=scene.chi, thermostat=scene.thermostat)
-        except ParameterError:
-            raise
-        except (ArithmeticError, FloatingPointError, np.linalg.LinAlgError) as exc:
-            raise StudyFailed(f"theory evaluation failed: {exc}") from None
-        values = {}
-        for name, result in zip(scene.theories, results):
-            values[name] = {
-                q: np.broadcast_to(np.asarray(getattr(result, q), dtype=float), (len(params),)) for q in BASIC
-            }
+        if scene.species is None:
+            groups = {2: list(range(len(params)))}
+        else:  # one vectorised call per number of species
+            groups = {}
+            for i, p in enumerate(params):
+                groups.setdefault(int(p[ORDER_AXIS]), []).append(i)
+        values = {name: {q: np.full(len(params), np.nan) for q in BASIC} for name in scene.theories}
+        for indices in groups.values():
+            chosen = [params[i] for i in indices]
+            mixture = _mixture(scene, chosen) if scene.species is None else species_mixture(scene, chosen)
+            try:
+                results = evaluate(mixture, theories=list(scene.theories), chi=scene.chi, thermostat=scene.thermostat)
+            except ParameterError:
+                raise
+            except (ArithmeticError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                raise StudyFailed(f"theory evaluation failed: {exc}") from None
+            for name, result in zip(scene.theories, results):
+                for q in BASIC:
+                    values[name][q][indices] = np.broadcast_to(
+                        np.asarray(getattr(result, q), dtype=float), (len(indices),)
+                    )
         return cls(scene, list(params), values)
 
     @property
@@ -209,6 +267,9 @@ __all__ = [
     "COLUMNS",
     "BASIC",
     "PARAMETERS",
+    "columns",
+    "parameter_names",
+    "species_mixture",
     "StudyFailed",
     "TheoryValues",
     "row",

@@ -35,6 +35,7 @@ import attrs
 from . import limits as L
 from .errors import ParameterError
 from .parameters import MIXTURE, RUN, scene_field, spelled
+from .scene_species import SceneSpecies, is_species_axis
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -79,13 +80,17 @@ TOP_KEYS = (
     "chi",
     "thermostat",
     "mixture",
+    "species",
+    "size_distribution",
     "theory",
     "simulation",
     "plot",
     "outputs",
     "quick",
 )
-MIXTURE_KEYS = ("dim",) + AXES
+MIXTURE_KEYS = ("dim",) + AXES + ("alpha_pairs",)
+#: the [mixture] keys of a scene with [[species]] or [size_distribution]
+SPECIES_MIXTURE_KEYS = ("dim", "phi", "alpha", "alpha_pairs")
 THEORY_KEYS = ("names", "curve")
 CURVE_KEYS = ("parameter", "start", "stop", "points", "scale")
 #: the [simulation] keys: the run settings declared with a scene key, in declaration order
@@ -280,7 +285,11 @@ class Scene:
 
     ``mixture`` maps each given axis of :data:`AXES` to a tuple of values
     (``alpha`` expanded into ``alpha11, alpha22, alpha12`` where those are not
-    given); ``simulation`` is ``None`` when the scene does not simulate.
+    given); ``simulation`` is ``None`` when the scene does not simulate.  A
+    scene with ``[[species]]`` or ``[size_distribution]`` has them in
+    ``species`` (:class:`~kinmix.scene_species.SceneSpecies`), and ``mixture``
+    holds its axes: the varied species property (``m_3``) or ``n_species``, then
+    ``phi`` and ``alpha``.
     """
 
     name: str
@@ -299,12 +308,13 @@ class Scene:
     source: str
     sha256: str
     document: dict
+    species: SceneSpecies | None = None
 
     # ------------------------------------------------------------- grid
     @property
     def axes(self) -> tuple:
         """Grid axes in grid order: the mixture parameters that were given, as they were named."""
-        return tuple(a for a in AXES if a in self.mixture)
+        return tuple(self.mixture)
 
     @property
     def varied(self) -> tuple:
@@ -319,7 +329,10 @@ class Scene:
     def grid(self) -> list[dict]:
         """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`."""
         axes = self.axes
-        return [dict(zip(axes, combo)) for combo in itertools.product(*(self.mixture[a] for a in axes))]
+        points = [dict(zip(axes, combo)) for combo in itertools.product(*(self.mixture[a] for a in axes))]
+        if self.species is not None:
+            return [self.species.expand(p) for p in points]
+        return points
 
     @staticmethod
     def ratios(point: dict) -> dict:
@@ -347,7 +360,9 @@ class Scene:
 
     def as_dict(self) -> dict:
         """The scene as loaded (after ``[quick]`` overrides): plain JSON types."""
+        species = {} if self.species is None else self.species.as_dict()
         return {
+            **species,
             "name": self.name,
             "title": self.title,
             "description": self.description,
@@ -366,16 +381,27 @@ class Scene:
 
 
 # ------------------------------------------------------------- validation
-def _validate_mixture(path, table, partial=False) -> dict:
-    _table(path, table, MIXTURE_KEYS)
+def _validate_mixture(path, table, partial=False, species=False) -> dict:
+    _table(path, table, SPECIES_MIXTURE_KEYS if species else MIXTURE_KEYS)
     out: dict[str, Any] = {}
     if "dim" in table:
         out["dim"] = int(MIXTURE["dim"].check(table["dim"], _join(path, "dim")))
     for axis in AXES:
         if axis in table:
             out[axis] = _values(_join(path, axis), table[axis], lambda p, v, a=axis: MIXTURE[a].check(v, p))
+    if "alpha_pairs" in table:
+        from .scene_species import parse_pairs
+
+        out["alpha_pairs"] = parse_pairs(_join(path, "alpha_pairs"), table["alpha_pairs"])
     if partial:
         return out
+    if species:
+        for axis in ("phi", "alpha"):
+            if axis not in out:
+                _fail(_join(path, axis), MISSING, "given (a number or a list of numbers)")
+        return out
+    if "alpha_pairs" in out:
+        _fail(_join(path, "alpha_pairs"), table["alpha_pairs"], "left out unless the scene has [[species]]")
     for axis in ("x1", "mass_ratio", "diameter_ratio", "phi"):
         if axis not in out:
             _fail(_join(path, axis), MISSING, "given (a number or a list of numbers)")
@@ -391,7 +417,7 @@ def _validate_curve(path, table, partial=False) -> dict:
     _table(path, table, CURVE_KEYS)
     out: dict[str, Any] = {}
     if "parameter" in table:
-        out["parameter"] = _choice(_join(path, "parameter"), table["parameter"], AXES)
+        out["parameter"] = _axis(_join(path, "parameter"), table["parameter"])
     for key in ("start", "stop"):
         if key in table:
             out[key] = _number(_join(path, key), table[key])
@@ -491,7 +517,7 @@ def _validate_plot(path, table, partial=False) -> dict:
     if "quantity" in table:
         out["quantity"] = _choice(j("quantity"), table["quantity"], _quantity_names())
     if "x" in table:
-        out["x"] = _choice(j("x"), table["x"], AXES)
+        out["x"] = _axis(j("x"), table["x"])
     if "reference" in table:
         out["reference"] = _text(j("reference"), table["reference"], max_len=100)
     for key in ("xscale", "yscale"):
@@ -526,6 +552,13 @@ def _validate_plot(path, table, partial=False) -> dict:
         out.setdefault("legend", "best")
         out.setdefault("style", "auto")
     return out
+
+
+def _axis(path, value) -> str:
+    """A grid axis's name: one of :data:`AXES`, or a species scene's (``m_3``, ``sigma_1``, ``n_species``)."""
+    if isinstance(value, str) and is_species_axis(value):
+        return value
+    return _choice(path, value, AXES)
 
 
 def _quantity_names() -> tuple:
@@ -599,6 +632,8 @@ def _check_plotted(draft, theory: dict, figure: bool) -> None:
     except ParameterError as exc:  # registered, but it does not load
         _fail("plot.quantity", plot["quantity"], exc.allowed)
     _refuse_unclaimed(plot, "plot", "plot_keys", plotted)
+    if draft.species is not None and not plotted.takes_species:
+        _fail("plot.quantity", plot["quantity"], "a quantity for a scene of x1, mass_ratio and diameter_ratio")
     plotted.validate(draft)
     if plotted.uses_x:
         varied = draft.varied
@@ -619,7 +654,7 @@ def _check_plotted(draft, theory: dict, figure: bool) -> None:
             _fail(
                 "plot.x",
                 plot["x"],
-                "a parameter given in [mixture] (" + ", ".join(a for a in AXES if a in mixture) + ")",
+                "a parameter of the grid (" + ", ".join(mixture) + ")",
             )
     several = [q.name for q in quantity.loadable() if q.several_shear_rates]
     if (
@@ -667,8 +702,20 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     if "plot" not in effective and figure:
         _fail("plot", MISSING, "given (a [plot] table with at least quantity) when a figure (png or pdf) is written")
 
-    mixture = _validate_mixture("mixture", effective["mixture"])
+    has_species = "species" in effective or "size_distribution" in effective
+    mixture = _validate_mixture("mixture", effective["mixture"], species=has_species)
     dim = mixture.pop("dim", 3)
+    species = None
+    if has_species:
+        from . import scene_species
+
+        species = scene_species.validate(effective, mixture.pop("alpha_pairs", ()), dim)
+        values = species.axis_values()
+        for k, v in enumerate(values or (None,)):
+            point = {species.axis: v, "alpha": mixture["alpha"][0]}
+            scene_species.check_point(species, point, k if len(values) > 1 else None)
+        if species.axis is not None:
+            mixture = {species.axis: list(species.axis_values()), **mixture}
     chi, thermostat = _check_plugins(effective, dim)
     chi_plugin = registry.get("chi", chi)
     if dim not in chi_plugin.dims:
@@ -694,7 +741,15 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     from .quantity import Draft
 
     _check_plotted(
-        Draft(dim=dim, mixture=mixture, theories=theories, curve=theory.get("curve"), simulation=simulation, plot=plot),
+        Draft(
+            dim=dim,
+            mixture=mixture,
+            theories=theories,
+            curve=theory.get("curve"),
+            simulation=simulation,
+            plot=plot,
+            species=species,
+        ),
         theory,
         figure,
     )
@@ -709,6 +764,8 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
         if parameter not in mixture:
             _fail("theory.curve.parameter", parameter, "a parameter given in [mixture]")
+        if parameter not in MIXTURE:
+            _fail("theory.curve.parameter", parameter, "phi or alpha (a curve runs along a [mixture] parameter)")
         declared = MIXTURE[parameter]
         interval = declared.interval().removeprefix("in ")
         if parameter == "phi":
@@ -739,8 +796,12 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         if n_sim > MAX_SIMULATION_POINTS:
             _fail("mixture", f"a grid of {n_sim} simulations", f"at most {MAX_SIMULATION_POINTS} simulated points")
         with spelled(scene_field):
-            for x1 in mixture["x1"]:
-                L.species_counts(simulation["particles"], x1)
+            if species is None:
+                for x1 in mixture["x1"]:
+                    L.species_counts(simulation["particles"], x1)
+            elif quantity_of(plot).every_point_simulated:
+                for point in _species_points(species, mixture):
+                    L.counts_of(simulation["particles"], [t[0] for t in species.species(point)])
             _check_task_memory(simulation, dim)
     return Scene(
         name=name,
@@ -759,7 +820,20 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         source=source,
         sha256=sha256,
         document=doc,
+        species=species,
     )
+
+
+def quantity_of(plot: dict):
+    from . import quantity
+
+    return quantity.get(plot["quantity"])
+
+
+def _species_points(species: SceneSpecies, mixture: dict) -> list[dict]:
+    """One point per value of the species axis (the species do not depend on phi or alpha)."""
+    values = species.axis_values() or (None,)
+    return [{species.axis: v, "alpha": 1.0} for v in values]
 
 
 def _check_task_memory(simulation: dict, dim: int) -> None:

@@ -40,7 +40,7 @@ import attrs
 from . import limits as L
 from .errors import ParameterError
 from .quantity import PlannedRun, SimulatedPoint
-from .rows import BASIC, COLUMNS, PARAMETERS, StudyFailed, TheoryValues, parameters
+from .rows import BASIC, StudyFailed, TheoryValues, columns, parameter_names, parameters
 from .scene import Scene
 
 if TYPE_CHECKING:
@@ -62,8 +62,8 @@ class StudyResult:
 
     @property
     def columns(self) -> tuple:
-        """The CSV's columns: :data:`kinmix.rows.COLUMNS` and the quantity's own."""
-        return COLUMNS + self.scene.quantity.columns
+        """The CSV's columns: :func:`kinmix.rows.columns` and the quantity's own."""
+        return columns(self.scene) + self.scene.quantity.columns
 
     @property
     def unconverged(self) -> list:
@@ -99,6 +99,12 @@ def point_seed(base: int, params: dict, protocol: str, a0=None) -> int:
 def _point_mixture(scene: Scene, params: dict) -> Mixture:
     from .mixture import Mixture
 
+    if scene.species is not None:
+        from .scene_species import alpha_matrix, triples
+
+        species = triples(params)
+        alpha = alpha_matrix(len(species), params["alpha"], scene.species.pairs)
+        return Mixture.from_species(species, phi=params["phi"], alpha=alpha, dim=scene.dim)
     return Mixture(
         x1=params["x1"],
         m1=params["mass_ratio"],
@@ -325,15 +331,19 @@ def comparison(result: StudyResult) -> list[dict]:
     quantity = scene.quantity.compared_quantity
     out = []
     theory = {}
+    names = parameter_names(scene)
+    shown = (
+        ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
+        if scene.species is None
+        else names
+    )
     for r in result.rows:
         if r["kind"] == "point" and r["source"] != "esmc" and r["quantity"] == quantity:
-            theory[(_param_key(r), r["source"])] = r["value"]
+            theory[(_param_key(r, names), r["source"])] = r["value"]
     for r in result.rows:
         if r["kind"] != "point" or r["source"] != "esmc" or r["quantity"] != quantity:
             continue
-        entry = {
-            k: r[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
-        }
+        entry = {k: r[k] for k in shown}
         if "a0" in r:
             entry["a0"] = r["a0"]
         entry.update(
@@ -346,7 +356,7 @@ def comparison(result: StudyResult) -> list[dict]:
             }
         )
         for name in scene.theories:
-            t = theory.get((_param_key(r), name))
+            t = theory.get((_param_key(r, names), name))
             if t is None:
                 continue
             dev = t / r["value"] - 1 if r["value"] else None
@@ -356,8 +366,8 @@ def comparison(result: StudyResult) -> list[dict]:
     return out
 
 
-def _param_key(row: dict) -> tuple:
-    return tuple(row[k] for k in PARAMETERS)
+def _param_key(row: dict, names: tuple) -> tuple:
+    return tuple(row[k] for k in names)
 
 
 __all__ = [

@@ -42,6 +42,8 @@ if TYPE_CHECKING:
     from .esmc import Simulator
 
 MIXTURE_FIELDS = (*Mixture.parameter_names(), "dim")
+#: the keys of a mixture of more than two species in a point's definition (``Point.as_dict``)
+SPECIES_FIELDS = ("species", "alpha", "phi", "dim")
 
 
 # ----------------------------------------------------------------- the point
@@ -54,14 +56,12 @@ def _to_mixture(value) -> Mixture:
     if isinstance(value, Mixture):
         if value.shape != ():
             raise ParameterError("mixture", f"array of shape {value.shape}", "a single mixture (scalar parameters)")
-        if value.n_species != 2:  # the store's identity and point.json spell a binary
-            raise ParameterError(
-                "mixture", f"{value.n_species} species", "2 species in a sweep (run more with Simulator directly)"
-            )
         return value
     if not isinstance(value, dict):
         raise ParameterError("mixture", value, "a Mixture or a dict of its keyword arguments")
     value = json_ready(value)
+    if "species" in value:
+        return _species_mixture(value)
     unknown = sorted(k for k in value if k not in MIXTURE_FIELDS)
     if unknown:
         raise ParameterError("mixture", ", ".join(unknown), "Mixture parameters: " + ", ".join(MIXTURE_FIELDS))
@@ -76,6 +76,25 @@ def _to_mixture(value) -> Mixture:
         if not _is_number(v):
             raise ParameterError(k, v, "a single number")
     return Mixture(**{k: (v if k == "dim" else float(v)) for k, v in value.items()})
+
+
+def _species_mixture(value: dict) -> Mixture:
+    """The mixture of ``{"species": [{"x", "m", "sigma"}, ...], "alpha": [[...]], "phi", "dim"}``."""
+    unknown = sorted(k for k in value if k not in SPECIES_FIELDS)
+    if unknown:
+        raise ParameterError("mixture", ", ".join(unknown), "with species: " + ", ".join(SPECIES_FIELDS))
+    species = value["species"]
+    if not isinstance(species, list) or not all(isinstance(s, dict) and set(s) == {"x", "m", "sigma"} for s in species):
+        raise ParameterError("mixture.species", species, "a list of {x, m, sigma}")
+    for k in ("alpha", "phi"):
+        if k not in value:
+            raise ParameterError(f"mixture.{k}", None, "given with species")
+    mixture = Mixture.from_species(
+        [(s["x"], s["m"], s["sigma"]) for s in species], phi=value["phi"], alpha=value["alpha"], dim=value.get("dim", 3)
+    )
+    if mixture.shape != ():
+        raise ParameterError("mixture", f"array of shape {mixture.shape}", "a single mixture (scalar parameters)")
+    return mixture
 
 
 def _to_config(value) -> RunConfig:
@@ -122,8 +141,10 @@ class Point:
     Parameters
     ----------
     mixture : Mixture
-        A single mixture (a dict of ``Mixture`` keyword arguments ``x1, m1, m2,
-        sigma1, sigma2, phi, alpha11, alpha22, alpha12, dim`` is converted).
+        A single mixture of any number of species (a dict of ``Mixture`` keyword
+        arguments ``x1, m1, m2, sigma1, sigma2, phi, alpha11, alpha22, alpha12, dim``
+        is converted, and so is the ``{species, alpha, phi, dim}`` of :meth:`as_dict`
+        for more than two species).
     chi : str or None
         Registered pair correlation (``None``: the dimension's default).
     thermostat : str
@@ -159,8 +180,9 @@ class Point:
 
     def as_dict(self) -> dict:
         """The definition in plain JSON types; :meth:`from_dict` rebuilds it."""
-        mixture: dict = {name: float(getattr(self.mixture, name)) for name in Mixture.parameter_names()}
-        mixture["dim"] = int(self.mixture.dim)
+        mixture = self.identity.mixture_record()
+        if "species" in mixture:
+            mixture = {k: mixture[k] for k in SPECIES_FIELDS}
         config = json_ready(attrs.asdict(self.config))
         del config["workers"]
         return {
@@ -194,7 +216,7 @@ def build(point: Point) -> tuple[Simulator, RunConfig]:
 
     sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
     config = sim.resolve(point.config)
-    config.species_counts(float(point.mixture.x1))
+    sim.species_counts(config)
     sim.thermostat_weights(config.protocol)
     return sim, config
 

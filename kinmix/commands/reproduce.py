@@ -1,7 +1,8 @@
 """``kinmix reproduce figN``: run one of the shipped scenes, the figures of the paper.
 
 ``fig1`` ... ``fig5`` are the scenes in ``kinmix/scenes/`` (see
-``docs/figures/``); the options are those of ``kinmix run``.
+``docs/figures/``), beside ``lognormal``, the example study of
+``docs/polydisperse.md``; the options are those of ``kinmix run``.
 """
 
 from __future__ import annotations
@@ -9,10 +10,10 @@ from __future__ import annotations
 from . import run as run_command
 
 NAME = "reproduce"
-HELP = "reproduce a figure of the paper (fig1 ... fig5): CSV, JSON, PNG and PDF"
+HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal): CSV, JSON, PNG and PDF"
 
 #: the shipped scenes (kinmix/scenes/<name>.toml)
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "lognormal")
 
 
 def add_arguments(parser) -> None:

@@ -174,6 +174,10 @@ def _summary(result) -> str:
 def _point_label(point) -> str:
     """A simulated point in a few words: its key, its role and its parameters."""
     p = point.get("parameters") or {}
+    if "n_species" in p:  # a scene of [[species]] or [size_distribution]
+        words = [f"s={p['n_species']}", f"phi={_common.fmt(p.get('phi'))}", f"alpha={_common.fmt(p.get('alpha'))}"]
+        role = "" if point.get("role") == "grid" else f"{point.get('role')} run, "
+        return f"ESMC point {point.get('key')} ({role}{' '.join(words)})"
     alphas = [p.get(a) for a in ("alpha11", "alpha22", "alpha12")]
     alpha = (
         f"alpha={_common.fmt(alphas[0])}"

@@ -175,17 +175,9 @@ class Simulator:
         x = np.asarray(self.mixture.x, dtype=float)
         if len(x) == 2:
             return config.species_counts(float(x[0]))
-        from ..limits import MIN_PER_SPECIES
+        from ..limits import counts_of
 
-        counts = np.rint(x * config.particles).astype(int)
-        counts[int(np.argmax(x))] += config.particles - int(counts.sum())
-        if counts.min() < MIN_PER_SPECIES:
-            raise ParameterError(
-                "particles",
-                config.particles,
-                f"enough for >= {MIN_PER_SPECIES} particles of each species (got {counts.tolist()})",
-            )
-        return tuple(int(c) for c in counts)
+        return counts_of(config.particles, x)
 
     def initial_temperatures(self, config: RunConfig, counts) -> tuple:
         """The species temperatures a replica starts from (simulation units, ``sum_i N_i T_i/N = 1``).

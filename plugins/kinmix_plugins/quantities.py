@@ -67,6 +67,7 @@ class EtaCRatio(Quantity):
     description = "eta_c*(alpha)/eta_c*(1): the collisional viscosity over its elastic value"
     label = r"$\eta_c^*(\alpha)/\eta_c^*(1)$"
     simulation_keys = {"reference_replicas": "it sizes the elastic reference runs"}
+    takes_species = False
 
     def validate(self, draft: Draft) -> None:
         if not any(a in draft.mixture for a in ("alpha",) + ALPHAS):

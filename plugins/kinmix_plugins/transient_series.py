@@ -31,6 +31,7 @@ class EtaRatioVsAstar2(Quantity):
     uses_x = False
     several_shear_rates = True
     plot_keys = {"reference": ""}
+    takes_species = False
 
     def validate(self, draft: Draft) -> None:
         varied = draft.varied

@@ -10,6 +10,8 @@ from kinmix.errors import ParameterError
 from . import _toml
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5"]
+#: every shipped scene: the paper's figures and the example study of docs/polydisperse.md
+SHIPPED = sorted(FIGURES + ["lognormal"])
 
 
 def minimal(**changes):
@@ -39,7 +41,7 @@ def error_of(doc, quick=False) -> str:
 
 # ------------------------------------------------------------- shipped
 def test_every_figure_ships_as_a_scene():
-    assert scenes.builtin_names() == FIGURES
+    assert scenes.builtin_names() == SHIPPED
 
 
 @pytest.mark.parametrize("name", FIGURES)
@@ -50,6 +52,16 @@ def test_shipped_scene_loads(name, quick):
     assert s.mixture["x1"] == (0.5,)
     assert s.simulates and s.outputs == {"csv": True, "json": True, "png": True, "pdf": True}
     assert s.as_dict()["mixture"]["x1"] == [0.5]
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_the_lognormal_study_loads(quick):
+    s = scenes.load_builtin("lognormal", quick=quick)
+    assert s.mixture == {"n_species": (2, 3, 4, 5, 6, 8), "phi": (0.2,), "alpha": (0.9,)}
+    assert s.plot["quantity"] == "eta_vs_species" and s.theories == ("gdh", "sm")
+    assert s.simulates is not quick  # --quick: the theories only
+    if not quick:
+        assert s.simulation["particles"] == 4000 and s.simulation["target_error"] == 0.01
 
 
 def test_fig1_is_the_caption():

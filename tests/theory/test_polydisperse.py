@@ -5,6 +5,7 @@ linear algebra.  Unequal masses and sizes throughout."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import warnings
 
@@ -310,11 +311,16 @@ def test_a_ternary_result_has_species_axes_of_length_three():
         np.testing.assert_allclose(r.eta_k, np.sum(r.eta_k_species, axis=0), rtol=1e-14)
 
 
-def test_a_sweep_point_refuses_more_than_two_species():
-    """The store's identity spells a binary: a point of s > 2 species is one line, naming the mixture."""
+def test_a_sweep_point_of_more_than_two_species_round_trips_and_keys_by_its_species():
+    """A point of s > 2 species: its definition rebuilds it, and its store record holds the species table."""
     from kinmix.sweep import Point
 
-    with pytest.raises(ParameterError) as info:
-        Point(mixture=quaternary(), config={"particles": 2000})
-    assert info.value.field == "mixture" and "2 species in a sweep" in str(info.value)
-    assert len(str(info.value).splitlines()) == 1
+    point = Point(mixture=quaternary(), config={"particles": 2000})
+    again = Point.from_dict(json.loads(json.dumps(point.as_dict())))
+    assert again == point and again.key == point.key
+    np.testing.assert_array_equal(again.mixture.species.alpha, point.mixture.species.alpha)
+    record = point.identity.store_record()["mixture"]
+    assert len(record["species"]) == 4 and np.shape(record["alpha"]) == (4, 4)
+    table = quaternary().species.relabelled([0, 1, 3, 2])
+    swapped = Mixture.from_species(table.triples(), phi=0.3, alpha=table.alpha)
+    assert Point(mixture=swapped, config={"particles": 2000}).key != point.key

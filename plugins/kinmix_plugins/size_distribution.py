@@ -1,0 +1,114 @@
+"""``eta_vs_species``: the shear viscosity of a size distribution against the number of species of its
+discretisation (``[size_distribution]`` with a list of orders)."""
+
+from __future__ import annotations
+
+import math
+
+from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
+from kinmix.rows import TheoryValues, check_finite, row
+from kinmix.scene import MISSING, Scene
+from kinmix.scene_species import ORDER_AXIS, SizeDistribution
+
+
+def distribution_unit(params: dict, distribution: SizeDistribution, dim: int) -> float:
+    """``nu_dist / nu``: eta* in the units of the distribution over eta* in those of species 1 and 2.
+
+    eta* = nu eta / (n T) with nu = sqrt(pi) n sigma_12^(d-1) sqrt(2 T / m_12) (eq. 5.1.2) names the pair
+    (1, 2) of the list, which a quadrature moves with its order; the distribution's unit takes the
+    pair of two particles of the mean diameter <sigma> and its mass density <sigma>^d instead.
+    """
+    sigma12 = (params["sigma_1"] + params["sigma_2"]) / 2
+    m12 = params["m_1"] * params["m_2"] / (params["m_1"] + params["m_2"])
+    mean_mass = distribution.density * distribution.mean**dim
+    return (distribution.mean / sigma12) ** (dim - 1) * math.sqrt(m12 / (mean_mass / 2))
+
+
+def _distribution(scene: Scene) -> SizeDistribution:
+    source = scene.species.source  # type: ignore[union-attr]
+    assert isinstance(source, SizeDistribution)
+    return source
+
+
+class EtaVsSpecies(Quantity):
+    """eta* of a size distribution in its own units, against the number of species of the quadrature.
+
+    The rows of this quantity hold ``eta* nu_dist / nu`` (:func:`distribution_unit`), which does not
+    depend on the discretisation, so that the points converge as the order grows; the
+    :data:`~kinmix.rows.BASIC` rows stay in the units of eq. (5.1.2). ESMC runs the orders whose
+    smallest species reaches 100 particles (the others are drawn as theory only).
+    """
+
+    name = "eta_vs_species"
+    description = "eta* of a [size_distribution] in units of its mean diameter, against the number of species"
+    label = r"$\eta^*$ (units of $\langle\sigma\rangle$)"
+    compared = "eta_vs_species"
+    every_point_simulated = False
+
+    def validate(self, draft: Draft) -> None:
+        if draft.species is None or not isinstance(draft.species.source, SizeDistribution):
+            refuse("size_distribution", MISSING, "given for eta_vs_species")
+        if draft.plot.setdefault("x", ORDER_AXIS) != ORDER_AXIS:
+            refuse("plot.x", draft.plot["x"], f"{ORDER_AXIS} for eta_vs_species")
+        if draft.simulation is not None:
+            from kinmix.errors import ParameterError
+            from kinmix.limits import counts_of
+
+            fits = []
+            for order in draft.species.source.orders:
+                try:
+                    counts_of(draft.simulation["particles"], draft.species.source.nodes(order)[1])
+                    fits.append(order)
+                except ParameterError:
+                    continue
+            if not fits:
+                refuse(
+                    "simulation.particles",
+                    draft.simulation["particles"],
+                    "enough for >= 100 particles of each species at one order at least",
+                )
+
+    def plan(self, scene: Scene) -> list[PlannedRun]:
+        from kinmix.errors import ParameterError
+        from kinmix.limits import counts_of
+        from kinmix.scene_species import triples
+
+        runs = []
+        for run in super().plan(scene):
+            try:
+                counts_of(scene.simulation["particles"], [t[0] for t in triples(run.params)])  # type: ignore[index]
+            except ParameterError:
+                continue
+            runs.append(run)
+        return runs
+
+    def theory_values(self, values: TheoryValues) -> dict:
+        scene = values.scene
+        unit = [distribution_unit(p, _distribution(scene), scene.dim) for p in values.params]
+        return {t: values.values[t]["eta"] * unit for t in values.theories}
+
+    def theory_rows(self, values: TheoryValues) -> list[dict]:
+        scaled = self.theory_values(values)
+        rows = []
+        for i, p in enumerate(values.params):
+            for t in values.theories:
+                rows.extend(values.point_rows(t, i))
+                v = float(scaled[t][i])
+                check_finite(f"theory {t!r} {self.name}", v)
+                rows.append(row(values.scene, p, "point", t, self.name, v))
+        return rows
+
+    def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
+        rows = super().esmc_point_rows(scene, point, points)
+        value, err = point.estimate("eta")
+        if value is not None:
+            unit = distribution_unit(point.planned.params, _distribution(scene), scene.dim)
+            scaled_err = None if err is None else err * unit
+            params = point.planned.params
+            rows.append(
+                row(scene, params, "point", "esmc", self.name, value * unit, scaled_err, converged=point.converged)
+            )
+        return rows
+
+    def x_label(self, scene: Scene) -> str:
+        return "number of species $s$ (quadrature order)"

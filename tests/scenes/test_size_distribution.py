@@ -1,0 +1,147 @@
+"""[size_distribution]: the Gauss-Hermite discretisation's moments, its refusals, and eta* converging with
+the number of species (the quantity eta_vs_species)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture, study
+from kinmix import scene as scenes
+from kinmix.errors import ParameterError
+from kinmix.scene_species import SizeDistribution
+from kinmix.theory import evaluate
+from kinmix_plugins.size_distribution import distribution_unit
+
+from . import _toml
+
+
+def distribution(**changes):
+    doc = {
+        "name": "dist",
+        "mixture": {"phi": 0.2, "alpha": 0.9},
+        "size_distribution": {"kind": "lognormal", "mean": 1.0, "sd": 0.3, "order": [2, 3, 4, 5, 6]},
+        "theory": {"names": ["gdh", "sm"]},
+        "plot": {"quantity": "eta_vs_species"},
+        "outputs": {"png": False, "pdf": False},
+    }
+    doc["size_distribution"].update(changes)
+    return doc
+
+
+def load(doc):
+    return scenes.loads(_toml.dumps(doc))
+
+
+def moments(dist, order, k):
+    sigma, x = dist.nodes(order)
+    return math.fsum(xi * si**k for xi, si in zip(x, sigma))
+
+
+@pytest.mark.parametrize("order", [2, 3, 5, 10])
+def test_a_gaussian_is_integrated_exactly(order):
+    dist = SizeDistribution(kind="gaussian", mean=1.0, sd=0.15, sigma_g=None, density=1.0, orders=(order,))
+    exact = {1: 1.0, 2: 1.0 + 0.15**2, 3: 1.0 + 3 * 0.15**2}
+    for k in (1, 2, 3):
+        assert dist.moment(k) == pytest.approx(exact[k], rel=1e-15)
+        assert moments(dist, order, k) == pytest.approx(exact[k], rel=1e-12, abs=0)
+
+
+def test_a_lognormal_converges_to_its_moments():
+    dist = SizeDistribution(kind="lognormal", mean=1.3, sd=None, sigma_g=math.exp(0.3), density=1.0, orders=(10,))
+    mu, s = dist.log_parameters()
+    assert s == pytest.approx(0.3, rel=1e-15) and dist.moment(1) == pytest.approx(1.3, rel=1e-15)
+    for k in (1, 2, 3):
+        exact = math.exp(k * mu + k * k * s * s / 2)
+        errors = [abs(moments(dist, n, k) / exact - 1) for n in (2, 4, 6, 10)]
+        assert errors[-1] < 1e-12
+        assert all(b < a for a, b in zip(errors, errors[1:]) if a > 1e-15)
+    from_sd = SizeDistribution(kind="lognormal", mean=2.0, sd=0.5, sigma_g=None, density=1.0, orders=(10,))
+    assert from_sd.moment(2) - from_sd.moment(1) ** 2 == pytest.approx(0.25, rel=1e-12)  # sd is sigma's
+
+
+def test_the_species_are_the_nodes_by_number_with_mass_sigma_to_the_d():
+    scene = load(distribution(density=2.0, order=3))
+    (point,) = scene.grid()
+    z, w = np.polynomial.hermite_e.hermegauss(3)
+    mu, s = scene.species.source.log_parameters()
+    np.testing.assert_allclose([point[f"sigma_{k}"] for k in (1, 2, 3)], np.exp(mu + s * z), rtol=1e-15)
+    np.testing.assert_allclose([point[f"x_{k}"] for k in (1, 2, 3)], w / w.sum(), rtol=1e-15)
+    assert point["m_2"] == pytest.approx(2.0 * point["sigma_2"] ** 3, rel=1e-15)
+
+
+def test_the_rows_are_the_theories_in_the_units_of_the_mean():
+    scene = load(distribution())
+    rows = study.theory_rows(scene)
+    (row,) = [r for r in rows if r["n_species"] == 4 and r["source"] == "gdh" and r["quantity"] == "eta_vs_species"]
+    params = scene.grid()[2]
+    species = [(params[f"x_{k}"], params[f"m_{k}"], params[f"sigma_{k}"]) for k in range(1, 5)]
+    (gdh,) = evaluate(Mixture.from_species(species, phi=0.2, alpha=0.9), theories=["gdh"])
+    assert row["value"] == pytest.approx(float(gdh.eta) * distribution_unit(params, scene.species.source, 3), rel=1e-12)
+    assert row["sigma_5"] is None  # a point of four species leaves the fifth's columns empty
+
+
+@pytest.mark.parametrize("theory", ["gdh", "sm"])
+def test_eta_converges_with_the_order(theory):
+    scene = load(distribution(order=[2, 3, 4, 5, 6]))
+    rows = study.theory_rows(scene)
+    eta = [r["value"] for r in rows if r["source"] == theory and r["quantity"] == "eta_vs_species"]
+    steps = [abs(b - a) for a, b in zip(eta, eta[1:])]
+    assert all(b < a / 3 for a, b in zip(steps, steps[1:])), steps
+    assert steps[-1] < 1e-5 * eta[-1]
+    # in the units of species 1 and 2 (the two smallest, which move with the order) it does not
+    plain = [r["value"] for r in rows if r["source"] == theory and r["quantity"] == "eta"]
+    assert abs(plain[-1] / plain[-2] - 1) > 100 * steps[-1] / eta[-1]
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"kind": "gaussian", "sd": 0.6, "order": [2, 5]}, "size_distribution.order[1]: 5 is not allowed; must be an"),
+        ({"kind": "gaussian", "sd": None, "sigma_g": 1.5}, "size_distribution.sigma_g: 1.5 is not allowed"),
+        ({"sd": None}, "size_distribution.sd: (missing) is not allowed; must be given, or sigma_g"),
+        ({"sigma_g": 1.2}, "size_distribution.sd: 0.3 is not allowed; must be given, or sigma_g instead"),
+        ({"order": 1}, "size_distribution.order: 1 is not allowed; must be an integer in [2, 10]"),
+        ({"order": [2, 11]}, "size_distribution.order[1]: 11 is not allowed"),
+        ({"kind": "weibull"}, "size_distribution.kind: weibull is not allowed; must be one of: lognormal, gaussian"),
+        ({"mean": -1.0}, "size_distribution.mean: -1.0 is not allowed"),
+        ({"sigma_g": 40.0, "sd": None, "order": 10}, "size_distribution.order: 10 is not allowed; must be an order"),
+    ],
+)
+def test_a_bad_distribution_is_one_line(changes, message):
+    doc = distribution()
+    for key, value in changes.items():
+        if value is None:
+            doc["size_distribution"].pop(key)
+        else:
+            doc["size_distribution"][key] = value
+    with pytest.raises(ParameterError) as info:
+        load(doc)
+    assert str(info.value).replace("'", "").startswith(message) and "\n" not in str(info.value)
+
+
+def test_species_and_a_distribution_are_one_or_the_other():
+    doc = distribution()
+    doc["species"] = [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": 2, "sigma": 1}]
+    with pytest.raises(ParameterError, match=r"^size_distribution: .* must be left out with \[\[species\]\]"):
+        load(doc)
+
+
+def test_eta_vs_species_needs_a_distribution():
+    doc = distribution()
+    del doc["size_distribution"]
+    doc["species"] = [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": 2, "sigma": 1}]
+    with pytest.raises(ParameterError, match=r"^size_distribution: \(missing\) is not allowed"):
+        load(doc)
+
+
+def test_esmc_runs_the_orders_whose_species_have_enough_particles():
+    doc = distribution(order=[2, 3, 4, 5])
+    doc["simulation"] = {"particles": 4000, "replicas": 2, "collisions_per_particle": 20}
+    planned = study.plan(load(doc))
+    assert [p.params["n_species"] for p in planned] == [2, 3, 4]  # order 5: 1.1 % of 4000 is 45
+    assert planned[2].point.mixture.n_species == 4
+    doc["simulation"]["particles"] = 300  # order 2 has 150 each, but it is not in the grid
+    doc["size_distribution"]["order"] = [3, 4]
+    with pytest.raises(ParameterError, match=r"^simulation.particles: 300 is not allowed"):
+        load(doc)

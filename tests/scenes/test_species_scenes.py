@@ -1,0 +1,177 @@
+"""Scenes of s species: [[species]] tables, a grid over one species property, alpha_pairs, their rows and
+one-line errors; a tiny ternary simulated end to end through the sweep store."""
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture, study
+from kinmix import scene as scenes
+from kinmix.errors import ParameterError
+from kinmix.rows import columns
+from kinmix.theory import evaluate
+
+from . import _toml
+
+TERNARY = [
+    {"x": 0.5, "m": 1.0, "sigma": 1.0},
+    {"x": 0.3, "m": 2.0, "sigma": 1.5},
+    {"x": 0.2, "m": 8.0, "sigma": 2.0},
+]
+
+
+def ternary(species=None, **mixture):
+    return {
+        "name": "ternary",
+        "mixture": {"phi": [0.1, 0.2], "alpha": 0.9, **mixture},
+        "species": [dict(s) for s in (species or TERNARY)],
+        "theory": {"names": ["gdh", "sm"]},
+        "outputs": {"png": False, "pdf": False},
+    }
+
+
+def load(doc):
+    return scenes.loads(_toml.dumps(doc))
+
+
+def error_of(doc) -> str:
+    with pytest.raises(ParameterError) as info:
+        load(doc)
+    return str(info.value)
+
+
+def test_theory_rows_are_evaluate_on_the_species_mixture():
+    scene = load(ternary(alpha_pairs=[[3, 1, 0.7]]))
+    rows = study.theory_rows(scene)
+    alpha = np.full((3, 3), 0.9)
+    alpha[0, 2] = alpha[2, 0] = 0.7
+    triples = [(s["x"], s["m"], s["sigma"]) for s in TERNARY]
+    for phi in (0.1, 0.2):
+        gdh, sm = evaluate(Mixture.from_species(triples, phi=phi, alpha=alpha), theories=["gdh", "sm"])
+        for name, result in (("gdh", gdh), ("sm", sm)):
+            for q in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta"):
+                (r,) = [r for r in rows if r["phi"] == phi and r["source"] == name and r["quantity"] == q]
+                assert r["value"] == pytest.approx(float(getattr(result, q)), rel=1e-12)
+                assert (r["n_species"], r["m_3"], r["sigma_2"], r["alpha"]) == (3, 8.0, 1.5, 0.9)
+
+
+def test_the_columns_name_every_species():
+    scene = load(ternary())
+    assert columns(scene) == (
+        "dim",
+        "n_species",
+        *(f"{p}_{i}" for i in (1, 2, 3) for p in ("x", "m", "sigma")),
+        "phi",
+        "alpha",
+        "kind",
+        "source",
+        "quantity",
+        "value",
+        "err",
+        "converged",
+    )
+
+
+def test_a_grid_over_one_species_property():
+    species = [dict(s) for s in TERNARY]
+    species[2]["m"] = [4.0, 8.0, 16.0]
+    doc = ternary(species)
+    doc["mixture"]["phi"] = 0.1
+    doc["plot"] = {"quantity": "eta"}
+    scene = load(doc)
+    assert scene.varied == ("m_3",) and scene.plot["x"] == "m_3"
+    etas = [r for r in study.theory_rows(scene) if r["source"] == "gdh" and r["quantity"] == "eta"]
+    assert [r["m_3"] for r in etas] == [4.0, 8.0, 16.0]
+    assert len({r["value"] for r in etas}) == 3
+    one = Mixture.from_species([(0.5, 1, 1), (0.3, 2, 1.5), (0.2, 16.0, 2)], phi=0.1, alpha=0.9)
+    assert etas[2]["value"] == pytest.approx(float(evaluate(one, theories=["gdh"])[0].eta), rel=1e-12)
+
+
+def test_the_csv_of_a_species_scene(tmp_path):
+    from kinmix.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text(_toml.dumps(ternary()))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--theory-only", "--quiet"]) == 0
+    table = list(csv.DictReader(io.StringIO((tmp_path / "out" / "ternary.csv").read_text())))
+    assert len(table) == 2 * 2 * 5
+    assert table[0]["n_species"] == "3" and table[0]["m_3"] == "8.0"
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda d: d["species"][1].update(m=-1), "species[2].m: -1 is not allowed; must be a finite number > 0"),
+        (lambda d: d["species"][0].update(x=0.6), "species: [0.6, 0.3, 0.2] is not allowed; must be x summing to 1"),
+        (lambda d: d["species"][0].pop("sigma"), "species[1].sigma: (missing) is not allowed"),
+        (lambda d: d["species"][0].update(x=[0.5, 0.4]), "species[1].x: [0.5, 0.4] is not allowed"),
+        (lambda d: d["species"][0].update(colour=1), "species[1].colour: 1 is not allowed"),
+        (lambda d: d.update(species=d["species"][:1]), "species: 1 is not allowed; must be 2 to 10 [[species]] tables"),
+        (lambda d: d["mixture"].update(x1=0.5), "mixture.x1: 0.5 is not allowed"),
+        (lambda d: d["mixture"].update(alpha_pairs=[[1, 4, 0.8]]), "mixture.alpha_pairs[0]: [1, 4] is not allowed"),
+        (lambda d: d["mixture"].update(alpha_pairs=[[1, 2, 1.5]]), "mixture.alpha_pairs[0][2]: 1.5 is not allowed"),
+        (lambda d: d["mixture"].pop("alpha"), "mixture.alpha: (missing) is not allowed"),
+        (lambda d: d["species"][2].update(m=1e7), "species[3].m: 10000000.0 is not allowed; must be within a factor"),
+        (lambda d: d.update(plot={"quantity": "eta_c_ratio", "x": "phi"}), "plot.quantity: eta_c_ratio is not"),
+    ],
+)
+def test_a_bad_species_scene_is_one_line(change, message):
+    doc = ternary()
+    change(doc)
+    text = error_of(doc).replace("'", "")  # a list is shown quoted
+    assert text.startswith(message) and "\n" not in text
+
+
+def test_two_species_lists_are_refused():
+    species = [dict(s) for s in TERNARY]
+    species[1]["m"], species[2]["sigma"] = [1.0, 2.0], [2.0, 3.0]
+    assert (
+        error_of(ternary(species))
+        .replace("'", "")
+        .startswith("species[3].sigma: [2.0, 3.0] is not allowed; must be a number")
+    )
+
+
+def test_alpha_pairs_need_species():
+    doc = {"name": "b", "mixture": {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1, "phi": 0.1, "alpha": 0.9}}
+    doc["mixture"]["alpha_pairs"] = [[1, 2, 0.8]]
+    doc["outputs"] = {"png": False, "pdf": False}
+    assert (
+        error_of(doc).replace("'", "").startswith("mixture.alpha_pairs: [[1, 2, 0.8]] is not allowed; must be left out")
+    )
+
+
+def test_a_species_with_too_few_particles_is_refused():
+    species = [dict(s) for s in TERNARY]
+    species[0]["x"], species[2]["x"] = 0.65, 0.05
+    doc = ternary(species, phi=0.1)
+    doc["simulation"] = {"particles": 1500}
+    assert error_of(doc).startswith("simulation.particles: 1500 is not allowed; must be enough for >= 100")
+
+
+def test_a_ternary_scene_end_to_end_and_restarted(tmp_path):
+    species = [{"x": 0.4, "m": 1.0, "sigma": 1.0}, {"x": 0.3, "m": 1.0, "sigma": 1.5}, {"x": 0.3, "m": 2.0, "sigma": 2}]
+    doc = ternary(species, phi=0.1)
+    doc["theory"] = {"names": ["gdh"]}
+    doc["simulation"] = {"particles": 1500, "replicas": 2, "collisions_per_particle": 40}
+    scene = load(doc)
+    store = tmp_path / "store"
+    first = study.run(scene, store, workers=1)
+    esmc = {r["quantity"]: r for r in first.rows if r["source"] == "esmc"}
+    gdh = {r["quantity"]: r for r in first.rows if r["source"] == "gdh"}
+    assert set(esmc) == {"eta", "eta_k", "eta_c", "temperature_ratio", "zeta"}
+    assert esmc["eta"]["n_species"] == 3 and esmc["eta"]["err"] > 0
+    assert abs(esmc["eta"]["value"] / gdh["eta"]["value"] - 1) < 0.3  # 40 collisions per particle: rough
+    (point,) = first.points
+    assert len(point["mixture"]["species"]) == 3
+    key = point["key"]
+    stamp = {p.name: p.stat().st_mtime_ns for p in (store / key).iterdir()}
+    again = study.run(scene, store, workers=1)
+    assert again.rows == first.rows
+    assert {p.name: p.stat().st_mtime_ns for p in (store / key).iterdir()} == stamp
+    from kinmix.outputs import csv_bytes
+
+    text = csv_bytes(first.rows, first.columns).decode()
+    assert text.splitlines()[0].startswith("dim,n_species,x_1,m_1,sigma_1,x_2")
