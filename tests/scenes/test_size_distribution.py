@@ -145,3 +145,17 @@ def test_esmc_runs_the_orders_whose_species_have_enough_particles():
     doc["size_distribution"]["order"] = [3, 4]
     with pytest.raises(ParameterError, match=r"^simulation.particles: 300 is not allowed"):
         load(doc)
+
+
+def test_the_lognormal_study_runs_quick(tmp_path):
+    import csv
+
+    from kinmix.cli import main
+
+    out = tmp_path / "out"
+    assert main(["reproduce", "lognormal", "--quick", "--out", str(out), "--quiet"]) == 0
+    assert {p.name for p in out.iterdir()} >= {"lognormal.csv", "lognormal.json", "lognormal.png", "lognormal.pdf"}
+    with open(out / "lognormal.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r["quantity"] == "eta_vs_species" and r["source"] == "gdh"]
+    assert [int(r["n_species"]) for r in rows] == [2, 3, 4, 5, 6, 8]
+    assert abs(float(rows[-1]["value"]) / float(rows[-2]["value"]) - 1) < 1e-5
