@@ -175,3 +175,34 @@ def test_a_ternary_scene_end_to_end_and_restarted(tmp_path):
 
     text = csv_bytes(first.rows, first.columns).decode()
     assert text.splitlines()[0].startswith("dim,n_species,x_1,m_1,sigma_1,x_2")
+
+
+def test_two_species_tables_simulate_the_binary_they_spell():
+    """A binary given as [[species]] is the same sweep point, and store key, as its ratios."""
+    two = ternary([{"x": 0.5, "m": 1.0, "sigma": 1.0}, {"x": 0.5, "m": 2.0, "sigma": 1.5}], phi=0.1)
+    two["simulation"] = {"particles": 1000}
+    ratios = {
+        "name": "binary",
+        "mixture": {"x1": 0.5, "mass_ratio": 0.5, "diameter_ratio": 1 / 1.5, "phi": 0.1, "alpha": 0.9},
+        "simulation": {"particles": 1000},
+        "outputs": {"png": False, "pdf": False},
+    }
+    (species_point,), (binary_point,) = study.plan(load(two)), study.plan(load(ratios))
+    assert "species" not in species_point.point.identity.store_record()["mixture"]
+    # the same mixture up to units: m2 = 2, sigma2 = 1.5 against the ratios' m2 = sigma2 = 1
+    assert species_point.point.mixture.mass_ratio == binary_point.point.mixture.mass_ratio
+
+
+def test_a_dense_curve_of_a_species_scene():
+    doc = ternary()
+    doc["theory"]["curve"] = {"start": 0.05, "stop": 0.3, "points": 6}
+    doc["plot"] = {"quantity": "eta", "x": "phi"}
+    rows = [r for r in study.theory_rows(load(doc)) if r["kind"] == "curve" and r["source"] == "gdh"]
+    assert [r["phi"] for r in rows] == pytest.approx([0.05, 0.1, 0.15, 0.2, 0.25, 0.3])
+    triples = [(s["x"], s["m"], s["sigma"]) for s in TERNARY]
+    (gdh,) = evaluate(Mixture.from_species(triples, phi=0.15, alpha=0.9), theories=["gdh"])
+    assert rows[2]["value"] == pytest.approx(float(gdh.eta), rel=1e-12)
+    doc["theory"]["curve"]["parameter"] = "m_2"
+    doc["plot"]["x"] = "m_2"
+    doc["species"][1]["m"] = [2.0, 3.0]
+    assert error_of(doc).startswith("theory.curve.parameter: 'm_2' is not allowed; must be phi or alpha")
