@@ -206,3 +206,16 @@ def test_a_dense_curve_of_a_species_scene():
     doc["plot"]["x"] = "m_2"
     doc["species"][1]["m"] = [2.0, 3.0]
     assert error_of(doc).startswith("theory.curve.parameter: 'm_2' is not allowed; must be phi or alpha")
+
+
+def test_kinmix_run_refuses_a_bad_species_in_one_line(tmp_path, capsys):
+    from kinmix.cli import main
+
+    doc = ternary()
+    doc["species"][1]["m"] = -1
+    path = tmp_path / "bad.toml"
+    path.write_text(_toml.dumps(doc))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err == "kinmix: error: species[2].m: -1 is not allowed; must be a finite number > 0\n"
+    assert not (tmp_path / "out").exists()
