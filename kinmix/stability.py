@@ -333,7 +333,8 @@ def stability_map(
     points_per_axis: int = 10, *, dims=(3, 2), theories=None, esmc: bool = False, probe_kwargs=None
 ) -> dict:
     """The stability map: ``{"grids": {dim: evaluate_grid(...)}, "summary": [rows],
-    "warnings": [...], "probes": [rows] or None}``.
+    "warnings": [...], "probes": [rows] or None, "polydisperse": [rows]}`` (the last:
+    :func:`polydisperse_solve` for each dimension).
 
     ``theories`` maps a dimension to theory names (default
     :func:`kinmix.registry.default_theories`);
@@ -349,7 +350,72 @@ def stability_map(
         for name, t in g["theories"].items():
             messages += [f"d={d} {name}: {m}" for m in t["warnings"]]
     probes = esmc_probes(**(probe_kwargs or {})) if esmc else None
-    return {"grids": grids, "summary": summary, "warnings": list(dict.fromkeys(messages)), "probes": probes}
+    polydisperse = [r for d in dims for r in polydisperse_solve(d)]
+    return {
+        "grids": grids,
+        "summary": summary,
+        "warnings": list(dict.fromkeys(messages)),
+        "probes": probes,
+        "polydisperse": polydisperse,
+    }
+
+
+#: species counts and mixtures per count of the polydisperse part of the map
+POLYDISPERSE_SPECIES = (3, 5, 10)
+POLYDISPERSE_MIXTURES = 2000
+
+
+def polydisperse_solve(
+    dim: int = 3, species_counts=POLYDISPERSE_SPECIES, mixtures: int = POLYDISPERSE_MIXTURES, seed: int = 0
+) -> list[dict]:
+    """The s-species temperature solve (:func:`kinmix.cooling.solve_temperatures`) on random extreme
+    mixtures: for each ``s``, the iterations it took and the worst relative spread of the partial
+    cooling rates at its solution, ``max_i |zeta_i - zeta| / zeta`` recomputed from eq. (3.7).
+
+    Masses are log-uniform over ``[1e-3, 1e3]``, diameters over ``[0.1, 10]``, mole fractions from
+    log-uniform weights over ``[1e-3, 1]`` (tracers included), every ``alpha_ij`` in ``[0.05, 1]`` and
+    ``phi`` up to 0.9 of the pair correlation's limit.
+    """
+    from .cooling import homogeneous_state, partial_cooling_rates
+    from .mixture import Mixture
+
+    pair_correlation = registry.get("chi", registry.default_chi(dim))
+    phi_max = pair_correlation.phi_max(dim)
+    rows = []
+    for s in species_counts:
+        rng = np.random.default_rng([seed, s])
+        weights = 10 ** rng.uniform(-3, 0, (s, mixtures))
+        x = weights / weights.sum(axis=0)
+        m = 10 ** rng.uniform(-3, 3, (s, mixtures))
+        sigma = 10 ** rng.uniform(-1, 1, (s, mixtures))
+        a = rng.uniform(0.05, 1.0, (s, s, mixtures))
+        alpha = np.triu(np.moveaxis(a, -1, 0)) + np.swapaxes(np.triu(np.moveaxis(a, -1, 0), 1), -1, -2)
+        mix = Mixture.from_species(
+            list(zip(x, m, sigma)),
+            phi=rng.uniform(1e-4, 0.9 * phi_max, mixtures),
+            alpha=np.moveaxis(alpha, 0, -1),
+            dim=dim,
+        )
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            state = homogeneous_state(mix, pair_correlation, registry.get("thermostat", registry.DEFAULT_THERMOSTAT))
+        seconds = time.perf_counter() - t0
+        zeta_i = partial_cooling_rates(mix, state.chi, state.temperatures)
+        spread = np.max(np.abs(zeta_i - zeta_i.mean(axis=0)), axis=0) / np.abs(zeta_i.mean(axis=0))
+        rows.append(
+            {
+                "dim": dim,
+                "species": s,
+                "mixtures": mixtures,
+                "finite_fraction": float(np.mean(np.all(np.isfinite(state.temperatures), axis=0))),
+                "iterations_median": float(np.median(state.iterations)),
+                "iterations_max": int(np.max(state.iterations)),
+                "rate_spread_max": float(np.max(spread)),
+                "seconds": seconds,
+            }
+        )
+    return rows
 
 
 # -------------------------------------------------------------------- ESMC
@@ -520,6 +586,33 @@ def markdown_summary(result) -> str:
                 rows.append([a + " value"] + [float(v) for v in g["axes"][a]] + [""])
                 rows.append([a + " fraction"] + [float(f) for f in m[a]] + [_ranges(g["axes"][a], m[a])])
             parts.append(_markdown_table(header, rows))
+    if result.get("polydisperse"):
+        parts += [
+            "",
+            "## The temperature solve of s species",
+            "",
+            "Random extreme mixtures (masses over six decades, diameters over two, tracers at x ~ 1e-3); "
+            "the spread is max_i |zeta_i - zeta|/zeta at the solution, from eq. (3.7).",
+            "",
+        ]
+        parts.append(
+            _markdown_table(
+                ["d", "s", "mixtures", "finite", "median iter", "max iter", "max rate spread", "s/1e3 mixtures"],
+                [
+                    [
+                        r["dim"],
+                        r["species"],
+                        r["mixtures"],
+                        r["finite_fraction"],
+                        r["iterations_median"],
+                        r["iterations_max"],
+                        r["rate_spread_max"],
+                        1e3 * r["seconds"] / r["mixtures"],
+                    ]
+                    for r in result["polydisperse"]
+                ],
+            )
+        )
     if result.get("probes"):
         parts += ["", "## ESMC probes at the stiff corners", ""]
         parts.append(
@@ -678,6 +771,7 @@ def write_outputs(result, directory, force: bool = False) -> list:
 
 __all__ = [
     "stability_map",
+    "polydisperse_solve",
     "evaluate_grid",
     "grid_axes",
     "summarise",

@@ -79,9 +79,10 @@ def test_freezing_is_recorded_not_raised():
 
 
 def test_markdown_summary_has_one_row_per_theory(modest):
-    text = markdown_summary(modest)
-    lines = [line for line in text.splitlines() if line.startswith("| 3 |") or line.startswith("| 2 |")]
-    assert len(lines) == 5
+    theories, polydisperse = markdown_summary(modest).split("\n## The temperature solve of s species")
+    rows = lambda text: [line for line in text.splitlines() if line.startswith(("| 3 |", "| 2 |"))]  # noqa: E731
+    assert len(rows(theories)) == 5
+    assert len(rows(polydisperse.split("\n## ")[0])) == 6  # s = 3, 5, 10 in each dimension
 
 
 def test_command_writes_its_files_and_refuses_to_overwrite(tmp_path):
@@ -157,3 +158,18 @@ def test_any_theory_is_mapped_with_its_declared_diagnostics():
 
     with pytest.raises(PluginError, match="'clash'.*'eta'"):
         evaluate_grid(3, 2, theories=[Clash()])
+
+
+def test_the_temperature_solve_of_s_species_converges_on_extreme_mixtures():
+    """Random extreme mixtures of 3, 5 and 10 species: every solve finite, and its partial cooling
+    rates, recomputed from eq. (3.7) at the solution, equal to 1e-9 (independently of the solver's own test)."""
+    from kinmix.cooling import _MAX_NEWTON
+    from kinmix.stability import polydisperse_solve
+
+    for dim in (3, 2):
+        rows = polydisperse_solve(dim, species_counts=(3, 5, 10), mixtures=500, seed=1)
+        assert [r["species"] for r in rows] == [3, 5, 10]
+        for r in rows:
+            assert r["finite_fraction"] == 1.0, r
+            assert r["rate_spread_max"] < 1e-9, r
+            assert 1 <= r["iterations_median"] <= r["iterations_max"] < _MAX_NEWTON, r
