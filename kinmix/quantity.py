@@ -140,8 +140,19 @@ class Quantity(Plugin):
         return {t: values.values[t][self.name] for t in values.theories}
 
     def theory_rows(self, values: TheoryValues) -> list[dict]:
-        """The theories' rows at the grid points (``values``): by default the :data:`~kinmix.rows.BASIC` fields."""
-        return [r for i in range(len(values.params)) for t in values.theories for r in values.point_rows(t, i)]
+        """The theories' rows at the grid points (``values``): the :data:`~kinmix.rows.BASIC` fields, and after
+        them, for a quantity that is not one of them and defines :meth:`theory_values`, its own value."""
+        derived = self.name not in BASIC and type(self).theory_values is not Quantity.theory_values
+        own = self.theory_values(values) if derived else {}
+        rows = []
+        for i, p in enumerate(values.params):
+            for t in values.theories:
+                rows.extend(values.point_rows(t, i))
+                if derived:
+                    v = float(own[t][i])
+                    check_finite(f"theory {t!r} {self.name}", v)
+                    rows.append(row(values.scene, p, "point", t, self.name, v))
+        return rows
 
     def curve_rows(self, scene: Scene) -> list[dict]:
         """The theories along the dense curve of ``[theory.curve]`` (a non-finite point is left out)."""

@@ -85,17 +85,6 @@ class EtaCRatio(Quantity):
         ref = values.elastic()
         return {t: values.values[t]["eta_c"] / ref.values[t]["eta_c"] for t in values.theories}
 
-    def theory_rows(self, values: TheoryValues) -> list[dict]:
-        ratios = self.theory_values(values)
-        rows = []
-        for i, p in enumerate(values.params):
-            for t in values.theories:
-                rows.extend(values.point_rows(t, i))
-                v = float(ratios[t][i])
-                check_finite(f"theory {t!r} eta_c_ratio", v)
-                rows.append(row(values.scene, p, "point", t, self.name, v))
-        return rows
-
     def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
         rows = super().esmc_point_rows(scene, point, points)
         planned = point.planned

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
-from kinmix.rows import TheoryValues, check_finite, row
+from kinmix.rows import TheoryValues, row
 from kinmix.scene import MISSING, Scene
 from kinmix.scene_species import ORDER_AXIS, SizeDistribution
 
@@ -86,17 +86,6 @@ class EtaVsSpecies(Quantity):
         scene = values.scene
         unit = [distribution_unit(p, _distribution(scene), scene.dim) for p in values.params]
         return {t: values.values[t]["eta"] * unit for t in values.theories}
-
-    def theory_rows(self, values: TheoryValues) -> list[dict]:
-        scaled = self.theory_values(values)
-        rows = []
-        for i, p in enumerate(values.params):
-            for t in values.theories:
-                rows.extend(values.point_rows(t, i))
-                v = float(scaled[t][i])
-                check_finite(f"theory {t!r} {self.name}", v)
-                rows.append(row(values.scene, p, "point", t, self.name, v))
-        return rows
 
     def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
         rows = super().esmc_point_rows(scene, point, points)

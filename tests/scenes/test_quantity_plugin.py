@@ -41,14 +41,6 @@ class EtaKFraction(Quantity):
     def theory_values(self, values):
         return {t: values.values[t]["eta_k"] / values.values[t]["eta"] for t in values.theories}
 
-    def theory_rows(self, values):
-        rows = super().theory_rows(values)
-        shares = self.theory_values(values)
-        for i, p in enumerate(values.params):
-            for t in values.theories:
-                rows.append(row(values.scene, p, "point", t, self.name, float(shares[t][i])))
-        return rows
-
     def esmc_point_rows(self, scene, point, points):
         rows = super().esmc_point_rows(scene, point, points)
         (eta_k, _), (eta, _) = point.estimate("eta_k"), point.estimate("eta")
