@@ -30,7 +30,7 @@ def pair_thermal_speed(mixture, temperature=1.0):
 
 def thermal_speed(mixture, temperature=1.0):
     """``v_th = sqrt(2 T / m_12)``, the pair (1, 2) of :func:`pair_thermal_speed` (the unit of velocity)."""
-    return pair_thermal_speed(mixture, temperature)[0, 1]
+    return np.sqrt(2.0 * temperature / mixture.reduced_mass_ij[0, 1])
 
 
 def collision_frequency(mixture, temperature=1.0):
