@@ -473,7 +473,7 @@ def _validate_simulation(path, table, partial=False) -> dict:
         out.setdefault(key, copy.deepcopy(value))
     if out["protocol"] == "transient":
         out.setdefault("shear_rates", [L.DEFAULT_TRANSIENT_SHEAR_RATE])
-    from .esmc.config import check_consistent  # plain attrs: no numba
+    from .esmc.config import check_consistent, check_weissenberg  # plain attrs: no numba
 
     cpp = out["collisions_per_particle"]
     sample_every = out.get("sample_every", RUN["sample_every"].default)
@@ -490,8 +490,8 @@ def _validate_simulation(path, table, partial=False) -> dict:
             _fail(
                 j("weissenberg"), out["weissenberg"], "left out unless steady shear rates are designed (no shear_rates)"
             )
-        if len(out["weissenberg"]) < 2:
-            _fail(j("weissenberg"), out["weissenberg"], "at least two different Weissenberg numbers")
+        with spelled(j):
+            check_weissenberg(out["weissenberg"])
     if "target_quantity" in out and "target_error" not in out:
         _fail(j("target_quantity"), out["target_quantity"], "left out unless target_error is given")
     if "bin_collisions" in out:

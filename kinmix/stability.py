@@ -45,7 +45,7 @@ import warnings
 
 import numpy as np
 
-from . import registry
+from . import limits, registry
 from .errors import KinmixError, ParameterError, PluginError
 from .theory import checked_diagnostics, checked_evaluate
 
@@ -448,7 +448,7 @@ def esmc_probes(
             except (KinmixError, ArithmeticError):
                 pass  # the probe itself will record what goes wrong
         for protocol in protocols:
-            rates = (0.05, 0.1) if protocol == "steady" else (0.2,)
+            rates = limits.LEGACY_STEADY_SHEAR_RATES if protocol == "steady" else (limits.DEFAULT_TRANSIENT_SHEAR_RATE,)
             row = {
                 "mass_ratio": mr,
                 **PROBE_POINT,

@@ -44,6 +44,16 @@ def _optional_tuple(value):
     return None if value is None else tuple(value)
 
 
+def check_weissenberg(values) -> None:
+    """The designed shear rates' Weissenberg numbers: each as declared, and at least two different ones
+    (shared by :class:`RunConfig` and a scene's ``[simulation] weissenberg``)."""
+    wi = RUN["weissenberg"]
+    if not all(_is_number(w) and wi.within(w) for w in values):
+        raise ParameterError("weissenberg", list(values), "numbers " + wi.interval())
+    if len(set(values)) < 2:
+        raise ParameterError("weissenberg", list(values), "at least two different Weissenberg numbers")
+
+
 def check_consistent(protocol, collisions_per_particle, warmup, target_error, max_time) -> None:
     """The rules that tie run settings together (each setting alone is checked as declared).
 
@@ -149,11 +159,7 @@ class RunConfig:
             )
         if self.shear_rates is None and self.protocol == "transient":
             put("shear_rates", (L.DEFAULT_TRANSIENT_SHEAR_RATE,))
-        wi = RUN["weissenberg"]
-        if not all(_is_number(w) and wi.within(w) for w in self.weissenberg):
-            raise ParameterError("weissenberg", list(self.weissenberg), "numbers " + wi.interval())
-        if len(set(self.weissenberg)) < 2:
-            raise ParameterError("weissenberg", list(self.weissenberg), "at least two different Weissenberg numbers")
+        check_weissenberg(self.weissenberg)
         n_rates = len(self.weissenberg) if self.shear_rates is None else len(self.shear_rates)
         if self.lengths is not None:
             ok = len(self.lengths) == n_rates and all(

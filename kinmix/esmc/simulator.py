@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import attrs
 import numpy as np
 
+from .. import limits as L
 from .. import registry, units
 from ..errors import Interrupted, ParameterError
 from ..limits import TARGET_PILOT_COLLISIONS
@@ -211,7 +212,7 @@ class Simulator:
         x = np.asarray(self.mixture.x, dtype=float)
         particles = int(math.ceil(MIN_PER_SPECIES / float(x.min()))) + len(x)
         for protocol in dict.fromkeys(protocols):
-            rates = (0.05, 0.1) if protocol == "steady" else (0.2,)
+            rates = L.LEGACY_STEADY_SHEAR_RATES if protocol == "steady" else (L.DEFAULT_TRANSIENT_SHEAR_RATE,)
             config = RunConfig(
                 particles=particles,
                 replicas=1,

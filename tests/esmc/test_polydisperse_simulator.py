@@ -23,9 +23,12 @@ SPLIT = ("eta", "eta_k", "eta_c", "zeta", "temperature_ratio", "temperature_1", 
 def test_a_ternary_of_a_split_binary_matches_the_binary():
     binary = Mixture.from_ratios(x1=0.4, mass_ratio=3.0, diameter_ratio=1.5, phi=0.15, alpha=0.8)
     split = Mixture.from_species([(0.4, 3.0, 1.5), (0.3, 1.0, 1.0), (0.3, 1.0, 1.0)], phi=0.15, alpha=0.8)
-    rb = Simulator(binary).run(RunConfig(particles=4000, replicas=4, seed=11, collisions_per_particle=300))
-    rt = Simulator(split).run(RunConfig(particles=4000, replicas=4, seed=12, collisions_per_particle=300))
+    # eta*'s combined error ~0.27 %: three of them (0.8 %) resolve a 1 % difference
+    settings = dict(particles=20000, replicas=4, collisions_per_particle=1000, workers=2)
+    rb = Simulator(binary).run(RunConfig(seed=11, **settings))
+    rt = Simulator(split).run(RunConfig(seed=12, **settings))
     assert rb.converged and rt.converged, (rb.warnings, rt.warnings)
+    assert np.hypot(rb.estimates["eta"].err, rt.estimates["eta"].err) < 0.003 * rb.estimates["eta"].value
     for q in SPLIT:
         b, t = rb.estimates[q], rt.estimates[q]
         z = (t.value - b.value) / np.hypot(b.err, t.err)
@@ -47,3 +50,23 @@ def test_a_ternary_at_alpha_0_9_is_within_3_percent_of_gdh():
         assert abs(result.estimates[q].value / float(gdh[q]) - 1) < 0.03, (q, result.estimates[q], gdh[q])
     # zeta* is GDH's zeroth order, exact up to the Sonine correction: well inside 1 %
     assert abs(result.estimates["zeta"].value / float(gdh["zeta"]) - 1) < 0.01
+
+
+CALIBRATED = ("eta", "eta_k_1", "eta_k_3", "temperature_3", "zeta")
+
+
+def test_the_errors_of_a_ternary_match_its_seed_to_seed_scatter():
+    """16 seeds of a small ternary run: the scatter of each estimate over the seeds against the mean reported
+    error.  With 16 seeds the ratio is known to about 18 %, so [0.6, 1.5] holds a calibrated error (ratio 1)
+    at about 2.5 standard deviations either side and fails one off by a factor 2 (the binary's estimator is
+    calibrated on 80 runs in test_design.py; this checks the per-species errors of s > 2)."""
+    mixture = Mixture.from_species([(0.5, 1.0, 1.0), (0.3, 2.0, 1.3), (0.2, 4.0, 1.6)], phi=0.1, alpha=0.9)
+    sim = Simulator(mixture)
+    runs = [
+        sim.run(RunConfig(particles=1500, replicas=2, collisions_per_particle=300, seed=100 + k)) for k in range(16)
+    ]
+    for q in CALIBRATED:
+        values = np.array([r.estimates[q].value for r in runs])
+        errors = np.array([r.estimates[q].err for r in runs])
+        ratio = values.std(ddof=1) / np.sqrt(np.mean(errors**2))
+        assert 0.6 < ratio < 1.5, (q, ratio)
