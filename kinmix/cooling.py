@@ -24,13 +24,14 @@ the bracket ``[-_Y_BOUND, _Y_BOUND]`` always holds a root.
 ``s > 2``: the unknowns ``ln T_i`` and the common rate ``Z`` solve
 ``ln zeta_i^+ - ln(zeta_i^- + Z) = 0`` (``zeta_i^±`` the gain and loss terms of
 species ``i``) together with ``ln sum_i x_i T_i = 0``, by a damped Newton iteration
-with a step bound and backtracking on the residual's norm, vectorised over the
-mixtures (:func:`solve_temperatures`; it gives the binary solve's ``T_i`` to 1e-12
+with a step bound and backtracking on the residual's norm (:func:`solve_temperatures`,
+compiled in :mod:`kinmix.cooling_kernel`; it gives the binary solve's ``T_i`` to 1e-12
 for ``s = 2``, tested).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -41,8 +42,6 @@ from . import units
 
 _Y_BOUND = 300.0
 _MAX_ITER = 200
-#: iterations the s-species solve may take (the slowest extreme mixtures need ~250)
-_MAX_NEWTON = 600
 
 
 def cooling_prefactor(dim: int) -> float:
@@ -54,6 +53,15 @@ def partial_cooling_rates(mixture, chi, temperatures):
     """Partial cooling rates ``zeta_i`` of eq. (3.7) for given ``T_i`` (shape ``(s, ...)``)."""
     plus, minus = _PairRates.of(mixture, chi).parts(np.asarray(temperatures, dtype=float))
     return plus - minus
+
+
+def pair_rate_terms(n_j, sigma_ij, chi_ij, mu_ji, alpha_ij, m_i, m_j, same, d, C):
+    """The pair ``(i, j)``'s coefficients ``(A_ij c_ij, A_ij q_ij (1 - delta_ij) m_i/m_j)`` of
+    :class:`_PairRates` (eq. 3.7), ``same = delta_ij``, ``C`` = :func:`cooling_prefactor`.
+    Elementwise: numpy arrays or, compiled (:mod:`kinmix.cooling_kernel`), numbers."""
+    A = C * n_j * sigma_ij ** (d - 1) * chi_ij * mu_ji * (1 + alpha_ij)
+    q = mu_ji * (1 + alpha_ij) / 2
+    return A * (1 - q * (1 + same)), A * q * (1 - same) * m_i / m_j
 
 
 @attrs.frozen(eq=False)
@@ -75,17 +83,21 @@ class _PairRates:
     def of(cls, mixture, chi):
         d = mixture.dim
         s = mixture.n_species
-        mu_ji = np.swapaxes(mixture.mu_ij, 0, 1)
-        a = mixture.alpha_ij
         n, m = mixture.densities, mixture.masses
-        A = cooling_prefactor(d) * n[None, :] * mixture.sigma_ij ** (d - 1) * chi * mu_ji * (1 + a)
-        q = mu_ji * (1 + a) / 2
-        eye = np.eye(s).reshape((s, s) + (1,) * (A.ndim - 2))
-        return cls(plus=A * (1 - q * (1 + eye)), minus=A * q * (1 - eye) * m[:, None] / m[None, :], m=m)
-
-    def take(self, index):
-        """The coefficients of a subset of flat mixtures (flat index or mask on the last axis)."""
-        return _PairRates(plus=self.plus[..., index], minus=self.minus[..., index], m=self.m[..., index])
+        eye = np.eye(s).reshape((s, s) + (1,) * (np.ndim(chi) - 2))
+        plus, minus = pair_rate_terms(
+            n[None, :],
+            mixture.sigma_ij,
+            chi,
+            np.swapaxes(mixture.mu_ij, 0, 1),
+            mixture.alpha_ij,
+            m[:, None],
+            m[None, :],
+            eye,
+            d,
+            cooling_prefactor(d),
+        )
+        return cls(plus=plus, minus=minus, m=m)
 
     def parts(self, T):
         """``(zeta^+, zeta^-)`` at temperatures ``T`` (``(s, ...)``)."""
@@ -94,66 +106,11 @@ class _PairRates:
         r = T[None, :] / T[:, None]
         return np.sum(self.plus * S, axis=1), np.sum(self.minus * S * r, axis=1)
 
-    def _with_derivatives(self, y):
-        """``zeta^+, zeta^-`` at ``T = e^y`` (``y``: ``(s, N)``) and their derivatives
-        ``d zeta_i^±/d y_k`` (``(s, s, N)``)."""
-        T = np.exp(y)
-        u = T / self.m
-        S = u[:, None] + u[None, :]
-        S *= 2.0
-        np.sqrt(S, out=S)
-        R = 1.0 / S
-        F = T[None, :] / T[:, None]
-        F *= self.minus  # zeta_i^- = sum_j F_ij S_ij
-        FS = F * S
-        P, M = np.einsum("ij...,ij...->i...", self.plus, S), FS.sum(axis=1)
-        # d S_ij/d y_k = (delta_ik u_i + delta_jk u_j)/S_ij ;  d r_ij/d y_k = r_ij (delta_jk - delta_ik)
-        PR = R * self.plus
-        F *= R  # now F_ij / S_ij
-        diag = np.arange(T.shape[0])
-        dP = PR * u[None, :]
-        dP[diag, diag] += u * PR.sum(axis=1)
-        dM = F * u[None, :]
-        dM += FS
-        dM[diag, diag] += u * F.sum(axis=1) - M
-        return P, M, dP, dM
-
     def residual(self, y):
-        """``G_i = ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+)`` (``i < s``) at ``T = (e^y, 1)``,
-        with its Jacobian ``dG_i/dy_k``; ``y`` is ``(s - 1, N)``."""
-        P, M, dP, dM = self._with_derivatives(np.concatenate([y, np.zeros((1,) + y.shape[1:])]))
-        dP, dM = dP[:, :-1], dM[:, :-1]
-        num, den = P[:-1] + M[-1], M[:-1] + P[-1]
-        J = (dP[:-1] + dM[-1][None]) / num[:, None] - (dM[:-1] + dP[-1][None]) / den[:, None]
-        return np.log(num / den), J
-
-    def balance(self, v, x, scale):
-        """The equations of the s-species solve and their Jacobian in ``v = (y, w)`` (``(s + 1, N)``):
-
-        ``H_i = ln zeta_i^+ - ln(zeta_i^- + Z)`` (``i = 1..s``) at ``T = e^y``, ``Z = w scale``,
-        and ``H_(s+1) = ln sum_i x_i T_i`` (eq. 3.12), all zero at the solution with ``Z = zeta``.
-
-        Each species' equation is scaled by its own terms, which keeps a dilute or very
-        heavy species' temperature well determined; the scale of the ``T_i`` is set by
-        eq. (3.12), so by the abundant species.  ``zeta_i^- > 0`` for ``s >= 2``, so ``H`` is
-        defined for ``Z > -min_i zeta_i^-``, the elastic ``Z = 0`` included.
-        """
-        y = v[:-1]
-        P, M, dP, dM = self._with_derivatives(y)
-        den = M + v[-1] * scale
-        dP /= P[:, None]
-        dM /= den[:, None]
-        dP -= dM
-        T = np.exp(y)
-        xT = x * T
-        total = xT.sum(axis=0)
-        H = np.concatenate([np.log(P / den), np.log(total)[None]])
-        s = y.shape[0]
-        J = np.zeros((s + 1, s + 1) + y.shape[1:])
-        J[:s, :s] = dP
-        J[:s, s] = -scale / den
-        J[s, :s] = xT / total
-        return H, J
+        """``G_i = ln(zeta_i^+ + zeta_s^-) - ln(zeta_i^- + zeta_s^+)`` (``i < s``) at ``T = (e^y, 1)``;
+        ``y`` is ``(s - 1, ...)``.  Zero where ``zeta_i = zeta_s``."""
+        P, M = self.parts(np.exp(np.concatenate([y, np.zeros((1,) + y.shape[1:])])))
+        return np.log((P[:-1] + M[-1]) / (M[:-1] + P[-1]))
 
 
 @attrs.frozen(eq=False)
@@ -292,8 +249,10 @@ def _solve(coefficients, shape):
     return np.exp(y_out).reshape(shape), iterations.reshape(shape)
 
 
+#: iterations the s-species solve may take (the slowest extreme mixtures need ~60)
+_MAX_NEWTON = 600
 #: largest Newton step in any ``ln T_i`` (a trust region in log space) and the halvings tried per step
-_MAX_STEP = 4.0
+_MAX_STEP = 2.0
 _MAX_HALVINGS = 60
 #: the sum of the squared equations at which a point where no step helps any more counts as solved
 _MERIT_FLOOR = 1e-24
@@ -303,98 +262,43 @@ def solve_temperatures(mixture, chi):
     """``(temperatures, iterations)``: ``T_i/T`` (``(s, ...)``) solving ``zeta_1 = ... = zeta_s`` with
     ``sum_i x_i T_i = T`` (eqs. 3.5.0, 3.7, 3.12), any ``s``.
 
-    Damped Newton on :meth:`_PairRates.balance` (unknowns ``ln T_i`` and the common rate),
-    started from equal temperatures and the energy-weighted mean rate; each step is bounded
-    in ``ln T`` and halved until the sum of the squared equations decreases.  Vectorised;
-    converged points leave the working set.
+    Damped Newton on the equations of :mod:`kinmix.cooling_kernel` (unknowns ``ln T_i``
+    and the common rate), started from equal temperatures and the energy-weighted mean
+    rate; each step is bounded in ``ln T`` and halved until the sum of the squared
+    equations decreases.  Compiled, one mixture per lane.
     """
-    shape = mixture.shape
+    temperatures, _, iterations = _solve_species(mixture, chi)
+    return temperatures, iterations
+
+
+def flat_species(s, shape, values, axes):
+    """``values`` (``(s,) * axes + shape``, or broadcastable) as a C-contiguous, writeable
+    ``(s,) * axes + (N,)`` array of floats, ``N`` the number of mixtures: the layout of the
+    compiled kernels (one array type, so one compilation)."""
+    lead = (s,) * axes
+    array = np.asarray(values, dtype=float)
+    if array.shape != lead + tuple(shape):
+        array = np.broadcast_to(array, lead + tuple(shape)).copy()
+    return np.ascontiguousarray(array.reshape(lead + (int(np.prod(shape)),)))
+
+
+def _solve_species(mixture, chi):
+    """``(T_i/T, zeta_1 at those T_i, iterations)`` of the compiled s-species solve; a mixture it
+    cannot solve is an :class:`ArithmeticError`."""
+    from . import cooling_kernel
+
+    shape = tuple(mixture.shape)
     s = mixture.n_species
-    size = int(np.prod(shape))
-    c = _PairRates.of(mixture, chi)
-    c = _PairRates(
-        plus=np.broadcast_to(c.plus, (s, s) + shape).reshape(s, s, size),
-        minus=np.broadcast_to(c.minus, (s, s) + shape).reshape(s, s, size),
-        m=np.broadcast_to(c.m, (s,) + shape).reshape(s, size),
-    )
-    x = np.broadcast_to(mixture.x, (s,) + shape).reshape(s, size)
-    v_out = np.zeros((s + 1, size))
-    iterations = np.zeros(size, dtype=int)
-    for start in range(0, size, _CHUNK):
-        part = slice(start, start + _CHUNK)
-        v_out[:, part], iterations[part] = _solve_flat(c.take(part), x[:, part])
-    T = np.exp(v_out[:-1])
-    T = T / np.sum(x * T, axis=0)
-    return T.reshape((s,) + shape), iterations.reshape(shape)
-
-
-#: mixtures solved together: (s, s, chunk) arrays stay in cache (1.5x faster at s = 10 than one block)
-_CHUNK = 2048
-
-
-def _solve_flat(c, x):
-    """``(v, iterations)`` of :func:`solve_temperatures` for flat coefficients ``c`` and fractions ``x``."""
-    s, size = x.shape
-    v_out = np.zeros((s + 1, size))
-    iterations = np.zeros(size, dtype=int)
-    index = np.arange(size)
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        P, M = c.parts(np.ones((s, size)))
-        scale = np.sum(x * P, axis=0)  # the size of the gains at equal temperatures
-        v = np.zeros((s + 1, size))
-        v[-1] = np.sum(x * (P - M), axis=0) / scale  # >= 0: the energy loss rate at equal temperatures
-        H, J = c.balance(v, x, scale)
-        merit = np.sum(H**2, axis=0)
-        for it in range(1, _MAX_NEWTON + 1):
-            step = -_solve_stacked(J, H)
-            big = np.max(np.abs(step[:-1]), axis=0)
-            step = step * np.where(big > _MAX_STEP, _MAX_STEP / big, 1.0)
-            tiny = np.max(np.abs(step), axis=0) <= 1e-12 * np.maximum(1.0, np.max(np.abs(v), axis=0))
-            t = np.ones(index.size)
-            v_new = v + step
-            H_new, J_new = c.balance(v_new, x, scale)
-            merit_new = np.sum(H_new**2, axis=0)
-            for _ in range(_MAX_HALVINGS):
-                worse = ~tiny & ~(merit_new < merit) & np.all(np.isfinite(step), axis=0)
-                if not worse.any():
-                    break
-                t = np.where(worse, 0.5 * t, t)
-                v_try = v[:, worse] + t[worse] * step[:, worse]
-                H_try, J_try = c.take(worse).balance(v_try, x[:, worse], scale[worse])
-                v_new[:, worse], H_new[:, worse], J_new[:, :, worse] = v_try, H_try, J_try
-                merit_new[worse] = np.sum(H_try**2, axis=0)
-            # no step lowers the residual: at its rounding floor, that is the solution
-            stuck = ~tiny & ~(merit_new < merit)
-            v_new[:, stuck], H_new[:, stuck], J_new[:, :, stuck], merit_new[stuck] = (
-                v[:, stuck],
-                H[:, stuck],
-                J[:, :, stuck],
-                merit[stuck],
-            )
-            converged = tiny | (merit_new == 0) | (stuck & (merit <= _MERIT_FLOOR))
-            v, H, J, merit = v_new, H_new, J_new, merit_new
-            if converged.any():
-                done = index[converged]
-                v_out[:, done] = v[:, converged]
-                iterations[done] = it
-                keep = ~converged
-                index, v, H, J, merit = index[keep], v[:, keep], H[:, keep], J[:, :, keep], merit[keep]
-                c, x, scale = c.take(keep), x[:, keep], scale[keep]
-            if index.size == 0:
-                break
-    if index.size:
-        raise ArithmeticError(f"temperature iteration did not converge for {index.size} mixture(s)")
-    return v_out, iterations
-
-
-def _solve_stacked(J, G):
-    """``J^{-1} G`` for ``J`` of shape ``(k, k, N)`` and ``G`` of shape ``(k, N)``; a singular ``J`` gives NaN."""
-    Jm = np.moveaxis(J, (0, 1), (-2, -1))
-    Gm = np.moveaxis(G, 0, -1)[..., None]
-    try:
-        return np.moveaxis(np.linalg.solve(Jm, Gm)[..., 0], -1, 0)
-    except np.linalg.LinAlgError:
-        return np.moveaxis((np.linalg.pinv(Jm) @ Gm)[..., 0], -1, 0)
+    flat = functools.partial(flat_species, s, shape)
+    T, zeta, iterations, status = cooling_kernel.solve_flat(
+        flat(mixture.densities, 1), flat(mixture.masses, 1), flat(mixture.x, 1),
+        flat(mixture.sigma_ij, 2), flat(chi, 2), flat(mixture.mu_ij, 2), flat(mixture.alpha_ij, 2),
+        mixture.dim, cooling_prefactor(mixture.dim), _MAX_NEWTON, _MAX_STEP, _MAX_HALVINGS, _MERIT_FLOOR,
+    )  # fmt: skip
+    failed = np.count_nonzero(status != cooling_kernel.SOLVED)
+    if failed:
+        raise ArithmeticError(f"temperature iteration did not converge for {failed} mixture(s)")
+    return T.reshape((s,) + shape), zeta.reshape(shape), iterations.reshape(shape)
 
 
 @attrs.frozen(eq=False)
@@ -446,7 +350,7 @@ def temperature_ratio_residual(state: HomogeneousState):
         y = np.log(np.asarray(state.temperature_ratio, dtype=float))[None]
     else:
         y = np.log(T[:-1] / T[-1])
-    G, _ = _PairRates.of(state.mixture, state.chi).residual(y)
+    G = _PairRates.of(state.mixture, state.chi).residual(y)
     worst = np.argmax(np.abs(G), axis=0)
     return np.take_along_axis(G, worst[None], axis=0)[0]
 
@@ -466,9 +370,8 @@ def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState
         temperatures = np.stack([gamma * T2, T2])
         zeta = np.sqrt(T2) * coefficients.rates(np.log(gamma))[0]  # zeta_1 = zeta_2, eq. (3.5.0)
     else:
-        temperatures, iterations = solve_temperatures(mixture, chi)
+        temperatures, zeta, iterations = _solve_species(mixture, chi)  # zeta_1 at the T_i
         gamma = temperatures[0] / temperatures[1]
-        zeta = partial_cooling_rates(mixture, chi, temperatures)[0]
     return HomogeneousState(
         mixture=mixture,
         pair_correlation=pair_correlation,

@@ -22,10 +22,17 @@ import math
 
 import numpy as np
 
+from .elementwise import root
+
 
 def pair_thermal_speed(mixture, temperature=1.0):
     """``v_ij = sqrt(2 T / m_ij)`` of every pair, shape ``(s, s, ...)`` (velocity units of the mixture)."""
-    return np.sqrt(2.0 * temperature / mixture.reduced_mass_ij)
+    return thermal_speed_of(mixture.reduced_mass_ij, temperature)
+
+
+def thermal_speed_of(reduced_mass, temperature):
+    """``sqrt(2 T / m)`` elementwise (numpy arrays or, compiled, numbers; :mod:`kinmix.elementwise`)."""
+    return root(2.0 * temperature / reduced_mass)
 
 
 def thermal_speed(mixture, temperature=1.0):

@@ -1,10 +1,12 @@
 """The Garzo-Dufty-Hrenya theory: Chapman-Enskog, first Sonine, eqs. (3.13)-(3.21), any d."""
 
+import functools
 import math
 import warnings
 
 import numpy as np
 
+from kinmix.elementwise import power, root
 from kinmix.errors import PhysicsWarning
 from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
 from kinmix.units import pair_thermal_speed
@@ -18,34 +20,92 @@ def collision_matrix(state):
 
     ``tau_ii`` is the self term plus one cross term per other species ``j``
     (eq. 3.20 with 1 -> i, 2 -> j; errata item 1: it carries ``sigma_ij^(d-1)``),
-    ``tau_ij`` is eq. (3.21).  Each pair ``(i, j)`` is written in its own thermal
-    speed ``v_ij = sqrt(2T/m_ij)``, with ``theta_i = m_i v_ij^2/(2 T_i) = T/(mu_ji T_i)``
-    (errata note); the self term ``v_th (2 theta_i)^(-1/2) = sqrt(T_i/m_i)``.
-    ``(2d(d+1) - 4) / (2(d-1))`` is written ``d + 2``.
+    ``tau_ij`` is eq. (3.21); the terms are :func:`pair_terms` and :func:`self_term`.
     """
     mix = state.mixture
     d = mix.dim
     n, m, T = mix.densities, mix.masses, state.temperatures
-    sij, chi, mu, a = mix.sigma_ij, state.chi, mix.mu_ij, mix.alpha_ij
-    mu_ji = np.swapaxes(mu, 0, 1)
-    K = 2 * math.pi ** ((d - 1) / 2) / (d * (d + 2) * math.gamma(d / 2))
-    vth = pair_thermal_speed(mix)
-    th_i = 1.0 / (mu_ji * T[:, None])  # theta_i of the pair (i, j)
-    th_j = 1.0 / (mu * T[None, :])  # theta_j of the pair (i, j)
-    ts = th_i + th_j
-    drift = (d + 3) * (mu * th_j - mu_ji * th_i)
-    inel = (3 + 2 * d - 3 * a) / 2 * mu_ji
-    # theta_i^(-1/2) theta_j^(-1/2) (theta_i + theta_j)^(-1/2), one square root
-    pair = (2 * K) * vth * sij ** (d - 1) * chi * (1 + a) / np.sqrt(th_i * th_j * ts)
-    common = drift + inel * ts
-    cross = pair * n[None, :] * mu_ji * (common + (d + 2) * th_i)
-    tau = pair * n[:, None] * mu * (common - (d + 2) * th_j)
-    a_ii, chi_ii = _diagonal(a), _diagonal(chi)
-    self_term = K * n * mix.diameters ** (d - 1) * chi_ii * (3 + 2 * d - 3 * a_ii) * (1 + a_ii) * np.sqrt(T / m)
+    mu = mix.mu_ij
+    K = collision_prefactor(d)
+    cross, tau = pair_terms(
+        n[:, None],
+        n[None, :],
+        mu,
+        np.swapaxes(mu, 0, 1),
+        T[:, None],
+        T[None, :],
+        pair_thermal_speed(mix),
+        mix.sigma_ij,
+        state.chi,
+        mix.alpha_ij,
+        d,
+        K,
+    )
+    diagonal = self_term(n, mix.diameters, _diagonal(state.chi), _diagonal(mix.alpha_ij), T, m, d, K)
     idx = np.arange(tau.shape[0])
     cross[idx, idx] = 0.0  # tau_ii has a cross term for every j != i
-    tau[idx, idx] = self_term + np.sum(cross, axis=1)
+    tau[idx, idx] = diagonal + np.sum(cross, axis=1)
     return tau
+
+
+def collision_prefactor(d):
+    """``K = 2 pi^((d-1)/2) / (d (d+2) Gamma(d/2))`` of eqs. (3.20)-(3.21)."""
+    return 2 * math.pi ** ((d - 1) / 2) / (d * (d + 2) * math.gamma(d / 2))
+
+
+def pair_terms(n_i, n_j, mu_ij, mu_ji, T_i, T_j, v_ij, sigma_ij, chi_ij, alpha_ij, d, K):
+    """The pair ``(i, j)``'s cross term in ``tau_ii`` (eq. 3.20) and ``tau_ij`` (eq. 3.21), at ``T = 1``.
+
+    Written in the pair's own thermal speed ``v_ij = sqrt(2T/m_ij)``, with
+    ``theta_i = m_i v_ij^2/(2 T_i) = T/(mu_ji T_i)`` (errata note);
+    ``(2d(d+1) - 4) / (2(d-1))`` is written ``d + 2``.  Elementwise: numpy arrays
+    (broadcast over the pairs and mixtures) or, compiled, numbers.
+    """
+    th_i = 1.0 / (mu_ji * T_i)
+    th_j = 1.0 / (mu_ij * T_j)
+    ts = th_i + th_j
+    drift = (d + 3) * (mu_ij * th_j - mu_ji * th_i)
+    inel = (3 + 2 * d - 3 * alpha_ij) / 2 * mu_ji
+    # theta_i^(-1/2) theta_j^(-1/2) (theta_i + theta_j)^(-1/2), one square root
+    pair = (2 * K) * v_ij * power(sigma_ij, d - 1) * chi_ij * (1 + alpha_ij) / root(th_i * th_j * ts)
+    common = drift + inel * ts
+    return pair * n_j * mu_ji * (common + (d + 2) * th_i), pair * n_i * mu_ij * (common - (d + 2) * th_j)
+
+
+def self_term(n_i, sigma_i, chi_ii, alpha_ii, T_i, m_i, d, K):
+    """The self-collision term of ``tau_ii`` (eq. 3.20), ``v_th (2 theta_i)^(-1/2) = sqrt(T_i/m_i)``;
+    elementwise, as :func:`pair_terms`."""
+    return K * n_i * power(sigma_i, d - 1) * chi_ii * (3 + 2 * d - 3 * alpha_ii) * (1 + alpha_ii) * root(T_i / m_i)
+
+
+def compiled(state):
+    """``(eta_k_species, eta_c, det_bound)`` of :mod:`kinmix_plugins.gdh_kernel` (``s > 2``), in the
+    mixture's shape: the quantities :func:`solve_species` and :func:`eta_c_gdh` give, and the lower
+    bound of the relative determinant that :func:`_near_singular_points` starts from."""
+    from kinmix.cooling import flat_species
+
+    from . import gdh_kernel
+
+    mix = state.mixture
+    s, shape, d = mix.n_species, tuple(mix.shape), mix.dim
+    flat = functools.partial(flat_species, s, shape)
+    eta_i, eta_c, det_bound = gdh_kernel.gdh_flat(
+        flat(mix.densities, 1),
+        flat(mix.masses, 1),
+        flat(mix.diameters, 1),
+        flat(state.temperatures, 1),
+        flat(mix.sigma_ij, 2),
+        flat(state.chi, 2),
+        flat(mix.mu_ij, 2),
+        flat(mix.alpha_ij, 2),
+        flat(mix.reduced_mass_ij, 2),
+        flat(state.thermostat.zeta_weight() * state.zeta, 0),
+        d,
+        collision_prefactor(d),
+        source_prefactor(d),
+        eta_c_prefactor(d),
+    )
+    return eta_i.reshape((s,) + shape), eta_c.reshape(shape), det_bound.reshape(shape)
 
 
 def _diagonal(pairs):
@@ -59,25 +119,44 @@ def _eye_like(pairs):
 
 
 def kinetic_sources(state):
-    """``A_i`` of eq. (3.19), shape ``(s, ...)``, at ``T = 1``."""
+    """``A_i`` of eq. (3.19), shape ``(s, ...)``, at ``T = 1``: ``n_i T_i`` plus :func:`source_terms`."""
     mix = state.mixture
     d = mix.dim
     n, m, T = mix.densities, mix.masses, state.temperatures
-    mu_ji = np.swapaxes(mix.mu_ij, 0, 1)
-    a = mix.alpha_ij
-    pref = math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
-    Ti, Tj = T[:, None], T[None, :]
-    mi, mj = m[:, None], m[None, :]
-    terms = (
-        n[:, None]
-        * n[None, :]
-        * mix.sigma_ij**d
-        * mix.reduced_mass_ij
-        * state.chi
-        * (1 + a)
-        * (mu_ji * (3 * a - 1) * (Ti / mi + Tj / mj) - 4 * (Ti - Tj) / (mi + mj))
+    terms = source_terms(
+        n[:, None],
+        n[None, :],
+        mix.sigma_ij,
+        mix.reduced_mass_ij,
+        state.chi,
+        mix.alpha_ij,
+        np.swapaxes(mix.mu_ij, 0, 1),
+        T[:, None],
+        T[None, :],
+        m[:, None],
+        m[None, :],
+        d,
     )
-    return n * T + pref * terms.sum(axis=1)
+    return n * T + source_prefactor(d) * terms.sum(axis=1)
+
+
+def source_prefactor(d):
+    """``pi^(d/2) / (d (d+2) Gamma(d/2))`` of eq. (3.19)."""
+    return math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
+
+
+def source_terms(n_i, n_j, sigma_ij, m_ij, chi_ij, alpha_ij, mu_ji, T_i, T_j, m_i, m_j, d):
+    """The pair ``(i, j)``'s collisional transfer term of ``A_i`` (eq. 3.19), without its prefactor;
+    elementwise, as :func:`pair_terms`."""
+    return (
+        n_i
+        * n_j
+        * power(sigma_ij, d)
+        * m_ij
+        * chi_ij
+        * (1 + alpha_ij)
+        * (mu_ji * (3 * alpha_ij - 1) * (T_i / m_i + T_j / m_j) - 4 * (T_i - T_j) / (m_i + m_j))
+    )
 
 
 def shifted_matrix(state):
@@ -151,17 +230,36 @@ def permanent(M):
 
 
 def eta_c_gdh(state, eta_k_species):
-    """``eta_c`` of eq. (3.15) (physical units at ``T = 1``)."""
+    """``eta_c`` of eq. (3.15) (physical units at ``T = 1``): the sum of :func:`eta_c_terms`."""
     mix = state.mixture
-    d = mix.dim
     n, m, T = mix.densities, mix.masses, state.temperatures
-    mi, mj = m[:, None], m[None, :]
-    pref = 2 * math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
-    bracket = eta_k_species[None, :] + n[None, :] * mj * mix.sigma_ij * np.sqrt(
-        (mi * T[None, :] + mj * T[:, None]) / (2 * math.pi * mi * mj)
+    terms = eta_c_terms(
+        eta_k_species[None, :],
+        n[:, None],
+        n[None, :],
+        m[:, None],
+        m[None, :],
+        T[:, None],
+        T[None, :],
+        mix.sigma_ij,
+        state.chi,
+        mix.mu_ij,
+        mix.alpha_ij,
+        mix.dim,
     )
-    terms = n[:, None] * mix.sigma_ij**d * state.chi * mix.mu_ij * (1 + mix.alpha_ij) * bracket
-    return pref * terms.sum(axis=(0, 1))
+    return eta_c_prefactor(mix.dim) * terms.sum(axis=(0, 1))
+
+
+def eta_c_prefactor(d):
+    """``2 pi^(d/2) / (d (d+2) Gamma(d/2))`` of eq. (3.15)."""
+    return 2 * math.pi ** (d / 2) / (d * (d + 2) * math.gamma(d / 2))
+
+
+def eta_c_terms(eta_j, n_i, n_j, m_i, m_j, T_i, T_j, sigma_ij, chi_ij, mu_ij, alpha_ij, d):
+    """The pair ``(i, j)``'s term of ``eta_c`` (eq. 3.15), without its prefactor; elementwise,
+    as :func:`pair_terms`."""
+    bracket = eta_j + n_j * m_j * sigma_ij * root((m_i * T_j + m_j * T_i) / (2 * math.pi * m_i * m_j))
+    return n_i * power(sigma_ij, d) * chi_ij * mu_ij * (1 + alpha_ij) * bracket
 
 
 class GDH(KineticTheory):
@@ -175,9 +273,15 @@ class GDH(KineticTheory):
     style = PlotStyle(color="black", dash="-")
 
     def evaluate(self, state):
+        s = state.mixture.n_species
+        if s > 2:
+            eta_i, eta_c, det_bound = compiled(state)
+            singular = _singular_in_doubt(np.ravel(det_bound), lambda doubt: _stacked(shifted_matrix(state))[doubt])
+            _warn_unphysical(eta_i.sum(axis=0), singular, s)
+            return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c)
         B = shifted_matrix(state)
         eta_i = solve_species(B, kinetic_sources(state))
-        _warn_unphysical(eta_i.sum(axis=0), _near_singular_points(B), B.shape[0])
+        _warn_unphysical(eta_i.sum(axis=0), _near_singular_points(B), s)
         return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c_gdh(state, eta_i))
 
     def diagnostics(self, state):
@@ -220,13 +324,24 @@ def _near_singular_points(B) -> int:
     pay for the exact value."""
     if B.shape[0] == 2:
         return int(np.count_nonzero(relative_determinant(B) < SINGULAR_DET))
-    Bm = np.moveaxis(B, (0, 1), (-2, -1)).reshape((-1,) + B.shape[:2])
-    absdet = np.abs(np.linalg.det(Bm))
-    bound = absdet / np.prod(np.abs(Bm).sum(axis=-1), axis=-1)
+    Bm = _stacked(B)
+    bound = np.abs(np.linalg.det(Bm)) / np.prod(np.abs(Bm).sum(axis=-1), axis=-1)
+    return _singular_in_doubt(bound, lambda doubt: Bm[doubt])
+
+
+def _stacked(B):
+    """``(s, s, ...)`` matrices as a flat stack ``(N, s, s)``."""
+    return np.moveaxis(B, (0, 1), (-2, -1)).reshape((-1,) + B.shape[:2])
+
+
+def _singular_in_doubt(bound, matrices) -> int:
+    """The count of :func:`_near_singular_points` from the flat lower ``bound`` of the relative
+    determinant; ``matrices(doubt)`` gives the stacked matrices where the bound is below
+    :data:`SINGULAR_DET`, whose exact value decides."""
     doubt = ~(bound >= SINGULAR_DET)
     if not doubt.any():
         return 0
-    exact = relative_determinant(np.moveaxis(Bm[doubt], (-2, -1), (0, 1)))
+    exact = relative_determinant(np.moveaxis(matrices(doubt), (-2, -1), (0, 1)))
     return int(np.count_nonzero(~(exact >= SINGULAR_DET)))
 
 
