@@ -194,7 +194,7 @@ def estimated_store_bytes(scene: Scene) -> int:
         return 0
     sim = scene.simulation
     samples = sim["collisions_per_particle"] / sim.get("sample_every", 0.5) + 2
-    per_task = samples * 18 * 8 + 4096
+    per_task = samples * 20 * 8 + 4096  # a binary's 20 columns of float64
     if "target_error" in sim:  # one task per point, which stores the result alone
         per_task = 65536.0
     n_rates = (

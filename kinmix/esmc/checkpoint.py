@@ -27,9 +27,12 @@ from ..store import write_arrays
 from . import kernel as K
 from .replica import Replica, ReplicaOutcome, column_index, columns, outcome
 
-#: the layout written; format 1 (counters instead of each replica's outcome arrays) is still read
-FORMAT = 2
-_READABLE = (1, 2)
+#: the layout written; formats 1 (counters instead of each replica's outcome arrays) and 2 are still read.
+#: Format 3's binary sample tables have 20 columns (``pk_xy_1, pk_xy_2`` appended); those of 1 and 2
+#: have 18, and a replica resumed from them goes on recording its 18 (no ``eta_k_i``, every other
+#: estimate bitwise as before). The metadata's ``columns`` name a checkpoint's columns in every format.
+FORMAT = 3
+_READABLE = (1, 2, 3)
 _ARRAYS = ("v", "frame", "moments", "kappa", "remainder", "rng")
 
 
@@ -50,8 +53,8 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
         for name in _ARRAYS:
             arrays[_prefix(k) + name] = getattr(rep.state, name)
         arrays[_prefix(k) + "steps"] = np.array(rep.steps)
-    n_species = replicas[0].params.n_species if replicas else 2
-    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(columns(n_species)))
+    names = K.columns_of_width(replicas[0].ncols) if replicas else columns(2)
+    meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(names))
     arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
     write_arrays(path, arrays)
 
@@ -103,6 +106,7 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
             else:
                 done = ReplicaOutcome.from_arrays(data, prefix=p)
                 accepted, steps, table = done.accepted, data[p + "steps"], done.samples
+            width = _saved_width(saved, table, rep.params.n_species, path)
             samples = [row.copy() for row in table]
             col = column_index(rep.params.n_species)
             cand = float(table[:, col["candidates"]].sum()) if len(table) else 0.0
@@ -120,6 +124,21 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                     samples=samples,
                     candidates=cand,
                     exceedances=exceed,
+                    ncols=width,
                 )
             )
     return out
+
+
+def _saved_width(saved: dict, table: np.ndarray, n_species: int, path) -> int:
+    """The width of a checkpoint's sample tables: its metadata's ``columns``, which its tables must have.
+
+    Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`).
+    """
+    names = tuple(saved.get("columns") or (K.LEGACY_BINARY_COLUMNS if n_species == 2 else columns(n_species)))
+    allowed = (columns(n_species),) + ((K.LEGACY_BINARY_COLUMNS,) if n_species == 2 else ())
+    if names not in allowed or np.shape(table)[1:] != (len(names),):
+        raise ParameterError(
+            "resume", str(path), f"a checkpoint whose sample tables have the columns of {n_species} species"
+        )
+    return len(names)

@@ -36,7 +36,7 @@ import math
 import attrs
 import numpy as np
 
-from .replica import COL, column_index, table_species
+from .replica import COL, common_columns, has_species_stresses, table_columns, table_species
 from .timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
@@ -71,21 +71,28 @@ class Estimate:
     err: float | None
 
 
-def species_quantities(n_species: int) -> tuple:
+def species_quantities(n_species: int, kinetic: bool = True) -> tuple:
     """The per-species quantities estimated for ``n_species`` species (species numbered from 1).
 
-    ``temperature_i = T_i/T`` for every ``s``; for ``s > 2`` also the kinetic parts
-    ``eta_k_i`` (``sum_i eta_k_i = eta_k``), whose shear stresses the sample tables of
-    more than two species carry (:func:`kinmix.esmc.kernel.sample_columns`).
+    ``temperature_i = T_i/T``, and with ``kinetic`` the kinetic parts
+    ``eta_k_i = -P^k_xy,i/(n T a*)`` (eq. 5.1.1, as for ``eta_k``; ``sum_i eta_k_i =
+    eta_k``) from the species' kinetic shear stresses of the sample tables
+    (:func:`kinmix.esmc.kernel.sample_columns`). ``kinetic=False`` is an old binary
+    table's, which has no such columns (:func:`table_quantities`).
     """
     temperatures = tuple(f"temperature_{i + 1}" for i in range(n_species))
-    kinetic = tuple(f"eta_k_{i + 1}" for i in range(n_species)) if n_species > 2 else ()
-    return temperatures + kinetic
+    kinetic_parts = tuple(f"eta_k_{i + 1}" for i in range(n_species)) if kinetic else ()
+    return temperatures + kinetic_parts
 
 
-def quantities(n_species: int) -> tuple:
+def quantities(n_species: int, kinetic: bool = True) -> tuple:
     """Every quantity estimated for ``n_species`` species: :data:`QUANTITIES`, then :func:`species_quantities`."""
-    return QUANTITIES + species_quantities(n_species)
+    return QUANTITIES + species_quantities(n_species, kinetic)
+
+
+def table_quantities(table: np.ndarray) -> tuple:
+    """The quantities a sample table gives: :func:`quantities` of its species (``eta_k_i`` if it has their stresses)."""
+    return quantities(table_species(table), has_species_stresses(table))
 
 
 def followed(n_species: int) -> tuple:
@@ -106,7 +113,7 @@ def _shear_viscosity(stress: np.ndarray, a: np.ndarray) -> np.ndarray:
 def sample_observables(table: np.ndarray, dim: int) -> dict:
     """Per-sample reduced observables (arrays), from a replica's sample table of any number of species."""
     s = table_species(table)
-    col = column_index(s)
+    col = {name: i for i, name in enumerate(table_columns(table))}
     a = table[:, col["astar"]]
     eta_k = _shear_viscosity(table[:, col["pk_xy"]], a)
     eta_c = _shear_viscosity(table[:, col["pc_xy"]], a)
@@ -123,7 +130,7 @@ def sample_observables(table: np.ndarray, dim: int) -> dict:
     }
     for i in range(1, s + 1):
         out[f"temperature_{i}"] = table[:, col[f"t{i}"]]
-        if s > 2:
+        if f"pk_xy_{i}" in col:
             out[f"eta_k_{i}"] = _shear_viscosity(table[:, col[f"pk_xy_{i}"]], a)
     return out
 
@@ -245,6 +252,7 @@ def _halves(series: list, value: float):
 def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables."""
     label = "" if astar is None else f" at a* = {astar:g}"
+    tables = common_columns(tables)
     n_species = table_species(tables[0])
     watched = followed(n_species)
     full = [sample_observables(table, dim) for table in tables]
@@ -261,7 +269,7 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
         )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
-    for q in quantities(n_species):
+    for q in table_quantities(tables[0]):
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue

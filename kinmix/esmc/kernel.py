@@ -145,7 +145,9 @@ __all__ = [
     "EXACT_EVERY",
     "SAMPLE_COLUMNS",
     "sample_columns",
+    "LEGACY_BINARY_COLUMNS",
     "species_of_columns",
+    "columns_of_width",
     "SAMPLES_DONE",
     "SAMPLES_FULL",
     "SAMPLES_STEP_FAILED",
@@ -271,26 +273,38 @@ def sample_columns(s: int) -> tuple:
 
     ``cpp, duration, T, astar``, the kinetic and collisional stresses ``pk_*``, ``pc_*``
     (reduced by ``n T``), the partial temperatures ``t1 .. ts`` (``T_i/T``), ``zeta,
-    accepted, candidates, exceedances``; for ``s > 2`` then the per-species kinetic
-    shear stresses ``pk_xy_1 .. pk_xy_s`` (``sum_i pk_xy_i = pk_xy``). Species are
-    numbered from 1, as in the paper. For ``s = 2`` these are the binary columns
-    :data:`SAMPLE_COLUMNS`, which sample tables have always had.
+    accepted, candidates, exceedances``, then the per-species kinetic shear stresses
+    ``pk_xy_1 .. pk_xy_s`` (``sum_i pk_xy_i = pk_xy``). Species are numbered from 1, as
+    in the paper. A binary's sample tables had the first 18 alone
+    (:data:`LEGACY_BINARY_COLUMNS`) until they carried the species stresses too; the
+    columns they share are bitwise the same.
     """
     s = int(s)
     temperatures = tuple(f"t{i + 1}" for i in range(s))
-    stresses = tuple(f"pk_xy_{i + 1}" for i in range(s)) if s > 2 else ()
+    stresses = tuple(f"pk_xy_{i + 1}" for i in range(s))
     return _HEAD_COLUMNS + temperatures + _TAIL_COLUMNS + stresses
 
 
+#: the 18 columns of a binary's sample table written before it carried ``pk_xy_1, pk_xy_2``
+#: (stores and checkpoints keep such tables; they are read, and resumed, as they are)
+LEGACY_BINARY_COLUMNS = sample_columns(2)[:-2]
+
+
 def species_of_columns(ncols: int) -> int:
-    """The number of species ``s`` whose :func:`sample_columns` has ``ncols`` columns."""
-    base = len(_HEAD_COLUMNS) + len(_TAIL_COLUMNS)
-    if ncols == base + 2:
+    """The number of species ``s`` whose :func:`sample_columns` (or :data:`LEGACY_BINARY_COLUMNS`) has ``ncols``."""
+    if ncols == len(LEGACY_BINARY_COLUMNS):
         return 2
-    s, odd = divmod(ncols - base, 2)
-    if odd or s < 3:
+    s, odd = divmod(ncols - len(_HEAD_COLUMNS) - len(_TAIL_COLUMNS), 2)
+    if odd or s < 2:
         raise ValueError(f"no sample table of s species has {ncols} columns")
     return s
+
+
+def columns_of_width(ncols: int) -> tuple:
+    """The columns of a sample table ``ncols`` wide: :func:`sample_columns` or :data:`LEGACY_BINARY_COLUMNS`."""
+    if ncols == len(LEGACY_BINARY_COLUMNS):
+        return LEGACY_BINARY_COLUMNS
+    return sample_columns(species_of_columns(ncols))
 
 
 #: the columns of one sample row of a binary (``sample_columns(2)``)
@@ -1239,10 +1253,11 @@ def _row_into(row, acc, cpp, T, ns):
     row[13 + ns] = _pair_sum(acc, _slot_accepted(ns), ns)
     row[14 + ns] = _pair_sum(acc, _slot_candidates(ns), ns)
     row[15 + ns] = _pair_sum(acc, _slot_exceedances(ns), ns)
-    if ns > 2:
-        pks0 = _slot_pk_species(ns)
-        for s in range(ns):
-            row[16 + ns + s] = acc[pks0 + 9 * s + 1] / time
+    # the species' kinetic shear stresses, accumulated beside the total in step 7
+    # (for a binary too); appended, so the columns before them keep their places
+    pks0 = _slot_pk_species(ns)
+    for s in range(ns):
+        row[16 + ns + s] = acc[pks0 + 9 * s + 1] / time
 
 
 @njit(inline="always")

@@ -20,7 +20,9 @@ from . import kernel as K
 #: the columns of a binary's sample table
 COLUMNS = K.SAMPLE_COLUMNS
 #: the index of each column of a binary's sample table; the columns that every ``s`` shares
-#: (all but ``t1 .. ts``, ``zeta`` and after) are at these indices for any ``s``: see :func:`column_index`
+#: (all but ``t1 .. ts``, ``zeta`` and after) are at these indices for any ``s``, and in the
+#: 18 columns of an old binary table (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`):
+#: see :func:`table_columns`
 COL = {name: i for i, name in enumerate(COLUMNS)}
 
 
@@ -37,6 +39,30 @@ def column_index(n_species: int) -> dict:
 def table_species(table: np.ndarray) -> int:
     """The number of species of a sample table, from its width."""
     return K.species_of_columns(np.shape(table)[1])
+
+
+def table_columns(table: np.ndarray) -> tuple:
+    """The columns of a sample table, from its width (an old binary table has 18, without ``pk_xy_1, pk_xy_2``)."""
+    return K.columns_of_width(np.shape(table)[1])
+
+
+def has_species_stresses(table: np.ndarray) -> bool:
+    """Whether a sample table carries the per-species kinetic shear stresses ``pk_xy_i`` (all but old binary ones)."""
+    return "pk_xy_1" in table_columns(table)
+
+
+def common_columns(tables: list) -> list:
+    """The tables cut to the columns they all have (as they are when their widths agree).
+
+    A sweep store or a resumed checkpoint may hold old 18-column binary tables beside
+    new ones; estimated together, they give what the old tables alone gave: no
+    ``eta_k_i``, every other quantity bitwise the same.
+    """
+    widths = {np.shape(t)[1] for t in tables}
+    if len(widths) <= 1:
+        return list(tables)
+    narrow = min(widths)
+    return [np.ascontiguousarray(t[:, :narrow]) for t in tables]
 
 
 #: a majorant exceeded by more than this fraction of the run's candidates stops it ...
@@ -132,6 +158,9 @@ class Replica:
     samples: list = attrs.Factory(list)
     candidates: float = 0.0  # candidates so far
     exceedances: float = 0.0  # majorant exceedances so far
+    #: the width of the recorded rows: ``len(columns(s))``, or the 18 of an old binary
+    #: table resumed from a checkpoint, which goes on in its own layout
+    ncols: int = attrs.Factory(lambda self: len(columns(self.params.n_species)), takes_self=True)
 
     @property
     def collisions_per_particle(self) -> float:
@@ -189,7 +218,7 @@ class Replica:
             self.steps = int(counters[1])
             self.candidates = float(counters[2])
             self.exceedances = float(counters[3])
-            self.samples.extend(rows[:nrows].copy())
+            self.samples.extend(rows[:nrows, : self.ncols].copy())
             if reason == K.SAMPLES_STEP_FAILED:
                 raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step {self.steps + step}")
             if reason == K.SAMPLES_NON_FINITE:
@@ -205,7 +234,7 @@ class Replica:
                 on_sample(self)
 
     def sample_table(self) -> np.ndarray:
-        return np.array(self.samples).reshape(-1, len(columns(self.params.n_species)))
+        return np.array(self.samples).reshape(-1, self.ncols)
 
 
 @attrs.frozen(eq=False)

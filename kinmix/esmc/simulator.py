@@ -29,8 +29,17 @@ from ..errors import Interrupted, ParameterError
 from ..limits import TARGET_PILOT_COLLISIONS
 from ..theory import checked_evaluate
 from .config import RunConfig
-from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, transient_fit
-from .replica import COL, KernelParams, Replica, ReplicaOutcome, column_index, outcome, table_species
+from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, table_quantities, transient_fit
+from .replica import (
+    COL,
+    KernelParams,
+    Replica,
+    ReplicaOutcome,
+    column_index,
+    common_columns,
+    outcome,
+    table_species,
+)
 
 if TYPE_CHECKING:
     from ..mixture import Mixture
@@ -75,7 +84,8 @@ class SimulationResult:
 
     def _species_lists(self) -> dict:
         """The per-species estimates as lists over the species, each with its ``_err`` list:
-        ``temperatures`` (``T_i/T``), and ``eta_k_species`` where the run measured them (s > 2)."""
+        ``temperatures`` (``T_i/T``), and ``eta_k_species`` (``eta_k_i``) where the run measured
+        them (every run but one resumed from, or stored with, old binary sample tables)."""
         out: dict = {}
         for name, prefix in (("temperatures", "temperature_"), ("eta_k_species", "eta_k_")):
             found: list[Estimate] = []
@@ -483,17 +493,16 @@ class Simulator:
         warnings: list[str] = []
         warmups: list = []
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
-        for a, reps in groups:
-            tables = [r.sample_table() for r in reps]
+        by_rate = _tables_by_rate(groups)
+        names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.n_species)
+        for (a, _), tables in zip(groups, by_rate):
             if config.protocol == "steady":
                 analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None)
                 est = analysis.estimates
                 warnings.extend(analysis.warnings)
                 warmups.append(analysis.warmup)
             else:
-                est = {
-                    q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in quantities(self.n_species)
-                }
+                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in names}
                 if a == 0:
                     est.update({q: Estimate(None, None) for q in est if q.startswith("eta")})
                 if len(tables) < 2:
@@ -501,7 +510,7 @@ class Simulator:
             per_rate.append((a, est))
         if config.protocol == "steady" and len(config.shear_rates) > 1:
             estimates = {}
-            for q in quantities(self.n_species):
+            for q in names:
                 estimates[q], bad_fit = extrapolate(
                     config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree or 1
                 )
@@ -525,7 +534,7 @@ class Simulator:
             config=config,
             estimates=estimates,
             per_shear_rate=per_rate,
-            samples=[(a, [r.sample_table() for r in reps]) for a, reps in groups],
+            samples=[(a, tables) for (a, _), tables in zip(groups, by_rate)],
             theories=self.theory_values() if theories else {},
             collisions=int(sum(r.accepted for r in replicas)),
             wall_time_s=wall_time_s,
@@ -535,6 +544,21 @@ class Simulator:
             warmup=tuple(warmups),
             target=target,
         )
+
+
+def _tables_by_rate(groups: list) -> list:
+    """Each shear rate's sample tables, cut to the columns all of them have.
+
+    A run whose replicas mix old 18-column binary tables with new ones (an old sweep
+    store finished by this version) is estimated as the old tables alone would be
+    (:func:`~kinmix.esmc.replica.common_columns`).
+    """
+    tables = common_columns([r.sample_table() for _, reps in groups for r in reps])
+    out, k = [], 0
+    for _, reps in groups:
+        out.append(tables[k : k + len(reps)])
+        k += len(reps)
+    return out
 
 
 def _start(rep: Replica, temperatures) -> Replica:

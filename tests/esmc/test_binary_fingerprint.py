@@ -5,6 +5,11 @@ before the generalisation, bit for bit.
 kernel state of four binary replicas (d = 2, 3; steady, transient), and
 ``data/binary_estimates.json`` the estimates of two small binary runs, both recorded
 with the binary-only code (commit 6f7b1f5) before any of it changed.
+
+Binary tables have since gained two columns at the end, the species' kinetic shear
+stresses ``pk_xy_1, pk_xy_2``: the recorded 18 columns are compared bit for bit as
+before, and the new ones only for what they are (they sum to ``pk_xy``); the recorded
+estimates and warnings are compared exactly, the new ``eta_k_i`` being extra keys.
 """
 
 import hashlib
@@ -16,7 +21,8 @@ import pytest
 
 from kinmix import Mixture
 from kinmix.esmc import RunConfig, Simulator
-from kinmix.esmc.replica import COLUMNS
+from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
+from kinmix.esmc.replica import COL, COLUMNS
 
 DATA = Path(__file__).parent / "data"
 MIXES = {
@@ -44,8 +50,12 @@ def test_binary_sample_tables_and_states_unchanged(dim, protocol, shear_rate):
         expected = data[key + "_samples"]
         expected_hash = str(data[key + "_state_sha256"])
     table = rep.sample_table()
-    assert table.shape == expected.shape and table.shape[1] == len(COLUMNS) == 18
-    assert np.array_equal(table, expected)  # bit for bit
+    old = len(LEGACY_BINARY_COLUMNS)
+    assert expected.shape[1] == old == 18 and COLUMNS[:old] == LEGACY_BINARY_COLUMNS
+    assert table.shape == (expected.shape[0], 20) and table.shape[1] == len(COLUMNS)
+    assert np.array_equal(table[:, :old], expected)  # bit for bit
+    assert COLUMNS[old:] == ("pk_xy_1", "pk_xy_2")
+    np.testing.assert_allclose(table[:, old] + table[:, old + 1], table[:, COL["pk_xy"]], rtol=1e-12, atol=1e-15)
     assert _state_hash(rep.state) == expected_hash
 
 
@@ -66,6 +76,9 @@ def test_binary_estimates_unchanged():
         for q, (value, err) in expected[protocol].items():
             assert [res.estimates[q].value, res.estimates[q].err] == [value, err], q
         assert list(res.warnings) == expected[protocol + "_warnings"]
-        # the binary's per-species temperatures are estimated besides
+        # the binary's per-species temperatures and kinetic parts are estimated besides
         t1, t2 = res.estimates["temperature_1"].value, res.estimates["temperature_2"].value
         assert t1 / t2 == pytest.approx(res.estimates["temperature_ratio"].value, rel=1e-2)
+        k1, k2 = res.estimates["eta_k_1"].value, res.estimates["eta_k_2"].value
+        assert k1 + k2 == pytest.approx(res.estimates["eta_k"].value, rel=1e-12)
+        assert set(res.estimates) - set(expected[protocol]) == {"temperature_1", "temperature_2", "eta_k_1", "eta_k_2"}

@@ -172,6 +172,14 @@ def _agree(a, b, rel_err_max):
     assert abs(a.value - b.value) < 3.0 * err, (a, b)
 
 
+def _agree_merged(a, b, c, rel_err_max):
+    """``a`` and ``b + c`` agree within three combined errors; ``b`` and ``c`` come from one run,
+    so their errors add (their correlation is not known)."""
+    err = math.hypot(a.err, b.err + c.err)
+    assert err < rel_err_max * abs(a.value), (a, b, c)
+    assert abs(a.value - (b.value + c.value)) < 3.0 * err, (a, b, c)
+
+
 @pytest.mark.slow
 def test_ternary_with_two_identical_species_matches_the_binary():
     binary = _sheared_params([0.5, 0.5], [1.0, 4.0], [1.0, 1.4], (2000, 2000))
@@ -192,6 +200,10 @@ def test_ternary_with_two_identical_species_matches_the_binary():
     _agree(te["eta_k_2"], te["eta_k_3"], 0.01)
     total = sum(te[f"eta_k_{i}"].value for i in (1, 2, 3))
     assert total == pytest.approx(te["eta_k"].value, rel=1e-9)
+    # the binary's own kinetic parts: species 1 as the ternary's, species 2 as its two halves
+    _agree(be["eta_k_1"], te["eta_k_1"], 0.01)
+    _agree_merged(be["eta_k_2"], te["eta_k_2"], te["eta_k_3"], 0.01)
+    assert be["eta_k_1"].value + be["eta_k_2"].value == pytest.approx(be["eta_k"].value, rel=1e-9)
     assert set(te) == set(quantities(3)) and set(be) == set(quantities(2))
 
 
@@ -255,8 +267,11 @@ def test_ternary_checkpoint_and_outcome_round_trip(tmp_path):
 
 
 def test_sample_columns():
-    assert K.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 18
-    assert R.COLUMNS[12:14] == ("t1", "t2")
+    assert K.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 20
+    assert R.COLUMNS[12:14] == ("t1", "t2") and R.COLUMNS[-2:] == ("pk_xy_1", "pk_xy_2")
+    # an old binary table: the first 18, read by its width
+    assert K.LEGACY_BINARY_COLUMNS == R.COLUMNS[:18] and K.species_of_columns(18) == 2
+    assert K.columns_of_width(18) == K.LEGACY_BINARY_COLUMNS and K.columns_of_width(20) == R.COLUMNS
     five = K.sample_columns(5)
     assert five[12:17] == ("t1", "t2", "t3", "t4", "t5")
     assert five[-5:] == tuple(f"pk_xy_{i}" for i in range(1, 6))
@@ -265,8 +280,9 @@ def test_sample_columns():
         assert five.index(name) == R.COL[name]
     for s in (2, 3, 4, 5, 10):
         assert K.species_of_columns(len(K.sample_columns(s))) == s
-    with pytest.raises(ValueError):
-        K.species_of_columns(20)
+    for ncols in (16, 17, 19, 21):
+        with pytest.raises(ValueError):
+            K.species_of_columns(ncols)
     # the pair blocks of the accumulators do not overlap
     slots = K.acc_slots(4)
     assert slots.pk_species - slots.ts == 4 and slots.accepted - slots.pk_species == 36

@@ -49,7 +49,7 @@ def _python_record(rep, acc):
             accepted,
             candidates,
             exceed,
-            *(pk_species if s > 2 else ()),
+            *pk_species,  # for a binary too (appended after the 18 columns it had)
         ]
     )
     if not np.all(np.isfinite(row)):

@@ -271,6 +271,90 @@ def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tm
     assert checkpoint.read_metadata(ckpt)["format"] == checkpoint.FORMAT
 
 
+def _without_species_stresses(record: dict) -> dict:
+    """A result record less the binary's ``eta_k_i``, which 18-column sample tables do not give."""
+    new = {f"eta_k_{i}{e}" for i in (1, 2) for e in ("", "_err")} | {"eta_k_species", "eta_k_species_err"}
+    out = {k: v for k, v in record.items() if k not in new | {"wall_time_s"}}
+    out["per_shear_rate"] = [{k: v for k, v in r.items() if k not in new} for r in record["per_shear_rate"]]
+    return out
+
+
+def _cut_to_old_columns(path) -> None:
+    """Rewrite a task file as one written before binary tables had ``pk_xy_1, pk_xy_2`` (18 columns)."""
+    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
+
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    arrays["samples"] = np.ascontiguousarray(arrays["samples"][:, : len(LEGACY_BINARY_COLUMNS)])
+    np.savez(path, **arrays)
+
+
+def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_path):
+    """The store format is unchanged: old task files load, and give bitwise the estimates they gave
+    (none of eta_k_i); an old store finished by this version is estimated on the columns all share."""
+    p = _points()[0]
+    new = here[1][p.key].as_dict()
+    assert len(new["eta_k_species"]) == 2 and new["eta_k_1"] + new["eta_k_2"] == pytest.approx(new["eta_k"])
+    for cut in (("a0_r0", "a0_r1", "a1_r0", "a1_r1"), ("a0_r1",)):  # an old store, and one half old
+        store = tmp_path / "-".join(cut)
+        shutil.copytree(here[0], store)
+        (store / p.key / "result.json").unlink()
+        for name in cut:
+            _cut_to_old_columns(store / p.key / f"{name}.npz")
+        got = run_sweep(_points(), store)[p.key].as_dict()
+        assert "eta_k_1" not in got and "eta_k_species" not in got
+        assert same_json(_without_species_stresses(got), _without_species_stresses(new)), cut
+
+
+def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
+    """Formats 1 and 2 hold a binary's 18 columns: resumed, the replicas go on recording those (no
+    eta_k_i), every other estimate bitwise that of the uninterrupted run; saved again, format 3."""
+    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
+
+    mix = Mixture(**MIX)
+    cfg = RunConfig(particles=400, replicas=2, seed=3, collisions_per_particle=20, sample_every=0.25)
+    whole = Simulator(mix).run(cfg).as_dict()
+    ckpt = tmp_path / "c.npz"
+    calls = iter(range(100))
+    with pytest.raises(Interrupted):
+        Simulator(mix).run(cfg, checkpoint=ckpt, should_stop=lambda: next(calls) == 1)
+    with np.load(ckpt) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(bytes(arrays.pop("metadata")).decode())
+    assert meta["format"] == 3 and len(meta["columns"]) == 20
+    old_meta = dict(meta, columns=list(LEGACY_BINARY_COLUMNS))
+    for k in range(meta["replicas_saved"]):
+        arrays[f"r{k}_samples"] = np.ascontiguousarray(arrays[f"r{k}_samples"][:, :18])
+    for fmt in (1, 2):
+        old = {"metadata": np.frombuffer(json.dumps(dict(old_meta, format=fmt)).encode(), dtype=np.uint8)}
+        for k in range(meta["replicas_saved"]):
+            p = f"r{k}_"
+            names = ("samples", "v", "frame", "moments", "kappa", "remainder", "rng")
+            old.update({p + name: arrays[p + name] for name in names})
+            if fmt == 1:
+                old[p + "counters"] = np.array([float(arrays[p + "accepted"]), float(arrays[p + "steps"])])
+            else:
+                old.update({p + name: arrays[p + name] for name in ("astar", "index", "accepted", "steps")})
+        path = tmp_path / f"format{fmt}.npz"
+        np.savez(path, **old)
+        again = tmp_path / f"again{fmt}.npz"
+        result = Simulator(mix).run(cfg, resume=path, checkpoint=again)
+        assert all(t.shape[1] == 18 for _, tables in result.samples for t in tables)
+        resumed = result.as_dict()
+        assert "eta_k_1" not in resumed and "eta_k_species" not in resumed
+        assert same_json(_without_species_stresses(resumed), _without_species_stresses(whole)), fmt
+        saved = checkpoint.read_metadata(again)
+        assert saved["format"] == checkpoint.FORMAT == 3 and tuple(saved["columns"]) == LEGACY_BINARY_COLUMNS
+        assert same_json(
+            Simulator(mix).run(cfg, resume=again).as_dict() | {"wall_time_s": 0}, resumed | {"wall_time_s": 0}
+        )
+    # a checkpoint whose tables do not have its columns is refused
+    bad = dict(old, r0_samples=arrays["r0_samples"][:, :17])
+    np.savez(tmp_path / "bad.npz", **bad)
+    with pytest.raises(ParameterError, match="^resume: .*columns of 2 species"):
+        Simulator(mix).run(cfg, resume=tmp_path / "bad.npz")
+
+
 def test_a_scheduler_is_asked_for_only_when_a_task_is_left(here, tmp_path):
     with socket.socket() as s:  # a loopback port nobody listens on
         s.bind(("127.0.0.1", 0))
