@@ -1,7 +1,8 @@
 """The ESMC of more than two species through the Simulator, with real s-species mixtures.
 
 * splitting species 2 of a binary into two identical halves changes no estimate
-  beyond its errors (the split test of the theories, for the simulation);
+  beyond its errors (the split test of the theories, for the simulation), the
+  binary's eta_k_2 being the sum of the halves' eta_k_2 + eta_k_3;
 * a genuine ternary at alpha = 0.9, phi = 0.1 against GDH (the issue's 3 %), at a
   target error of 0.4 %, so a disagreement of 1 % is resolved.
 
@@ -37,6 +38,13 @@ def test_a_ternary_of_a_split_binary_matches_the_binary():
     assert abs(t2.value - t3.value) < 3.0 * np.hypot(t2.err, t3.err), (t2, t3)
     halves = rt.estimates["eta_k_2"].value + rt.estimates["eta_k_3"].value
     assert abs(halves + rt.estimates["eta_k_1"].value - rt.estimates["eta_k"].value) < 1e-9
+    # the binary's kinetic parts: species 1 as the ternary's, species 2 as its two halves (whose
+    # errors, from one run, add: their correlation is not known)
+    b1, b2 = rb.estimates["eta_k_1"], rb.estimates["eta_k_2"]
+    t1, t2, t3 = (rt.estimates[f"eta_k_{i}"] for i in (1, 2, 3))
+    assert abs(t1.value - b1.value) < 3.0 * np.hypot(b1.err, t1.err), (b1, t1)
+    assert abs(halves - b2.value) < 3.0 * np.hypot(b2.err, t2.err + t3.err), (b2, t2, t3)
+    assert abs(b1.value + b2.value - rb.estimates["eta_k"].value) < 1e-9
 
 
 def test_a_ternary_at_alpha_0_9_is_within_3_percent_of_gdh():
