@@ -170,8 +170,7 @@ def run(args) -> int:
                 + [out["theory"][t].get(q, "-") for t in out["theory"]]
             )
         print(_common.table(headers, rows))
-        if mixture.n_species > 2:
-            print(_common.table(["species", "T_i/T", "+-", "eta_k_i*", "+-"], _species_rows(out)))
+        print(_common.table(["species", "T_i/T", "+-", "eta_k_i*", "+-"], _species_rows(out)))
         if not result.converged:
             print(
                 f"NOT CONVERGED: {len(result.warnings)} warning(s) on stderr; the values and errors above "
@@ -181,7 +180,8 @@ def run(args) -> int:
 
 
 def _species_rows(out) -> list:
-    """One row per species: the measured ``T_i/T`` and ``eta_k_i*`` with their errors."""
+    """One row per species: the measured ``T_i/T`` and ``eta_k_i*`` with their errors (``-`` where a run
+    resumed from old binary sample tables has no ``eta_k_i*``)."""
     rows = []
     for i, (t, t_err) in enumerate(zip(out["temperatures"], out["temperatures_err"])):
         k, k_err = (out["eta_k_species"][i], out["eta_k_species_err"][i]) if "eta_k_species" in out else (None, None)

@@ -70,8 +70,18 @@ def test_converged_run_exits_0_with_no_warnings():
     assert err == ""
     payload = json.loads(out)
     assert payload["converged"] is True and payload["warnings"] == []
+    # a binary's species too: T_i/T and the kinetic parts eta_k_i*, each with its error
+    for name in ("temperatures", "eta_k_species"):
+        assert len(payload[name]) == len(payload[name + "_err"]) == 2 and all(e > 0 for e in payload[name + "_err"])
+    assert abs(sum(payload["eta_k_species"]) - payload["eta_k"]) < 1e-9 * payload["eta_k"]
+    assert [payload[f"eta_k_{i}"] for i in (1, 2)] == payload["eta_k_species"]
     status, out, err = invoke(*LONG)
     assert status == 0 and err == "" and "NOT CONVERGED" not in out
+    lines = out.splitlines()
+    header = next(k for k, line in enumerate(lines) if line.split()[:1] == ["species"])
+    assert lines[header].split() == ["species", "T_i/T", "+-", "eta_k_i*", "+-"]
+    assert [line.split()[0] for line in lines[header + 1 :]] == ["1", "2"]
+    assert all("-" not in line.split()[1:] for line in lines[header + 1 :])
 
 
 def test_process_exit_status_is_3():
