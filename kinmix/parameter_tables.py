@@ -65,8 +65,7 @@ def scene_simulation() -> str:
 def scene_species() -> str:
     lines = _header("key", "type", "range")
     for p in SPECIES.values():
-        kind = "number, *required*" if p.name == "x" else "number or list, *required*"
-        lines.append(_row(f"`{p.key}`", kind, f"{p.help}, {p.allowed()}"))
+        lines.append(_row(f"`{p.key}`", "number or list, *required*", f"{p.help}, {p.allowed()}"))
     return "\n".join(lines)
 
 

@@ -354,7 +354,8 @@ _SPECIES = (
     Parameter(
         name="x",
         value_type="real",
-        help="mole fraction n_i/n (the x of all species summing to 1)",
+        help="mole fraction n_i/n (the x of all species summing to 1; along a list of one species' x the "
+        "others keep their proportions, rescaled)",
         low=X1_MIN,
         high=1 - X1_MIN,
         allowed_text=f"in (0, 1), at least {X1_MIN:g} from either end",

@@ -7,6 +7,11 @@ diameters discretised by a Gauss--Hermite quadrature (:class:`SizeDistribution`)
 Either way a grid point's row names the species by the columns of
 :func:`columns`: ``n_species, x_1, m_1, sigma_1, x_2, ...``.
 
+One species property may be a list, a grid axis named by its column (``m_3``,
+``sigma_1``, ``x_2``).  Along ``x_k`` the other species keep their relative
+proportions: their given ``x`` are rescaled by a common factor so that the
+mole fractions sum to 1, ``x_j(x_k) = x_j (1 - x_k) / sum_{i != k} x_i``.
+
 Species are numbered from 1 in messages (``species[2].m``), in the columns and
 in ``alpha_pairs``, as on the command line.  Importing this module imports no
 numpy: the quadrature imports it when it is computed.
@@ -109,18 +114,27 @@ class SpeciesList:
         return self.entries[int(number) - 1][prop]
 
     def species(self, axis_value) -> list[tuple[float, float, float]]:
-        """``[(x, m, sigma), ...]`` at one value of the axis."""
-        out = []
-        varied = self.axis.rsplit("_", 1) if self.axis is not None else (None, "0")
-        for number, entry in enumerate(self.entries, start=1):
-            values = {p: entry[p][0] for p in PROPERTIES}
-            if int(varied[1]) == number:
-                values[str(varied[0])] = axis_value
-            out.append((float(values["x"]), float(values["m"]), float(values["sigma"])))
-        return out
+        """``[(x, m, sigma), ...]`` at one value of the axis (along ``x_k`` the others rescaled)."""
+        table = [{p: float(entry[p][0]) for p in PROPERTIES} for entry in self.entries]
+        if self.axis is not None:
+            prop, number = _COLUMN.fullmatch(self.axis).groups()  # type: ignore[union-attr]
+            table[int(number) - 1][prop] = float(axis_value)
+            if prop == "x":
+                _rescale_others(table, int(number) - 1)
+        return [(t["x"], t["m"], t["sigma"]) for t in table]
 
     def as_dict(self) -> dict:
         return {"species": [{p: list(e[p]) for p in PROPERTIES} for e in self.entries]}
+
+
+def _rescale_others(table: list[dict], k: int) -> None:
+    """Rescale the mole fractions of every species but ``k`` in place, keeping their proportions, to sum
+    to ``1 - x_k``."""
+    others = math.fsum(t["x"] for i, t in enumerate(table) if i != k)
+    scale = (1 - table[k]["x"]) / others
+    for i, t in enumerate(table):
+        if i != k:
+            t["x"] *= scale
 
 
 @attrs.frozen
@@ -243,56 +257,86 @@ def triples(params: dict) -> list[tuple[float, float, float]]:
 
 
 # -------------------------------------------------------------- validation
-def _species_list(value, pairs) -> SpeciesList:
+def _species_list(value, pairs, path: str = "species") -> SpeciesList:
     if not isinstance(value, list) or not all(isinstance(e, dict) for e in value):
-        _fail("species", value, "[[species]] tables, each with x, m and sigma")
+        _fail(path, value, f"[[{path}]] tables, each with x, m and sigma")
     if not 2 <= len(value) <= MAX_SPECIES:
-        _fail("species", len(value), f"2 to {MAX_SPECIES} [[species]] tables")
-    from .scene import _join, _table, _values
+        _fail(path, len(value), f"2 to {MAX_SPECIES} [[{path}]] tables")
+    from .scene import _join, _table
 
     entries, axis = [], None
     for number, table in enumerate(value, start=1):
-        path = f"species[{number}]"
-        _table(path, table, PROPERTIES)
-        entry = {}
-        for prop in PROPERTIES:
-            where = _join(path, prop)
-            if prop not in table:
-                _fail(where, "(missing)", "given (a number; m or sigma may be a list)")
-            values = _values(where, table[prop], lambda p, v, d=SPECIES[prop]: float(d.check(v, p)))
+        where = f"{path}[{number}]"
+        _table(where, table, PROPERTIES)
+        entry = {prop: _property(_join(where, prop), table, prop, number) for prop in PROPERTIES}
+        for prop, values in entry.items():
             if len(values) > 1:
-                if prop == "x":
-                    _fail(where, table[prop], "a number (the x sum to 1; a grid varies one species' m or sigma)")
                 if axis is not None:
-                    _fail(where, table[prop], f"a number: only one species property may be a list ({axis} is)")
+                    _fail(
+                        _join(where, prop),
+                        table[prop],
+                        f"a number: only one species property may be a list ({axis} is)",
+                    )
                 axis = f"{prop}_{number}"
-            entry[prop] = tuple(values)
         entries.append(entry)
-    total = math.fsum(e["x"][0] for e in entries)
-    if abs(total - 1) > 1e-12:
-        _fail("species", [e["x"][0] for e in entries], f"x summing to 1 within 1e-12 (they sum to {total:.15g})")
+    if axis is None or not axis.startswith("x_"):  # along x_k the others' x are proportions (rescaled)
+        total = math.fsum(e["x"][0] for e in entries)
+        if abs(total - 1) > 1e-12:
+            _fail(path, [e["x"][0] for e in entries], f"x summing to 1 within 1e-12 (they sum to {total:.15g})")
     _check_pairs(pairs, len(entries))
     return SpeciesList(entries=tuple(entries), axis=axis, pairs=pairs)
 
 
-def _distribution(value, pairs, dim: int) -> SizeDistribution:
+def _property(where: str, table: dict, prop: str, number: int) -> tuple:
+    """One species' ``x``, ``m`` or ``sigma``: a number, or a list (the grid axis ``x_2``, ``m_3`` ...)."""
+    from .scene import _values
+
+    if prop not in table:
+        _fail(where, "(missing)", "given (a number; one species' x, m or sigma may be a list)")
+    declared = SPECIES[prop]
+    axis = f"{prop}_{number}"
+
+    def check(path, v):
+        try:
+            return float(declared.check(v, path))
+        except ParameterError as exc:
+            if isinstance(table[prop], list) and len(table[prop]) > 1:
+                raise ParameterError(exc.field, exc.value, f"{exc.allowed} (a value of the grid axis {axis})") from None
+            raise
+
+    return tuple(_values(where, table[prop], check))
+
+
+def _distribution_keys(path: str, value) -> dict:
+    """The keys given in a ``[size_distribution]`` table, each checked as declared (``order`` a list)."""
     from .scene import _join, _table, _values
+
+    _table(path, value, tuple(p.key for p in SIZE_DISTRIBUTION.values()))
+    got = {k: SIZE_DISTRIBUTION[k].check(value[k], _join(path, k)) for k in ("kind", "mean") if k in value}
+    for key in ("sd", "sigma_g", "density"):
+        if key in value:
+            got[key] = float(SIZE_DISTRIBUTION[key].check(value[key], _join(path, key)))
+    if "order" in value:
+        order = SIZE_DISTRIBUTION["order"]
+        got["order"] = _values(_join(path, "order"), value["order"], lambda p, v: int(order.check(v, p)))
+    return got
+
+
+def _distribution(value, pairs, dim: int) -> SizeDistribution:
+    from .scene import _join, _table
 
     path = "size_distribution"
     _table(path, value, tuple(p.key for p in SIZE_DISTRIBUTION.values()))
     for key in ("kind", "mean", "order"):
         if key not in value:
             _fail(_join(path, key), "(missing)", "given")
-    got = {k: SIZE_DISTRIBUTION[k].check(value[k], _join(path, k)) for k in ("kind", "mean") if k in value}
-    for key in ("sd", "sigma_g", "density"):
-        if key in value:
-            got[key] = float(SIZE_DISTRIBUTION[key].check(value[key], _join(path, key)))
+    got = _distribution_keys(path, value)
     kind = got["kind"]
     if kind == "gaussian" and "sigma_g" in got:
         _fail(_join(path, "sigma_g"), got["sigma_g"], "left out for a gaussian (give sd)")
     if ("sd" in got) == ("sigma_g" in got):
         _fail(_join(path, "sd"), got.get("sd", "(missing)"), "given, or sigma_g instead (exactly one of them)")
-    orders = _values(_join(path, "order"), value["order"], lambda p, v: int(SIZE_DISTRIBUTION["order"].check(v, p)))
+    orders = got["order"]
     dist = SizeDistribution(
         kind=kind,
         mean=float(got["mean"]),
@@ -334,6 +378,10 @@ def check_point(species: SceneSpecies, point: dict, index: int | None) -> None:
         number, prop = int(match.group(1)) + 1, match.group(2)
         if isinstance(species.source, SizeDistribution):
             _fail("size_distribution.order", point[ORDER_AXIS], f"an order whose species {number} has {exc.allowed}")
+        axis = species.axis or ""
+        if prop == "x" and axis.startswith("x_"):  # another species' x, rescaled along the axis
+            field = f"species[{axis[2:]}].x" + ("" if index is None else f"[{index}]")
+            _fail(field, point[axis], f"a value leaving species {number} a mole fraction {exc.allowed}")
         field = f"species[{number}].{prop}"
         if species.axis == f"{prop}_{number}" and index is not None:
             field += f"[{index}]"

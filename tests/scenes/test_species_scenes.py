@@ -1,8 +1,9 @@
-"""Scenes of s species: [[species]] tables, a grid over one species property, alpha_pairs, their rows and
-one-line errors; a tiny ternary simulated end to end through the sweep store."""
+"""Scenes of s species: [[species]] tables, a grid over one species property (x_k rescaling the others),
+alpha_pairs, their rows and one-line errors; a tiny ternary simulated end to end through the sweep store."""
 
 import csv
 import io
+import math
 
 import numpy as np
 import pytest
@@ -106,7 +107,11 @@ def test_the_csv_of_a_species_scene(tmp_path):
         (lambda d: d["species"][1].update(m=-1), "species[2].m: -1 is not allowed; must be a finite number > 0"),
         (lambda d: d["species"][0].update(x=0.6), "species: [0.6, 0.3, 0.2] is not allowed; must be x summing to 1"),
         (lambda d: d["species"][0].pop("sigma"), "species[1].sigma: (missing) is not allowed"),
-        (lambda d: d["species"][0].update(x=[0.5, 0.4]), "species[1].x: [0.5, 0.4] is not allowed"),
+        (
+            lambda d: d["species"][0].update(x=[0.5, 1.0]),
+            "species[1].x[1]: 1.0 is not allowed; must be in (0, 1), at least 1e-12 from either end (a value of the "
+            "grid axis x_1)",
+        ),
         (lambda d: d["species"][0].update(colour=1), "species[1].colour: 1 is not allowed"),
         (lambda d: d.update(species=d["species"][:1]), "species: 1 is not allowed; must be 2 to 10 [[species]] tables"),
         (lambda d: d["mixture"].update(x1=0.5), "mixture.x1: 0.5 is not allowed"),
@@ -219,3 +224,76 @@ def test_kinmix_run_refuses_a_bad_species_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err == "kinmix: error: species[2].m: -1 is not allowed; must be a finite number > 0\n"
     assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------ a grid over x_k
+def test_a_grid_over_a_mole_fraction_keeps_the_others_proportions():
+    species = [dict(s) for s in TERNARY]
+    species[0]["x"] = [0.2, 0.5, 0.8]
+    doc = ternary(species, phi=0.1)
+    scene = load(doc)
+    assert scene.varied == ("x_1",) and scene.plot["x"] == "x_1"
+    for point, x1 in zip(scene.grid(), (0.2, 0.5, 0.8)):
+        x = [point[f"x_{k}"] for k in (1, 2, 3)]
+        assert x[0] == x1 and math.fsum(x) == pytest.approx(1, abs=1e-15)
+        assert x[1] / x[2] == pytest.approx(0.3 / 0.2, rel=1e-14)
+    assert [scene.grid()[0][f"x_{k}"] for k in (2, 3)] == pytest.approx([0.48, 0.32], rel=1e-14)
+    rows = [r for r in study.theory_rows(scene) if r["source"] == "gdh" and r["quantity"] == "eta"]
+    (gdh,) = evaluate(Mixture.from_species([(0.8, 1, 1), (0.12, 2, 1.5), (0.08, 8, 2)], phi=0.1, alpha=0.9), ["gdh"])
+    assert rows[2]["value"] == pytest.approx(float(gdh.eta), rel=1e-12)
+    # at the x_1 the species list gives, the point is the scene without the list
+    (plain,) = [r for r in study.theory_rows(load(ternary(phi=0.1))) if r["source"] == "gdh" and r["quantity"] == "eta"]
+    assert {**rows[1], "value": None} == {**plain, "value": None}  # the same species, exactly
+    assert rows[1]["value"] == pytest.approx(plain["value"], rel=1e-15)  # one vectorised call of three, one of one
+
+
+def test_along_x_k_the_given_others_are_proportions():
+    species = [{"x": [0.25, 0.5], "m": 1.0, "sigma": 1.0}, {"x": 0.9, "m": 2.0, "sigma": 1.0}]
+    species.append({"x": 0.3, "m": 4.0, "sigma": 1.0})  # 0.9 : 0.3, though they do not sum to 1 - x_1
+    point = load(ternary(species, phi=0.1)).grid()[0]
+    assert [point[f"x_{k}"] for k in (1, 2, 3)] == pytest.approx([0.25, 0.5625, 0.1875], rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    "x, message",
+    [
+        ([0.2, 1.2], "species[1].x[1]: 1.2 is not allowed; must be in (0, 1), at least 1e-12 from either end"),
+        ([0.2, -0.1], "species[1].x[1]: -0.1 is not allowed; must be in (0, 1)"),
+        ([0.2, 0.0], "species[1].x[1]: 0.0 is not allowed; must be in (0, 1)"),
+        ([0.2, 1 - 1e-11], "species[1].x[1]: 0.99999999999 is not allowed; must be a value leaving species 3 a mole"),
+    ],
+)
+def test_a_mole_fraction_axis_outside_0_1_is_one_line(x, message):
+    species = [dict(s) for s in TERNARY]
+    species[0]["x"], species[2]["x"] = x, 0.01
+    text = error_of(ternary(species))
+    assert text.startswith(message) and "\n" not in text
+    if "leaving" not in message:
+        assert text.endswith("(a value of the grid axis x_1)")
+
+
+def test_a_mole_fraction_axis_is_the_one_species_list():
+    species = [dict(s) for s in TERNARY]
+    species[0]["x"], species[1]["m"] = [0.2, 0.4], [1.0, 2.0]
+    text = error_of(ternary(species)).replace("'", "")
+    assert (
+        text
+        == "species[2].m: [1.0, 2.0] is not allowed; must be a number: only one species property may be a list (x_1 is)"
+    )
+
+
+def test_a_mole_fraction_axis_is_checked_for_particles_per_species():
+    species = [dict(s) for s in TERNARY]
+    species[0]["x"] = [0.2, 0.9]  # species 3 then has 0.2 / 0.5 * 0.1 = 4 %: 60 of 1500
+    doc = ternary(species, phi=0.1)
+    doc["simulation"] = {"particles": 1500}
+    assert error_of(doc).startswith("simulation.particles: 1500 is not allowed; must be enough for >= 100")
+    doc["simulation"]["particles"] = 2500
+    assert load(doc).simulates
+
+
+def test_binary_ratios_still_grid_over_x1():
+    doc = {"name": "b", "mixture": {"x1": [0.2, 0.5], "mass_ratio": 2, "diameter_ratio": 1, "phi": 0.1, "alpha": 0.9}}
+    doc["outputs"] = {"png": False, "pdf": False}
+    scene = load(doc)
+    assert scene.varied == ("x1",) and [p["x1"] for p in scene.grid()] == [0.2, 0.5]
