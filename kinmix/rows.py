@@ -163,7 +163,7 @@ def curve_parameters(scene: Scene) -> list[dict]:
             continue
         seen.add(key)
         for x in curve_values(scene):
-            params.append(parameters({**point, axis: float(x)}))
+            params.append(parameters(scene.along(point, axis, float(x))))
     return params
 
 

@@ -34,8 +34,8 @@ import attrs
 
 from . import limits as L
 from .errors import ParameterError
-from .parameters import MIXTURE, RUN, scene_field, spelled
-from .scene_species import SceneSpecies, is_species_axis
+from .parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
+from .scene_species import ORDER_AXIS, SceneSpecies, check_curve_end, is_species_axis
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -333,6 +333,15 @@ class Scene:
         if self.species is not None:
             return [self.species.expand(p) for p in points]
         return points
+
+    def along(self, point: dict, axis: str, value: float) -> dict:
+        """The grid point ``point`` (of :meth:`grid`) moved to ``value`` along ``axis``: a dense curve's point.
+
+        Along a species axis the species are made again at that value (along ``x_k`` the others rescaled).
+        """
+        if self.species is None or axis in ("phi", "alpha"):
+            return {**point, axis: value}
+        return self.species.expand({axis: value, "phi": point["phi"], "alpha": point["alpha"]})
 
     @staticmethod
     def ratios(point: dict) -> dict:
@@ -756,28 +765,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
 
     curve = theory.get("curve")
     if curve is not None:
-        curve = dict(curve)
-        parameter = curve.setdefault("parameter", plot.get("x"))
-        if parameter is None:
-            _fail("theory.curve.parameter", MISSING, "given (the parameter the curve runs along)")
-        if parameter != plot.get("x"):
-            _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
-        if parameter not in mixture:
-            _fail("theory.curve.parameter", parameter, "a parameter given in [mixture]")
-        if parameter not in MIXTURE:
-            _fail("theory.curve.parameter", parameter, "phi or alpha (a curve runs along a [mixture] parameter)")
-        declared = MIXTURE[parameter]
-        interval = declared.interval().removeprefix("in ")
-        if parameter == "phi":
-            interval = f"[{declared.low:g}, {phi_max:g})"
-        for key in ("start", "stop"):
-            value = curve[key]
-            if not declared.within(value) or (parameter == "phi" and value >= phi_max):
-                _fail(f"theory.curve.{key}", value, f"within the range of {parameter} ({interval})")
-        if not curve["start"] < curve["stop"]:
-            _fail("theory.curve.stop", curve["stop"], f"> theory.curve.start ({curve['start']:g})")
-        if curve["scale"] == "log" and curve["start"] <= 0:
-            _fail("theory.curve.start", curve["start"], "> 0 for a log-spaced curve")
+        curve = _check_curve(dict(curve), plot, mixture, species, phi_max)
 
     # expand alpha into the individual coefficients that were not given
     grid_size = math.prod(len(v) for v in mixture.values())
@@ -822,6 +810,44 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         document=doc,
         species=species,
     )
+
+
+def _curve_parameter(parameter: str, species: SceneSpecies | None):
+    """The declared parameter whose range bounds a dense curve along ``parameter`` (a grid axis)."""
+    if parameter in MIXTURE:
+        return MIXTURE[parameter]
+    if species is not None and parameter != ORDER_AXIS:
+        return SPECIES[parameter.rsplit("_", 1)[0]]
+    _fail("theory.curve.parameter", parameter, "phi, alpha or a species' x, m or sigma (not the number of species)")
+
+
+def _check_curve(curve: dict, plot: dict, mixture: dict, species: SceneSpecies | None, phi_max: float) -> dict:
+    """``[theory.curve]`` against the scene: along the plotted grid axis, its ends within that axis's range."""
+    parameter = curve.setdefault("parameter", plot.get("x"))
+    if parameter is None:
+        _fail("theory.curve.parameter", MISSING, "given (the parameter the curve runs along)")
+    if parameter != plot.get("x"):
+        _fail("theory.curve.parameter", parameter, f"the plotted parameter plot.x ({plot.get('x')})")
+    if parameter not in mixture:
+        _fail("theory.curve.parameter", parameter, "a parameter given in [mixture]")
+    declared = _curve_parameter(parameter, species)
+    if parameter in MIXTURE:
+        interval = declared.interval().removeprefix("in ")
+        if parameter == "phi":
+            interval = f"[{declared.low:g}, {phi_max:g})"
+    else:
+        interval = declared.allowed().removeprefix("in ")
+    for key in ("start", "stop"):
+        value = curve[key]
+        if not declared.within(value) or (parameter == "phi" and value >= phi_max):
+            _fail(f"theory.curve.{key}", value, f"within the range of {parameter} ({interval})")
+        if species is not None and parameter == species.axis:
+            check_curve_end(species, {parameter: value, "alpha": mixture["alpha"][0]}, key)
+    if not curve["start"] < curve["stop"]:
+        _fail("theory.curve.stop", curve["stop"], f"> theory.curve.start ({curve['start']:g})")
+    if curve["scale"] == "log" and curve["start"] <= 0:
+        _fail("theory.curve.start", curve["start"], "> 0 for a log-spaced curve")
+    return curve
 
 
 def quantity_of(plot: dict):

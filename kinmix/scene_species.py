@@ -388,6 +388,16 @@ def check_point(species: SceneSpecies, point: dict, index: int | None) -> None:
         raise ParameterError(field, exc.value, exc.allowed) from None
 
 
+def check_curve_end(species: SceneSpecies, point: dict, key: str) -> None:
+    """Refuse an end (``start``, ``stop``) of a dense curve along the species axis at which the library
+    refuses the species; the values between are then allowed too (the ratios of masses and diameters and the
+    rescaled mole fractions are most extreme at the ends)."""
+    try:
+        check_point(species, point, None)
+    except ParameterError as exc:
+        _fail(f"theory.curve.{key}", point[species.axis], f"a value at which {exc.field} is {exc.allowed}")
+
+
 __all__ = [
     "SceneSpecies",
     "SpeciesList",
@@ -396,6 +406,7 @@ __all__ = [
     "alpha_matrix",
     "triples",
     "validate",
+    "check_curve_end",
     "is_species_axis",
     "ORDER_AXIS",
 ]

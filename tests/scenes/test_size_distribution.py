@@ -159,3 +159,11 @@ def test_the_lognormal_study_runs_quick(tmp_path):
         rows = [r for r in csv.DictReader(f) if r["quantity"] == "eta_vs_species" and r["source"] == "gdh"]
     assert [int(r["n_species"]) for r in rows] == [2, 3, 4, 5, 6, 8]
     assert abs(float(rows[-1]["value"]) / float(rows[-2]["value"]) - 1) < 1e-5
+
+
+def test_no_dense_curve_along_the_number_of_species():
+    doc = distribution()
+    doc["plot"] = {"quantity": "eta", "x": "n_species"}
+    doc["theory"]["curve"] = {"start": 2, "stop": 4}
+    with pytest.raises(ParameterError, match=r"^theory.curve.parameter: 'n_species' is not allowed; must be phi, al"):
+        load(doc)

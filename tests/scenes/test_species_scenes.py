@@ -1,5 +1,6 @@
 """Scenes of s species: [[species]] tables, a grid over one species property (x_k rescaling the others),
-alpha_pairs, their rows and one-line errors; a tiny ternary simulated end to end through the sweep store."""
+alpha_pairs, their rows and one-line errors, dense curves along a species axis; a tiny ternary simulated end to
+end through the sweep store."""
 
 import csv
 import io
@@ -207,10 +208,6 @@ def test_a_dense_curve_of_a_species_scene():
     triples = [(s["x"], s["m"], s["sigma"]) for s in TERNARY]
     (gdh,) = evaluate(Mixture.from_species(triples, phi=0.15, alpha=0.9), theories=["gdh"])
     assert rows[2]["value"] == pytest.approx(float(gdh.eta), rel=1e-12)
-    doc["theory"]["curve"]["parameter"] = "m_2"
-    doc["plot"]["x"] = "m_2"
-    doc["species"][1]["m"] = [2.0, 3.0]
-    assert error_of(doc).startswith("theory.curve.parameter: 'm_2' is not allowed; must be phi or alpha")
 
 
 def test_kinmix_run_refuses_a_bad_species_in_one_line(tmp_path, capsys):
@@ -297,3 +294,68 @@ def test_binary_ratios_still_grid_over_x1():
     doc["outputs"] = {"png": False, "pdf": False}
     scene = load(doc)
     assert scene.varied == ("x1",) and [p["x1"] for p in scene.grid()] == [0.2, 0.5]
+
+
+# --------------------------------------------- dense curves along species
+def _curve_scene(prop, number, values, curve):
+    species = [dict(s) for s in TERNARY]
+    species[number - 1][prop] = values
+    doc = ternary(species, phi=0.1)
+    doc["theory"] = {"names": ["gdh"], "curve": curve}
+    doc["plot"] = {"quantity": "eta"}
+    return doc
+
+
+@pytest.mark.parametrize(
+    "prop, number, values, curve, xs",
+    [
+        ("m", 3, [4.0, 16.0], {"start": 1, "stop": 100, "points": 3, "scale": "log"}, [1, 10, 100]),
+        ("sigma", 2, [1.0, 2.0], {"start": 0.5, "stop": 2.5, "points": 3}, [0.5, 1.5, 2.5]),
+        ("x", 1, [0.2, 0.8], {"start": 0.1, "stop": 0.9, "points": 5}, [0.1, 0.3, 0.5, 0.7, 0.9]),
+    ],
+)
+def test_a_dense_curve_along_a_species_axis(prop, number, values, curve, xs):
+    scene = load(_curve_scene(prop, number, values, curve))
+    axis = f"{prop}_{number}"
+    assert scene.curve["parameter"] == axis == scene.plot["x"]
+    rows = [r for r in study.theory_rows(scene) if r["kind"] == "curve" and r["quantity"] == "eta"]
+    assert [r[axis] for r in rows] == pytest.approx(xs, rel=1e-14)
+    for r in rows:
+        triples = [(r[f"x_{k}"], r[f"m_{k}"], r[f"sigma_{k}"]) for k in (1, 2, 3)]
+        expected = [list(t) for t in ((0.5, 1.0, 1.0), (0.3, 2.0, 1.5), (0.2, 8.0, 2.0))]
+        expected[number - 1][("x", "m", "sigma").index(prop)] = r[axis]
+        if prop == "x":  # the others keep 0.3 : 0.2
+            expected[1][0], expected[2][0] = 0.6 * (1 - r[axis]), 0.4 * (1 - r[axis])
+        assert np.array(triples) == pytest.approx(np.array(expected), rel=1e-14)
+        (gdh,) = evaluate(Mixture.from_species(triples, phi=0.1, alpha=0.9), theories=["gdh"])
+        assert r["value"] == pytest.approx(float(gdh.eta), rel=1e-12)
+    assert len({r["value"] for r in rows}) == len(xs)
+
+
+@pytest.mark.parametrize(
+    "prop, number, values, curve, message",
+    [
+        ("m", 3, [4.0, 16.0], {"start": 1, "stop": 1e7}, "theory.curve.stop: 10000000.0 is not allowed; must be a"),
+        ("m", 3, [4.0, 16.0], {"start": -1, "stop": 10}, "theory.curve.start: -1.0 is not allowed; must be within"),
+        ("x", 1, [0.2, 0.8], {"start": 0.1, "stop": 1.0}, "theory.curve.stop: 1.0 is not allowed; must be within"),
+        ("sigma", 2, [1.0, 2.0], {"start": 0.001, "stop": 2}, "theory.curve.start: 0.001 is not allowed; must be a"),
+        ("m", 3, [4.0, 16.0], {"start": 20, "stop": 10}, "theory.curve.stop: 10.0 is not allowed; must be > theory"),
+    ],
+)
+def test_a_species_curve_beyond_the_species_ranges_is_one_line(prop, number, values, curve, message):
+    text = error_of(_curve_scene(prop, number, values, curve))
+    assert text.startswith(message) and "\n" not in text
+
+
+def test_a_species_curve_is_drawn(tmp_path):
+    from kinmix.cli import main
+
+    doc = _curve_scene("m", 3, [4.0, 16.0], {"start": 1, "stop": 100, "points": 21, "scale": "log"})
+    doc["plot"]["xscale"] = "log"
+    doc["outputs"] = {"csv": True, "json": False, "png": True, "pdf": False}
+    path = tmp_path / "s.toml"
+    path.write_text(_toml.dumps(doc))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--theory-only", "--quiet"]) == 0
+    assert (tmp_path / "out" / "ternary.png").stat().st_size > 0
+    table = list(csv.DictReader(io.StringIO((tmp_path / "out" / "ternary.csv").read_text())))
+    assert sum(r["kind"] == "curve" for r in table) == 21
