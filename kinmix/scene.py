@@ -35,7 +35,7 @@ import attrs
 from . import limits as L
 from .errors import ParameterError
 from .parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
-from .scene_species import ORDER_AXIS, SceneSpecies, check_curve_end, is_species_axis
+from .scene_species import ORDER_AXIS, SceneSpecies, check_curve_end, drop_alternatives, is_species_axis
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -114,7 +114,7 @@ PLOT_KEYS = (
 #: by colour)
 STYLES = ("auto", "theory_dash", "series_dash")
 MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
-QUICK_KEYS = ("mixture", "theory", "simulation", "plot", "outputs")
+QUICK_KEYS = ("mixture", "species", "size_distribution", "theory", "simulation", "plot", "outputs")
 
 
 # ------------------------------------------------------------------ errors
@@ -596,10 +596,15 @@ _SECTIONS = {
 }
 
 
-def _validate_quick(table) -> dict:
+def _validate_quick(table, doc: dict) -> dict:
+    """The ``[quick]`` table, each override checked key by key on its own path (``quick.simulation.replicas``)."""
+    from .scene_species import validate_quick
+
     _table("quick", table, QUICK_KEYS)
     for key, value in table.items():
-        _SECTIONS[key](_join("quick", key), value, partial=True)
+        if key in _SECTIONS:
+            _SECTIONS[key](_join("quick", key), value, partial=True)
+    validate_quick(table, doc)
     return table
 
 
@@ -697,7 +702,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     )
     title = _text("title", doc["title"], max_len=200) if "title" in doc else name
     description = _text("description", doc["description"]) if "description" in doc else ""
-    overrides = _validate_quick(doc["quick"]) if "quick" in doc else {}
+    overrides = _validate_quick(doc["quick"], doc) if "quick" in doc else {}
     for key in ("mixture", "theory", "simulation", "plot", "outputs"):
         if key in doc and not isinstance(doc[key], dict):
             _fail(key, doc[key], "a table")
@@ -706,6 +711,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     effective = {k: v for k, v in doc.items() if k != "quick"}
     if quick and overrides:
         effective = _merge(effective, overrides)
+        drop_alternatives(effective, overrides)
     outputs = _validate_outputs("outputs", effective.get("outputs", {}))
     figure = outputs["png"] or outputs["pdf"]
     if "plot" not in effective and figure:

@@ -364,6 +364,45 @@ def validate(doc: dict, pairs, dim: int) -> SceneSpecies:
     return SceneSpecies(_distribution(doc["size_distribution"], pairs, dim), dim)
 
 
+def validate_quick(quick: dict, doc: dict) -> None:
+    """Check the species overrides of ``[quick]``: ``[[quick.species]]`` (a whole list, replacing the
+    scene's) and ``[quick.size_distribution]`` (the keys it changes), each on its own key path."""
+    if "species" in quick:
+        if "species" not in doc:
+            _fail("quick.species", quick["species"], "left out unless the scene has [[species]] (it replaces them)")
+        _check_quick_species(_species_list(quick["species"], (), "quick.species"))
+    if "size_distribution" in quick:
+        value = quick["size_distribution"]
+        if "size_distribution" not in doc:
+            _fail("quick.size_distribution", value, "left out unless the scene has [size_distribution]")
+        got = _distribution_keys("quick.size_distribution", value)
+        if "sd" in got and "sigma_g" in got:
+            _fail("quick.size_distribution.sd", got["sd"], "given, or sigma_g instead (exactly one of them)")
+
+
+def _check_quick_species(listed: SpeciesList) -> None:
+    """A whole ``[[quick.species]]`` list is checked as the scene's are: each value of its axis (the ratios of
+    masses and diameters), on the ``quick.species`` path."""
+    species = SceneSpecies(listed, 3)  # the dimension does not enter the species' ranges
+    values = listed.axis_values()
+    for k, v in enumerate(values or (None,)):
+        try:
+            check_point(species, {listed.axis: v, "alpha": 1.0}, k if len(values) > 1 else None)
+        except ParameterError as exc:
+            raise ParameterError(f"quick.{exc.field}", exc.value, exc.allowed) from None
+
+
+#: the [size_distribution] keys of which exactly one is given: a [quick] override of one drops the other
+ALTERNATIVES = {"sd": "sigma_g", "sigma_g": "sd"}
+
+
+def drop_alternatives(effective: dict, quick: dict) -> None:
+    """In the scene merged with ``[quick]`` (in place), drop the ``sd`` or ``sigma_g`` the override replaces."""
+    for key in quick.get("size_distribution", {}):
+        if key in ALTERNATIVES:
+            effective["size_distribution"].pop(ALTERNATIVES[key], None)
+
+
 def check_point(species: SceneSpecies, point: dict, index: int | None) -> None:
     """Refuse a grid point whose species the library refuses (a mass or diameter ratio beyond its range)."""
     from .mixture import Species
@@ -406,6 +445,8 @@ __all__ = [
     "alpha_matrix",
     "triples",
     "validate",
+    "validate_quick",
+    "drop_alternatives",
     "check_curve_end",
     "is_species_axis",
     "ORDER_AXIS",

@@ -311,3 +311,69 @@ def test_the_base_document_itself_is_valid(workdir):
     status, _, stderr, out = run_scene_bytes(workdir, _toml.dumps(base_document()).encode())
     assert status == 0, stderr
     assert (out / "hostile.csv").is_file()
+
+
+# ------------------------------------------ species, their axes, their [quick]
+def species_document() -> dict:
+    """A valid ternary over the axis x_1, whose [quick] replaces its species."""
+    species = [{"x": [0.2, 0.5], "m": 1.0, "sigma": 1.0}, {"x": 0.3, "m": 2.0, "sigma": 1.5}]
+    species.append({"x": 0.2, "m": 8.0, "sigma": 2.0})
+    quick = [{"x": 0.5, "m": 1.0, "sigma": 1.0}, {"x": 0.5, "m": [2.0, 4.0], "sigma": 1.0}]
+    return {
+        "name": "hostile",
+        "mixture": {"phi": 0.2, "alpha": 0.9},
+        "species": species,
+        "theory": {"names": ["gdh"]},
+        "outputs": {"csv": True, "json": False, "png": False, "pdf": False},
+        "quick": {"species": quick},
+    }
+
+
+def distribution_document() -> dict:
+    """A valid lognormal whose [quick] changes its orders."""
+    return {
+        "name": "hostile",
+        "mixture": {"phi": 0.2, "alpha": 0.9},
+        "size_distribution": {"kind": "lognormal", "mean": 1.0, "sd": 0.3, "order": [2, 3, 4]},
+        "theory": {"names": ["gdh"]},
+        "outputs": {"csv": True, "json": False, "png": False, "pdf": False},
+        "quick": {"size_distribution": {"order": [2, 3]}},
+    }
+
+
+not_positive = st.one_of(nan_inf, negative, wrong_types, st.just(0))
+bad_orders = st.one_of(bad_numbers, st.integers(min_value=-(2**63), max_value=1), st.integers(min_value=11))
+#: (document, where the hostile value goes, the key path the refusal names, the values)
+SPECIES_HOSTILE = [
+    (species_document, ("species", 0, "x", 1), "species[1].x", bad_numbers_or_tiny),
+    (species_document, ("quick", "species", 1, "m", 0), "quick.species[2].m", bad_numbers),
+    (species_document, ("quick", "species", 0, "sigma"), "quick.species[1].sigma", bad_numbers),
+    (distribution_document, ("quick", "size_distribution", "order", 1), "quick.size_distribution.order", bad_orders),
+    # any finite mean > 0 is a distribution's, however large
+    (distribution_document, ("quick", "size_distribution", "mean"), "quick.size_distribution.mean", not_positive),
+]
+
+
+@st.composite
+def species_mutated(draw):
+    make, where, field, values = draw(st.sampled_from(SPECIES_HOSTILE))
+    doc = make()
+    node = doc
+    for key in where[:-1]:
+        node = node[key]
+    node[where[-1]] = draw(values)
+    return doc, field
+
+
+@SETTINGS
+@given(case=species_mutated())
+def test_a_hostile_species_value_is_refused_naming_its_key(workdir, case):
+    doc, field = case
+    assert_one_line_refusal(*run_scene_bytes(workdir, _toml.dumps(doc).encode()), field=field)
+
+
+@pytest.mark.parametrize("make", [species_document, distribution_document])
+def test_the_species_documents_themselves_are_valid(workdir, make):
+    status, _, stderr, out = run_scene_bytes(workdir, _toml.dumps(make()).encode())
+    assert status == 0, stderr
+    assert (out / "hostile.csv").is_file()

@@ -161,6 +161,52 @@ def test_the_lognormal_study_runs_quick(tmp_path):
     assert abs(float(rows[-1]["value"]) / float(rows[-2]["value"]) - 1) < 1e-5
 
 
+# ------------------------------------------------- [quick.size_distribution]
+def test_quick_size_distribution_changes_its_keys_with_quick_only():
+    doc = distribution()
+    doc["quick"] = {"size_distribution": {"order": [2, 3]}}
+    full, quick = scenes.loads(_toml.dumps(doc)), scenes.loads(_toml.dumps(doc), quick=True)
+    assert full.mixture["n_species"] == (2, 3, 4, 5, 6) and quick.mixture["n_species"] == (2, 3)
+    assert quick.species.source.sd == full.species.source.sd == 0.3  # the keys not given are the scene's
+    rows = [r for r in study.theory_rows(quick) if r["source"] == "gdh" and r["quantity"] == "eta_vs_species"]
+    assert [r["n_species"] for r in rows] == [2, 3]
+    assert quick.as_dict()["size_distribution"]["order"] == [2, 3]
+
+
+def test_quick_sd_or_sigma_g_replaces_the_other():
+    doc = distribution()
+    doc["quick"] = {"size_distribution": {"sigma_g": 1.5}}
+    quick = scenes.loads(_toml.dumps(doc), quick=True).species.source
+    assert (quick.sd, quick.sigma_g) == (None, 1.5)
+    assert quick.log_parameters()[1] == pytest.approx(math.log(1.5), rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ({"order": [2, 11]}, "quick.size_distribution.order[1]: 11 is not allowed; must be an integer in [2, 10]"),
+        ({"order": 1}, "quick.size_distribution.order: 1 is not allowed; must be an integer in [2, 10]"),
+        ({"mean": -1.0}, "quick.size_distribution.mean: -1.0 is not allowed; must be a finite number > 0"),
+        ({"kind": "weibull"}, "quick.size_distribution.kind: weibull is not allowed; must be one of: lognormal"),
+        ({"colour": 1}, "quick.size_distribution.colour: 1 is not allowed; must be a known key (one of: kind"),
+        ({"sd": 0.2, "sigma_g": 1.2}, "quick.size_distribution.sd: 0.2 is not allowed; must be given, or sigma_g"),
+    ],
+)
+def test_a_bad_quick_size_distribution_is_one_line_without_quick(override, message):
+    doc = distribution()
+    doc["quick"] = {"size_distribution": override}
+    with pytest.raises(ParameterError) as info:
+        load(doc)
+    assert str(info.value).replace("'", "").startswith(message) and "\n" not in str(info.value)
+
+
+def test_quick_species_are_refused_for_a_distribution():
+    doc = distribution()
+    doc["quick"] = {"species": [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": 2, "sigma": 1}]}
+    with pytest.raises(ParameterError, match=r"^quick.species: .* must be left out unless the scene has \[\[species"):
+        load(doc)
+
+
 def test_no_dense_curve_along_the_number_of_species():
     doc = distribution()
     doc["plot"] = {"quantity": "eta", "x": "n_species"}

@@ -1,6 +1,6 @@
 """Scenes of s species: [[species]] tables, a grid over one species property (x_k rescaling the others),
-alpha_pairs, their rows and one-line errors, dense curves along a species axis; a tiny ternary simulated end to
-end through the sweep store."""
+alpha_pairs, their rows and one-line errors, dense curves along a species axis, [[quick.species]]; a tiny
+ternary simulated end to end through the sweep store."""
 
 import csv
 import io
@@ -359,3 +359,37 @@ def test_a_species_curve_is_drawn(tmp_path):
     assert (tmp_path / "out" / "ternary.png").stat().st_size > 0
     table = list(csv.DictReader(io.StringIO((tmp_path / "out" / "ternary.csv").read_text())))
     assert sum(r["kind"] == "curve" for r in table) == 21
+
+
+# ------------------------------------------------------ [[quick.species]]
+def test_quick_species_replace_the_list_with_quick_only():
+    doc = ternary(phi=0.1)
+    doc["quick"] = {"species": [{"x": 0.5, "m": 1.0, "sigma": 1.0}, {"x": 0.5, "m": [2.0, 4.0], "sigma": 1.0}]}
+    full, quick = scenes.loads(_toml.dumps(doc)), scenes.loads(_toml.dumps(doc), quick=True)
+    assert full.species.source.max_species == 3 and full.varied == ()
+    assert quick.species.source.max_species == 2 and quick.mixture["m_2"] == (2.0, 4.0)
+    assert [r["m_2"] for r in study.theory_rows(quick) if r["source"] == "gdh" and r["quantity"] == "eta"] == [2, 4]
+    assert quick.as_dict()["species"][1]["m"] == [2.0, 4.0]
+
+
+@pytest.mark.parametrize(
+    "quick, message",
+    [
+        ({"species": [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": -1, "sigma": 1}]}, "quick.species[2].m: -1 is"),
+        ({"species": [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.4, "m": 1, "sigma": 1}]}, "quick.species: [0.5, 0.4]"),
+        ({"species": [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": 1}]}, "quick.species[2].sigma: (missing) is"),
+        ({"species": [{"x": 1, "m": 1, "sigma": 1}]}, "quick.species: 1 is not allowed; must be 2 to 10 [[quick.s"),
+        ({"species": {"x": 1}}, "quick.species: {x: 1} is not allowed; must be [[quick.species]] tables"),
+        (
+            {"species": [{"x": 0.5, "m": 1, "sigma": 1}, {"x": 0.5, "m": [2, 1e7], "sigma": 1}]},
+            "quick.species[2].m[1]: 10000000.0 is not allowed; must be within a factor 1e+06",
+        ),
+        ({"size_distribution": {"order": 2}}, "quick.size_distribution: {order: 2} is not allowed; must be left out"),
+        ({"species": [{"x": 0.5, "m": 1, "sigma": 1, "colour": 1}] * 2}, "quick.species[1].colour: 1 is not allowed"),
+    ],
+)
+def test_a_bad_quick_species_is_one_line_without_quick(quick, message):
+    doc = ternary()
+    doc["quick"] = quick
+    text = error_of(doc).replace("'", "").replace('"', "")
+    assert text.startswith(message) and "\n" not in text
