@@ -5,9 +5,12 @@ For N random mixtures of s = 2, 3, 5, 10 species (masses log-uniform in
 each alpha_ij in [0.05, 1], phi in [1e-4, 0.45]), times
 ``kinmix.evaluate(mix, ["gdh"])`` on one array mixture built by
 ``Mixture.from_species``, the zeroth-order temperatures included (median of R
-runs, each on a fresh ``Mixture`` so nothing is cached).  For comparison, the
-binary built by the binary constructor (the bracketed binary temperature solve
-and Cramer's rule) is measured in the same run.
+runs, each on a fresh ``Mixture`` so nothing is cached).  For s > 2 the
+temperature solve and GDH run compiled (``kinmix.cooling_kernel``,
+``kinmix_plugins.gdh_kernel``); a first, untimed call on a few mixtures compiles
+them (or loads numba's cache).  For comparison, the binary built by the binary
+constructor (the bracketed binary temperature solve and Cramer's rule, numpy) is
+measured in the same run.
 
 Usage::
 
@@ -56,6 +59,9 @@ def random_species(n, s, dim, seed):
 
 def rate(build, repeat):
     """Median mixtures per second of ``evaluate(build(), ["gdh"])``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        evaluate(build(), ["gdh"])  # compiles (or loads) the kernels this mixture takes
     times = []
     for _ in range(repeat):
         mix = build()

@@ -69,8 +69,13 @@ def _check(capsys, status, fields):
     error_lines = [line for line in lines if line.startswith("kinmix: error:")]
     assert len(error_lines) == 1, err
     named = error_lines[0][len("kinmix: error: ") :]
+    # the line names a field it was given: as the field the error is on, or as the value that
+    # decided it ("particles: ... at x1=0.0039": too few particles of species 1 at that x1)
     assert any(
-        named.startswith(f.lstrip("-") + ":") or f.lstrip("-") in named.split(":")[0] for f in fields
+        named.startswith(f.lstrip("-") + ":")
+        or f.lstrip("-") in named.split(":")[0]
+        or f"{f.lstrip('-').replace('-', '_')}=" in named
+        for f in fields
     ) or named.startswith(("alpha", "dim", "unrecognized", "argument", "the following")), named
     assert out == ""
     return None
