@@ -4,10 +4,20 @@ The theory side (``Mixture``, ``evaluate``) imports only numpy and attrs; the
 simulator (``kinmix.esmc``) and its numba kernels load only when asked for.
 """
 
-from .errors import ParameterError, PhysicsWarning, SimulationError
+from .errors import ConvergenceError, ParameterError, PhysicsWarning, PointsWarning, SimulationError
 from .mixture import Mixture
 from .theory import evaluate, zeroth_order
 
 __version__ = "0.2.0.dev0"
 
-__all__ = ["Mixture", "evaluate", "zeroth_order", "ParameterError", "PhysicsWarning", "SimulationError", "__version__"]
+__all__ = [
+    "Mixture",
+    "evaluate",
+    "zeroth_order",
+    "ParameterError",
+    "PhysicsWarning",
+    "PointsWarning",
+    "ConvergenceError",
+    "SimulationError",
+    "__version__",
+]

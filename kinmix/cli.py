@@ -21,7 +21,7 @@ import warnings
 
 from .commands import _common
 from .commands._common import UsageError
-from .errors import KinmixError, ParameterError
+from .errors import KinmixError, ParameterError, PhysicsWarning
 
 #: command modules in :mod:`kinmix.commands`, in the order ``kinmix --help`` lists them
 COMMANDS = ["theory", "simulate", "reproduce", "run", "convergence", "stability", "plugins"]
@@ -100,7 +100,9 @@ def main(argv=None) -> int:
                 pass
             return _common.EXIT_FAILED
         except Warning as exc:  # a warning turned into an error by a -W / PYTHONWARNINGS filter
-            return _report(f"{type(exc).__name__}: {exc}", _common.EXIT_FAILED)
+            # the category users filter on: a PointsWarning is a PhysicsWarning that carries its count
+            name = "PhysicsWarning" if isinstance(exc, PhysicsWarning) else type(exc).__name__
+            return _report(f"{name}: {exc}", _common.EXIT_FAILED)
         except Exception as exc:
             if os.environ.get("KINMIX_TRACEBACK"):
                 raise

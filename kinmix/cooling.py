@@ -39,6 +39,8 @@ import attrs
 import numpy as np
 
 from . import units
+from .elementwise import power
+from .errors import ConvergenceError
 
 _Y_BOUND = 300.0
 _MAX_ITER = 200
@@ -59,7 +61,7 @@ def pair_rate_terms(n_j, sigma_ij, chi_ij, mu_ji, alpha_ij, m_i, m_j, same, d, C
     """The pair ``(i, j)``'s coefficients ``(A_ij c_ij, A_ij q_ij (1 - delta_ij) m_i/m_j)`` of
     :class:`_PairRates` (eq. 3.7), ``same = delta_ij``, ``C`` = :func:`cooling_prefactor`.
     Elementwise: numpy arrays or, compiled (:mod:`kinmix.cooling_kernel`), numbers."""
-    A = C * n_j * sigma_ij ** (d - 1) * chi_ij * mu_ji * (1 + alpha_ij)
+    A = C * n_j * power(sigma_ij, d - 1) * chi_ij * mu_ji * (1 + alpha_ij)
     q = mu_ji * (1 + alpha_ij) / 2
     return A * (1 - q * (1 + same)), A * q * (1 - same) * m_i / m_j
 
@@ -245,7 +247,7 @@ def _solve(coefficients, shape):
             if index.size == 0:
                 break
     if index.size:
-        raise ArithmeticError(f"temperature-ratio iteration did not converge for {index.size} mixture(s)")
+        raise ConvergenceError("temperature-ratio iteration did not converge for {count} mixture(s)", index.size)
     return np.exp(y_out).reshape(shape), iterations.reshape(shape)
 
 
@@ -284,7 +286,7 @@ def flat_species(s, shape, values, axes):
 
 def _solve_species(mixture, chi):
     """``(T_i/T, zeta_1 at those T_i, iterations)`` of the compiled s-species solve; a mixture it
-    cannot solve is an :class:`ArithmeticError`."""
+    cannot solve is a :class:`~kinmix.errors.ConvergenceError` (an ``ArithmeticError``)."""
     from . import cooling_kernel
 
     shape = tuple(mixture.shape)
@@ -297,7 +299,7 @@ def _solve_species(mixture, chi):
     )  # fmt: skip
     failed = np.count_nonzero(status != cooling_kernel.SOLVED)
     if failed:
-        raise ArithmeticError(f"temperature iteration did not converge for {failed} mixture(s)")
+        raise ConvergenceError("temperature iteration did not converge for {count} mixture(s)", failed)
     return T.reshape((s,) + shape), zeta.reshape(shape), iterations.reshape(shape)
 
 

@@ -1,20 +1,25 @@
 """The compiled s-species temperature solve (``s > 2``) of :func:`kinmix.cooling.solve_temperatures`.
 
-One mixture at a time, the damped Newton iteration on the equations of
-:meth:`kinmix.cooling._PairRates.balance`: unknowns ``v = (ln T_1, ..., ln T_s, w)``,
+The damped Newton iteration on, for each mixture, the unknowns ``v = (ln T_1, ..., ln T_s, w)``
+and the equations
 
     H_i     = ln zeta_i^+ - ln(zeta_i^- + w scale)     (i = 1..s; eq. 3.5.0 with eq. 3.7)
     H_(s+1) = ln sum_i x_i T_i                           (eq. 3.12)
 
 with ``zeta_i^+ = sum_j plus_ij S_ij``, ``zeta_i^- = sum_j minus_ij (T_j/T_i) S_ij``,
 ``S_ij = sqrt(2 T_i/m_i + 2 T_j/m_j)`` (the coefficients ``plus``, ``minus`` of eq. 3.7 are
-:func:`kinmix.cooling.pair_rate_terms`, compiled).  Each step is bounded in
-``ln T`` and halved until the sum of the squared equations decreases; the linear system is
-solved by Gaussian elimination with partial pivoting.
+:func:`kinmix.cooling.pair_rate_terms`, compiled).  Each species' equation is scaled by its
+own gain and loss terms, so a dilute or very heavy species' temperature stays well
+determined.  Each step is bounded in ``ln T`` and halved until the sum of the squared
+equations decreases; the linear system is solved by Gaussian elimination with partial
+pivoting (:func:`lane_solve`).
 
 The mixtures are taken :data:`LANES` at a time, every loop over the lanes innermost so
-that the compiler vectorises the arithmetic across mixtures; a mixture that has converged
-leaves its lane to the last active one, so the loops run over the unfinished ones only.
+that the compiler vectorises the arithmetic across mixtures.  A round evaluates every
+lane's trial point once; a lane accepts it (and takes its next Newton step) or halves its
+step, and a lane whose mixture has converged takes the next one, whose coefficients and
+start were computed :data:`LANES` mixtures at a time (:func:`_stage`).  The lanes never
+mix: a mixture's result does not depend on the batch it is solved in (tested, bitwise).
 
 Importing this module imports numba; :mod:`kinmix.cooling` imports it only for ``s > 2``,
 so the binary theory path stays free of it.
@@ -27,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import elementwise_compiled  # noqa: F401  (the compiled root and power)
 from .cooling import pair_rate_terms
 
 #: the outcome of one mixture's solve
@@ -108,7 +114,7 @@ def _balance(na, v, c, s, work, H, J, merit):
     sum of their squares ``merit`` (``(L,)``) at ``v`` for the first ``na`` lanes
     (``c``: the lanes' coefficients, :func:`_lanes`; ``work``: :func:`_work`)."""
     plus, minus, m, x, scale = c
-    T, invT, u, Sm, Rm, rp, rm, acc, bits, arg = work
+    T, invT, u, rp, rm, acc, bits, arg = work
     total, P, M, PR, FR, inv_P, inv_den = acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], acc[6]
     L = v.shape[1]
     n_eq = s + 1
@@ -120,15 +126,6 @@ def _balance(na, v, c, s, work, H, J, merit):
             invT[i, l] = 1.0 / T[i, l]
             u[i, l] = T[i, l] / m[i, l]
             total[l] += x[i, l] * T[i, l]
-    for i in range(s):  # S_ij = S_ji, with its inverse
-        for j in range(i + 1):
-            for l in range(na):
-                Sm[i, j, l] = math.sqrt(2.0 * (u[i, l] + u[j, l]))
-            for l in range(na):
-                R = 1.0 / Sm[i, j, l]
-                Sm[j, i, l] = Sm[i, j, l]
-                Rm[i, j, l] = R
-                Rm[j, i, l] = R
     for i in range(s):
         for l in range(na):
             P[l] = 0.0
@@ -137,8 +134,8 @@ def _balance(na, v, c, s, work, H, J, merit):
             FR[l] = 0.0  # sum_j F_ij / S_ij, F_ij = minus_ij T_j/T_i
         for j in range(s):
             for l in range(na):
-                S = Sm[i, j, l]
-                R = Rm[i, j, l]
+                S = math.sqrt(2.0 * (u[i, l] + u[j, l]))  # S_ij (computed twice: a stored copy costs more)
+                R = 1.0 / S
                 F = minus[i, j, l] * T[j, l] * invT[i, l]
                 a = plus[i, j, l] * R
                 b = F * R
@@ -178,8 +175,6 @@ def _work(s, L):
         np.empty((s, L)),
         np.empty((s, L)),
         np.empty((s, L)),
-        np.empty((s, s, L)),
-        np.empty((s, s, L)),
         np.empty((s, L)),
         np.empty((s, L)),
         np.empty((7, L)),
@@ -248,35 +243,56 @@ def _lanes(s, L):
     return np.empty((s, s, L)), np.empty((s, s, L)), np.empty((s, L)), np.empty((s, L)), np.empty(L)
 
 
-@njit(inline="always", cache=True, error_model="numpy")
-def _load(l, k, mixtures, c, s, v):
-    """Mixture ``k`` into lane ``l``, at its start: equal temperatures and the energy-weighted
-    mean rate, ``w = sum_i x_i (zeta_i^+ - zeta_i^-) / scale`` with ``scale = sum_i x_i zeta_i^+``."""
+@njit(cache=True, error_model="numpy")
+def _stage(k0, mixtures, stage, s):
+    """The coefficients of eq. (3.7) (:func:`kinmix.cooling.pair_rate_terms`) and the start of
+    mixtures ``k0, k0 + 1, ...`` (as many as ``stage`` holds, or are left) into ``stage``;
+    returns how many.  The start: equal temperatures and the energy-weighted mean rate,
+    ``w = sum_i x_i (zeta_i^+ - zeta_i^-) / scale`` with ``scale = sum_i x_i zeta_i^+``."""
     n, m, x, sij, chi, mu, a, d, C = mixtures
-    pl, mi, mk, xk, scale = c
+    pl, mi, mk, xk, scale, w, gain, loss = stage
+    cnt = min(pl.shape[2], x.shape[1] - k0)
     for i in range(s):
-        mk[i, l] = m[i, k]
-        xk[i, l] = x[i, k]
+        for l in range(cnt):
+            mk[i, l] = m[i, k0 + l]
+            xk[i, l] = x[i, k0 + l]
+    for l in range(cnt):
+        gain[l] = 0.0
+        loss[l] = 0.0
+    for i in range(s):
         for j in range(s):
             same = 1.0 if i == j else 0.0
-            pl[i, j, l], mi[i, j, l] = _rate_terms(
-                n[j, k], sij[i, j, k], chi[i, j, k], mu[j, i, k], a[i, j, k], m[i, k], m[j, k], same, d, C
-            )
-    gain = 0.0
-    loss = 0.0
+            for l in range(cnt):
+                k = k0 + l
+                p, q = _rate_terms(
+                    n[j, k], sij[i, j, k], chi[i, j, k], mu[j, i, k], a[i, j, k], mk[i, l], mk[j, l], same, d, C
+                )
+                pl[i, j, l] = p
+                mi[i, j, l] = q
+                S = math.sqrt(2.0 * (1.0 / mk[i, l] + 1.0 / mk[j, l]))
+                gain[l] += xk[i, l] * (p * S)
+                loss[l] += xk[i, l] * ((p - q) * S)
+    for l in range(cnt):
+        scale[l] = gain[l]
+        w[l] = loss[l] / gain[l]
+    return cnt
+
+
+@njit(inline="always", cache=True, error_model="numpy")
+def _load(l, slot, stage, c, s, v):
+    """Staged mixture ``slot`` (:func:`_stage`) into lane ``l``, at its start."""
+    spl, smi, smk, sxk, sscale, sw, _, _ = stage
+    pl, mi, mk, xk, scale = c
     for i in range(s):
-        P = 0.0
-        M = 0.0
+        mk[i, l] = smk[i, slot]
+        xk[i, l] = sxk[i, slot]
         for j in range(s):
-            S = math.sqrt(2.0 * (1.0 / mk[i, l] + 1.0 / mk[j, l]))
-            P += pl[i, j, l] * S
-            M += mi[i, j, l] * S
-        gain += xk[i, l] * P
-        loss += xk[i, l] * (P - M)
-    scale[l] = gain
+            pl[i, j, l] = spl[i, j, slot]
+            mi[i, j, l] = smi[i, j, slot]
+    scale[l] = sscale[slot]
     for i in range(s):
         v[i, l] = 0.0
-    v[s, l] = loss / gain
+    v[s, l] = sw[slot]
 
 
 @njit(cache=True, error_model="numpy")
@@ -313,25 +329,31 @@ def solve_flat(densities, m, x, sij, chi, mu, a, d, C, max_newton, max_step, max
     ok = np.zeros(L, dtype=np.bool_)
     fresh = np.zeros(L, dtype=np.bool_)
     wants_step = np.zeros(L, dtype=np.bool_)
+    accepted = np.zeros(L, dtype=np.bool_)
+    halved = np.zeros(L, dtype=np.bool_)
+    big, size, vmax, bound = np.zeros(L), np.zeros(L), np.ones(L), np.ones(L)
     outcome = np.zeros(L, dtype=np.int64)
     halvings = np.zeros(L, dtype=np.int64)
     steps = np.zeros(L, dtype=np.int64)
     index = np.zeros(L, dtype=np.int64)
-    na = min(L, N)
+    stage = _lanes(s, L) + (np.empty(L), np.empty(L), np.empty(L))
+    staged = _stage(0, mixtures, stage, s)
+    na = staged
     for l in range(na):
         index[l] = l
-        _load(l, l, mixtures, c, s, trial)
+        _load(l, l, stage, c, s, trial)
         fresh[l] = True
-    queued = na
+    queued = na  # the next mixture to take a lane
+    stage_start, staged = queued, _stage(queued, mixtures, stage, s)
     while na > 0:
         _balance(na, trial, c, s, work, H, J, merit_trial)
-        for l in range(na):
+        for l in range(na):  # accept the trial point, or halve the step, or stop
             outcome[l] = -1
             wants_step[l] = False
-            if fresh[l] or merit_trial[l] < merit[l]:
+            accepted[l] = fresh[l] or merit_trial[l] < merit[l]
+            halved[l] = False
+            if accepted[l]:
                 fresh[l] = False
-                for i in range(n):
-                    v[i, l] = trial[i, l]
                 merit[l] = merit_trial[l]
                 if merit[l] == 0.0:
                     outcome[l] = SOLVED
@@ -340,46 +362,56 @@ def solve_flat(densities, m, x, sij, chi, mu, a, d, C, max_newton, max_step, max
                 else:
                     wants_step[l] = True
             elif halvings[l] < max_halvings:
+                halved[l] = True
                 halvings[l] += 1
                 t[l] *= 0.5
-                for i in range(n):
-                    trial[i, l] = v[i, l] + t[l] * step[i, l]
             else:  # no step lowers the residual: at its rounding floor, that is the solution
                 outcome[l] = SOLVED if merit[l] <= merit_floor else NOT_CONVERGED
         for i in range(n):
             for l in range(na):
+                if accepted[l]:
+                    v[i, l] = trial[i, l]
+                elif halved[l]:
+                    trial[i, l] = v[i, l] + t[l] * step[i, l]
                 rhs[i, l] = -H[i, l]
         ok[:na] = True
         lane_solve(na, J, rhs, n, ok, scratch)
+        # the Newton steps: bounded in ln T, and finite
+        for l in range(na):
+            big[l] = 0.0
+            size[l] = 0.0
+            vmax[l] = 1.0
+        for i in range(n):
+            for l in range(na):
+                r = abs(rhs[i, l])
+                if not (r <= math.inf):  # NaN
+                    ok[l] = False
+                elif r == math.inf:
+                    ok[l] = False
+                elif i < s:
+                    big[l] = max(big[l], r)
+        for l in range(na):
+            bound[l] = max_step / big[l] if big[l] > max_step else 1.0
+        for i in range(n):
+            for l in range(na):
+                if wants_step[l]:
+                    step[i, l] = rhs[i, l] * bound[l]
+                    trial[i, l] = v[i, l] + step[i, l]
+                    size[l] = max(size[l], abs(step[i, l]))
+                    vmax[l] = max(vmax[l], abs(v[i, l]))
         for l in range(na):
             if not wants_step[l]:
                 continue
             steps[l] += 1
-            big = 0.0
-            finite = ok[l]
-            for i in range(n):
-                if not math.isfinite(rhs[i, l]):
-                    finite = False
-                elif i < s and abs(rhs[i, l]) > big:
-                    big = abs(rhs[i, l])
-            if not finite:
+            if not ok[l]:
                 outcome[l] = SOLVED if merit[l] <= merit_floor else SINGULAR
-                continue
-            bound = max_step / big if big > max_step else 1.0
-            size = 0.0
-            vmax = 1.0
-            for i in range(n):
-                step[i, l] = rhs[i, l] * bound
-                size = max(size, abs(step[i, l]))
-                vmax = max(vmax, abs(v[i, l]))
-                trial[i, l] = v[i, l] + step[i, l]
-            if size <= 1e-12 * vmax:  # converged: the step is taken without evaluating its end
+            elif size[l] <= 1e-12 * vmax[l]:  # converged: the step is taken without evaluating its end
                 for i in range(n):
                     v[i, l] = trial[i, l]
                 outcome[l] = SOLVED
-                continue
-            t[l] = 1.0
-            halvings[l] = 0
+            else:
+                t[l] = 1.0
+                halvings[l] = 0
         l = 0
         while l < na:
             if outcome[l] < 0:
@@ -388,8 +420,10 @@ def solve_flat(densities, m, x, sij, chi, mu, a, d, C, max_newton, max_step, max
             _finish(l, index[l], steps[l], outcome[l], v, c, s, T_out, zeta, iterations, status)
             steps[l] = 0
             if queued < N:  # the next mixture takes the lane
+                if queued == stage_start + staged:
+                    stage_start, staged = queued, _stage(queued, mixtures, stage, s)
                 index[l] = queued
-                _load(l, queued, mixtures, c, s, trial)
+                _load(l, queued - stage_start, stage, c, s, trial)
                 fresh[l] = True
                 queued += 1
                 l += 1

@@ -55,3 +55,24 @@ class Interrupted(KinmixError):
 
 class PhysicsWarning(UserWarning):
     """A result that is finite but unphysical or unreliable (e.g. a negative eta_k)."""
+
+
+class PointsWarning(PhysicsWarning):
+    """A :class:`PhysicsWarning` about ``count`` points of an array of mixtures: its message is
+    ``template.format(count=count)``.  :func:`kinmix.evaluate`, which evaluates a large array of
+    mixtures of more than two species block by block, sums the counts of one template."""
+
+    def __init__(self, template: str, count: int):
+        super().__init__(template.format(count=count))
+        self.template = template
+        self.count = int(count)
+
+
+class ConvergenceError(ArithmeticError):
+    """An iteration that did not converge at ``count`` mixtures (message ``template.format(count=count)``);
+    counted over every block as :class:`PointsWarning` is."""
+
+    def __init__(self, template: str, count: int):
+        super().__init__(template.format(count=count))
+        self.template = template
+        self.count = int(count)

@@ -332,6 +332,36 @@ class Mixture:
             if not np.array_equal(np.broadcast_to(getattr(self, name), np.shape(value)), value):
                 raise ParameterError(name, _first(getattr(self, name)), "the value of species 1/2 in `species`")
 
+    def block(self, start: int, stop: int) -> "Mixture":
+        """The flat mixtures ``start .. stop`` (in C order) of a mixture of :meth:`from_species`, as a
+        mixture of shape ``(stop - start,)``: slices of a table already checked, so nothing is
+        checked again but the fields' agreement with it."""
+        if self.species is None:
+            raise TypeError("Mixture.block takes a mixture made by from_species")
+        shape, s = self.shape, self.n_species
+        t = self.species
+        size = int(np.prod(shape))
+        part = slice(start, stop)
+
+        def flat(values, lead):
+            return np.broadcast_to(values, lead + shape).reshape(lead + (size,))[..., part]
+
+        table = Species(x=flat(t.x, (s,)), m=flat(t.m, (s,)), sigma=flat(t.sigma, (s,)), alpha=flat(t.alpha, (s, s)))
+        a = table.alpha
+        return Mixture(
+            x1=table.x[0],
+            m1=table.m[0],
+            m2=table.m[1],
+            sigma1=table.sigma[0],
+            sigma2=table.sigma[1],
+            phi=flat(self.phi, ()),
+            alpha11=a[0, 0],
+            alpha22=a[1, 1],
+            alpha12=a[0, 1],
+            dim=self.dim,
+            species=table,
+        )
+
     @property
     def n_species(self) -> int:
         """The number of species ``s``."""
@@ -397,19 +427,24 @@ class Mixture:
     def sigma_ij(self) -> np.ndarray:
         """Contact distances ``sigma_ij = (sigma_i + sigma_j)/2``, shape ``(s, s, ...)``."""
         s = self.diameters
-        return 0.5 * (s[:, None] + s[None, :])
+        out = s[:, None] + s[None, :]
+        out *= 0.5  # in place: at s = 10 and 1e5 mixtures each temporary is 80 MB
+        return out
 
     @functools.cached_property
     def mu_ij(self) -> np.ndarray:
         """Mass ratios ``mu_ij = m_i/(m_i + m_j)``, shape ``(s, s, ...)`` (``mu[i, j]``)."""
         m = self.masses
-        return m[:, None] / (m[:, None] + m[None, :])
+        total = m[:, None] + m[None, :]
+        return np.divide(m[:, None], total, out=total)
 
     @functools.cached_property
     def reduced_mass_ij(self) -> np.ndarray:
         """Reduced masses ``m_ij = m_i m_j/(m_i + m_j)``, shape ``(s, s, ...)``."""
         m = self.masses
-        return m[:, None] * m[None, :] / (m[:, None] + m[None, :])
+        product = m[:, None] * m[None, :]
+        product /= m[:, None] + m[None, :]
+        return product
 
     @functools.cached_property
     def alpha_ij(self) -> np.ndarray:

@@ -16,12 +16,14 @@ Examples
 
 from __future__ import annotations
 
+import warnings
+
 import attrs
 import numpy as np
 
 from . import registry, units
 from .cooling import HomogeneousState, homogeneous_state
-from .errors import PluginError
+from .errors import ConvergenceError, PluginError, PointsWarning
 from .interfaces import Diagnostic, ShearViscosity, TheoryResult
 
 #: the fields of a TheoryResult, each checked for shape (and, on request, finiteness)
@@ -57,8 +59,68 @@ def evaluate(
     plugins = [registry.get("theory", t) for t in theories]
     for plugin in plugins:
         plugin.check_dim(mixture.dim)
+    size = int(np.prod(mixture.shape))
+    if mixture.n_species > 2 and size > BLOCK:
+        return _in_blocks(mixture, plugins, chi, thermostat, require_finite)
     state = zeroth_order(mixture, chi, thermostat)
     return [checked_evaluate(plugin, state, require_finite=require_finite) for plugin in plugins]
+
+
+#: mixtures of more than two species evaluated together: their ``(s, s, N)`` arrays stay in
+#: the cache (at s = 10 and 1e5 mixtures one array is 80 MB, and the numpy part of a call
+#: took as long as the compiled solve)
+BLOCK = 4096
+
+
+def _in_blocks(mixture, plugins, chi, thermostat, require_finite) -> list[TheoryResult]:
+    """:func:`evaluate` of ``mixture`` (more than two species) :data:`BLOCK` flat mixtures at a time,
+    the results joined in its shape.  The blocks' warnings come out once each, a
+    :class:`~kinmix.errors.PointsWarning` with the counts of every block summed, and a mixture
+    the temperature solve cannot solve is one :class:`~kinmix.errors.ConvergenceError` counting
+    every block's."""
+    size = int(np.prod(mixture.shape))
+    parts, caught, failed, failure = [], [], 0, None
+    for start in range(0, size, BLOCK):
+        block = mixture.block(start, min(start + BLOCK, size))
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            try:
+                state = zeroth_order(block, chi, thermostat)
+            except ConvergenceError as exc:
+                failed, failure = failed + exc.count, exc
+                continue
+            parts.append([checked_evaluate(plugin, state, require_finite=require_finite) for plugin in plugins])
+        caught.extend(seen)
+    if failure is not None:
+        raise ConvergenceError(failure.template, failed)
+    _warn_once(caught)
+    return [_joined(results, mixture.shape) for results in zip(*parts)]
+
+
+def _warn_once(caught) -> None:
+    """Each distinct warning of ``caught`` once, the counts of a :class:`PointsWarning` template summed."""
+    counts: dict = {}
+    for w in caught:
+        message = w.message
+        key = (type(message), message.template) if isinstance(message, PointsWarning) else (w.category, str(message))
+        if key in counts:
+            counts[key][1] += getattr(message, "count", 0)
+        else:
+            counts[key] = [w, getattr(message, "count", 0)]
+    for (_, text), (w, count) in counts.items():
+        message = PointsWarning(text, count) if isinstance(w.message, PointsWarning) else w.message
+        warnings.warn_explicit(message, w.category, w.filename, w.lineno)
+
+
+def _joined(results, shape) -> TheoryResult:
+    """One theory's block results as one result of the mixture's ``shape``."""
+    first = results[0]
+    fields = {}
+    for field in RESULT_FIELDS:
+        joined = np.concatenate([np.asarray(getattr(r, field), dtype=float) for r in results], axis=-1)
+        lead = (joined.shape[0],) if field in SPECIES_FIELDS else ()
+        fields[field] = joined.reshape(lead + tuple(shape))
+    return attrs.evolve(first, **fields)
 
 
 def _name(plugin) -> str:

@@ -9,4 +9,7 @@ def size_factor(mixture, k):
     x, s = mixture.x, mixture.diameters
     Mk = np.sum(x * s**k, axis=0)
     Mk1 = np.sum(x * s ** (k + 1), axis=0)
-    return s[:, None] * s[None, :] * Mk / (mixture.sigma_ij * Mk1)
+    X = s[:, None] * s[None, :]
+    X *= Mk  # in place, as the products and quotient of one expression
+    X /= mixture.sigma_ij * Mk1
+    return X

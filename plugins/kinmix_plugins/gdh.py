@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 
 from kinmix.elementwise import power, root
-from kinmix.errors import PhysicsWarning
+from kinmix.errors import PointsWarning
 from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
 from kinmix.units import pair_thermal_speed
 
@@ -349,14 +349,17 @@ def _warn_unphysical(eta_k, singular, s):
     negative = np.count_nonzero(eta_k < 0)
     if negative:
         warnings.warn(
-            f"GDH first-Sonine eta_k is negative at {negative} point(s): the truncation is unphysical there",
-            PhysicsWarning,
+            PointsWarning(
+                "GDH first-Sonine eta_k is negative at {count} point(s): the truncation is unphysical there", negative
+            ),
             stacklevel=3,
         )
     if singular:
         warnings.warn(
-            f"GDH {s}x{s} system (tau - lambda zeta) is near-singular at {singular} point(s) "
-            f"(relative determinant < {SINGULAR_DET:g})",
-            PhysicsWarning,
+            PointsWarning(
+                f"GDH {s}x{s} system (tau - lambda zeta) is near-singular at {{count}} point(s) "
+                f"(relative determinant < {SINGULAR_DET:g})",
+                singular,
+            ),
             stacklevel=3,
         )

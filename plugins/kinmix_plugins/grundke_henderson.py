@@ -32,4 +32,8 @@ class GrundkeHenderson(PairCorrelation):
         a = 1 / (1 - phi)
         b = 1.5 * phi * a * a
         c = 0.5 * (phi * a) ** 2 * a
-        return a + X * (b + c * X)
+        out = c * X  # a + X (b + c X), in place
+        out += b
+        out *= X
+        out += a
+        return out

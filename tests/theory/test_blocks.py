@@ -1,0 +1,92 @@
+"""A large array of mixtures of more than two species is evaluated block by block
+(:data:`kinmix.theory.BLOCK`): the results, the warnings and the errors are those of one call."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from kinmix import ConvergenceError, Mixture, PhysicsWarning, PointsWarning, cooling, evaluate, theory
+from kinmix.interfaces import KineticTheory
+from kinmix_plugins.gdh import GDH
+
+
+def mixtures(n, seed):
+    """Dense, very inelastic mixtures of 4 species, masses over six decades: GDH's eta_k is negative at some."""
+    rng = np.random.default_rng(seed)
+    s = 4
+    w = rng.uniform(0.05, 1.0, (s, n))
+    x = w / w.sum(axis=0)
+    m = 10 ** rng.uniform(-3, 3, (s, n))
+    sigma = 10 ** rng.uniform(-0.5, 0.5, (s, n))
+    a = rng.uniform(0.05, 0.3, (s, s, n))
+    a = np.triu(np.moveaxis(a, -1, 0)) + np.swapaxes(np.triu(np.moveaxis(a, -1, 0), 1), -1, -2)
+    shape = (10, n // 10)
+    species = [(xi.reshape(shape), mi.reshape(shape), si.reshape(shape)) for xi, mi, si in zip(x, m, sigma)]
+    alpha = np.moveaxis(a, 0, -1).reshape((s, s) + shape)
+    return Mixture.from_species(species, phi=rng.uniform(0.3, 0.49, n).reshape(shape), alpha=alpha)
+
+
+def _results(mix, monkeypatch, block):
+    monkeypatch.setattr(theory, "BLOCK", block)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        results = evaluate(mix, ["gdh", "sm", "maxwellian"], thermostat="free-cooling")
+    return results, [(w.category, str(w.message)) for w in seen]
+
+
+def test_blocks_give_bitwise_the_results_and_the_warnings_of_one_call(monkeypatch):
+    """300 mixtures of shape (10, 30) in blocks of 64 (the last one short): every field bitwise equal,
+    and each warning once, its count that of the whole array."""
+    mix = mixtures(300, seed=4)
+    whole, whole_warnings = _results(mix, monkeypatch, 10**9)
+    blocked, blocked_warnings = _results(mix, monkeypatch, 64)
+    for a, b in zip(whole, blocked):
+        assert a.theory == b.theory
+        for field in theory.RESULT_FIELDS:
+            got, want = np.asarray(getattr(b, field)), np.asarray(getattr(a, field))
+            assert got.shape == want.shape and np.array_equal(got, want, equal_nan=True), field
+    assert sorted(blocked_warnings) == sorted(whole_warnings)
+
+
+class _Counting(KineticTheory):
+    """GDH, warning once about the points with phi above 0.4 (a count) and once plainly."""
+
+    name = "counting"
+
+    def evaluate(self, state):
+        high = int(np.count_nonzero(np.asarray(state.mixture.phi) > 0.4))
+        if high:
+            warnings.warn(PointsWarning("phi above 0.4 at {count} point(s)", high), stacklevel=2)
+        warnings.warn("a plain remark", PhysicsWarning, stacklevel=2)
+        return GDH().evaluate(state)
+
+
+def test_the_warnings_of_the_blocks_come_once_with_their_counts_summed(monkeypatch):
+    mix = mixtures(300, seed=6)
+    want = int(np.count_nonzero(np.asarray(mix.phi) > 0.4))
+    for block in (10**9, 64):
+        monkeypatch.setattr(theory, "BLOCK", block)
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            evaluate(mix, [_Counting()])
+        messages = sorted(str(w.message) for w in seen)
+        assert messages == ["a plain remark", f"phi above 0.4 at {want} point(s)"], (block, messages)
+        counted = [w.message for w in seen if isinstance(w.message, PointsWarning)]
+        assert counted[0].count == want
+
+
+def test_a_mixture_no_block_can_solve_is_counted_over_every_block(monkeypatch):
+    mix = mixtures(300, seed=5)
+    monkeypatch.setattr(cooling, "_MAX_NEWTON", 1)
+    monkeypatch.setattr(theory, "BLOCK", 64)
+    with pytest.raises(ConvergenceError, match="did not converge for 300 mixture") as info:
+        evaluate(mix, ["gdh"])
+    assert info.value.count == 300 and isinstance(info.value, ArithmeticError)
+
+
+def test_points_warning_formats_its_count():
+    w = PointsWarning("negative at {count} point(s)", 7)
+    assert str(w) == "negative at 7 point(s)" and w.count == 7 and w.template == "negative at {count} point(s)"
