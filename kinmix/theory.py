@@ -69,7 +69,7 @@ def evaluate(
 #: mixtures of more than two species evaluated together: their ``(s, s, N)`` arrays stay in
 #: the cache (at s = 10 and 1e5 mixtures one array is 80 MB, and the numpy part of a call
 #: took as long as the compiled solve)
-BLOCK = 4096
+BLOCK = 2048
 
 
 def _in_blocks(mixture, plugins, chi, thermostat, require_finite) -> list[TheoryResult]:

@@ -130,9 +130,10 @@ def gdh_flat(n_, m_, sigma_, T_, sij_, chi_, mu_, a_, mred_, shift_, d, K, sourc
         _block_pairs(a_, k0, na, a)
         _block_pairs(mred_, k0, na, mred)
         for i in range(s):
-            for j in range(s):
+            for j in range(i + 1):  # v_ij = v_ji (m_ij = m_ji bitwise)
                 for l in range(na):
                     v[i, j, l] = _speed(mred[i, j, l], 1.0)
+                    v[j, i, l] = v[i, j, l]
         for l in range(na):
             shift[l] = shift_[k0 + l]
         # a literal dimension, so that the powers sigma^(d-1), sigma^d fold to products
