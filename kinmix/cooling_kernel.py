@@ -279,20 +279,24 @@ def _stage(k0, mixtures, stage, s):
 
 
 @njit(inline="always", cache=True, error_model="numpy")
+def _copy_lane(src, a, dst, b, s):
+    """Lane ``a``'s coefficients (:func:`_lanes`: ``plus, minus, m, x, scale``) of ``src`` to lane ``b`` of ``dst``."""
+    for i in range(s):
+        dst[2][i, b] = src[2][i, a]
+        dst[3][i, b] = src[3][i, a]
+        for j in range(s):
+            dst[0][i, j, b] = src[0][i, j, a]
+            dst[1][i, j, b] = src[1][i, j, a]
+    dst[4][b] = src[4][a]
+
+
+@njit(inline="always", cache=True, error_model="numpy")
 def _load(l, slot, stage, c, s, v):
     """Staged mixture ``slot`` (:func:`_stage`) into lane ``l``, at its start."""
-    spl, smi, smk, sxk, sscale, sw, _, _ = stage
-    pl, mi, mk, xk, scale = c
-    for i in range(s):
-        mk[i, l] = smk[i, slot]
-        xk[i, l] = sxk[i, slot]
-        for j in range(s):
-            pl[i, j, l] = spl[i, j, slot]
-            mi[i, j, l] = smi[i, j, slot]
-    scale[l] = sscale[slot]
+    _copy_lane(stage, slot, c, l, s)
     for i in range(s):
         v[i, l] = 0.0
-    v[s, l] = sw[slot]
+    v[s, l] = stage[5][slot]
 
 
 @njit(cache=True, error_model="numpy")
@@ -432,18 +436,13 @@ def solve_flat(densities, m, x, sij, chi, mu, a, d, C, max_newton, max_step, max
             if l < na:  # the last active lane takes this one's place
                 e = na
                 index[l], outcome[l], steps[l] = index[e], outcome[e], steps[e]
-                merit[l], scale[l], t[l], halvings[l] = merit[e], scale[e], t[e], halvings[e]
+                merit[l], t[l], halvings[l] = merit[e], t[e], halvings[e]
                 fresh[l] = fresh[e]
                 for i in range(n):
                     v[i, l] = v[i, e]
                     trial[i, l] = trial[i, e]
                     step[i, l] = step[i, e]
-                for i in range(s):
-                    mk[i, l] = mk[i, e]
-                    xk[i, l] = xk[i, e]
-                    for j in range(s):
-                        pl[i, j, l] = pl[i, j, e]
-                        mi[i, j, l] = mi[i, j, e]
+                _copy_lane(c, e, c, l, s)
     return T_out, zeta, iterations, status
 
 

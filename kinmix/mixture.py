@@ -300,7 +300,11 @@ class Mixture:
         >>> mix.n_species, mix.masses.tolist()
         (3, [1.0, 2.0, 8.0])
         """
-        table = Species.build(species, alpha)
+        return cls._of_table(Species.build(species, alpha), phi, dim)
+
+    @classmethod
+    def _of_table(cls, table: Species, phi, dim) -> "Mixture":
+        """The mixture of a checked species table: species 1 and 2 give the binary fields."""
         a = table.alpha
         return cls(
             x1=table.x[0],
@@ -347,20 +351,7 @@ class Mixture:
             return np.broadcast_to(values, lead + shape).reshape(lead + (size,))[..., part]
 
         table = Species(x=flat(t.x, (s,)), m=flat(t.m, (s,)), sigma=flat(t.sigma, (s,)), alpha=flat(t.alpha, (s, s)))
-        a = table.alpha
-        return Mixture(
-            x1=table.x[0],
-            m1=table.m[0],
-            m2=table.m[1],
-            sigma1=table.sigma[0],
-            sigma2=table.sigma[1],
-            phi=flat(self.phi, ()),
-            alpha11=a[0, 0],
-            alpha22=a[1, 1],
-            alpha12=a[0, 1],
-            dim=self.dim,
-            species=table,
-        )
+        return Mixture._of_table(table, flat(self.phi, ()), self.dim)
 
     @property
     def n_species(self) -> int:

@@ -244,8 +244,9 @@ def test_a_failing_task_stops_the_sweep_and_names_itself(tmp_path, monkeypatch):
     assert Store(tmp_path).count() == (0, 0)
 
 
-# -------------------------------------------------------------- checkpoints
-def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tmp_path):
+def _interrupted_run(tmp_path):
+    """A small binary run, whole and interrupted after its first segment: ``(mix, cfg, whole, ckpt, arrays)``
+    with the checkpoint's arrays."""
     mix = Mixture(**MIX)
     cfg = RunConfig(particles=400, replicas=2, seed=3, collisions_per_particle=20, sample_every=0.25)
     whole = Simulator(mix).run(cfg).as_dict()
@@ -255,6 +256,12 @@ def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tm
         Simulator(mix).run(cfg, checkpoint=ckpt, should_stop=lambda: next(calls) == 1)
     with np.load(ckpt) as data:
         arrays = {k: data[k] for k in data.files}
+    return mix, cfg, whole, ckpt, arrays
+
+
+# -------------------------------------------------------------- checkpoints
+def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tmp_path):
+    mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     assert {"r0_astar", "r0_index", "r0_accepted", "r0_samples", "r1_steps"} <= set(arrays)
     # the layout of format 1: counters [accepted, steps] instead of the outcome arrays
     meta = json.loads(bytes(arrays.pop("metadata")).decode())
@@ -311,15 +318,7 @@ def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
     eta_k_i), every other estimate bitwise that of the uninterrupted run; saved again, format 3."""
     from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
 
-    mix = Mixture(**MIX)
-    cfg = RunConfig(particles=400, replicas=2, seed=3, collisions_per_particle=20, sample_every=0.25)
-    whole = Simulator(mix).run(cfg).as_dict()
-    ckpt = tmp_path / "c.npz"
-    calls = iter(range(100))
-    with pytest.raises(Interrupted):
-        Simulator(mix).run(cfg, checkpoint=ckpt, should_stop=lambda: next(calls) == 1)
-    with np.load(ckpt) as data:
-        arrays = {k: data[k] for k in data.files}
+    mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     meta = json.loads(bytes(arrays.pop("metadata")).decode())
     assert meta["format"] == 3 and len(meta["columns"]) == 20
     old_meta = dict(meta, columns=list(LEGACY_BINARY_COLUMNS))

@@ -8,25 +8,17 @@ import warnings
 import numpy as np
 import pytest
 
-from kinmix import ConvergenceError, Mixture, PhysicsWarning, PointsWarning, cooling, evaluate, theory
+from kinmix import ConvergenceError, PhysicsWarning, PointsWarning, cooling, evaluate, theory
 from kinmix.interfaces import KineticTheory
 from kinmix_plugins.gdh import GDH
+from support import random_species_mixtures
 
 
 def mixtures(n, seed):
-    """Dense, very inelastic mixtures of 4 species, masses over six decades: GDH's eta_k is negative at some."""
-    rng = np.random.default_rng(seed)
-    s = 4
-    w = rng.uniform(0.05, 1.0, (s, n))
-    x = w / w.sum(axis=0)
-    m = 10 ** rng.uniform(-3, 3, (s, n))
-    sigma = 10 ** rng.uniform(-0.5, 0.5, (s, n))
-    a = rng.uniform(0.05, 0.3, (s, s, n))
-    a = np.triu(np.moveaxis(a, -1, 0)) + np.swapaxes(np.triu(np.moveaxis(a, -1, 0), 1), -1, -2)
-    shape = (10, n // 10)
-    species = [(xi.reshape(shape), mi.reshape(shape), si.reshape(shape)) for xi, mi, si in zip(x, m, sigma)]
-    alpha = np.moveaxis(a, 0, -1).reshape((s, s) + shape)
-    return Mixture.from_species(species, phi=rng.uniform(0.3, 0.49, n).reshape(shape), alpha=alpha)
+    """Dense, very inelastic mixtures of 4 species, masses over six decades, in the shape (10, n/10)."""
+    return random_species_mixtures(
+        n, 4, seed=seed, masses=(-3, 3), alpha=(0.05, 0.3), phi=(0.3, 0.49), shape=(10, n // 10)
+    )
 
 
 def _results(mix, monkeypatch, block):

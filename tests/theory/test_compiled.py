@@ -13,20 +13,11 @@ from kinmix.cooling import solve_temperatures
 from kinmix.registry import get
 from kinmix.theory import zeroth_order
 from kinmix_plugins import gdh
+from support import random_species_mixtures
 
 
 def random_mixtures(n, s, dim, seed):
-    """``n`` random mixtures of ``s`` species: masses over four decades, diameters over one."""
-    rng = np.random.default_rng(seed)
-    w = rng.uniform(0.05, 1.0, (s, n))
-    x = w / w.sum(axis=0)
-    m = 10 ** rng.uniform(-2, 2, (s, n))
-    sigma = 10 ** rng.uniform(-0.5, 0.5, (s, n))
-    a = rng.uniform(0.05, 1.0, (s, s, n))
-    a = np.triu(np.moveaxis(a, -1, 0)) + np.swapaxes(np.triu(np.moveaxis(a, -1, 0), 1), -1, -2)
-    return Mixture.from_species(
-        list(zip(x, m, sigma)), phi=rng.uniform(1e-4, 0.4, n), alpha=np.moveaxis(a, 0, -1), dim=dim
-    )
+    return random_species_mixtures(n, s, seed=seed, dim=dim)
 
 
 @pytest.mark.parametrize("thermostat", ["gaussian", "free-cooling"])
