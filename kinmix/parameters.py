@@ -88,6 +88,8 @@ class Parameter:
             if self.high is None:
                 return f"an integer >= {self.low}"
             return f"an integer in [{self.low}, {self.high}]"
+        if self.high is None and self.low is not None:
+            return f"a finite number {self.interval()}"
         return self.interval()
 
     def interval(self) -> str:
@@ -369,7 +371,6 @@ _SPECIES = (
         help=f"mass (any unit; within a factor {MASS_RATIO_RANGE[1]:g} of every other species' mass)",
         low=0.0,
         low_open=True,
-        allowed_text="a finite number > 0",
         many=True,
         key="m",
         table="species",
@@ -381,7 +382,6 @@ _SPECIES = (
         f"{DIAMETER_RATIO_RANGE[1]:g} of every other species' diameter)",
         low=0.0,
         low_open=True,
-        allowed_text="a finite number > 0",
         many=True,
         key="sigma",
         table="species",
@@ -405,7 +405,6 @@ _SIZE_DISTRIBUTION = (
         help="the number mean of sigma, <sigma>",
         low=0.0,
         low_open=True,
-        allowed_text="a finite number > 0",
         key="mean",
         table="size_distribution",
     ),
@@ -415,7 +414,6 @@ _SIZE_DISTRIBUTION = (
         help="the number standard deviation of sigma (instead of sigma_g)",
         low=0.0,
         low_open=True,
-        allowed_text="a finite number > 0",
         key="sd",
         table="size_distribution",
     ),
@@ -425,7 +423,6 @@ _SIZE_DISTRIBUTION = (
         help="lognormal only: the geometric standard deviation exp(sd of ln sigma), instead of sd",
         low=1.0,
         low_open=True,
-        allowed_text="a finite number > 1",
         key="sigma_g",
         table="size_distribution",
     ),
@@ -445,7 +442,6 @@ _SIZE_DISTRIBUTION = (
         help="the mass of a species is density * sigma^d",
         low=0.0,
         low_open=True,
-        allowed_text="a finite number > 0",
         default=1.0,
         key="density",
         table="size_distribution",

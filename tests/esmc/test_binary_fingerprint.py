@@ -78,7 +78,10 @@ def test_binary_estimates_unchanged():
         assert list(res.warnings) == expected[protocol + "_warnings"]
         # the binary's per-species temperatures and kinetic parts are estimated besides
         t1, t2 = res.estimates["temperature_1"].value, res.estimates["temperature_2"].value
-        assert t1 / t2 == pytest.approx(res.estimates["temperature_ratio"].value, rel=1e-2)
+        # a ratio of two time averages against the time average of the ratio: they differ by
+        # less than the ratio's standard error (0.15 % and 0.56 % here, errors 1.2 % and 2.8 %)
+        ratio = res.estimates["temperature_ratio"]
+        assert abs(t1 / t2 - ratio.value) <= ratio.err
         k1, k2 = res.estimates["eta_k_1"].value, res.estimates["eta_k_2"].value
         assert k1 + k2 == pytest.approx(res.estimates["eta_k"].value, rel=1e-12)
         assert set(res.estimates) - set(expected[protocol]) == {"temperature_1", "temperature_2", "eta_k_1", "eta_k_2"}

@@ -4,37 +4,21 @@
 * reduced outputs do not depend on the unit of length or of mass.
 """
 
+import functools
 import warnings
 
 import attrs
 import numpy as np
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
-from kinmix import PhysicsWarning, evaluate, zeroth_order
+from kinmix import evaluate, zeroth_order
 from kinmix.units import collision_frequency, reduced_viscosity, thermal_speed
 
+from .checks import THERMOSTATS, close, evaluate_quietly
 from .strategies import dims, mixtures, scale_factors
 
-THEORIES = {2: ["gdh", "maxwellian"], 3: ["gdh", "sm", "maxwellian"]}
-THERMOSTATS = st.sampled_from(["gaussian", "free-cooling"])
 RTOL = 1e-10
-
-
-def _evaluate(mix, thermostat="gaussian"):
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=r"phi above .* \(freezing", category=UserWarning)
-        warnings.filterwarnings("ignore", category=PhysicsWarning)
-        return evaluate(mix, THEORIES[mix.dim], thermostat=thermostat)
-
-
-def _close(a, b, rtol=RTOL, scale=None, atol=0.0):
-    """|a - b| <= atol + rtol * max(|a|, |b|, scale): a scale guards quantities that pass through zero."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    bound = np.maximum(np.abs(a), np.abs(b))
-    if scale is not None:
-        bound = np.maximum(bound, scale)
-    return np.all(np.abs(a - b) <= atol + rtol * bound)
+_close = functools.partial(close, rtol=RTOL)
 
 
 def _kinetic_scale(r):
@@ -49,7 +33,7 @@ def test_relabelling_species(mix, thermostat):
     back = swapped.swapped()
     for field in mix.parameter_names():  # x1 -> 1 - x1 -> x1 may round in the last bits
         assert _close(getattr(back, field), getattr(mix, field), rtol=1e-12), field
-    for r, s in zip(_evaluate(mix, thermostat), _evaluate(swapped, thermostat)):
+    for r, s in zip(evaluate_quietly(mix, thermostat), evaluate_quietly(swapped, thermostat)):
         scale = _kinetic_scale(r)
         assert _close(r.eta, s.eta, scale=scale), (r.theory, r.eta, s.eta)
         assert _close(r.eta_k, s.eta_k, scale=scale)
@@ -64,7 +48,7 @@ def test_relabelling_species(mix, thermostat):
 def test_unit_of_length(mix, s, thermostat):
     """All diameters times s at fixed phi: reduced eta*, zeta*, gamma unchanged."""
     scaled = attrs.evolve(mix, sigma1=s * mix.sigma1, sigma2=s * mix.sigma2)
-    for r, q in zip(_evaluate(mix, thermostat), _evaluate(scaled, thermostat)):
+    for r, q in zip(evaluate_quietly(mix, thermostat), evaluate_quietly(scaled, thermostat)):
         scale = _kinetic_scale(r)
         for field in ("eta", "eta_k", "eta_c", "eta_k_species"):
             assert _close(getattr(r, field), getattr(q, field), scale=scale), (r.theory, field)
@@ -77,7 +61,7 @@ def test_unit_of_length(mix, s, thermostat):
 def test_unit_of_mass(mix, k, thermostat):
     """All masses times k: reduced outputs unchanged."""
     scaled = attrs.evolve(mix, m1=k * mix.m1, m2=k * mix.m2)
-    for r, q in zip(_evaluate(mix, thermostat), _evaluate(scaled, thermostat)):
+    for r, q in zip(evaluate_quietly(mix, thermostat), evaluate_quietly(scaled, thermostat)):
         scale = _kinetic_scale(r)
         for field in ("eta", "eta_k", "eta_c", "eta_k_species"):
             assert _close(getattr(r, field), getattr(q, field), scale=scale), (r.theory, field)
@@ -100,7 +84,7 @@ def test_reduced_units_scale_like_the_paper(mix, t):
 @settings(deadline=None)
 @given(mixtures(elastic=True), THERMOSTATS)
 def test_elastic_mixtures_are_equipartitioned(mix, thermostat):
-    (r, *_) = _evaluate(mix, thermostat)
+    (r, *_) = evaluate_quietly(mix, thermostat)
     assert abs(float(r.temperature_ratio) - 1) < 1e-10
     assert abs(float(r.zeta)) < 1e-10
 
@@ -130,7 +114,7 @@ def test_zeroth_order_is_shared(mix):
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", category=UserWarning)
         state = zeroth_order(mix)
-    results = _evaluate(mix)
+    results = evaluate_quietly(mix)
     for r in results:
         assert float(r.temperature_ratio) == float(state.temperature_ratio)
         assert float(r.zeta) == float(results[0].zeta)

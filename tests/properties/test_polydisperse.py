@@ -11,38 +11,21 @@
 
 from __future__ import annotations
 
+import functools
 import math
-import warnings
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinmix import Mixture, PhysicsWarning, evaluate
+from kinmix import Mixture
 
+from .checks import THERMOSTATS, close, evaluate_quietly
 from .strategies import dims, restitution, species_specs
 
-THEORIES = {2: ["gdh", "maxwellian"], 3: ["gdh", "sm", "maxwellian"]}
-THERMOSTATS = st.sampled_from(["gaussian", "free-cooling"])
 RTOL = 1e-12
 EXAMPLES = 40
-
-
-def _evaluate(mix, thermostat="gaussian"):
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=r"phi above .* \(freezing", category=UserWarning)
-        warnings.filterwarnings("ignore", category=PhysicsWarning)
-        return evaluate(mix, THEORIES[mix.dim], thermostat=thermostat)
-
-
-def _close(a, b, rtol=RTOL, scale=None, atol=0.0):
-    """|a - b| <= atol + rtol max(|a|, |b|, scale); ``zeta*`` of an elastic mixture is 0 up to
-    the rounding of the cancelling gains and losses of eq. (3.7), hence its ``atol``."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    bound = np.maximum(np.abs(a), np.abs(b))
-    if scale is not None:
-        bound = np.maximum(bound, scale)
-    return bool(np.all(np.abs(a - b) <= atol + rtol * bound))
+_close = functools.partial(close, rtol=RTOL)
 
 
 def _scale(r):
@@ -78,7 +61,7 @@ def test_splitting_a_species_changes_nothing(spec, data, thermostat):
     fraction = data.draw(st.floats(0.01, 0.99), label="fraction")
     whole = Mixture.from_species(**spec)
     split = Mixture.from_species(**_split(spec, k, fraction))
-    for r, q in zip(_evaluate(whole, thermostat), _evaluate(split, thermostat)):
+    for r, q in zip(evaluate_quietly(whole, thermostat), evaluate_quietly(split, thermostat)):
         scale = _scale(r)
         for field in ("eta", "eta_k", "eta_c"):
             assert _close(getattr(q, field), getattr(r, field), scale=scale), (r.theory, field)
@@ -103,7 +86,7 @@ def test_two_species_through_from_species_equal_the_binary(spec, thermostat):
     )  # fmt: skip
     listed = Mixture.from_species(**spec)
     assert listed.n_species == binary.n_species == 2
-    for r, q in zip(_evaluate(binary, thermostat), _evaluate(listed, thermostat)):
+    for r, q in zip(evaluate_quietly(binary, thermostat), evaluate_quietly(listed, thermostat)):
         scale = _scale(r)
         for field in ("eta", "eta_k", "eta_c", "eta_k_species"):
             assert _close(getattr(q, field), getattr(r, field), scale=scale), (r.theory, field)
@@ -144,8 +127,8 @@ def test_identical_species_are_the_single_component_gas(dim, s, m, sigma, alpha,
     species = [(w / total, m, sigma) for w in weights[:s]]
     mix = Mixture.from_species(species, phi=phi, alpha=alpha, dim=dim)
     elastic = Mixture.from_species(species, phi=phi, alpha=1.0, dim=dim)
-    results = {r.theory: r for r in _evaluate(mix, thermostat)}
-    elastic_results = {r.theory: r for r in _evaluate(elastic, thermostat)}
+    results = {r.theory: r for r in evaluate_quietly(mix, thermostat)}
+    elastic_results = {r.theory: r for r in evaluate_quietly(elastic, thermostat)}
     assert np.allclose(results["gdh"].temperatures, 1.0, rtol=1e-13, atol=0)
     chi = (1 - phi / 2) / (1 - phi) ** 3 if dim == 3 else (1 - 7 * phi / 16) / (1 - phi) ** 2
     lam = 1.0 if thermostat == "gaussian" else 0.5
@@ -178,7 +161,7 @@ def test_relabelling_species(spec, data, thermostat):
     unit = (sig[k, l] / sig[0, 1]) ** (d - 1) * math.sqrt(m_red[0, 1] / m_red[k, l])
     for permutation, factor in ((tail, 1.0), (order, unit)):
         moved = Mixture.from_species(**_relabelled(spec, permutation))
-        for r, q in zip(_evaluate(base, thermostat), _evaluate(moved, thermostat)):
+        for r, q in zip(evaluate_quietly(base, thermostat), evaluate_quietly(moved, thermostat)):
             scale = _scale(r)
             for field in ("eta", "eta_k", "eta_c"):
                 assert _close(getattr(q, field), factor * getattr(r, field), rtol=1e-11, scale=factor * scale)
@@ -187,4 +170,4 @@ def test_relabelling_species(spec, data, thermostat):
             assert _close(q.zeta, r.zeta / factor, rtol=1e-11, atol=1e-14)
             assert _close(q.temperatures, np.asarray(r.temperatures)[permutation], rtol=1e-11)
             T = np.asarray(r.temperatures)
-            assert _close(q.temperature_ratio, T[k] / T[l] if permutation is order else r.temperature_ratio, 1e-11)
+            assert _close(q.temperature_ratio, T[k] / T[l] if permutation is order else r.temperature_ratio, rtol=1e-11)

@@ -14,10 +14,11 @@ from kinmix_plugins.gdh import GDH
 from support import random_species_mixtures
 
 
-def mixtures(n, seed):
-    """Dense, very inelastic mixtures of 4 species, masses over six decades, in the shape (10, n/10)."""
+def mixtures(n, seed, phi_max=0.52):
+    """Dense, very inelastic mixtures of 4 species, masses over six decades, in the shape (10, n/10);
+    above the freezing point (0.494) with ``phi_max`` above it, where the contact values warn."""
     return random_species_mixtures(
-        n, 4, seed=seed, masses=(-3, 3), alpha=(0.05, 0.3), phi=(0.3, 0.49), shape=(10, n // 10)
+        n, 4, seed=seed, masses=(-3, 3), alpha=(0.05, 0.3), phi=(0.3, phi_max), shape=(10, n // 10)
     )
 
 
@@ -40,6 +41,7 @@ def test_blocks_give_bitwise_the_results_and_the_warnings_of_one_call(monkeypatc
         for field in theory.RESULT_FIELDS:
             got, want = np.asarray(getattr(b, field)), np.asarray(getattr(a, field))
             assert got.shape == want.shape and np.array_equal(got, want, equal_nan=True), field
+    assert whole_warnings, "the test needs a warning to compare"
     assert sorted(blocked_warnings) == sorted(whole_warnings)
 
 
@@ -57,7 +59,7 @@ class _Counting(KineticTheory):
 
 
 def test_the_warnings_of_the_blocks_come_once_with_their_counts_summed(monkeypatch):
-    mix = mixtures(300, seed=6)
+    mix = mixtures(300, seed=6, phi_max=0.49)  # no freezing warning: the test theory's alone
     want = int(np.count_nonzero(np.asarray(mix.phi) > 0.4))
     for block in (10**9, 64):
         monkeypatch.setattr(theory, "BLOCK", block)

@@ -10,6 +10,7 @@ import pytest
 
 from kinmix import Mixture, cooling
 from kinmix.cooling import solve_temperatures
+from kinmix.cooling_kernel import LANES
 from kinmix.registry import get
 from kinmix.theory import zeroth_order
 from kinmix_plugins import gdh
@@ -45,12 +46,13 @@ def test_a_scalar_ternary_takes_the_compiled_route_with_its_shape():
 
 
 def test_a_mixture_solves_alike_alone_and_in_any_batch():
-    """The lanes do not mix: 150 mixtures (more than two blocks of lanes, lanes refilled and
+    """The lanes do not mix: more than two blocks of lanes of mixtures (lanes refilled and
     compacted as mixtures finish) give bitwise the results of a shuffled batch and of each alone."""
-    mix = random_mixtures(150, 4, 3, seed=5)
+    size = 2 * LANES + 22
+    mix = random_mixtures(size, 4, 3, seed=5)
     chi = get("chi", "grundke-henderson").chi(mix)
     T, iterations = solve_temperatures(mix, chi)
-    order = np.random.default_rng(1).permutation(150)
+    order = np.random.default_rng(1).permutation(size)
     shuffled = Mixture.from_species(
         [(x[order], m[order], sig[order]) for x, m, sig in mix.species.triples()],
         phi=mix.phi[order],
@@ -58,7 +60,7 @@ def test_a_mixture_solves_alike_alone_and_in_any_batch():
     )
     T_shuffled, it_shuffled = solve_temperatures(shuffled, chi[..., order])
     assert np.array_equal(T_shuffled, T[:, order]) and np.array_equal(it_shuffled, iterations[order])
-    for k in (0, 63, 64, 149):
+    for k in (0, LANES - 1, LANES, size - 1):
         one = Mixture.from_species(
             [(x[k], m[k], sig[k]) for x, m, sig in mix.species.triples()], phi=mix.phi[k], alpha=mix.alpha_ij[..., k]
         )
