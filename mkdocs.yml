@@ -75,13 +75,13 @@ nav:
   - Architecture: architecture.md
   - API reference:
       - kinmix: api/index.md
-      - kinmix.mixture: api/mixture.md
-      - kinmix.theory and kinmix.cooling: api/theory.md
-      - kinmix.units and kinmix.pressure: api/units.md
+      - kinmix.theory.mixture: api/mixture.md
+      - kinmix.theory.evaluation and kinmix.theory.cooling: api/theory.md
+      - kinmix.theory.units and kinmix.theory.pressure: api/units.md
       - kinmix.esmc: api/esmc.md
-      - kinmix.interfaces: api/interfaces.md
+      - kinmix.theory.interfaces: api/interfaces.md
       - kinmix.registry: api/registry.md
-      - kinmix.quantity and kinmix.rows: api/quantity.md
+      - kinmix.scenes.quantity and kinmix.scenes.rows: api/quantity.md
       - kinmix.errors: api/errors.md
       - kinmix.limits: api/limits.md
       - kinmix.parameters: api/parameters.md

@@ -6,7 +6,7 @@ each alpha_ij in [0.05, 1], phi in [1e-4, 0.45]), times
 ``kinmix.evaluate(mix, ["gdh"])`` on one array mixture built by
 ``Mixture.from_species``, the zeroth-order temperatures included (median of R
 runs, each on a fresh ``Mixture`` so nothing is cached).  For s > 2 the
-temperature solve and GDH run compiled (``kinmix.cooling_kernel``,
+temperature solve and GDH run compiled (``kinmix.theory.cooling_kernel``,
 ``kinmix_plugins.gdh_kernel``); a first, untimed call on a few mixtures compiles
 them (or loads numba's cache).  For comparison, the binary built by the binary
 constructor (the bracketed binary temperature solve and Cramer's rule, numpy) is

@@ -8,7 +8,7 @@ phi from 1e-8 to just below the pair correlation's limit, each alpha_ij in
 * GDH evaluations per second: ``kinmix.evaluate(mix, ["gdh"])`` on one array
   mixture, temperature ratio included (median of R runs, each on a freshly built
   ``Mixture`` so that no derived quantity is cached from the run before);
-* the temperature-ratio solve alone, ``kinmix.cooling.solve_temperature_ratio``
+* the temperature-ratio solve alone, ``kinmix.theory.cooling.solve_temperature_ratio``
   (contact values computed beforehand);
 * the latency of one call for a single (scalar) mixture, in microseconds.
 
@@ -38,8 +38,8 @@ import numpy as np  # noqa: E402
 
 import kinmix  # noqa: E402
 from kinmix import Mixture, evaluate  # noqa: E402
-from kinmix.cooling import solve_temperature_ratio  # noqa: E402
 from kinmix.registry import default_chi, get  # noqa: E402
+from kinmix.theory.cooling import solve_temperature_ratio  # noqa: E402
 
 TARGET = 1e6
 

@@ -631,7 +631,7 @@ def main():
     theory = {"eta": 0.927266, "eta_c": 0.195947, "eta_k": 0.731318}
     try:
         from kinmix import registry
-        from kinmix.cooling import homogeneous_state
+        from kinmix.theory.cooling import homogeneous_state
 
         mix = Params(FIG1, args.particles).mixture
         st = homogeneous_state(mix, registry.get("chi", "grundke-henderson"), registry.get("thermostat", "gaussian"))

@@ -4,9 +4,10 @@ The theory side (``Mixture``, ``evaluate``) imports only numpy and attrs; the
 simulator (``kinmix.esmc``) and its numba kernels load only when asked for.
 """
 
-from .errors import ConvergenceError, ParameterError, PhysicsWarning, PointsWarning, SimulationError
-from .mixture import Mixture
-from .theory import evaluate, zeroth_order
+from kinmix.errors import ConvergenceError, ParameterError, PhysicsWarning, PointsWarning, SimulationError
+from kinmix.theory import units
+from kinmix.theory.evaluation import evaluate, zeroth_order
+from kinmix.theory.mixture import Mixture
 
 __version__ = "0.2.0.dev0"
 
@@ -14,6 +15,7 @@ __all__ = [
     "Mixture",
     "evaluate",
     "zeroth_order",
+    "units",
     "ParameterError",
     "PhysicsWarning",
     "PointsWarning",

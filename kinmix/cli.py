@@ -19,9 +19,9 @@ import os
 import sys
 import warnings
 
-from .commands import _common
-from .commands._common import UsageError
-from .errors import KinmixError, ParameterError, PhysicsWarning
+from kinmix.commands import _common
+from kinmix.commands._common import UsageError
+from kinmix.errors import KinmixError, ParameterError, PhysicsWarning
 
 #: command modules in :mod:`kinmix.commands`, in the order ``kinmix --help`` lists them
 COMMANDS = ["theory", "simulate", "reproduce", "run", "convergence", "stability", "plugins"]
@@ -40,7 +40,7 @@ def load_command(name: str):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from kinmix import __version__
 
     parser = _Parser(
         prog=_common.PROG,

@@ -6,7 +6,7 @@ import it without loading the simulator.
 
 from __future__ import annotations
 
-from .errors import ParameterError
+from kinmix.errors import ParameterError
 
 #: the run settings' defaults (``RunConfig``, ``kinmix simulate``, a scene's ``[simulation]``)
 DEFAULT_PARTICLES = 20000

@@ -29,7 +29,9 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .errors import ParameterError
+import numpy as np
+
+from kinmix.errors import ParameterError
 
 #: file suffix of each output kind, in the order they are written
 SUFFIXES = {"csv": ".csv", "json": ".json", "png": ".png", "pdf": ".pdf"}
@@ -108,14 +110,39 @@ def write_file(path, data: bytes) -> None:
         raise OutputError(path, f"cannot write {path}: {_reason(exc)}") from None
 
 
-def _plain(value):
-    """A JSON-safe copy: non-finite floats become ``None``; tuples become lists; numpy scalars numbers."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+def write_arrays(path, arrays: dict) -> None:
+    """Write named arrays to ``path`` as one ``.npz``, atomically."""
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def read_arrays(path) -> dict:
+    """Every array of the ``.npz`` at ``path`` (no pickles)."""
+    with np.load(path, allow_pickle=False) as data:
+        return {k: data[k] for k in data.files}
+
+
+def json_ready(value):
+    """numpy scalars and arrays (also inside dicts, lists and tuples) as Python numbers and lists."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
     if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    return value
+
+
+def _plain(value):
+    """:func:`json_ready`, with non-finite floats as ``None`` (the rule of every file a user reads)."""
+    value = json_ready(value)
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
         return [_plain(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        return _plain(value.tolist())
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

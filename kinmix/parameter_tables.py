@@ -13,7 +13,7 @@ import re
 import sys
 from pathlib import Path
 
-from .parameters import MIXTURE, RUN, SIZE_DISTRIBUTION, SPECIES, Parameter
+from kinmix.parameters import MIXTURE, RUN, SIZE_DISTRIBUTION, SPECIES, Parameter
 
 #: the mixture's keys a scene must give
 REQUIRED = ("x1", "mass_ratio", "diameter_ratio", "phi")

@@ -6,7 +6,7 @@ and the run settings (:class:`~kinmix.esmc.RunConfig`, a scene's
 :data:`RUN`.  From these declarations come
 
 * the library's checks (``Mixture``'s validators, ``RunConfig``'s converters),
-* a scene's checks of ``[mixture]`` and ``[simulation]`` (:mod:`kinmix.scene`),
+* a scene's checks of ``[mixture]`` and ``[simulation]`` (:mod:`kinmix.scenes.scene`),
 * the options of ``kinmix theory``, ``simulate`` and ``convergence``
   (:func:`add_options`, :func:`from_command_line`),
 * the parameter tables of ``docs/scenes.md`` and ``docs/cli.md``
@@ -29,8 +29,8 @@ from typing import Any
 
 import attrs
 
-from . import limits as L
-from .errors import ParameterError
+from kinmix import limits as L
+from kinmix.errors import ParameterError
 
 #: value types: a real number, an integer, one of ``choices``, true/false, a ``key=number`` record of
 #: ``fields`` (``x=0.2,m=1,sigma=1``), a pair of 1-based indices with a number (``1,2=0.9``)

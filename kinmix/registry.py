@@ -1,4 +1,5 @@
-"""Plugin lookup by name through entry points, and the default plugins, declared once here.
+"""What every plugin declares (:class:`Plugin`, :class:`PlotStyle`), its lookup by name through entry points, and the
+default plugins, declared once here.
 
 Groups: ``kinmix.theories``, ``kinmix.pair_correlations``, ``kinmix.thermostats``.
 Entry points are read once and cached.  A plugin that fails to load, or a name
@@ -12,14 +13,16 @@ every registered theory of a dimension, so a third party's theory shows in
 
 from __future__ import annotations
 
+import abc
 import functools
 import warnings
 import zlib
 from importlib.metadata import entry_points
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
-from .errors import ParameterError, UnknownPluginError
-from .interfaces import PlotStyle, Plugin
+import attrs
+
+from kinmix.errors import ParameterError, UnknownPluginError
 
 #: the pair correlation of each dimension when none is named
 DEFAULT_CHI = {3: "grundke-henderson", 2: "jenkins-mancini"}
@@ -38,6 +41,36 @@ GROUPS = {
     "thermostat": "kinmix.thermostats",
     "quantity": "kinmix.quantities",
 }
+
+
+class Plugin(abc.ABC):  # noqa: B024 - an ABC without abstract methods of its own: the base of the three kinds
+    """What every plugin tells about itself."""
+
+    #: registry name, e.g. ``"gdh"``
+    name: ClassVar[str] = ""
+    #: one line for ``kinmix plugins``
+    description: ClassVar[str] = ""
+    #: literature reference
+    reference: ClassVar[str] = ""
+    #: dimensions the plugin supports
+    dims: ClassVar[tuple[int, ...]] = (2, 3)
+    #: the name figure legends and the stability map show, e.g. ``"GDH"``; ``""``: the registry name
+    label: ClassVar[str] = ""
+    #: where the plugin comes in the default lists (lower first; equal ranks by name)
+    rank: ClassVar[int] = 100
+
+    def check_dim(self, dim: int) -> None:
+        if dim not in self.dims:
+            allowed = " or ".join(f"d={d}" for d in self.dims)
+            raise ParameterError("dim", dim, f"{allowed} for {self.name!r}")
+
+
+@attrs.frozen
+class PlotStyle:
+    """How figures draw a theory's line: a matplotlib colour and line style (dash)."""
+
+    color: str = attrs.field(validator=attrs.validators.instance_of(str))
+    dash: object = attrs.field(validator=attrs.validators.instance_of((str, tuple)))
 
 
 @functools.cache

@@ -15,7 +15,7 @@ import math
 import signal
 import sys
 
-from ..errors import KinmixError, ParameterError
+from kinmix.errors import KinmixError, ParameterError
 
 #: exit statuses of every command
 EXIT_OK = 0
@@ -99,7 +99,7 @@ def plugin(kind: str, name: str):
     An unknown name is a :class:`~kinmix.errors.UnknownPluginError` that lists
     the names available; a registered plugin that fails to load says why.
     """
-    from .. import registry
+    from kinmix import registry
 
     try:
         return registry.get(kind, name)

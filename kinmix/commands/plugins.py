@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import _common
+from kinmix.commands import _common
 
 NAME = "plugins"
 HELP = "list the registered plugins (theories, pair correlations, thermostats, quantities)"
@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
 
 def rows() -> list[dict]:
     """The registry's catalogue with one-line texts; a plugin that fails to load is a warning."""
-    from .. import registry
+    from kinmix import registry
 
     out = []
     for row in registry.catalogue():

@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from . import run as run_command
+from kinmix.commands import run as run_command
 
 NAME = "reproduce"
 HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal): CSV, JSON, PNG and PDF"
@@ -22,7 +22,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from .. import scene as scenes
+    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load_builtin(args.figure, quick=args.quick)
     return run_command.execute(loaded, args)

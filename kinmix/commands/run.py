@@ -20,9 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import Interrupted, ParameterError
-from ..parameters import finite_number
-from . import _common
+from kinmix.commands import _common
+from kinmix.errors import Interrupted, ParameterError
+from kinmix.parameters import finite_number
 
 NAME = "run"
 HELP = "run a scene file (TOML): theory curves, ESMC points, CSV, JSON and figures"
@@ -80,7 +80,7 @@ def default_out(name: str) -> Path:
 # -------------------------------------------------------------------- run
 def _stored(store) -> str:
     try:
-        from ..sweep import count_stored
+        from kinmix.sweep.run import count_stored
 
         tasks, points = count_stored(store)
         return f"{points} finished points ({tasks} tasks)"
@@ -104,7 +104,7 @@ def _interrupted(store) -> int:
 def provenance(scene, result, args, paths, wall: float) -> dict:
     import numpy
 
-    from .. import __version__
+    from kinmix import __version__
 
     return {
         "kinmix_version": __version__,
@@ -143,7 +143,7 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
 
 
 def _comparison(result):
-    from ..study import comparison
+    from kinmix.scenes.study import comparison
 
     return comparison(result) if result.simulated else []
 
@@ -213,7 +213,8 @@ def unconverged_lines(result, json_path=None) -> list[str]:
 
 def execute(scene, args) -> int:
     """Run ``scene`` with the options of :func:`add_run_options`; write the outputs."""
-    from .. import outputs, study
+    from kinmix import outputs
+    from kinmix.scenes import study
 
     start = time.perf_counter()
     workers = _workers(args.workers)
@@ -260,7 +261,7 @@ def execute(scene, args) -> int:
         blobs["csv"] = outputs.csv_bytes(result.rows, result.columns)
     figures = [k for k in ("png", "pdf") if k in formats]
     if figures:
-        from .. import figures as fig
+        from kinmix.plot import figures as fig
 
         blobs.update(fig.render(result, figures))
     wall = time.perf_counter() - start
@@ -287,7 +288,7 @@ def execute(scene, args) -> int:
 
 
 def run(args) -> int:
-    from .. import scene as scenes
+    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load(args.scene, quick=args.quick)
     return execute(loaded, args)

@@ -6,9 +6,9 @@ import os
 import sys
 from pathlib import Path
 
-from ..errors import Interrupted, ParameterError
-from ..parameters import add_options, cli_field, finite_number, from_command_line, spelled
-from . import _common, theory
+from kinmix.commands import _common, theory
+from kinmix.errors import Interrupted, ParameterError
+from kinmix.parameters import add_options, cli_field, finite_number, from_command_line, spelled
 
 NAME = "simulate"
 HELP = "ESMC simulation of the heated simple shear flow: measured eta*, eta_k*, eta_c*, T1/T2, zeta* with errors"
@@ -49,7 +49,7 @@ def add_arguments(parser) -> None:
 
 def build_config(args):
     """The :class:`~kinmix.esmc.RunConfig` of the command line; errors name the command-line option."""
-    from ..esmc import RunConfig
+    from kinmix.esmc import RunConfig
 
     with spelled(cli_field):
         given = {name: from_command_line(args, name) for name in RUN_OPTIONS}
@@ -75,7 +75,7 @@ def _writable_file(field, path) -> Path:
     directory = p.parent if str(p.parent) else Path(".")
     if not directory.is_dir():
         raise ParameterError(field, str(path), "a path in an existing directory")
-    from ..outputs import probe
+    from kinmix.outputs import probe
 
     try:
         probe(directory)
@@ -85,8 +85,8 @@ def _writable_file(field, path) -> Path:
 
 
 def run(args) -> int:
-    from ..esmc import Simulator
-    from ..esmc.estimate import QUANTITIES
+    from kinmix.esmc import Simulator
+    from kinmix.esmc.estimate import QUANTITIES
 
     mixture = theory.build_mixture(args)
     config = build_config(args)
@@ -106,7 +106,7 @@ def run(args) -> int:
     sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=theories)
     config = sim.resolve(config)
     if resume is not None:
-        from ..esmc import checkpoint as ckpt
+        from kinmix.esmc import checkpoint as ckpt
 
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
     check_run_size(config, mixture)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from ..errors import ParameterError
-from ..parameters import finite_number
-from . import _common
+from kinmix.commands import _common
+from kinmix.errors import ParameterError
+from kinmix.parameters import finite_number
 
 NAME = "stability"
 HELP = (
@@ -48,8 +48,8 @@ def _positive_integer(field, text, minimum=1):
 
 
 def run(args) -> int:
-    from .. import stability as st
-    from ..outputs import check_outputs
+    from kinmix.analysis import stability as st
+    from kinmix.outputs import check_outputs
 
     points = _positive_integer("points", args.points, 2)
     if points > 24:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import contextlib
 import re
 
-from ..errors import ParameterError
-from ..parameters import add_options, cli_field, from_command_line, spelled
-from ..registry import DEFAULT_CHI, DEFAULT_THERMOSTAT
-from . import _common
-from ._common import UsageError
+from kinmix.commands import _common
+from kinmix.commands._common import UsageError
+from kinmix.errors import ParameterError
+from kinmix.parameters import add_options, cli_field, from_command_line, spelled
+from kinmix.registry import DEFAULT_CHI, DEFAULT_THERMOSTAT
 
 NAME = "theory"
 HELP = "shear viscosity of one mixture from the kinetic theories (every registered one, see 'kinmix plugins')"
@@ -28,7 +28,7 @@ BINARY_OPTIONS = ("x1", "mass_ratio", "diameter_ratio") + ALPHAS
 def default_theories(dim: int) -> list[str]:
     """Theories shown when no ``--theory`` is given: every registered one for ``dim``
     (:func:`kinmix.registry.default_theories`; SM exists for spheres only)."""
-    from .. import registry
+    from kinmix import registry
 
     return registry.default_theories(dim)
 
@@ -92,7 +92,7 @@ def given(args, name: str) -> bool:
 
 def build_mixture(args):
     """The :class:`~kinmix.Mixture` of the command line; errors name the command-line option."""
-    from ..mixture import Mixture
+    from kinmix.theory.mixture import Mixture
 
     if given(args, "species"):
         return species_mixture(args)
@@ -111,7 +111,7 @@ def build_mixture(args):
 def species_mixture(args, defaults=None):
     """The mixture of the ``--species`` options, ``--alpha`` and ``--alpha-pair`` its restitution matrix;
     ``defaults`` (``phi``, ``alpha``, ``dim``) stand for those options where not given."""
-    from ..mixture import Mixture
+    from kinmix.theory.mixture import Mixture
 
     clash = [f"--{cli_field(name)}" for name in BINARY_OPTIONS if given(args, name)]
     if clash:
@@ -174,8 +174,8 @@ def spelled_species(texts):
 
 def compute(args):
     """``(mixture, chi name, thermostat name, result rows)`` for the parsed arguments."""
-    from .. import registry
-    from ..theory import evaluate
+    from kinmix import registry
+    from kinmix.theory.evaluation import evaluate
 
     mixture = build_mixture(args)
     names = _common.unique(args.theories or default_theories(mixture.dim))

@@ -7,16 +7,16 @@ module imports the numba kernels) load on first use.
 
 from typing import TYPE_CHECKING
 
-from .config import RunConfig
+from kinmix.esmc.config import RunConfig
 
 if TYPE_CHECKING:
-    from .simulator import SimulationResult, Simulator
+    from kinmix.esmc.simulator import SimulationResult, Simulator
 
 
 def __getattr__(name: str):
     # the simulator imports numba: a sweep point (which holds a RunConfig) must not
     if name in ("Simulator", "SimulationResult"):
-        from . import simulator
+        from kinmix.esmc import simulator
 
         return getattr(simulator, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

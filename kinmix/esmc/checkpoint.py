@@ -10,7 +10,7 @@ checkpoint, never a torn one.
 
 Each replica's samples are kept as its :class:`~kinmix.esmc.replica.ReplicaOutcome`
 arrays, the form a sweep store keeps a finished replica in.  The metadata are
-:meth:`RunIdentity.checkpoint_record <kinmix.identity.RunIdentity.checkpoint_record>`.
+:meth:`RunIdentity.checkpoint_record <kinmix.esmc.identity.RunIdentity.checkpoint_record>`.
 
 Resuming from a checkpoint whose metadata differ from the requested run (other
 parameters, another kinmix version) is refused, never silently mixed.
@@ -22,10 +22,10 @@ import json
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..store import write_arrays
-from . import kernel as K
-from .replica import Replica, ReplicaOutcome, column_index, columns, outcome
+from kinmix.errors import ParameterError
+from kinmix.esmc import kernel as K
+from kinmix.esmc.replica import Replica, ReplicaOutcome, column_index, columns, outcome
+from kinmix.outputs import write_arrays
 
 #: the layout written; formats 1 (counters instead of each replica's outcome arrays) and 2 are still read.
 #: Format 3's binary sample tables have 20 columns (``pk_xy_1, pk_xy_2`` appended); those of 1 and 2

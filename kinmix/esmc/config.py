@@ -10,9 +10,9 @@ import math
 
 import attrs
 
-from .. import limits as L
-from ..errors import ParameterError
-from ..parameters import RUN
+from kinmix import limits as L
+from kinmix.errors import ParameterError
+from kinmix.parameters import RUN
 
 
 def _declared(instance, attribute, value):

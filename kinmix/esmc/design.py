@@ -30,7 +30,7 @@ import math
 import attrs
 import numpy as np
 
-from .. import limits as L
+from kinmix import limits as L
 
 #: no designed point runs for less than this fraction of the total length
 MIN_LENGTH_FRACTION = 0.2

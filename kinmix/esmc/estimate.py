@@ -36,8 +36,8 @@ import math
 import attrs
 import numpy as np
 
-from .replica import COL, common_columns, has_species_stresses, table_columns, table_species
-from .timeseries import detect_equilibration, mean_error, statistical_inefficiency
+from kinmix.esmc.replica import COL, common_columns, has_species_stresses, table_columns, table_species
+from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)

@@ -121,7 +121,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from .rng import seed_states, xo_double
+from kinmix.esmc.rng import seed_states, xo_double
 
 __all__ = [
     "ACC_TIME",

@@ -24,8 +24,8 @@ import math
 
 import numpy as np
 
-from . import kernel as _k
-from .rng import PyXoshiro256pp
+from kinmix.esmc import kernel as _k
+from kinmix.esmc.rng import PyXoshiro256pp
 
 __all__ = ["reference_run_steps"]
 

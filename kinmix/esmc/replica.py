@@ -14,8 +14,8 @@ import math
 import attrs
 import numpy as np
 
-from ..errors import ParameterError, SimulationError
-from . import kernel as K
+from kinmix.errors import ParameterError, SimulationError
+from kinmix.esmc import kernel as K
 
 #: the columns of a binary's sample table
 COLUMNS = K.SAMPLE_COLUMNS

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .replica import COL
+from kinmix.esmc.replica import COL
 
 
 def binned_series(tables: list, dim: int, bin_collisions: float) -> list[dict]:

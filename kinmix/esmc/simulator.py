@@ -23,14 +23,20 @@ from typing import TYPE_CHECKING
 import attrs
 import numpy as np
 
-from .. import limits as L
-from .. import registry, units
-from ..errors import Interrupted, ParameterError
-from ..limits import TARGET_PILOT_COLLISIONS
-from ..theory import checked_evaluate
-from .config import RunConfig
-from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, table_quantities, transient_fit
-from .replica import (
+from kinmix import limits as L
+from kinmix import registry
+from kinmix.errors import Interrupted, ParameterError
+from kinmix.esmc.config import RunConfig
+from kinmix.esmc.estimate import (
+    Estimate,
+    combine_replicas,
+    extrapolate,
+    quantities,
+    steady,
+    table_quantities,
+    transient_fit,
+)
+from kinmix.esmc.replica import (
     COL,
     KernelParams,
     Replica,
@@ -40,9 +46,11 @@ from .replica import (
     outcome,
     table_species,
 )
+from kinmix.limits import TARGET_PILOT_COLLISIONS
+from kinmix.theory.evaluation import checked_evaluate, units
 
 if TYPE_CHECKING:
-    from ..mixture import Mixture
+    from kinmix.theory.mixture import Mixture
 
 
 @attrs.frozen(eq=False)
@@ -165,9 +173,9 @@ class Simulator:
         return float(w_loss), float(w_heat)
 
     def homogeneous_state(self):
-        """The zeroth-order state (:func:`kinmix.cooling.homogeneous_state`), computed once."""
+        """The zeroth-order state (:func:`kinmix.theory.cooling.homogeneous_state`), computed once."""
         if getattr(self, "_homogeneous", None) is None:
-            from ..cooling import homogeneous_state
+            from kinmix.theory.cooling import homogeneous_state
 
             self._homogeneous = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
         return self._homogeneous
@@ -186,7 +194,7 @@ class Simulator:
         x = np.asarray(self.mixture.x, dtype=float)
         if len(x) == 2:
             return config.species_counts(float(x[0]))
-        from ..limits import counts_of
+        from kinmix.limits import counts_of
 
         return counts_of(config.particles, x)
 
@@ -217,7 +225,7 @@ class Simulator:
 
     def compile_kernels(self, protocols=("steady", "transient")) -> None:
         """Compile the numba kernels now: one tiny, short run per protocol, so that no timed run pays for it."""
-        from ..limits import MIN_PER_SPECIES
+        from kinmix.limits import MIN_PER_SPECIES
 
         x = np.asarray(self.mixture.x, dtype=float)
         particles = int(math.ceil(MIN_PER_SPECIES / float(x.min()))) + len(x)
@@ -248,7 +256,7 @@ class Simulator:
     # ------------------------------------------------------------------ run
     def design(self, config: RunConfig):
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
-        from .design import design
+        from kinmix.esmc.design import design
 
         eta_k = float(
             checked_evaluate(registry.get("theory", registry.REFERENCE_THEORY), self.homogeneous_state()).eta_k
@@ -280,10 +288,10 @@ class Simulator:
     def metadata(self, config: RunConfig) -> dict:
         """What identifies a run's replicas, a checkpoint's metadata (everything but ``workers`` and ``max_time``).
 
-        :meth:`RunIdentity.checkpoint_record <kinmix.identity.RunIdentity.checkpoint_record>`
+        :meth:`RunIdentity.checkpoint_record <kinmix.esmc.identity.RunIdentity.checkpoint_record>`
         of the resolved ``config``.
         """
-        from ..identity import RunIdentity
+        from kinmix.esmc.identity import RunIdentity
 
         return RunIdentity(
             mixture=self.mixture,
@@ -301,7 +309,7 @@ class Simulator:
         (child ``a`` of child ``r`` of the root): independent streams, built afresh
         each time so nothing depends on the order in which replicas are prepared.
         """
-        from . import kernel as K
+        from kinmix.esmc import kernel as K
 
         config = self.resolve(config)
         counts = self.species_counts(config)
@@ -379,7 +387,7 @@ class Simulator:
             Polled after each segment; when true, the checkpoint is written and
             :class:`~kinmix.errors.Interrupted` raised.
         """
-        from . import checkpoint as ckpt
+        from kinmix.esmc import checkpoint as ckpt
 
         start = time.perf_counter()
         config = self.resolve(config)
@@ -526,7 +534,7 @@ class Simulator:
             )
         velocities = None
         if keep_velocities:
-            from . import kernel as K
+            from kinmix.esmc import kernel as K
 
             velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in groups[0][1]]
         return SimulationResult(
@@ -568,7 +576,7 @@ def _start(rep: Replica, temperatures) -> Replica:
     the steady protocol, which holds the energy, that would leave each replica at a
     different ``a*`` (seen as replicas disagreeing on zeta* at a* = 0.49, phi = 0.4).
     """
-    from . import kernel as K
+    from kinmix.esmc import kernel as K
 
     now, _ = rep.temperatures()
     p, v = rep.params, rep.state.v

@@ -1,6 +1,6 @@
 """No driving: the homogeneous cooling state."""
 
-from kinmix.interfaces import Thermostat
+from kinmix.plugin import Thermostat
 
 
 class FreeCooling(Thermostat):

@@ -1,6 +1,6 @@
 """The Gaussian thermostat of the paper: restores the inelastic energy loss."""
 
-from kinmix.interfaces import Thermostat
+from kinmix.plugin import Thermostat
 
 
 class Gaussian(Thermostat):

@@ -1,10 +1,10 @@
 """The GDH shear viscosity compiled for ``s > 2`` species: eqs. (3.15)-(3.21) in one pass.
 
-The terms are :mod:`kinmix_plugins.gdh`'s own elementwise functions (:func:`~kinmix_plugins.gdh.pair_terms`,
-:func:`~kinmix_plugins.gdh.self_term`, :func:`~kinmix_plugins.gdh.source_terms`,
-:func:`~kinmix_plugins.gdh.eta_c_terms`), compiled; for :data:`~kinmix.cooling_kernel.LANES`
+The terms are :mod:`kinmix_plugins.gdh_terms`'s elementwise functions (:func:`~kinmix_plugins.gdh_terms.pair_terms`,
+:func:`~kinmix_plugins.gdh_terms.self_term`, :func:`~kinmix_plugins.gdh_terms.source_terms`,
+:func:`~kinmix_plugins.gdh_terms.eta_c_terms`), compiled; for :data:`~kinmix.theory.cooling_kernel.LANES`
 mixtures at a time it builds ``B = tau - lambda zeta`` and ``A``, solves ``B eta^k = A``
-(partial pivoting, :func:`kinmix.cooling_kernel.lane_solve`) and sums ``eta_c``, every loop over
+(partial pivoting, :func:`kinmix.theory.cooling_kernel.lane_solve`) and sums ``eta_c``, every loop over
 the mixtures innermost.  Equal to the numpy route of :mod:`kinmix_plugins.gdh` to rounding (tested).
 
 Importing this module imports numba; the GDH plugin imports it only for ``s > 2``.
@@ -12,25 +12,26 @@ Importing this module imports numba; the GDH plugin imports it only for ``s > 2`
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
-from numba import njit
 
-import kinmix.elementwise_compiled  # noqa: F401  (the compiled root and power)
-from kinmix.cooling_kernel import LANES, lane_solve
-from kinmix.units import thermal_speed_of
+from kinmix.plugin import thermal_speed_of
+from kinmix.plugin.compiled import BUILDING_BLOCKS, LANES, kernel, lane_solve
+from kinmix_plugins import gdh_terms
 
-from . import gdh
+#: njit with the cache keyed on the GDH terms and the kinmix building blocks compiled in
+compiled = functools.partial(kernel, gdh_terms, *BUILDING_BLOCKS)
 
-_pair_terms = njit(inline="always", cache=True, error_model="numpy")(gdh.pair_terms)
-_self_term = njit(inline="always", cache=True, error_model="numpy")(gdh.self_term)
-_source_terms = njit(inline="always", cache=True, error_model="numpy")(gdh.source_terms)
-_eta_c_terms = njit(inline="always", cache=True, error_model="numpy")(gdh.eta_c_terms)
-_speed = njit(inline="always", cache=True, error_model="numpy")(thermal_speed_of)
+_pair_terms = compiled(inline="always", error_model="numpy")(gdh_terms.pair_terms)
+_self_term = compiled(inline="always", error_model="numpy")(gdh_terms.self_term)
+_source_terms = compiled(inline="always", error_model="numpy")(gdh_terms.source_terms)
+_eta_c_terms = compiled(inline="always", error_model="numpy")(gdh_terms.eta_c_terms)
+_speed = compiled(inline="always", error_model="numpy")(thermal_speed_of)
 
 
-@njit(inline="always", cache=True, error_model="numpy")
+@compiled(inline="always", error_model="numpy")
 def _block(src, k0, na, dst):
     """Mixtures ``k0 .. k0 + na`` of a flat ``(..., N)`` array into the lanes of ``dst``."""
     for i in range(src.shape[0]):
@@ -38,7 +39,7 @@ def _block(src, k0, na, dst):
             dst[i, l] = src[i, k0 + l]
 
 
-@njit(inline="always", cache=True, error_model="numpy")
+@compiled(inline="always", error_model="numpy")
 def _block_pairs(src, k0, na, dst):
     """:func:`_block` for a pair array ``(s, s, N)``."""
     for i in range(src.shape[0]):
@@ -47,7 +48,7 @@ def _block_pairs(src, k0, na, dst):
                 dst[i, j, l] = src[i, j, k0 + l]
 
 
-@njit(inline="always", cache=True, error_model="numpy")
+@compiled(inline="always", error_model="numpy")
 def _system(d, na, s, n, m, sigma, T, v, sij, chi, mu, a, mred, shift, K, source_pref, B, A):
     """``B = tau - lambda zeta`` (eqs. 3.17, 3.20, 3.21) and ``A`` (eq. 3.19) for the lanes."""
     for i in range(s):
@@ -77,7 +78,7 @@ def _system(d, na, s, n, m, sigma, T, v, sij, chi, mu, a, mred, shift, K, source
             A[i, l] = n[i, l] * T[i, l] + source_pref * A[i, l]
 
 
-@njit(inline="always", cache=True, error_model="numpy")
+@compiled(inline="always", error_model="numpy")
 def _eta_c(d, na, s, eta, n, m, T, sij, chi, mu, a, eta_c):
     """The sum of eq. (3.15)'s terms for the lanes, without its prefactor."""
     for l in range(na):
@@ -91,13 +92,13 @@ def _eta_c(d, na, s, eta, n, m, T, sij, chi, mu, a, eta_c):
                 )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def gdh_flat(n_, m_, sigma_, T_, sij_, chi_, mu_, a_, mred_, shift_, d, K, source_pref, eta_c_pref):
     """``(eta_k_species, eta_c, det_bound)`` for flat arrays of ``N`` mixtures of ``s`` species.
 
     ``n, m, sigma, T``: ``(s, N)`` densities, masses, diameters, ``T_i`` (at ``T = 1``);
     ``sij, chi, mu, a, mred``: ``(s, s, N)`` ``sigma_ij``, ``chi_ij``, ``mu_ij``, ``alpha_ij``,
-    ``m_ij`` (whose ``v_ij = sqrt(2T/m_ij)``, :func:`kinmix.units.thermal_speed_of`);
+    ``m_ij`` (whose ``v_ij = sqrt(2T/m_ij)``, :func:`kinmix.theory.units.thermal_speed_of`);
     ``shift``: ``lambda zeta`` (``(N,)``); the prefactors of eqs. (3.20), (3.19) and (3.15).
     Returns ``eta_i^k`` (``(s, N)``, NaN where the system has no usable pivot), ``eta_c`` and
     ``|det B|`` over the product of the row sums of ``|B|`` (a lower bound of the relative

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from kinmix.interfaces import PairCorrelation
+from kinmix.plugin import PairCorrelation
 
 from ._contact import size_factor
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from kinmix.interfaces import KineticTheory, PlotStyle, ShearViscosity
+from kinmix.plugin import KineticTheory, PlotStyle, ShearViscosity
 
 
 def eta_c_maxwellian(state):

@@ -5,9 +5,23 @@ from __future__ import annotations
 
 import json
 
-from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
-from kinmix.rows import StudyFailed, TheoryValues, check_finite, elastic, is_elastic, ratio, row
-from kinmix.scene import ALPHAS, MISSING, Scene
+from kinmix.plugin.quantity import (
+    ALPHAS,
+    MISSING,
+    Draft,
+    PlannedRun,
+    Quantity,
+    Scene,
+    SimulatedPoint,
+    StudyFailed,
+    TheoryValues,
+    check_finite,
+    elastic,
+    is_elastic,
+    ratio,
+    refuse,
+    row,
+)
 
 
 class Eta(Quantity):

@@ -5,10 +5,22 @@ from __future__ import annotations
 
 import math
 
-from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
-from kinmix.rows import TheoryValues, row
-from kinmix.scene import MISSING, Scene
-from kinmix.scene_species import ORDER_AXIS, SizeDistribution
+from kinmix.plugin import ParameterError
+from kinmix.plugin.quantity import (
+    MISSING,
+    ORDER_AXIS,
+    Draft,
+    PlannedRun,
+    Quantity,
+    Scene,
+    SimulatedPoint,
+    SizeDistribution,
+    TheoryValues,
+    counts_of,
+    refuse,
+    row,
+    triples,
+)
 
 
 def distribution_unit(params: dict, distribution: SizeDistribution, dim: int) -> float:
@@ -35,7 +47,7 @@ class EtaVsSpecies(Quantity):
 
     The rows of this quantity hold ``eta* nu_dist / nu`` (:func:`distribution_unit`), which does not
     depend on the discretisation, so that the points converge as the order grows; the
-    :data:`~kinmix.rows.BASIC` rows stay in the units of eq. (5.1.2). ESMC runs the orders whose
+    :data:`~kinmix.scenes.rows.BASIC` rows stay in the units of eq. (5.1.2). ESMC runs the orders whose
     smallest species reaches 100 particles (the others are drawn as theory only).
     """
 
@@ -51,9 +63,6 @@ class EtaVsSpecies(Quantity):
         if draft.plot.setdefault("x", ORDER_AXIS) != ORDER_AXIS:
             refuse("plot.x", draft.plot["x"], f"{ORDER_AXIS} for eta_vs_species")
         if draft.simulation is not None:
-            from kinmix.errors import ParameterError
-            from kinmix.limits import counts_of
-
             fits = []
             for order in draft.species.source.orders:
                 try:
@@ -69,9 +78,6 @@ class EtaVsSpecies(Quantity):
                 )
 
     def plan(self, scene: Scene) -> list[PlannedRun]:
-        from kinmix.errors import ParameterError
-        from kinmix.limits import counts_of
-        from kinmix.scene_species import triples
 
         runs = []
         for run in super().plan(scene):

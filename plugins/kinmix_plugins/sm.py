@@ -2,7 +2,7 @@
 
 import math
 
-from kinmix.interfaces import KineticTheory, PlotStyle, ShearViscosity
+from kinmix.plugin import KineticTheory, PlotStyle, ShearViscosity
 
 
 def eta_c_sm(state):

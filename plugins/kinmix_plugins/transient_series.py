@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
-from kinmix import registry
-from kinmix.quantity import Draft, PlannedRun, Quantity, SimulatedPoint, refuse
-from kinmix.rows import TheoryValues, row
-from kinmix.scene import Scene
+from kinmix.plugin import REFERENCE_THEORY, theory_style
+from kinmix.plugin import quantity as api
+from kinmix.plugin.quantity import (
+    Draft,
+    PlannedRun,
+    Quantity,
+    Scene,
+    SimulatedPoint,
+    TheoryValues,
+    refuse,
+    row,
+    sample_series,
+    sample_tail,
+)
 
 
 class EtaRatioVsAstar2(Quantity):
@@ -41,7 +51,7 @@ class EtaRatioVsAstar2(Quantity):
                 draft.mixture[varied[0]],
                 "a single value for eta_ratio_vs_astar2 (one mixture, one curve per initial shear rate)",
             )
-        reference = draft.plot.setdefault("reference", registry.REFERENCE_THEORY)
+        reference = draft.plot.setdefault("reference", REFERENCE_THEORY)
         if reference not in draft.theories:
             refuse("plot.reference", reference, "one of theory.names (" + ", ".join(draft.theories) + ")")
         if "x" in draft.plot:
@@ -67,7 +77,6 @@ class EtaRatioVsAstar2(Quantity):
         return {"a0": point.planned.a0, "astar2": 0.0}
 
     def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
-        from kinmix.esmc.series import binned_series, tail_ratio
 
         rows = super().esmc_point_rows(scene, point, points)
         planned = point.planned
@@ -75,7 +84,7 @@ class EtaRatioVsAstar2(Quantity):
         tables = point.tables()
         converged = point.converged
         common = {"a0": planned.a0, "converged": converged}
-        for b in binned_series(tables, scene.dim, scene.simulation.get("bin_collisions", 5.0)):
+        for b in sample_series(tables, scene.dim, scene.simulation.get("bin_collisions", 5.0)):
             err = None if b["eta_err"] is None else b["eta_err"] / eta_e
             rows.append(
                 row(
@@ -98,7 +107,7 @@ class EtaRatioVsAstar2(Quantity):
             rows.append(
                 row(scene, planned.params, "point", "esmc", "eta_ns_ratio", value / eta_e, ns_err, astar2=0.0, **common)
             )
-        tail, tail_err, tail_a2 = tail_ratio(tables, scene.dim, eta_e)
+        tail, tail_err, tail_a2 = sample_tail(tables, scene.dim, eta_e)
         rows.append(
             row(scene, planned.params, "point", "esmc", "eta_ratio_tail", tail, tail_err, astar2=tail_a2, **common)
         )
@@ -115,8 +124,6 @@ def _draw(ax, result) -> None:
     """The transient series of ``eta_ratio_vs_astar2``: ``eta*(a*)/eta_E*`` against ``a*^2``, one curve per ``a0*``."""
     from matplotlib.lines import Line2D
 
-    from kinmix import figures
-
     scene = result.scene
     reference = scene.plot["reference"]
     ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
@@ -127,7 +134,7 @@ def _draw(ax, result) -> None:
             color="black",
             linestyle="-",
             linewidth=0.9,
-            label=f"{registry.theory_style(reference).label} (Navier–Stokes)",
+            label=f"{theory_style(reference).label} (Navier–Stokes)",
         )
     ]
     sim = scene.simulation
@@ -136,7 +143,7 @@ def _draw(ax, result) -> None:
     xmax = max([a * a for a in a0s], default=0.16)
     unconverged = False
     for i, a0 in enumerate(a0s):
-        color = figures.SERIES_COLORS[(i + 1) % len(figures.SERIES_COLORS)] if i else figures.SERIES_COLORS[0]
+        color = api.SERIES_COLORS[(i + 1) % len(api.SERIES_COLORS)] if i else api.SERIES_COLORS[0]
         rows = sorted(
             (r["astar2"], r["value"], r["err"]) for r in result.rows if r["kind"] == "series" and r["a0"] == a0
         )
@@ -144,9 +151,7 @@ def _draw(ax, result) -> None:
             continue
         x = [r[0] for r in rows]
         y = [r[1] for r in rows]
-        ax.plot(
-            x, y, color=color, linewidth=0.9, linestyle=figures.SERIES_DASHES[i % len(figures.SERIES_DASHES)], zorder=2
-        )
+        ax.plot(x, y, color=color, linewidth=0.9, linestyle=api.SERIES_DASHES[i % len(api.SERIES_DASHES)], zorder=2)
         errs = [r[2] for r in rows]
         if all(e is not None for e in errs):
             ax.fill_between(
@@ -163,10 +168,10 @@ def _draw(ax, result) -> None:
             for r in result.rows
             if r["kind"] == "point" and r["source"] == "esmc" and r["quantity"] == "eta_ns_ratio" and r["a0"] == a0
         ]
-        marker = figures.DEFAULT_MARKERS[i % len(figures.DEFAULT_MARKERS)]
-        figures.errorbars(
+        marker = api.DEFAULT_MARKERS[i % len(api.DEFAULT_MARKERS)]
+        api.errorbars(
             ax,
-            [(0.0, r["value"], r["err"], not figures.is_unconverged(r)) for r in ns],
+            [(0.0, r["value"], r["err"], not api.is_unconverged(r)) for r in ns],
             marker,
             color,
             ms=4.5,
@@ -175,21 +180,21 @@ def _draw(ax, result) -> None:
             zorder=3,
             clip_on=False,
         )
-        unconverged = unconverged or any(figures.is_unconverged(r) for r in ns)
+        unconverged = unconverged or any(api.is_unconverged(r) for r in ns)
         handles.append(
             Line2D(
                 [],
                 [],
                 color=color,
-                linestyle=figures.SERIES_DASHES[i % len(figures.SERIES_DASHES)],
+                linestyle=api.SERIES_DASHES[i % len(api.SERIES_DASHES)],
                 marker=marker if ns else None,
                 mfc=color,
                 ms=4.5,
-                label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${figures.number_text(a0)}",
+                label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${api.number_text(a0)}",
             )
         )
     if "xlim" not in scene.plot:
         ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
     if "ylim" not in scene.plot and a0s:
         ax.set_ylim(0.6, 1.1)
-    figures.legend(ax, scene, handles, unconverged=unconverged)
+    api.legend(ax, scene, handles, unconverged=unconverged)

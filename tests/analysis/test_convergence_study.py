@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from kinmix.convergence import (
+from kinmix.analysis.convergence import (
     BENCHMARK,
     COLUMNS,
     OUTPUT_FILES,
@@ -15,7 +15,7 @@ from kinmix.convergence import (
     convergence_study,
     point_mixture,
 )
-from kinmix.convergence_analysis import analyse
+from kinmix.analysis.fits import analyse
 from kinmix.errors import ParameterError
 from kinmix.limits import DEFAULT_SAMPLE_EVERY
 from kinmix.outputs import write_output

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from kinmix import registry
-from kinmix.cooling import _MAX_ITER
-from kinmix.stability import AXES, OUTPUT_FILES, evaluate_grid, grid_axes, markdown_summary, stability_map
+from kinmix.analysis.stability import AXES, OUTPUT_FILES, evaluate_grid, grid_axes, markdown_summary, stability_map
+from kinmix.theory.cooling import _MAX_ITER
 from support import invoke
 
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
@@ -114,7 +114,7 @@ def test_bad_points_are_one_line_errors(tmp_path):
 
 
 def test_esmc_probe_records_its_outcome():
-    from kinmix.stability import esmc_probes
+    from kinmix.analysis.stability import esmc_probes
 
     rows = esmc_probes(
         particles=200, replicas=1, collisions_per_particle=2, mass_ratios=(100.0,), protocols=("steady",)
@@ -129,9 +129,9 @@ def test_esmc_probe_records_its_outcome():
 
 
 def test_any_theory_is_mapped_with_its_declared_diagnostics():
+    from kinmix.analysis.stability import summarise
     from kinmix.errors import PluginError
-    from kinmix.interfaces import Diagnostic, KineticTheory, ShearViscosity
-    from kinmix.stability import summarise
+    from kinmix.theory.interfaces import Diagnostic, KineticTheory, ShearViscosity
 
     class Flat(KineticTheory):
         name = "flat"
@@ -163,8 +163,8 @@ def test_any_theory_is_mapped_with_its_declared_diagnostics():
 def test_the_temperature_solve_of_s_species_converges_on_extreme_mixtures():
     """Random extreme mixtures of 3, 5 and 10 species: every solve finite, and its partial cooling
     rates, recomputed from eq. (3.7) at the solution, equal to 1e-9 (independently of the solver's own test)."""
-    from kinmix.cooling import _MAX_NEWTON
-    from kinmix.stability import polydisperse_solve
+    from kinmix.analysis.stability import polydisperse_solve
+    from kinmix.theory.cooling import _MAX_NEWTON
 
     for dim in (3, 2):
         rows = polydisperse_solve(dim, species_counts=(3, 5, 10), mixtures=500, seed=1)

@@ -171,9 +171,9 @@ def test_simulate_a_ternary_is_refused_in_one_line_or_runs():
 
 
 def test_convergence_takes_species_with_the_points_phi_alpha_and_dim(tmp_path):
+    from kinmix.analysis.convergence import POINTS
     from kinmix.cli import build_parser
     from kinmix.commands import convergence
-    from kinmix.convergence import POINTS
 
     args = build_parser().parse_args(["convergence", "fig1", *GOOD, "--alpha-pair", "1,2=0.6"])
     mixture = convergence.build_mixture(args)

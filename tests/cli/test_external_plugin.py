@@ -26,7 +26,7 @@ import math
 
 import attrs
 
-from kinmix.interfaces import KineticTheory, ShearViscosity, Thermostat, TheoryResult
+from kinmix.plugin import KineticTheory, ShearViscosity, Thermostat, TheoryResult
 from kinmix.theory import checked_evaluate
 from kinmix_plugins.gdh import GDH
 
@@ -307,7 +307,7 @@ EXTRA_MODULE = '''
 """A third-party theory package: theories that appear without being named (test fixture)."""
 import numpy as np
 
-from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
+from kinmix.plugin import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
 from kinmix_plugins.maxwellian import eta_c_maxwellian
 
 
@@ -377,8 +377,8 @@ def test_an_unnamed_third_party_theory_shows_in_kinmix_theory(extra):
 
 
 def test_an_unnamed_third_party_theory_is_in_a_scenes_default_theories(extra):
-    from kinmix.scene import validate
-    from kinmix.study import theory_rows
+    from kinmix.scenes.scene import validate
+    from kinmix.scenes.study import theory_rows
 
     doc = {
         "name": "extra",
@@ -394,7 +394,7 @@ def test_an_unnamed_third_party_theory_is_in_a_scenes_default_theories(extra):
 
 
 def test_an_unnamed_third_party_theory_is_in_the_stability_map(extra, tmp_path):
-    from kinmix.stability import evaluate_grid, markdown_summary, stability_map, summary_csv
+    from kinmix.analysis.stability import evaluate_grid, markdown_summary, stability_map, summary_csv
 
     grid = evaluate_grid(3, 2)
     assert list(grid["theories"]) == ["gdh", "sm", "maxwellian", "toy-extra"]
@@ -433,9 +433,9 @@ def test_figures_take_a_theorys_declared_label_and_style_or_derive_them(extra):
 
 def test_a_third_party_theory_is_drawn_with_its_label(extra):
     pytest.importorskip("matplotlib")
-    from kinmix.figures import draw
-    from kinmix.scene import validate
-    from kinmix.study import run
+    from kinmix.plot.figures import draw
+    from kinmix.scenes.scene import validate
+    from kinmix.scenes.study import run
 
     def figure(style):
         doc = {

@@ -13,9 +13,9 @@ from kinmix import Mixture
 from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc.replica import COL
-from kinmix.pressure import pressure_parts
-from kinmix.theory import zeroth_order
-from kinmix.units import collision_frequency
+from kinmix.theory.evaluation import zeroth_order
+from kinmix.theory.pressure import pressure_parts
+from kinmix.theory.units import collision_frequency
 
 pytestmark = pytest.mark.slow
 

@@ -12,7 +12,7 @@ import numpy as np
 from hypothesis import given, settings
 
 from kinmix import evaluate, zeroth_order
-from kinmix.units import collision_frequency, reduced_viscosity, thermal_speed
+from kinmix.theory.units import collision_frequency, reduced_viscosity, thermal_speed
 
 from .checks import THERMOSTATS, close, evaluate_quietly
 from .strategies import dims, mixtures, scale_factors

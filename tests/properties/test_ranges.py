@@ -9,9 +9,9 @@ import numpy as np
 from hypothesis import given, settings
 
 from kinmix import PhysicsWarning, evaluate, zeroth_order
-from kinmix.cooling import partial_cooling_rates, solve_temperature_ratio
 from kinmix.registry import default_chi, get
-from kinmix.units import reduced_viscosity
+from kinmix.theory.cooling import partial_cooling_rates, solve_temperature_ratio
+from kinmix.theory.units import reduced_viscosity
 from kinmix_plugins.gdh import eta_c_gdh
 
 from .strategies import identical_species, mixtures

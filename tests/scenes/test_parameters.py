@@ -9,12 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from kinmix import Mixture, scene
+from kinmix import Mixture
 from kinmix.cli import main
 from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig
 from kinmix.parameter_tables import TABLES, markdown
 from kinmix.parameters import ALL, MIXTURE, RUN, VALUE_TYPES, cli_field, scene_field, spelled
+from kinmix.scenes import scene
 
 from . import _toml
 
@@ -320,7 +321,7 @@ def test_the_rules_between_run_settings_are_one_check_for_library_and_scene(sett
 
 def test_a_scene_sets_the_designed_weissenberg_numbers():
     """[simulation] weissenberg reaches the run's RunConfig; with shear_rates, or one number alone, it is refused."""
-    from kinmix import study
+    from kinmix.scenes import study
 
     doc = scene_doc(x1=0.5, mass_ratio=2.0, diameter_ratio=1.5, phi=0.1, alpha=0.9)
     doc["simulation"] = {"weissenberg": [0.15, 0.3, 0.45], "particles": 400, "replicas": 2}

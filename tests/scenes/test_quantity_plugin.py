@@ -19,8 +19,7 @@ from . import _toml
 
 FRACTION_MODULE = '''
 """A third-party quantity (test fixture): the kinetic share eta_k*/eta* of the shear viscosity."""
-from kinmix.quantity import PlannedRun, Quantity, refuse
-from kinmix.rows import row
+from kinmix.plugin.quantity import PlannedRun, Quantity, refuse, row
 
 
 class EtaKFraction(Quantity):
@@ -121,19 +120,20 @@ def test_a_registered_quantity_runs_a_theory_scene_with_its_rows_curves_and_figu
     assert len(curve) == 22 and {r["quantity"] for r in curve} == {"eta_k_fraction"}
     assert (out / "share.png").read_bytes()[:4] == b"\x89PNG"
 
-    from kinmix import figures, study
-    from kinmix import scene as scenes
+    from kinmix.plot import figures
+    from kinmix.scenes import scene as scenes
+    from kinmix.scenes import study
 
     result = study.run(scenes.load(scene_file(tmp_path)), simulate=False)
     assert figures.draw(result).axes[0].get_ylabel() == "kinetic share"
 
 
 def test_a_registered_quantity_plans_validates_and_makes_the_esmc_rows(fraction, tmp_path, monkeypatch):
-    import kinmix.sweep
-    from kinmix import scene as scenes
-    from kinmix import study
+    import kinmix.sweep.run
     from kinmix.errors import ParameterError
-    from kinmix.store import StoredResult
+    from kinmix.scenes import scene as scenes
+    from kinmix.scenes import study
+    from kinmix.sweep.store import StoredResult
 
     simulation = {"protocol": "steady", "particles": 400, "replicas": 2, "seed": 3, "shear_rates": [0.1, 0.2]}
     loaded = scenes.load(scene_file(tmp_path, simulation=simulation))
@@ -151,7 +151,7 @@ def test_a_registered_quantity_plans_validates_and_makes_the_esmc_rows(fraction,
         record = {"eta": 2.0, "eta_err": 0.1, "eta_k": 0.5, "eta_k_err": 0.05, "converged": True}
         return {p.key: StoredResult(record) for p in points}
 
-    monkeypatch.setattr(kinmix.sweep, "run_sweep", fake_sweep)
+    monkeypatch.setattr(kinmix.sweep.run, "run_sweep", fake_sweep)
     result = study.run(loaded, tmp_path / "store")
     esmc = result.select(source="esmc", quantity="eta_k_fraction")
     assert [r["value"] for r in esmc] == [0.25, 0.25]  # the grid points only, not the denser runs
@@ -186,8 +186,8 @@ def broken_quantity(tmp_path, monkeypatch):
 
 
 def test_a_quantity_that_does_not_load_breaks_no_other_scene(broken_quantity, tmp_path):
-    from kinmix import scene as scenes
     from kinmix.errors import ParameterError
+    from kinmix.scenes import scene as scenes
 
     assert "broken" in registry.names("quantity")
     assert scenes.load_builtin("fig2").plot["quantity"] == "eta_c_ratio"

@@ -68,7 +68,7 @@ def one_error_line(err: str) -> str:
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Fail the test if any simulation is started."""
-    import kinmix.sweep
+    import kinmix.sweep.run
 
     calls = []
 
@@ -76,7 +76,7 @@ def no_simulation(monkeypatch):
         calls.append(args)
         raise AssertionError("the simulation was started")
 
-    monkeypatch.setattr(kinmix.sweep, "run_sweep", refuse)
+    monkeypatch.setattr(kinmix.sweep.run, "run_sweep", refuse)
     return calls
 
 
@@ -166,7 +166,7 @@ from kinmix.cli import main
 assert main(["run", {str(scene)!r}, "--out", {str(tmp_path / 'a')!r}, "--quiet"]) == 0
 assert main(["run", {str(ratio)!r}, "--theory-only", "--out", {str(tmp_path / 'b')!r}, "--quiet"]) == 0
 assert main(["reproduce", "fig1", "--theory-only", "--out", {str(tmp_path / 'c')!r}, "--quiet"]) == 0
-heavy = [m for m in ("numba", "kinmix.esmc.simulator", "kinmix.esmc.kernel", "kinmix.sweep") if m in sys.modules]
+heavy = [m for m in ("numba", "kinmix.esmc.simulator", "kinmix.esmc.kernel", "kinmix.sweep.run") if m in sys.modules]
 assert not heavy, heavy
 print("ok")
 """
@@ -285,12 +285,12 @@ def test_unknown_figure_is_a_usage_error(capsys):
 
 # ----------------------------------------------------------- interrupt
 def test_interrupt_exits_130_and_says_the_store_is_kept(tmp_path, capsys, monkeypatch):
-    import kinmix.sweep
+    import kinmix.sweep.run
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(kinmix.sweep, "run_sweep", interrupted)
+    monkeypatch.setattr(kinmix.sweep.run, "run_sweep", interrupted)
     scene = tiny_scene(tmp_path)
     status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "out", "--quiet")
     assert status == 130
@@ -301,8 +301,8 @@ def test_interrupt_exits_130_and_says_the_store_is_kept(tmp_path, capsys, monkey
 
 # --------------------------------------------------------- simulations
 def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypatch):
-    pytest.importorskip("kinmix.sweep")
-    import kinmix.sweep
+    pytest.importorskip("kinmix.sweep.run")
+    import kinmix.sweep.run
 
     # 400 collisions per particle: long enough to pass the convergence checks (exit 0), about a second
     scene = tiny_scene(
@@ -360,7 +360,7 @@ def test_quick_sized_esmc_run_end_to_end_and_restart(tmp_path, capsys, monkeypat
     def refuse(*args, **kwargs):
         raise AssertionError("a stored task was run again")
 
-    monkeypatch.setattr(kinmix.sweep, "run_task", refuse)
+    monkeypatch.setattr(kinmix.sweep.run, "run_task", refuse)
     status, _, err = run_cli(capsys, "run", scene, "--quick", "--out", out, "--workers", "1", "--force", "--quiet")
     assert status == 0, err
     assert read_csv(out / "tiny.csv") == rows
@@ -370,8 +370,9 @@ def _figure_marks(scene_path, store):
     """(legend texts, face colours of the ESMC symbols) of the scene's figure, from the stored run."""
     from matplotlib.colors import to_rgba
 
-    from kinmix import figures, study
-    from kinmix import scene as scenes
+    from kinmix.plot import figures
+    from kinmix.scenes import scene as scenes
+    from kinmix.scenes import study
 
     result = study.run(scenes.load(scene_path), store, workers=1)
     ax = figures.draw(result).axes[0]
@@ -386,8 +387,8 @@ def _figure_marks(scene_path, store):
 
 
 def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys, monkeypatch):
-    pytest.importorskip("kinmix.sweep")
-    import kinmix.sweep
+    pytest.importorskip("kinmix.sweep.run")
+    import kinmix.sweep.run
 
     scene = tiny_scene(tmp_path)  # 30 collisions per particle: too short on purpose
     out = tmp_path / "out"
@@ -413,7 +414,7 @@ def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys,
     assert all(c["converged"] is False for c in meta["comparison"])
 
     # the figure: open symbols, and the legend says what they mean
-    from kinmix.figures import UNCONVERGED_NOTE
+    from kinmix.plot.figures import UNCONVERGED_NOTE
 
     texts, faces = _figure_marks(scene, out / ".store")
     assert UNCONVERGED_NOTE in texts
@@ -423,14 +424,14 @@ def test_unconverged_scene_point_is_written_marked_and_exits_3(tmp_path, capsys,
     def refuse(*args, **kwargs):
         raise AssertionError("a stored task was run again")
 
-    monkeypatch.setattr(kinmix.sweep, "run_task", refuse)
+    monkeypatch.setattr(kinmix.sweep.run, "run_task", refuse)
     status, _, err2 = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--force", "--quiet")
     assert status == 3 and err2 == err
     assert read_csv(out / "tiny.csv") == rows
 
 
 def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys):
-    pytest.importorskip("kinmix.sweep")
+    pytest.importorskip("kinmix.sweep.run")
     scene = tiny_scene(
         tmp_path,
         simulation={
@@ -447,7 +448,7 @@ def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys)
     out = tmp_path / "out"
     status, _, err = run_cli(capsys, "run", scene, "--out", out, "--workers", "1", "--quiet")
     assert status == 0 and err == "", err
-    from kinmix.figures import UNCONVERGED_NOTE
+    from kinmix.plot.figures import UNCONVERGED_NOTE
 
     texts, faces = _figure_marks(scene, out / ".store")
     assert UNCONVERGED_NOTE not in texts
@@ -455,7 +456,7 @@ def test_converged_scene_figure_has_filled_symbols_and_no_note(tmp_path, capsys)
 
 
 def test_transient_series_scene_end_to_end(tmp_path, capsys):
-    pytest.importorskip("kinmix.sweep")
+    pytest.importorskip("kinmix.sweep.run")
     scene = tiny_scene(
         tmp_path,
         name="series",
@@ -492,7 +493,7 @@ def test_transient_series_scene_end_to_end(tmp_path, capsys):
 
 def test_scene_with_a_target_error_runs_each_point_to_it(tmp_path, capsys):
     """``target_error`` in [simulation]: each point runs whole (one task) until the error is reached."""
-    pytest.importorskip("kinmix.sweep")
+    pytest.importorskip("kinmix.sweep.run")
     sim = {"protocol": "steady", "particles": 1000, "replicas": 4, "seed": 3, "target_error": 0.05}
     scene = tiny_scene(
         tmp_path, simulation=sim, plot={"quantity": "eta", "x": "alpha"}, outputs={"png": False, "pdf": False}

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from kinmix import scene as scenes
 from kinmix.errors import ParameterError
+from kinmix.scenes import scene as scenes
 
 from . import _toml
 
@@ -209,9 +209,9 @@ def test_a_scene_that_writes_a_figure_needs_a_plot_table(figure):
 
 
 def test_plotted_quantities_come_from_the_registry():
-    from kinmix import quantity
+    from kinmix.scenes import registered
 
-    names = quantity.names()
+    names = registered.names()
     assert {"eta", "eta_k", "eta_c", "eta_c_ratio", "temperature_ratio", "zeta", "eta_ratio_vs_astar2"} <= set(names)
     message = error_of(minimal(plot__quantity="viscosity"))
     assert message.endswith("one of: " + ", ".join(names))

@@ -6,11 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from kinmix import Mixture, study
-from kinmix import scene as scenes
+from kinmix import Mixture
 from kinmix.errors import ParameterError
-from kinmix.scene_species import SizeDistribution
-from kinmix.theory import evaluate
+from kinmix.scenes import scene as scenes
+from kinmix.scenes import study
+from kinmix.scenes.species import SizeDistribution
+from kinmix.theory.evaluation import evaluate
 from kinmix_plugins.size_distribution import distribution_unit
 
 from . import _toml

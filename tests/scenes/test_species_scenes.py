@@ -9,11 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from kinmix import Mixture, study
-from kinmix import scene as scenes
+from kinmix import Mixture
 from kinmix.errors import ParameterError
-from kinmix.rows import columns
-from kinmix.theory import evaluate
+from kinmix.scenes import scene as scenes
+from kinmix.scenes import study
+from kinmix.scenes.rows import columns
+from kinmix.theory.evaluation import evaluate
 
 from . import _toml
 

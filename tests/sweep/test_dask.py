@@ -8,10 +8,10 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
-from kinmix import sweep  # noqa: E402
 from kinmix.errors import ParameterError  # noqa: E402
-from kinmix.executors import executor  # noqa: E402
-from kinmix.sweep import Point, count_stored, run_sweep  # noqa: E402
+from kinmix.sweep import run as sweep  # noqa: E402
+from kinmix.sweep.executors import executor  # noqa: E402
+from kinmix.sweep.run import Point, count_stored, run_sweep  # noqa: E402
 from support import same_json as _same  # noqa: E402
 
 MIX = dict(x1=0.4, m1=3.0, m2=1.0, sigma1=1.3, sigma2=1.0, phi=0.15, alpha11=0.85, alpha22=0.9, alpha12=0.8, dim=3)

@@ -15,11 +15,11 @@ import pytest
 from kinmix import Mixture
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.esmc import RunConfig, Simulator, checkpoint
-from kinmix.executors import executor
-from kinmix.identity import RunIdentity
-from kinmix.store import Store, StoredResult
-from kinmix.sweep import Point, run_sweep
-from kinmix.tasks import ReplicaTask, WholeRunTask, tasks_of
+from kinmix.esmc.identity import RunIdentity
+from kinmix.sweep.executors import executor
+from kinmix.sweep.run import Point, run_sweep
+from kinmix.sweep.store import Store, StoredResult
+from kinmix.sweep.tasks import ReplicaTask, WholeRunTask, tasks_of
 from support import same_json
 
 MIX = dict(x1=0.5, m1=2.0, m2=1.0, sigma1=1.2, sigma2=1.0, phi=0.1, alpha11=0.9, alpha22=0.9, alpha12=0.9, dim=3)
@@ -86,8 +86,9 @@ def test_a_point_holds_a_mixture_and_a_run_config():
 def test_importing_the_sweep_layer_imports_no_numba():
     code = (
         "import sys\n"
-        "import kinmix.sweep, kinmix.store, kinmix.tasks, kinmix.executors, kinmix.identity\n"
-        "from kinmix.sweep import Point\n"
+        "import kinmix.sweep.run, kinmix.sweep.store, kinmix.sweep.tasks, kinmix.sweep.executors\n"
+        "import kinmix.esmc.identity\n"
+        "from kinmix.sweep.run import Point\n"
         f"p = Point(mixture={MIX!r}, config={STEADY!r})\n"
         "assert len(p.key) == 16\n"
         "assert 'numba' not in sys.modules, 'numba imported'\n"
@@ -200,7 +201,8 @@ def test_a_store_of_another_format_is_one_clear_error(here, tmp_path):
 
 
 def test_the_study_reads_sample_tables_through_the_store(here):
-    from kinmix.study import StudyFailed, stored_tables
+    from kinmix.scenes.plan import stored_tables
+    from kinmix.scenes.rows import StudyFailed
 
     store, _ = here
     p = _points()[1]
@@ -231,7 +233,7 @@ def test_a_stop_request_with_a_third_party_executor_keeps_what_finished(here, tm
 
 
 def test_a_failing_task_stops_the_sweep_and_names_itself(tmp_path, monkeypatch):
-    from kinmix import sweep
+    from kinmix.sweep import run as sweep
 
     def failing(point, task):
         raise RuntimeError("task failed on purpose")

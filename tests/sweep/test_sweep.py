@@ -10,11 +10,12 @@ import time
 
 import pytest
 
-from kinmix import Mixture, sweep
+from kinmix import Mixture
 from kinmix.errors import Interrupted, ParameterError, UnknownPluginError
 from kinmix.esmc import RunConfig, Simulator
-from kinmix.executors import executor
-from kinmix.sweep import Point, count_stored, run_sweep
+from kinmix.sweep import run as sweep
+from kinmix.sweep.executors import executor
+from kinmix.sweep.run import Point, count_stored, run_sweep
 from support import same_json as _same
 
 MIX = dict(x1=0.5, m1=2.0, m2=1.0, sigma1=1.2, sigma2=1.0, phi=0.1, alpha11=0.9, alpha22=0.9, alpha12=0.9, dim=3)
@@ -180,7 +181,7 @@ def test_results_carry_the_convergence_flag_and_an_old_result_is_estimated_again
 
 _CHILD = """
 import json, sys, time
-from kinmix.sweep import Point, run_sweep
+from kinmix.sweep.run import Point, run_sweep
 points = [Point(**d) for d in json.loads(sys.argv[1])]
 # a pause after every stored task stands in for longer tasks: the kill lands mid-sweep
 run_sweep(points, sys.argv[2], progress=lambda done, total: time.sleep(0.3))
@@ -331,8 +332,8 @@ def test_missing_dask_is_a_parameter_error(tmp_path, monkeypatch):
 
 _CHILD_POOL = """
 import json, signal, sys, time
-from kinmix.executors import executor
-from kinmix.sweep import Point, run_sweep
+from kinmix.sweep.executors import executor
+from kinmix.sweep.run import Point, run_sweep
 if __name__ == "__main__":
     # a process started with SIGINT ignored (nohup, a background job of a script) keeps it ignored:
     # restore Python's KeyboardInterrupt handler, as an interactive terminal would have it

@@ -1,5 +1,5 @@
 """A large array of mixtures of more than two species is evaluated block by block
-(:data:`kinmix.theory.BLOCK`): the results, the warnings and the errors are those of one call."""
+(:data:`kinmix.theory.evaluation.BLOCK`): the results, the warnings and the errors are those of one call."""
 
 from __future__ import annotations
 
@@ -8,8 +8,10 @@ import warnings
 import numpy as np
 import pytest
 
-from kinmix import ConvergenceError, PhysicsWarning, PointsWarning, cooling, evaluate, theory
-from kinmix.interfaces import KineticTheory
+from kinmix import ConvergenceError, PhysicsWarning, PointsWarning, evaluate
+from kinmix.theory import cooling
+from kinmix.theory import evaluation as theory
+from kinmix.theory.interfaces import KineticTheory
 from kinmix_plugins.gdh import GDH
 from support import random_species_mixtures
 

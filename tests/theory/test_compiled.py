@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinmix import Mixture, cooling
-from kinmix.cooling import solve_temperatures
-from kinmix.cooling_kernel import LANES
+from kinmix import Mixture
 from kinmix.registry import get
-from kinmix.theory import zeroth_order
+from kinmix.theory import cooling, zeroth_order
+from kinmix.theory.cooling import solve_temperatures
+from kinmix.theory.cooling_kernel import LANES
 from kinmix_plugins import gdh
 from support import random_species_mixtures
 
@@ -78,7 +78,7 @@ def test_a_mixture_the_iteration_cannot_solve_is_an_arithmetic_error(monkeypatch
 def test_the_compiled_exp_and_log_are_within_two_ulp_of_numpy():
     from numba import njit
 
-    from kinmix.cooling_kernel import exp_into, log_into
+    from kinmix.theory.cooling_kernel import exp_into, log_into
 
     @njit
     def both(x, y):
@@ -108,7 +108,7 @@ def test_the_compiled_exp_and_log_are_within_two_ulp_of_numpy():
 def test_lane_solve_pivots_as_numpy_and_flags_a_singular_lane():
     from numba import njit
 
-    from kinmix.cooling_kernel import lane_solve
+    from kinmix.theory.cooling_kernel import lane_solve
 
     @njit
     def solve(A, b):

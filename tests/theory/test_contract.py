@@ -8,9 +8,9 @@ import pytest
 
 from kinmix import Mixture, evaluate, zeroth_order
 from kinmix.errors import PluginError
-from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity, TheoryResult
-from kinmix.theory import checked_diagnostics, checked_evaluate
-from kinmix.units import collision_frequency
+from kinmix.theory.evaluation import checked_diagnostics, checked_evaluate
+from kinmix.theory.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity, TheoryResult
+from kinmix.theory.units import collision_frequency
 
 MIX = Mixture.from_ratios(x1=0.3, mass_ratio=5, diameter_ratio=0.6, phi=0.25, alpha11=0.6, alpha22=0.9, alpha12=0.7)
 GRID = Mixture.from_ratios(x1=0.3, mass_ratio=[0.2, 5.0, 50.0], diameter_ratio=2.0, phi=0.1, alpha=0.8)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, ParameterError, evaluate, zeroth_order
-from kinmix.pressure import pressure_parts
-from kinmix.units import reduced_viscosity
+from kinmix.theory.pressure import pressure_parts
+from kinmix.theory.units import reduced_viscosity
 
 from . import reference as ref
 

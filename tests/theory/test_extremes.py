@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, PhysicsWarning, evaluate, zeroth_order
-from kinmix.cooling import partial_cooling_rates, solve_temperature_ratio
 from kinmix.registry import default_chi, get
+from kinmix.theory.cooling import partial_cooling_rates, solve_temperature_ratio
 
 MASS_RATIOS = [1e-4, 1e-2, 1.0, 1e2, 1e4]
 SIZE_RATIOS = [0.1, 1.0, 10.0]

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, evaluate, zeroth_order
-from kinmix.units import reduced_viscosity
+from kinmix.theory.units import reduced_viscosity
 from kinmix_plugins.gdh import eta_c_gdh
 
 from . import reference as ref

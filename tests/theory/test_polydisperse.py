@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, ParameterError, PhysicsWarning, evaluate, zeroth_order
-from kinmix.cooling import (
+from kinmix.registry import get
+from kinmix.theory.cooling import (
     partial_cooling_rates,
     solve_temperature_ratio,
     solve_temperatures,
     temperature_ratio_residual,
 )
-from kinmix.pressure import pressure_parts
-from kinmix.registry import get
+from kinmix.theory.pressure import pressure_parts
 from kinmix_plugins import gdh
 
 from . import reference as ref
@@ -185,7 +185,7 @@ def test_the_s_species_solve_converges_on_extreme_mixtures():
 
 
 def _parts(mix, state):
-    from kinmix.cooling import _PairRates
+    from kinmix.theory.cooling import _PairRates
 
     return _PairRates.of(mix, state.chi).parts(state.temperatures)
 
@@ -313,7 +313,7 @@ def test_a_ternary_result_has_species_axes_of_length_three():
 
 def test_a_sweep_point_of_more_than_two_species_round_trips_and_keys_by_its_species():
     """A point of s > 2 species: its definition rebuilds it, and its store record holds the species table."""
-    from kinmix.sweep import Point
+    from kinmix.sweep.run import Point
 
     point = Point(mixture=quaternary(), config={"particles": 2000})
     again = Point.from_dict(json.loads(json.dumps(point.as_dict())))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, evaluate, zeroth_order
-from kinmix.pressure import pressure_parts
+from kinmix.theory.pressure import pressure_parts
 
 from . import reference as ref
 

@@ -4,7 +4,7 @@ import attrs
 import numpy as np
 
 from kinmix import Mixture, zeroth_order
-from kinmix.cooling import partial_cooling_rates, temperature_ratio_residual
+from kinmix.theory.cooling import partial_cooling_rates, temperature_ratio_residual
 
 
 def test_the_residual_vanishes_at_the_solution_and_measures_zeta1_minus_zeta2_elsewhere():

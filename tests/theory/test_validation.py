@@ -7,7 +7,7 @@ import pytest
 
 from kinmix import Mixture, ParameterError, evaluate, zeroth_order
 from kinmix.errors import UnknownPluginError
-from kinmix.interfaces import KineticTheory, PairCorrelation, Thermostat
+from kinmix.theory.interfaces import KineticTheory, PairCorrelation, Thermostat
 
 GOOD = dict(x1=0.4, m1=3.0, m2=1.2, sigma1=1.3, sigma2=0.6, phi=0.2, alpha11=0.8, alpha22=0.7, alpha12=0.75)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, PhysicsWarning, evaluate
-from kinmix.interfaces import Thermostat
+from kinmix.theory.interfaces import Thermostat
 
 from . import reference as ref
 

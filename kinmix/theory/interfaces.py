@@ -1,0 +1,225 @@
+"""The theory side's plugin bases: kinetic theories, pair correlations, thermostats, and what they return.
+
+Each is an abstract base class; a subclass that misses an abstract method
+fails at construction (``TypeError``), not at first use.  Implementations are
+registered by name through entry points (see :mod:`kinmix.registry`); the
+built-ins in ``plugins/kinmix_plugins`` use the same mechanism as a
+third-party package would.
+
+Words: ``pair_correlation`` is a :class:`PairCorrelation` plugin, ``chi`` the
+array of its contact values ``chi_ij`` (shape ``(s, s, ...)`` for ``s`` species).  The public
+keyword ``chi=`` of :func:`kinmix.evaluate` (like the CLI's ``--chi``) takes the
+pair correlation, as a plugin or its registered name.
+"""
+
+from __future__ import annotations
+
+import abc
+import warnings
+from typing import ClassVar
+
+import attrs
+import numpy as np
+
+from kinmix.errors import ParameterError, PhysicsWarning
+from kinmix.registry import PlotStyle, Plugin
+
+
+class PairCorrelation(Plugin):
+    """Contact values ``chi_ij`` of the equilibrium pair correlation function."""
+
+    @abc.abstractmethod
+    def phi_max(self, dim: int) -> float:
+        """Largest solid fraction the model accepts (exclusive)."""
+
+    @abc.abstractmethod
+    def phi_freeze(self, dim: int) -> float:
+        """Solid fraction past which a warning is given (fluid-solid transition)."""
+
+    @abc.abstractmethod
+    def contact_values(self, mixture) -> np.ndarray:
+        """``chi_ij`` as an array of shape ``(s, s, *mixture.shape)``; no validation."""
+
+    def check_phi(self, phi, dim: int) -> None:
+        """A ParameterError on ``phi`` unless every solid fraction is below :meth:`phi_max`."""
+        phi = np.asarray(phi)
+        limit = self.phi_max(dim)
+        if np.any(phi >= limit):
+            bad = float(np.ravel(phi[phi >= limit])[0]) if phi.ndim else float(phi)
+            raise ParameterError("phi", bad, f"< {limit} for pair correlation {self.name!r} (d={dim})")
+
+    def chi(self, mixture) -> np.ndarray:
+        """Validated contact values: checks the dimension and the range of ``phi``."""
+        self.check_dim(mixture.dim)
+        self.check_phi(mixture.phi, mixture.dim)
+        phi = np.asarray(mixture.phi)
+        freeze = self.phi_freeze(mixture.dim)
+        if np.any(phi > freeze):
+            warnings.warn(
+                f"phi above {freeze} (freezing, d={mixture.dim}): the fluid may be metastable "
+                f"and {self.name!r} is an extrapolation there",
+                PhysicsWarning,
+                stacklevel=2,
+            )
+        return self.contact_values(mixture)
+
+
+class Thermostat(Plugin):
+    """An external driving that the theory consults and the simulator applies.
+
+    kinmix's thermostats are of the Gaussian family, a force ``(1/2) m xi V``
+    (eq. 5.0) that scales every peculiar velocity by the same factor.
+    """
+
+    @abc.abstractmethod
+    def zeta_weight(self) -> float:
+        """``lambda`` in the first-order equations: ``(tau_ij - lambda zeta delta_ij) eta_j = A_i``.
+
+        The Gaussian thermostat of the paper gives ``lambda = 1`` (eqs. 3.17-3.18);
+        the undriven homogeneous cooling state gives ``lambda = 1/2``.
+        """
+
+    @abc.abstractmethod
+    def energy_weights(self) -> tuple[float, float]:
+        """``(w_loss, w_heat)``: the fractions of the step's inelastic loss the simulator
+        restores and of the rest of its energy change (viscous heating) it removes."""
+
+
+def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:
+    """A number or an array of numbers (real, not bool or str); ``species``: a leading species axis
+    of length ``s >= 2`` (``scalar_species``: or a single number, the same for every species; the
+    length ``s`` of the mixture is checked by :func:`kinmix.theory.evaluation.checked_evaluate`).
+
+    NaN is allowed here (a theory outside its domain says so with a warning, and
+    the commands refuse to print it); a string, ``None`` or a complex number is a
+    plugin's bug, refused where it is made.
+    """
+    try:
+        arr = np.asarray(value)
+        ok = arr.dtype.kind in "fiu" and arr.dtype != bool
+    except Exception:  # noqa: BLE001 - anything numpy cannot take is not a number
+        ok = False
+    if ok and species:
+        ok = (arr.ndim >= 1 and arr.shape[0] >= 2) or (scalar_species and arr.ndim == 0)
+    if not ok:
+        what = "an array of shape (s, ...) of real numbers" if species else "a real number or an array of them"
+        if scalar_species:
+            what = "a real number or " + what
+        raise TypeError(f"{type(instance).__name__}.{attribute.name} = {value!r:.60}: must be {what}")
+
+
+def _optional_species(instance, attribute, value) -> None:
+    if value is not None:
+        _numbers(instance, attribute, value, species=True)
+
+
+@attrs.frozen(eq=False)
+class ShearViscosity:
+    """What a :class:`KineticTheory` computes: the Navier-Stokes shear viscosity of the mixture, in parts.
+
+    Units: the physical units of the :class:`~kinmix.theory.cooling.HomogeneousState` it
+    was computed from, that is the mixture's own densities ``n_i``, masses ``m_i``
+    and diameters ``sigma_i`` at the temperature ``T = 1`` (the state's ``T_i`` are
+    ``T_i/T``).  The formulas of the paper give exactly this; kinmix reduces it to
+    ``eta* = nu eta / (n T)`` (eq. 5.1.1) and adds ``T1/T2`` and ``zeta*``.
+
+    Every field is a float (single mixture) or an array of the mixture's shape.
+    """
+
+    #: collisional viscosity ``eta_c`` (e.g. eq. 3.15)
+    eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: kinetic parts ``eta_i^k`` of the species, shape ``(s, ...)`` (eqs. 3.17-3.18);
+    #: a single number is the same for all (``0.0``, the default: a theory without kinetic part)
+    eta_k_species: object = attrs.field(
+        default=0.0, validator=lambda i, a, v: _numbers(i, a, v, species=True, scalar_species=True)
+    )
+
+
+@attrs.frozen(eq=False)
+class Diagnostic:
+    """A per-point number telling how far a theory's evaluation can be trusted (a determinant,
+    a condition number), from :meth:`KineticTheory.diagnostics`; the stability map summarises it.
+
+    The summary columns depend on ``worst``: ``"low"`` (small values are bad) gives
+    ``{name}_min``, ``{name}_q001`` (0.1% quantile) and ``{name}_median``, and with a
+    ``threshold`` the count of points below it in the column ``flagged``; ``"high"``
+    (large values are bad) gives ``log10_{name}_max``.
+    """
+
+    #: key, e.g. ``"rel_det"``: letters, digits and ``_``
+    name: str = attrs.field(validator=attrs.validators.matches_re(r"[a-z][a-z0-9_]*"))
+    #: the values, of the mixture's shape
+    values: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: short text for table headers, e.g. ``"rel.det"``
+    label: str = attrs.field(validator=attrs.validators.instance_of(str))
+    worst: str = attrs.field(default="high", validator=attrs.validators.in_(("low", "high")))
+    #: ``worst="low"`` only: below it the theory calls the point unreliable (and warns)
+    threshold: float | None = None
+    #: the column counting the points below ``threshold``; ``""``: ``{name}_below_threshold_points``
+    flagged: str = ""
+
+
+@attrs.frozen(eq=False)
+class TheoryResult:
+    """Reduced Navier-Stokes shear viscosity and its companions, in the units of eq. (5.1.1).
+
+    What users get from :func:`kinmix.evaluate`: made by
+    :func:`kinmix.theory.evaluation.checked_evaluate` from a theory's :class:`ShearViscosity`,
+    with ``T1/T2``, ``T_i/T`` and ``zeta*`` of the shared homogeneous state.
+    Every field is a float (single mixture) or an array of the mixture's shape,
+    the per-species ones with a leading axis of the ``s`` species.
+    """
+
+    theory: str = attrs.field(validator=attrs.validators.instance_of(str))
+    eta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    eta_k: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    eta_c: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: kinetic parts of the species, shape ``(s, ...)``
+    eta_k_species: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v, species=True))
+    #: ``T1/T2`` of species 1 and 2 (the pair of the reduced units), for any ``s``
+    temperature_ratio: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    zeta: object = attrs.field(validator=lambda i, a, v: _numbers(i, a, v))
+    #: partial temperatures ``T_i/T``, shape ``(s, ...)``; ``None`` (a plugin's own result):
+    #: :func:`kinmix.theory.evaluation.checked_evaluate` fills in the state's
+    temperatures: object = attrs.field(default=None, validator=lambda i, a, v: _optional_species(i, a, v))
+
+    def as_dict(self) -> dict:
+        def plain(v):
+            v = np.asarray(v)
+            return float(v) if v.ndim == 0 else v.tolist()
+
+        return {
+            "theory": self.theory,
+            "eta": plain(self.eta),
+            "eta_k": plain(self.eta_k),
+            "eta_c": plain(self.eta_c),
+            "eta_k_species": plain(self.eta_k_species),
+            "temperatures": None if self.temperatures is None else plain(self.temperatures),
+            "temperature_ratio": plain(self.temperature_ratio),
+            "zeta": plain(self.zeta),
+        }
+
+
+class KineticTheory(Plugin):
+    """A theory of the Navier-Stokes shear viscosity of the driven mixture.
+
+    :meth:`evaluate` returns the theory's physics only, a :class:`ShearViscosity`
+    in the state's physical units; :func:`kinmix.theory.evaluation.checked_evaluate` checks it,
+    reduces it (eq. 5.1.1) and attaches ``T1/T2`` and ``zeta*`` of the state, giving
+    the :class:`TheoryResult` users see.
+    """
+
+    #: how figures draw it; ``None``: a colour and dash derived from the name
+    style: ClassVar[PlotStyle | None] = None
+
+    @abc.abstractmethod
+    def evaluate(self, state) -> ShearViscosity | TheoryResult:
+        """``eta_i^k`` and ``eta_c`` for a :class:`kinmix.theory.cooling.HomogeneousState` (chi, T_i, zeta^(0)).
+
+        A complete :class:`TheoryResult` in reduced units (the contract before
+        :class:`ShearViscosity`) is accepted too and passed on as it is.
+        """
+
+    def diagnostics(self, state) -> tuple[Diagnostic, ...]:
+        """Per-point numbers on how well the evaluation at ``state`` is conditioned (default: none)."""
+        return ()
