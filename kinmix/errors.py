@@ -68,7 +68,7 @@ class PointsWarning(PhysicsWarning):
         self.count = int(count)
 
 
-class ConvergenceError(ArithmeticError):
+class ConvergenceError(KinmixError, ArithmeticError):
     """An iteration that did not converge at ``count`` mixtures (message ``template.format(count=count)``);
     counted over every block as :class:`PointsWarning` is."""
 

@@ -236,6 +236,8 @@ PHI_MIN = 1e-12
 ALPHA_MIN = 1e-6
 MASS_RATIO_RANGE = (1e-6, 1e6)
 DIAMETER_RATIO_RANGE = (1e-3, 1e3)
+# a mixture and its relabelling (species 1 <-> 2) must be equally valid: each range is [1/high, high]
+assert all(math.isclose(lo * hi, 1.0) for lo, hi in (MASS_RATIO_RANGE, DIAMETER_RATIO_RANGE))
 
 
 def _restitution(name: str, help: str) -> Parameter:

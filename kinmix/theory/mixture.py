@@ -35,6 +35,10 @@ from kinmix.errors import ParameterError
 from kinmix.parameters import MIXTURE
 
 
+#: the relative rounding allowed at the ends of the mass- and diameter-ratio ranges
+RATIO_ROUNDING = 1e-12
+
+
 def _as_float(value):
     arr = np.asarray(value, dtype=float)
     return float(arr) if arr.ndim == 0 else arr
@@ -240,12 +244,19 @@ class Mixture:
     def __attrs_post_init__(self):
         if self.species is not None:
             self._check_species_fields()
-        ratio_checks = (
-            ("mass_ratio", np.asarray(self.m1) / np.asarray(self.m2)),
-            ("diameter_ratio", np.asarray(self.sigma1) / np.asarray(self.sigma2)),
-        )
-        for name, ratio in ratio_checks:
-            _check(name, ratio, MIXTURE[name].within, MIXTURE[name].allowed())
+        for name, a, b in (("mass_ratio", self.m1, self.m2), ("diameter_ratio", self.sigma1, self.sigma2)):
+            a, b = np.asarray(a), np.asarray(b)
+            high = MIXTURE[name].high
+            # the larger over the smaller, one division whichever species is first: a mixture and its
+            # relabelling are both accepted or both refused (the declared ranges are [1/high, high]); a ratio
+            # at an end of its range is accepted up to the rounding of m1/m2 and of its inverse
+            high = high * (1 + RATIO_ROUNDING)
+            _check(
+                name,
+                a / b,
+                lambda _, a=a, b=b, high=high: np.maximum(a, b) / np.minimum(a, b) <= high,
+                MIXTURE[name].allowed(),
+            )
         try:
             np.broadcast_shapes(*(np.shape(getattr(self, f)) for f in self.parameter_names()))
         except ValueError:

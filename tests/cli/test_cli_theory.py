@@ -497,3 +497,18 @@ def test_console_script():
         [str(script), *BASE, "--alpha", "0"], capture_output=True, text=True, timeout=120, env={**os.environ}
     )
     assert proc.returncode == 2 and proc.stderr.startswith("kinmix: error: alpha")
+
+
+def test_a_failed_temperature_solve_is_a_kinmix_error_not_an_internal_one(monkeypatch):
+    from kinmix.errors import ConvergenceError, KinmixError
+    from kinmix.theory import evaluation
+
+    def unsolved(*args, **kwargs):
+        raise ConvergenceError("the temperature solve did not converge at {count} mixture(s)", 1)
+
+    assert issubclass(ConvergenceError, KinmixError) and issubclass(ConvergenceError, ArithmeticError)
+    monkeypatch.setattr(evaluation, "homogeneous_state", unsolved)
+    status, out, err = invoke(*theory_args())
+    assert status == _common.EXIT_FAILED and out == ""
+    assert err.startswith("kinmix: error: ") and err.count("\n") == 1 and "internal error" not in err
+    assert err.rstrip().endswith("the temperature solve did not converge at 1 mixture(s)")

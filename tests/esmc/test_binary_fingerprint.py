@@ -73,8 +73,11 @@ def test_binary_estimates_unchanged():
             workers=1,
         )
         res = Simulator(mix).run(cfg)
+        # the sample tables are bitwise by construction (test above); the estimates pass through numpy's
+        # reductions and FFTs, whose last digits depend on the CPU's SIMD paths: equal to 1e-12
         for q, (value, err) in expected[protocol].items():
-            assert [res.estimates[q].value, res.estimates[q].err] == [value, err], q
+            got = [res.estimates[q].value, res.estimates[q].err]
+            assert got == pytest.approx([value, err], rel=1e-12, abs=0.0, nan_ok=True), q
         assert list(res.warnings) == expected[protocol + "_warnings"]
         # the binary's per-species temperatures and kinetic parts are estimated besides
         t1, t2 = res.estimates["temperature_1"].value, res.estimates["temperature_2"].value

@@ -14,11 +14,12 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 from numba import njit
-from species_arrays import TERNARY, species_params
 
 from kinmix.esmc import kernel as K
 from kinmix.esmc.reference import reference_run_steps
 from kinmix.esmc.rng import PyXoshiro256pp, next_double, next_u64, seed_states
+
+from .species_arrays import TERNARY, species_params
 
 M64 = (1 << 64) - 1
 _ACC2 = K.acc_slots(2)  # a binary's accumulator layout

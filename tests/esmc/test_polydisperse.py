@@ -16,13 +16,14 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from species_arrays import TERNARY, pair_matrix, species_params
 
 from kinmix.errors import ParameterError
 from kinmix.esmc import checkpoint
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as R
 from kinmix.esmc.estimate import FOLLOWED, followed, quantities, species_quantities, steady, transient_fit
+
+from .species_arrays import TERNARY, pair_matrix, species_params
 
 
 def bmcsl_chi(n_dens, diameters):

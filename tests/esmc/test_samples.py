@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from species_arrays import TERNARY, species_params
 
 from kinmix import Mixture
 from kinmix.errors import SimulationError
@@ -14,6 +13,8 @@ from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as replica_module
 from kinmix.esmc.replica import MAX_EXCEEDANCE_FRACTION, columns
+
+from .species_arrays import TERNARY, species_params
 
 
 # ------------------------------------------------- the Python loop, as it was

@@ -199,3 +199,17 @@ def test_plugin_instances_are_accepted():
     (b,) = evaluate(mix, ["gdh"])
     assert float(a.eta) == float(b.eta)
     assert zeroth_order(mix).iterations.dtype.kind == "i"
+
+
+@pytest.mark.parametrize("name, a, b", [("mass_ratio", "m1", "m2"), ("diameter_ratio", "sigma1", "sigma2")])
+def test_a_ratio_at_the_end_of_its_range_is_valid_both_ways_round(name, a, b):
+    from kinmix.parameters import MIXTURE
+
+    base = dict(x1=0.5, m1=1.0, m2=1.0, sigma1=1.0, sigma2=1.0, phi=0.1, alpha11=0.9, alpha22=0.9, alpha12=0.9)
+    low, high = MIXTURE[name].low, MIXTURE[name].high
+    edge = {**base, a: low * 10.0, b: 10.0}  # the ratio rounds to low, its inverse just above high
+    Mixture(**edge)
+    Mixture(**{**edge, a: edge[b], b: edge[a]})
+    for outside in (high * (1 + 1e-9), low * (1 - 1e-9)):
+        with pytest.raises(ParameterError, match=f"^{name}: "):
+            Mixture(**{**base, a: outside})
