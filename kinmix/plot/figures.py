@@ -285,10 +285,15 @@ def draw_grid(ax, result, quantity):
         # the series take the line styles: say once what lines and symbols are
         name = theory_style(scene.theories[0]).label
         title = f"lines: {name}" + ("; symbols: ESMC" if result.simulated else "")
-    elif result.simulated:
-        h = Line2D([], [], color="gray", marker="o", mfc="gray", linestyle="none", ms=4.5)
+    elif result.simulated and len(keys) == 1:
+        # the symbol drawn: the one series' marker, in its colour
+        s = series_style(0)
+        color = "black" if style == "series_dash" else s["color"]
+        h = Line2D([], [], color=color, marker=s["marker"], mfc=color, linestyle="none", ms=4.5)
         h.set_label("ESMC")
         handles.append(h)
+    elif result.simulated:
+        title = "symbols: ESMC"  # each series' entry shows its own marker
     legend(ax, scene, handles, title, any_unconverged)
 
 

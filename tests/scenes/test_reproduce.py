@@ -524,3 +524,33 @@ def test_bad_target_keys_in_a_scene_name_their_path(tmp_path, capsys, extra, pat
     scene = tiny_scene(tmp_path, simulation=sim, plot={"quantity": "eta", "x": "alpha"})
     status, _, err = run_cli(capsys, "run", scene, "--out", tmp_path / "out", "--quiet")
     assert status == 2 and path in err and "Traceback" not in err
+
+
+def _drawn_figure(tmp_path, mixture):
+    from kinmix.plot import figures
+    from kinmix.scenes import scene as scenes
+    from kinmix.scenes import study
+    from kinmix.scenes.plan import StudyResult
+    from kinmix.scenes.rows import parameters, row
+
+    scene = scenes.load(tiny_scene(tmp_path, mixture=mixture, plot={"quantity": "eta", "x": "alpha"}))
+    esmc = [row(scene, parameters(p), "point", "esmc", "eta", 1.0, 0.01, converged=True) for p in scene.grid()]
+    result = StudyResult(scene, study.theory_rows(scene) + esmc, points=[], timings={}, simulated=True)
+    return figures.draw(result).axes[0]
+
+
+def test_the_legend_shows_the_esmc_symbol_that_is_drawn(tmp_path):
+    mixture = {"x1": 0.5, "mass_ratio": 2, "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.8]}
+    ax = _drawn_figure(tmp_path, mixture)
+    marks = [line for line in ax.get_lines() if line.get_marker() not in ("None", "_", "|")]  # not the error caps
+    symbols = {(line.get_marker(), line.get_markerfacecolor()) for line in marks}
+    legend = ax.get_legend()
+    handle = dict(zip((t.get_text() for t in legend.get_texts()), legend.legend_handles))["ESMC"]
+    assert len(symbols) == 1 and symbols == {(handle.get_marker(), handle.get_markerfacecolor())}
+
+
+def test_several_series_say_their_symbols_are_esmc_without_a_symbol_of_their_own(tmp_path):
+    mixture = {"x1": 0.5, "mass_ratio": [2, 4], "diameter_ratio": 1.5, "phi": 0.2, "alpha": [0.7, 0.8]}
+    legend = _drawn_figure(tmp_path, mixture).get_legend()
+    assert "ESMC" not in [t.get_text() for t in legend.get_texts()]
+    assert legend.get_title().get_text() == "symbols: ESMC"
