@@ -6,6 +6,7 @@ import it without loading the simulator.
 
 from __future__ import annotations
 
+from kinmix import fields
 from kinmix.errors import ParameterError
 
 #: the run settings' defaults (``RunConfig``, ``kinmix simulate``, a scene's ``[simulation]``)
@@ -29,7 +30,7 @@ DEFAULT_SAMPLE_EVERY = 0.5
 MAX_COLLISIONS_PER_PARTICLE = 1e5
 MIN_SAMPLE_EVERY = 0.01
 #: the quantities a target error may be set on
-TARGET_QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
+TARGET_QUANTITIES = fields.SCALARS
 DEFAULT_TARGET_QUANTITY = "eta"
 #: with a target error: the first round's length, and the most a run may reach by default
 TARGET_PILOT_COLLISIONS = 100.0

@@ -45,7 +45,7 @@ import warnings
 
 import numpy as np
 
-from kinmix import limits, registry
+from kinmix import fields, limits, registry
 from kinmix.errors import KinmixError, ParameterError, PluginError
 from kinmix.theory.evaluation import checked_diagnostics, checked_evaluate
 
@@ -61,7 +61,7 @@ AXIS_LABELS = {
 PAIRS = (("mass_ratio", "alpha"), ("diameter_ratio", "phi"), ("x1", "mass_ratio"))
 LOG_AXES = ("mass_ratio", "diameter_ratio")
 
-OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
+OUTPUTS = fields.SCALARS[:3] + ("eta_k_species",) + fields.SCALARS[3:]
 
 #: summary columns before the theories' diagnostics (one row per dimension and theory)
 HEAD_COLUMNS = (
@@ -479,7 +479,7 @@ def esmc_probes(
                 for q in ("eta", "eta_c", "temperature_ratio"):
                     row[q] = est[q].value
                 row["eta_err"], row["eta_c_err"] = est["eta"].err, est["eta_c"].err
-                values = [est[q].value for q in ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")]
+                values = [est[q].value for q in fields.SCALARS]
                 row["finite"] = all(v is not None and math.isfinite(v) for v in values)
                 row["physical"] = bool(row["finite"] and est["temperature_ratio"].value > 0 and est["eta"].value > 0)
                 row["wall_time_s"] = float(result.wall_time_s)

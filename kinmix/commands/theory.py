@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import re
 
+from kinmix import fields
 from kinmix.commands import _common
 from kinmix.commands._common import UsageError
 from kinmix.errors import ParameterError
@@ -267,10 +268,10 @@ def run(args) -> int:
     print(mixture_line(mixture, chi_name, thermostat))
     if mixture.n_species == 2:
         headers = ["theory", "eta*", "eta_k*", "eta_c*", "T1/T2", "zeta*"]
-        keys = ["eta", "eta_k", "eta_c", "temperature_ratio", "zeta"]
+        keys = list(fields.SCALARS)
     else:
         headers = ["theory", "eta*", "eta_k*", "eta_c*", "zeta*"]
-        keys = ["eta", "eta_k", "eta_c", "zeta"]
+        keys = [k for k in fields.SCALARS if k != "temperature_ratio"]
     print(_common.table(headers, [[r["theory"]] + [r[k] for k in keys] for r in rows]))
     if mixture.n_species != 2:
         print("\n".join(species_lines(mixture, rows)))

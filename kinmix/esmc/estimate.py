@@ -36,12 +36,13 @@ import math
 import attrs
 import numpy as np
 
+from kinmix import fields
 from kinmix.esmc.replica import COL, common_columns, has_species_stresses, table_columns, table_species
 from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
-QUANTITIES = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta", "pressure_k", "pressure_c")
+QUANTITIES = fields.SCALARS + ("pressure_k", "pressure_c")
 #: the observables whose relaxation sets the warm-up (the slowest of them wins)
 FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
 #: the warm-up spans at least this many statistical inefficiencies of the slowest observable

@@ -23,8 +23,8 @@ from typing import TYPE_CHECKING
 import attrs
 import numpy as np
 
+from kinmix import fields, registry
 from kinmix import limits as L
-from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.esmc.config import RunConfig
 from kinmix.esmc.estimate import (
@@ -47,7 +47,8 @@ from kinmix.esmc.replica import (
     table_species,
 )
 from kinmix.limits import TARGET_PILOT_COLLISIONS
-from kinmix.theory.evaluation import checked_evaluate, units
+from kinmix.theory import units
+from kinmix.theory.evaluation import checked_evaluate
 
 if TYPE_CHECKING:
     from kinmix.theory.mixture import Mixture
@@ -249,8 +250,7 @@ class Simulator:
         out = {}
         for t in self.theories:
             r = checked_evaluate(t, state).as_dict()
-            keys = ("eta", "eta_k", "eta_c", "eta_k_species", "temperatures", "temperature_ratio", "zeta")
-            out[t.name] = {k: r[k] for k in keys}
+            out[t.name] = {k: r[k] for k in fields.ALL}
         return out
 
     # ------------------------------------------------------------------ run
@@ -522,7 +522,7 @@ class Simulator:
                 estimates[q], bad_fit = extrapolate(
                     config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree or 1
                 )
-                if bad_fit and q in ("eta", "eta_k", "eta_c"):
+                if bad_fit and q in fields.VISCOSITIES:
                     warnings.append(f"{q} {bad_fit}: use smaller shear rates")
         else:
             estimates = dict(per_rate[0][1])

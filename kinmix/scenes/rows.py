@@ -30,6 +30,7 @@ import math
 import attrs
 import numpy as np
 
+from kinmix import fields
 from kinmix.errors import KinmixError, ParameterError
 from kinmix.scenes.scene import ALPHAS, Scene
 from kinmix.scenes.species import ORDER_AXIS, alpha_matrix, triples
@@ -53,7 +54,7 @@ COLUMNS = (
     "converged",
 )
 #: the fields of a theory's result (and of an ESMC result) reported at every grid point
-BASIC = ("eta", "eta_k", "eta_c", "temperature_ratio", "zeta")
+BASIC = fields.SCALARS
 #: a grid point's parameter columns
 PARAMETERS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha11", "alpha22", "alpha12")
 #: the columns after a row's parameters

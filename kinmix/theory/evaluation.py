@@ -21,16 +21,16 @@ import warnings
 import attrs
 import numpy as np
 
-from kinmix import registry
+from kinmix import fields, registry
 from kinmix.errors import ConvergenceError, PluginError, PointsWarning
 from kinmix.theory import units
 from kinmix.theory.cooling import HomogeneousState, homogeneous_state
 from kinmix.theory.interfaces import Diagnostic, ShearViscosity, TheoryResult
 
 #: the fields of a TheoryResult, each checked for shape (and, on request, finiteness)
-RESULT_FIELDS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta", "temperatures")
+RESULT_FIELDS = fields.ALL
 #: the fields with a leading species axis
-SPECIES_FIELDS = ("eta_k_species", "temperatures")
+SPECIES_FIELDS = fields.PER_SPECIES
 
 
 def zeroth_order(mixture, chi=None, thermostat=registry.DEFAULT_THERMOSTAT) -> HomogeneousState:

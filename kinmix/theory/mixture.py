@@ -34,7 +34,6 @@ import numpy as np
 from kinmix.errors import ParameterError
 from kinmix.parameters import MIXTURE
 
-
 #: the relative rounding allowed at the ends of the mass- and diameter-ratio ranges
 RATIO_ROUNDING = 1e-12
 

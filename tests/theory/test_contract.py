@@ -138,3 +138,17 @@ def registry_theory(name):
     from kinmix import registry
 
     return registry.get("theory", name)
+
+
+def test_a_theory_result_has_the_declared_fields_and_the_species_ones_have_a_species_axis():
+    import attrs
+
+    from kinmix import Mixture, evaluate, fields
+
+    assert {f.name for f in attrs.fields(TheoryResult)} == {"theory", *fields.ALL}
+    mix = Mixture.from_ratios(x1=0.3, mass_ratio=3.0, diameter_ratio=0.7, phi=0.2, alpha=0.8)
+    (result,) = evaluate(mix, ["gdh"])
+    for name in fields.SCALARS:
+        assert np.ndim(getattr(result, name)) == 0, name
+    for name in fields.PER_SPECIES:
+        assert np.shape(getattr(result, name)) == (2,), name
