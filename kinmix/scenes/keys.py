@@ -7,6 +7,7 @@ the quantities' own checks (:func:`kinmix.scenes.quantity.refuse`).
 from __future__ import annotations
 
 import math
+from typing import NoReturn
 
 from kinmix.errors import ParameterError
 
@@ -34,7 +35,7 @@ class Missing:
 MISSING = Missing()
 
 
-def fail(path: str, value, allowed: str):
+def fail(path: str, value, allowed: str) -> NoReturn:
     raise ParameterError(path, shown(value), allowed)
 
 

@@ -69,7 +69,7 @@ class Quantity(Plugin):
     # ------------------------------------------------------------- plan
     def plan(self, scene: Scene) -> list[PlannedRun]:
         """The ESMC runs of the scene: by default one per grid point (its first shear rate, if transient)."""
-        sim = scene.simulation
+        sim = scene.simulation_table
         a0 = float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None
         return [PlannedRun(parameters(p), "grid", a0, sim["replicas"]) for p in scene.grid()]
 

@@ -143,7 +143,7 @@ def ratio(num, den, num_err=None, den_err=None):
 
 def curve_values(scene: Scene) -> np.ndarray:
     """The x values of the dense theory curve."""
-    c = scene.curve
+    c = scene.curve_table
     if c["scale"] == "log":
         return np.geomspace(c["start"], c["stop"], c["points"])
     return np.linspace(c["start"], c["stop"], c["points"])
@@ -156,7 +156,7 @@ def series_key(scene: Scene, point: dict) -> tuple:
 
 def curve_parameters(scene: Scene) -> list[dict]:
     """The parameter sets of the dense curves: one curve per series key, along the curve's parameter."""
-    axis = scene.curve["parameter"]
+    axis = scene.curve_table["parameter"]
     seen, params = set(), []
     for point in scene.grid():
         key = series_key(scene, point)
@@ -173,9 +173,11 @@ def species_mixture(scene: Scene, params_list: list):
     scene's parameter sets."""
     from kinmix.theory.mixture import Mixture
 
+    assert scene.species is not None, "a scene of [[species]] or [size_distribution]"
     table = np.array([triples(p) for p in params_list], dtype=float)  # (n, s, 3)
     s = table.shape[1]
-    alpha = np.array([alpha_matrix(s, p["alpha"], scene.species.pairs) for p in params_list], dtype=float)
+    pairs = scene.species.pairs
+    alpha = np.array([alpha_matrix(s, p["alpha"], pairs) for p in params_list])
     return Mixture.from_species(
         [tuple(table[:, i, k] for k in range(3)) for i in range(s)],
         phi=np.array([p["phi"] for p in params_list], dtype=float),

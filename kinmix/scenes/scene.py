@@ -194,6 +194,21 @@ class Scene:
     document: dict
     species: SceneSpecies | None = None
 
+    # ------------------------------------------------------------- sections
+    @property
+    def simulation_table(self) -> dict:
+        """``simulation`` of a scene that simulates (an error to ask of one that does not)."""
+        if self.simulation is None:
+            raise ValueError(f"scene {self.name!r} does not simulate")
+        return self.simulation
+
+    @property
+    def curve_table(self) -> dict:
+        """``curve`` of a scene with a dense theory curve (an error to ask of one without)."""
+        if self.curve is None:
+            raise ValueError(f"scene {self.name!r} has no theory curve")
+        return self.curve
+
     # ------------------------------------------------------------- grid
     @property
     def axes(self) -> tuple:

@@ -91,7 +91,7 @@ def _point_mixture(scene: Scene, params: dict) -> Mixture:
     )
 
 
-def _config(sim: dict, seed: int, shear_rates: list, replicas: int) -> RunConfig:
+def _config(sim: dict, seed: int, shear_rates: list | None, replicas: int) -> RunConfig:
     from kinmix.esmc.config import RunConfig
 
     config: dict = {
@@ -120,7 +120,7 @@ def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> 
     """
     from kinmix.sweep.run import Point
 
-    sim = scene.simulation
+    sim = scene.simulation_table
     rates = [a0] if a0 is not None else sim.get("shear_rates")
     seed = point_seed(sim["seed"], params, sim["protocol"], a0)
     return Point(

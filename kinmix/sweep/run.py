@@ -392,7 +392,12 @@ def run_sweep(
     recorder.report()
     if jobs:
         _collect(jobs, executor, recorder, should_stop)
-    return {run.key: run.result for run in runs}
+    results = {}
+    for run in runs:
+        if run.result is None:  # every task stored, yet no result: the store was changed under the sweep
+            raise SimulationError(f"point {run.key} has all its tasks but no result in {store}")
+        results[run.key] = run.result
+    return results
 
 
 class _InProcess(Executor):
@@ -422,7 +427,7 @@ def _collect(jobs: list, executor: Executor | None, recorder: _Recorder, should_
     is stored before the next starts; any other executor gets them all at once.
     """
     here = executor is None
-    submit_to = _InProcess() if here else executor
+    submit_to: Executor = _InProcess() if executor is None else executor
     window = 1 if here else len(jobs)
     queue = deque(enumerate(jobs))
     running: dict = {}  # future -> (submission order, point, task)

@@ -88,7 +88,7 @@ class EtaCRatio(Quantity):
             refuse("mixture.alpha", MISSING, "given for eta_c_ratio")
 
     def plan(self, scene: Scene) -> list[PlannedRun]:
-        sim = scene.simulation
+        sim = scene.simulation_table
         a0 = float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None
         reference = sim.get("reference_replicas", sim["replicas"])
         grid = [r.params for r in super().plan(scene)]

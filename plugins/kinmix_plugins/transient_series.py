@@ -62,7 +62,7 @@ class EtaRatioVsAstar2(Quantity):
             refuse("theory.curve", draft.curve, "left out for eta_ratio_vs_astar2")
 
     def plan(self, scene: Scene) -> list[PlannedRun]:
-        sim = scene.simulation
+        sim = scene.simulation_table
         grid = [r.params for r in super().plan(scene)]
         return [PlannedRun(p, "grid", float(a0), sim["replicas"]) for p in grid for a0 in sim["shear_rates"]]
 
@@ -84,7 +84,7 @@ class EtaRatioVsAstar2(Quantity):
         tables = point.tables()
         converged = point.converged
         common = {"a0": planned.a0, "converged": converged}
-        for b in sample_series(tables, scene.dim, scene.simulation.get("bin_collisions", 5.0)):
+        for b in sample_series(tables, scene.dim, scene.simulation_table.get("bin_collisions", 5.0)):
             err = None if b["eta_err"] is None else b["eta_err"] / eta_e
             rows.append(
                 row(
