@@ -19,6 +19,7 @@ import os
 import sys
 import warnings
 
+from kinmix import __version__
 from kinmix.commands import _common
 from kinmix.commands._common import UsageError
 from kinmix.errors import KinmixError, ParameterError, PhysicsWarning
@@ -40,7 +41,6 @@ def load_command(name: str):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from kinmix import __version__
 
     parser = _Parser(
         prog=_common.PROG,

@@ -34,7 +34,9 @@ import numpy as np
 
 from kinmix import limits, registry
 from kinmix.errors import ParameterError
+from kinmix.esmc import RunConfig
 from kinmix.parameters import RUN
+from kinmix.theory.mixture import Mixture
 
 #: the issue's benchmark: Fig. 2's mixture at alpha = 0.7
 BENCHMARK = {"x1": 0.5, "mass_ratio": 10.0, "diameter_ratio": 0.5, "phi": 0.2, "alpha": 0.7, "dim": 3}
@@ -94,8 +96,6 @@ STUDY_QUANTITIES = ("eta", "eta_c")
 def point_mixture(name: str = "benchmark", **overrides):
     """The :class:`~kinmix.Mixture` of a named point (``benchmark``, ``fig1`` ... ``fig5``),
     any of ``x1, mass_ratio, diameter_ratio, phi, alpha, dim`` replaced."""
-    from kinmix.theory.mixture import Mixture
-
     if name not in POINTS:
         raise ParameterError("point", name, "one of: " + ", ".join(POINTS))
     values = dict(POINTS[name])
@@ -108,7 +108,6 @@ def _run_seed(seed: int, protocol_index: int, length_index: int) -> int:
 
 
 def _config(protocol, cpp, particles, replicas, seed, workers, steady_rates, transient_rate):
-    from kinmix.esmc import RunConfig
 
     if protocol == "steady":
         rates = None if steady_rates is None else tuple(steady_rates)
@@ -188,7 +187,7 @@ def convergence_study(
         the short runs are expected to fail the checks, and they stay in the study
         (and the analysis), marked.
     """
-    from kinmix.esmc import Simulator
+    from kinmix.esmc import Simulator  # numba: only when a run is made
 
     if not (isinstance(budget_s, (int, float)) and math.isfinite(budget_s) and budget_s > 0):
         raise ParameterError("budget", budget_s, "a finite number of seconds > 0")

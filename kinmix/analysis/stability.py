@@ -42,12 +42,16 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
 from kinmix import fields, limits, registry
 from kinmix.errors import KinmixError, ParameterError, PluginError
-from kinmix.theory.evaluation import checked_diagnostics, checked_evaluate
+from kinmix.outputs import csv_text, figure_bytes, write_output
+from kinmix.theory.cooling import homogeneous_state, partial_cooling_rates, temperature_ratio_residual
+from kinmix.theory.evaluation import checked_diagnostics, checked_evaluate, zeroth_order
+from kinmix.theory.mixture import Mixture
 
 AXES = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1")
 AXIS_LABELS = {
@@ -198,10 +202,6 @@ def evaluate_grid(
     ``chi``: the pair correlation, a plugin or its name.  Each theory's entry holds
     its outputs, flags, and its diagnostics by name (their objects in ``"diagnostics"``).
     """
-    from kinmix.theory.cooling import temperature_ratio_residual
-    from kinmix.theory.evaluation import zeroth_order
-    from kinmix.theory.mixture import Mixture
-
     pair_correlation = registry.get("chi", chi if chi is not None else registry.default_chi(dim))
     axes = grid_axes(points_per_axis, pair_correlation.phi_max(dim))
     mesh = dict(zip(AXES, np.meshgrid(*(axes[a] for a in AXES), indexing="ij")))
@@ -376,9 +376,6 @@ def polydisperse_solve(
     log-uniform weights over ``[1e-3, 1]`` (tracers included), every ``alpha_ij`` in ``[0.05, 1]`` and
     ``phi`` up to 0.9 of the pair correlation's limit.
     """
-    from kinmix.theory.cooling import homogeneous_state, partial_cooling_rates
-    from kinmix.theory.mixture import Mixture
-
     pair_correlation = registry.get("chi", registry.default_chi(dim))
     phi_max = pair_correlation.phi_max(dim)
     rows = []
@@ -434,8 +431,7 @@ def esmc_probes(
     ``finite``: every estimate (eta, eta_k, eta_c, T1/T2, zeta) exists and is
     finite.  ``physical``: also ``T1/T2 > 0`` and ``eta > 0``.
     """
-    from kinmix.esmc import RunConfig, Simulator
-    from kinmix.theory.mixture import Mixture
+    from kinmix.esmc import RunConfig, Simulator  # numba: only the ESMC probes simulate
 
     rows = []
     for k, mr in enumerate(mass_ratios):
@@ -662,8 +658,6 @@ def markdown_summary(result) -> str:
 def summary_csv(rows, columns=None) -> str:
     """The summary rows as CSV; ``columns`` default: :data:`HEAD_COLUMNS`, the rows' diagnostic
     columns in order, :data:`TAIL_COLUMNS`."""
-    from kinmix.outputs import csv_text
-
     if columns is None:
         keys = dict.fromkeys(k for r in rows for k in r)
         columns = HEAD_COLUMNS + tuple(k for k in keys if k not in HEAD_COLUMNS + TAIL_COLUMNS) + TAIL_COLUMNS
@@ -684,7 +678,7 @@ def plot_grid(grid):
     fraction unphysical, maximal iterations, and the worst value of each of its diagnostics
     (``-log10`` of one where low is bad, as GDH's relative determinant; ``log10`` of one where
     high is bad, as its condition numbers)."""
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # matplotlib: only when the map is drawn
 
     name = main_theory(grid)
     t = grid["theories"][name]
@@ -738,10 +732,6 @@ def plot_grid(grid):
 
 def write_outputs(result, directory, force: bool = False) -> list:
     """Every output file of the ``stability`` command, written atomically."""
-    from pathlib import Path
-
-    from kinmix.outputs import csv_text, figure_bytes, write_output
-
     directory = Path(directory)
     written = [
         write_output(directory / "stability.csv", summary_csv(result["summary"]), force=force),

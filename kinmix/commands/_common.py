@@ -15,6 +15,7 @@ import math
 import signal
 import sys
 
+from kinmix import registry
 from kinmix.errors import KinmixError, ParameterError
 
 #: exit statuses of every command
@@ -99,8 +100,6 @@ def plugin(kind: str, name: str):
     An unknown name is a :class:`~kinmix.errors.UnknownPluginError` that lists
     the names available; a registered plugin that fails to load says why.
     """
-    from kinmix import registry
-
     try:
         return registry.get(kind, name)
     except ParameterError as exc:
@@ -201,7 +200,7 @@ def progress_bar(quiet: bool, **tqdm_options):
     if quiet or not getattr(sys.stderr, "isatty", lambda: False)():
         return None, None
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # tqdm: only for a progress bar on a terminal
     except ImportError:
         return None, None
     bar = tqdm(file=sys.stderr, leave=False, dynamic_ncols=True, **tqdm_options)

@@ -9,9 +9,15 @@ from __future__ import annotations
 
 import sys
 
+from kinmix.analysis import convergence as conv
+from kinmix.analysis.convergence import POINTS, point_mixture
+from kinmix.analysis.fits import analyse
 from kinmix.commands import _common, simulate, theory
+from kinmix.commands import convergence_files as files
 from kinmix.commands._common import UsageError
+from kinmix.commands.theory import mixture_line
 from kinmix.errors import ParameterError
+from kinmix.outputs import check_outputs
 from kinmix.parameters import add_options, cli_field, finite_number, from_command_line, spelled
 
 NAME = "convergence"
@@ -38,7 +44,6 @@ def add_arguments(parser) -> None:
         "alpha=0.7, d=3) or fig1 ... fig5 (a representative point of that figure); "
         "the options below override single parameters",
     )
-    from kinmix.analysis import convergence as conv
 
     mixture = parser.add_argument_group("mixture overrides (species 2 is the unit of mass and length)")
     add_options(mixture, MIXTURE_OPTIONS + SPECIES_OPTIONS, defaults={"dim": None}, helps={"alpha": theory.ALPHA_HELP})
@@ -84,8 +89,6 @@ def add_arguments(parser) -> None:
 
 def build_mixture(args):
     """The named point's :class:`~kinmix.Mixture`, the options' overrides applied; errors name the option."""
-    from kinmix.analysis.convergence import POINTS, point_mixture
-
     if args.point not in _POINTS:
         raise ParameterError("point", args.point, "one of: " + ", ".join(_POINTS))
     if theory.given(args, "species"):
@@ -100,7 +103,7 @@ def build_mixture(args):
 def check_run_sizes(args, mixture, start: float) -> dict:
     """The run settings of the command line, refused before anything runs if its first runs cannot be
     simulated (too few particles of a species, more memory than is available)."""
-    from kinmix.esmc import RunConfig, Simulator
+    from kinmix.esmc import RunConfig, Simulator  # numba: only when runs are made
 
     Simulator(mixture)  # a mixture the simulator refuses, refused before any output
     with spelled(cli_field):
@@ -180,11 +183,6 @@ def summary_lines(analysis) -> list[str]:
 
 
 def run(args) -> int:
-    from kinmix.analysis import convergence as conv
-    from kinmix.analysis.fits import analyse
-    from kinmix.commands import convergence_files as files
-    from kinmix.commands.theory import mixture_line
-    from kinmix.outputs import check_outputs
 
     mixture = build_mixture(args)
     budget = finite_number("budget", args.budget)

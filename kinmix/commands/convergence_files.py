@@ -12,6 +12,7 @@ from pathlib import Path
 
 from kinmix.analysis.convergence import COLUMNS
 from kinmix.outputs import csv_text, figure_bytes, write_output
+from kinmix.plot.convergence import plot_convergence
 
 
 def write_table(path, rows, force: bool = False) -> Path:
@@ -21,8 +22,6 @@ def write_table(path, rows, force: bool = False) -> Path:
 
 def write_plot(stem, rows, analysis, title: str = "", force: bool = False) -> list[Path]:
     """PNG and PDF of :func:`plot_convergence` at ``stem.png`` and ``stem.pdf``."""
-    from kinmix.plot.convergence import plot_convergence
-
     fig = plot_convergence(rows, analysis, title)
     stem = Path(stem)
     return [write_output(stem.with_suffix("." + fmt), figure_bytes(fig, fmt), force=force) for fmt in ("png", "pdf")]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from kinmix import registry
 from kinmix.commands import _common
 
 NAME = "plugins"
@@ -14,8 +15,6 @@ def add_arguments(parser) -> None:
 
 def rows() -> list[dict]:
     """The registry's catalogue with one-line texts; a plugin that fails to load is a warning."""
-    from kinmix import registry
-
     out = []
     for row in registry.catalogue():
         out.append(

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 from kinmix.commands import run as run_command
+from kinmix.scenes import scene as scenes
 
 NAME = "reproduce"
 HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal): CSV, JSON, PNG and PDF"
@@ -22,7 +23,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load_builtin(args.figure, quick=args.quick)
     return run_command.execute(loaded, args)

@@ -20,9 +20,17 @@ import sys
 import time
 from pathlib import Path
 
+import numpy
+
+from kinmix import __version__, outputs
 from kinmix.commands import _common
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.parameters import finite_number
+from kinmix.plot import figures as fig
+from kinmix.scenes import scene as scenes
+from kinmix.scenes import study
+from kinmix.scenes.study import comparison
+from kinmix.sweep.run import count_stored
 
 NAME = "run"
 HELP = "run a scene file (TOML): theory curves, ESMC points, CSV, JSON and figures"
@@ -80,8 +88,6 @@ def default_out(name: str) -> Path:
 # -------------------------------------------------------------------- run
 def _stored(store) -> str:
     try:
-        from kinmix.sweep.run import count_stored
-
         tasks, points = count_stored(store)
         return f"{points} finished points ({tasks} tasks)"
     except Exception:  # noqa: BLE001 - only a message
@@ -102,9 +108,6 @@ def _interrupted(store) -> int:
 
 
 def provenance(scene, result, args, paths, wall: float) -> dict:
-    import numpy
-
-    from kinmix import __version__
 
     return {
         "kinmix_version": __version__,
@@ -143,7 +146,6 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
 
 
 def _comparison(result):
-    from kinmix.scenes.study import comparison
 
     return comparison(result) if result.simulated else []
 
@@ -213,9 +215,6 @@ def unconverged_lines(result, json_path=None) -> list[str]:
 
 def execute(scene, args) -> int:
     """Run ``scene`` with the options of :func:`add_run_options`; write the outputs."""
-    from kinmix import outputs
-    from kinmix.scenes import study
-
     start = time.perf_counter()
     workers = _workers(args.workers)
     scheduler = _scheduler(args.scheduler)
@@ -261,8 +260,6 @@ def execute(scene, args) -> int:
         blobs["csv"] = outputs.csv_bytes(result.rows, result.columns)
     figures = [k for k in ("png", "pdf") if k in formats]
     if figures:
-        from kinmix.plot import figures as fig
-
         blobs.update(fig.render(result, figures))
     wall = time.perf_counter() - start
     if "json" in formats:
@@ -288,7 +285,6 @@ def execute(scene, args) -> int:
 
 
 def run(args) -> int:
-    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load(args.scene, quick=args.quick)
     return execute(loaded, args)

@@ -8,6 +8,8 @@ from pathlib import Path
 
 from kinmix.commands import _common, theory
 from kinmix.errors import Interrupted, ParameterError
+from kinmix.esmc import RunConfig
+from kinmix.outputs import probe
 from kinmix.parameters import add_options, cli_field, finite_number, from_command_line, spelled
 
 NAME = "simulate"
@@ -49,8 +51,6 @@ def add_arguments(parser) -> None:
 
 def build_config(args):
     """The :class:`~kinmix.esmc.RunConfig` of the command line; errors name the command-line option."""
-    from kinmix.esmc import RunConfig
-
     with spelled(cli_field):
         given = {name: from_command_line(args, name) for name in RUN_OPTIONS}
         if given["workers"] is None:
@@ -75,7 +75,6 @@ def _writable_file(field, path) -> Path:
     directory = p.parent if str(p.parent) else Path(".")
     if not directory.is_dir():
         raise ParameterError(field, str(path), "a path in an existing directory")
-    from kinmix.outputs import probe
 
     try:
         probe(directory)
@@ -85,8 +84,8 @@ def _writable_file(field, path) -> Path:
 
 
 def run(args) -> int:
-    from kinmix.esmc import Simulator
-    from kinmix.esmc.estimate import QUANTITIES
+    from kinmix.esmc import Simulator  # numba: after the arguments are checked
+    from kinmix.esmc.estimate import QUANTITIES  # scipy, with the simulator
 
     mixture = theory.build_mixture(args)
     config = build_config(args)
@@ -106,7 +105,7 @@ def run(args) -> int:
     sim = Simulator(mixture, chi=chi, thermostat=thermostat, theories=theories)
     config = sim.resolve(config)
     if resume is not None:
-        from kinmix.esmc import checkpoint as ckpt
+        from kinmix.esmc import checkpoint as ckpt  # numba, as the simulator
 
         ckpt.check_compatible(ckpt.read_metadata(resume), sim.metadata(config), resume)
     check_run_size(config, mixture)

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import sys
 
+from kinmix.analysis import stability as st
 from kinmix.commands import _common
 from kinmix.errors import ParameterError
+from kinmix.outputs import check_outputs
 from kinmix.parameters import finite_number
 
 NAME = "stability"
@@ -48,8 +50,6 @@ def _positive_integer(field, text, minimum=1):
 
 
 def run(args) -> int:
-    from kinmix.analysis import stability as st
-    from kinmix.outputs import check_outputs
 
     points = _positive_integer("points", args.points, 2)
     if points > 24:

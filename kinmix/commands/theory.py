@@ -5,12 +5,14 @@ from __future__ import annotations
 import contextlib
 import re
 
-from kinmix import fields
+from kinmix import fields, registry
 from kinmix.commands import _common
 from kinmix.commands._common import UsageError
 from kinmix.errors import ParameterError
 from kinmix.parameters import add_options, cli_field, from_command_line, spelled
 from kinmix.registry import DEFAULT_CHI, DEFAULT_THERMOSTAT
+from kinmix.theory.evaluation import evaluate
+from kinmix.theory.mixture import Mixture
 
 NAME = "theory"
 HELP = "shear viscosity of one mixture from the kinetic theories (every registered one, see 'kinmix plugins')"
@@ -29,8 +31,6 @@ BINARY_OPTIONS = ("x1", "mass_ratio", "diameter_ratio") + ALPHAS
 def default_theories(dim: int) -> list[str]:
     """Theories shown when no ``--theory`` is given: every registered one for ``dim``
     (:func:`kinmix.registry.default_theories`; SM exists for spheres only)."""
-    from kinmix import registry
-
     return registry.default_theories(dim)
 
 
@@ -93,8 +93,6 @@ def given(args, name: str) -> bool:
 
 def build_mixture(args):
     """The :class:`~kinmix.Mixture` of the command line; errors name the command-line option."""
-    from kinmix.theory.mixture import Mixture
-
     if given(args, "species"):
         return species_mixture(args)
     if given(args, "alpha_pair"):
@@ -112,8 +110,6 @@ def build_mixture(args):
 def species_mixture(args, defaults=None):
     """The mixture of the ``--species`` options, ``--alpha`` and ``--alpha-pair`` its restitution matrix;
     ``defaults`` (``phi``, ``alpha``, ``dim``) stand for those options where not given."""
-    from kinmix.theory.mixture import Mixture
-
     clash = [f"--{cli_field(name)}" for name in BINARY_OPTIONS if given(args, name)]
     if clash:
         raise UsageError(f"argument --species: not allowed with argument {clash[0]}")
@@ -175,9 +171,6 @@ def spelled_species(texts):
 
 def compute(args):
     """``(mixture, chi name, thermostat name, result rows)`` for the parsed arguments."""
-    from kinmix import registry
-    from kinmix.theory.evaluation import evaluate
-
     mixture = build_mixture(args)
     names = _common.unique(args.theories or default_theories(mixture.dim))
     theories = [_common.plugin("theory", name) for name in names]

@@ -151,7 +151,7 @@ def student_factor(dof: float) -> float:
     """``t_dof`` quantile of the central 68.27 % interval (1 for infinite ``dof``)."""
     if not math.isfinite(dof):
         return 1.0
-    from scipy.stats import t
+    from scipy.stats import t  # scipy: only for an error bar of few samples
 
     return float(t.ppf(0.5 + ONE_SIGMA / 2, max(dof, 1.0)))
 
@@ -291,7 +291,7 @@ def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None 
                 drift.append(f"{q} ({m1:.4g} then {m2:.4g})")
         if len(values) >= 2 and all(e > 0 for e in errs):
             chi2 = float(np.sum(((np.asarray(values) - est.value) / np.asarray(errs)) ** 2))
-            from scipy.stats import chi2 as chi2_dist
+            from scipy.stats import chi2 as chi2_dist  # scipy: only for a fit's goodness
 
             if chi2_dist.sf(chi2, len(values) - 1) < REPLICA_P:
                 disagree.append(f"{q} (chi2 = {chi2:.1f} for {len(values) - 1} dof)")
@@ -351,7 +351,7 @@ def extrapolate(shear_rates, estimates: list, degree: int = 1) -> tuple[Estimate
     dof = len(pts) - (degree + 1)
     if known and dof >= 1:
         chi2 = float(np.sum(w * (y - A @ beta) ** 2))
-        from scipy.stats import chi2 as chi2_dist
+        from scipy.stats import chi2 as chi2_dist  # scipy: only for a fit's goodness
 
         if chi2_dist.sf(chi2, dof) < REPLICA_P:
             shape = "linear" if degree == 1 else f"a polynomial of degree {degree}"

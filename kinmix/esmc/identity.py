@@ -23,6 +23,7 @@ import json
 
 import attrs
 
+from kinmix import __version__
 from kinmix.esmc.config import RunConfig
 from kinmix.theory.mixture import Mixture
 
@@ -68,8 +69,6 @@ class RunIdentity:
 
     def store_record(self) -> dict:
         """The result's identity as plain JSON (the point.json ``canonical`` entry)."""
-        from kinmix import __version__
-
         settings = attrs.asdict(self.config)
         settings.pop("workers")
         for name in _TUPLE_SETTINGS:
@@ -96,8 +95,6 @@ class RunIdentity:
 
     def checkpoint_record(self) -> dict:
         """The replicas' identity as plain JSON (a checkpoint's metadata); ``config`` should be resolved."""
-        from kinmix import __version__
-
         settings = attrs.asdict(self.config)
         settings.pop("workers")
         settings.pop("max_time")

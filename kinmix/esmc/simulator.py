@@ -27,6 +27,7 @@ from kinmix import fields, registry
 from kinmix import limits as L
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.esmc.config import RunConfig
+from kinmix.esmc.design import design
 from kinmix.esmc.estimate import (
     Estimate,
     combine_replicas,
@@ -36,6 +37,7 @@ from kinmix.esmc.estimate import (
     table_quantities,
     transient_fit,
 )
+from kinmix.esmc.identity import RunIdentity
 from kinmix.esmc.replica import (
     COL,
     KernelParams,
@@ -46,7 +48,7 @@ from kinmix.esmc.replica import (
     outcome,
     table_species,
 )
-from kinmix.limits import TARGET_PILOT_COLLISIONS
+from kinmix.limits import MIN_PER_SPECIES, TARGET_PILOT_COLLISIONS, counts_of
 from kinmix.theory import units
 from kinmix.theory.evaluation import checked_evaluate
 
@@ -195,7 +197,6 @@ class Simulator:
         x = np.asarray(self.mixture.x, dtype=float)
         if len(x) == 2:
             return config.species_counts(float(x[0]))
-        from kinmix.limits import counts_of
 
         return counts_of(config.particles, x)
 
@@ -226,8 +227,6 @@ class Simulator:
 
     def compile_kernels(self, protocols=("steady", "transient")) -> None:
         """Compile the numba kernels now: one tiny, short run per protocol, so that no timed run pays for it."""
-        from kinmix.limits import MIN_PER_SPECIES
-
         x = np.asarray(self.mixture.x, dtype=float)
         particles = int(math.ceil(MIN_PER_SPECIES / float(x.min()))) + len(x)
         for protocol in dict.fromkeys(protocols):
@@ -256,8 +255,6 @@ class Simulator:
     # ------------------------------------------------------------------ run
     def design(self, config: RunConfig):
         """The :class:`~kinmix.esmc.design.ShearRateDesign` for this mixture (GDH's eta_k* sets the scale)."""
-        from kinmix.esmc.design import design
-
         eta_k = float(
             checked_evaluate(registry.get("theory", registry.REFERENCE_THEORY), self.homogeneous_state()).eta_k
         )
@@ -291,8 +288,6 @@ class Simulator:
         :meth:`RunIdentity.checkpoint_record <kinmix.esmc.identity.RunIdentity.checkpoint_record>`
         of the resolved ``config``.
         """
-        from kinmix.esmc.identity import RunIdentity
-
         return RunIdentity(
             mixture=self.mixture,
             chi=self.pair_correlation.name,

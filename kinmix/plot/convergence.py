@@ -22,8 +22,8 @@ def plot_convergence(rows, analysis, title: str = ""):
     is a ``1/sqrt(t)`` guide.  A black cross marks the standard error of each run
     that is not converged (``converged`` false: too short for a trustworthy error).
     """
-    from matplotlib.figure import Figure
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.figure import Figure  # matplotlib: only when a figure is drawn
+    from matplotlib.ticker import NullFormatter  # matplotlib, as above
 
     fig = Figure(figsize=(11, 7.2))
     axes = fig.subplots(1, 2)

@@ -92,9 +92,9 @@ def _styles(scene):
 
 def draw(result):
     """The :class:`matplotlib.figure.Figure` of a study result."""
-    import matplotlib
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    import matplotlib  # matplotlib: only when a figure is drawn
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # matplotlib, as above
+    from matplotlib.figure import Figure  # matplotlib, as above
 
     with matplotlib.rc_context(RC):
         fig = Figure(figsize=SIZE, layout="constrained")
@@ -118,7 +118,7 @@ def _finish_axes(ax, scene):
     if "ylim" in plot:
         ax.set_ylim(*plot["ylim"])
     if plot.get("xscale") == "log":
-        from matplotlib.ticker import FuncFormatter
+        from matplotlib.ticker import FuncFormatter  # matplotlib, as above
 
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.set_xlabel(plot.get("xlabel") or scene.quantity.x_label(scene))
@@ -150,7 +150,7 @@ def errorbars(ax, points, marker, color, **style):
 
 
 def _note_handle(color="gray"):
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # matplotlib, as above
 
     return Line2D([], [], color=color, marker="o", mfc="white", linestyle="none", ms=4.5, label=UNCONVERGED_NOTE)
 
@@ -189,7 +189,7 @@ def draw_grid(ax, result, quantity):
     One series (colour or line style, and marker) per combination of the other
     varied parameters; ESMC rows that ``quantity.shown`` refuses are not drawn.
     """
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # matplotlib, as above
 
     scene = result.scene
     name = quantity.name
@@ -301,7 +301,7 @@ def render(result, formats=("png", "pdf")) -> dict:
     """``{format: bytes}`` of the figure in each of ``formats`` (``png``, ``pdf``)."""
     fig = draw(result)
     out = {}
-    import matplotlib
+    import matplotlib  # matplotlib: only when a figure is drawn
 
     with matplotlib.rc_context(RC):
         for fmt in formats:

@@ -34,6 +34,8 @@ from kinmix import fields
 from kinmix.errors import KinmixError, ParameterError
 from kinmix.scenes.scene import ALPHAS, Scene
 from kinmix.scenes.species import ORDER_AXIS, alpha_matrix, triples
+from kinmix.theory.evaluation import evaluate
+from kinmix.theory.mixture import Mixture
 
 #: the columns of every row, in the CSV's order
 COLUMNS = (
@@ -171,8 +173,6 @@ def curve_parameters(scene: Scene) -> list[dict]:
 def species_mixture(scene: Scene, params_list: list):
     """The :class:`~kinmix.Mixture` (an array over ``params_list``, all of one number of species) of a species
     scene's parameter sets."""
-    from kinmix.theory.mixture import Mixture
-
     assert scene.species is not None, "a scene of [[species]] or [size_distribution]"
     table = np.array([triples(p) for p in params_list], dtype=float)  # (n, s, 3)
     s = table.shape[1]
@@ -187,7 +187,6 @@ def species_mixture(scene: Scene, params_list: list):
 
 
 def _mixture(scene: Scene, params_list: list):
-    from kinmix.theory.mixture import Mixture
 
     cols = {k: np.array([p[k] for p in params_list], dtype=float) for k in PARAMETERS}
     return Mixture.from_ratios(
@@ -216,8 +215,6 @@ class TheoryValues:
     @classmethod
     def at(cls, scene: Scene, params: list) -> TheoryValues:
         """Evaluate every theory of ``scene`` at the parameter sets ``params``."""
-        from kinmix.theory.evaluation import evaluate
-
         if not params or not scene.theories:
             return cls(scene, list(params), {})
         if scene.species is None:

@@ -33,12 +33,23 @@ from typing import Any
 import attrs
 
 from kinmix import limits as L
+from kinmix import registry
 from kinmix.errors import ParameterError
+from kinmix.esmc.config import check_consistent, check_weissenberg
 from kinmix.parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
 from kinmix.scenes import keys, registered
+from kinmix.scenes import species as scene_species
 from kinmix.scenes.draft import Draft
 from kinmix.scenes.keys import MISSING
-from kinmix.scenes.species import ORDER_AXIS, SceneSpecies, check_curve_end, drop_alternatives, is_species_axis
+from kinmix.scenes.species import (
+    ORDER_AXIS,
+    SceneSpecies,
+    check_curve_end,
+    drop_alternatives,
+    is_species_axis,
+    parse_pairs,
+    validate_quick,
+)
 
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -119,7 +130,6 @@ QUICK_KEYS = ("mixture", "species", "size_distribution", "theory", "simulation",
 
 
 def _plugin_name(path, value, kind) -> str:
-    from kinmix import registry
 
     name = keys.text(path, value, max_len=100)
     available = registry.names(kind)
@@ -253,7 +263,6 @@ class Scene:
     @property
     def quantity(self):
         """The plotted quantity (:class:`kinmix.scenes.quantity.Quantity`) that ``plot.quantity`` names."""
-
         return registered.get(self.plot["quantity"])
 
     @property
@@ -297,8 +306,6 @@ def _validate_mixture(path, table, partial=False, species=False) -> dict:
         if axis in table:
             out[axis] = keys.values(keys.join(path, axis), table[axis], lambda p, v, a=axis: MIXTURE[a].check(v, p))
     if "alpha_pairs" in table:
-        from kinmix.scenes.species import parse_pairs
-
         out["alpha_pairs"] = parse_pairs(keys.join(path, "alpha_pairs"), table["alpha_pairs"])
     if partial:
         return out
@@ -380,7 +387,6 @@ def _validate_simulation(path, table, partial=False) -> dict:
         out.setdefault(key, copy.deepcopy(value))
     if out["protocol"] == "transient":
         out.setdefault("shear_rates", [L.DEFAULT_TRANSIENT_SHEAR_RATE])
-    from kinmix.esmc.config import check_consistent, check_weissenberg  # plain attrs: no numba
 
     cpp = out["collisions_per_particle"]
     sample_every = out.get("sample_every", RUN["sample_every"].default)
@@ -495,8 +501,6 @@ _SECTIONS = {
 
 def _validate_quick(table, doc: dict) -> dict:
     """The ``[quick]`` table, each override checked key by key on its own path (``quick.simulation.replicas``)."""
-    from kinmix.scenes.species import validate_quick
-
     keys.table("quick", table, QUICK_KEYS)
     for key, value in table.items():
         if key in _SECTIONS:
@@ -506,7 +510,6 @@ def _validate_quick(table, doc: dict) -> dict:
 
 
 def _check_plugins(doc, dim):
-    from kinmix import registry
 
     chi = _plugin_name("chi", doc["chi"], "chi") if "chi" in doc else registry.default_chi(dim)
     thermostat = _plugin_name("thermostat", doc["thermostat"], "thermostat") if "thermostat" in doc else "gaussian"
@@ -515,7 +518,6 @@ def _check_plugins(doc, dim):
 
 def _claimed(attribute: str) -> dict:
     """``{key: (quantities that accept it, why)}`` for the keys the registered quantities declare in ``attribute``."""
-
     out: dict = {}
     for q in registered.loadable():
         for key, why in getattr(q, attribute).items():
@@ -536,7 +538,6 @@ def _refuse_unclaimed(table: dict, section: str, attribute: str, plotted) -> Non
 
 def _check_plotted(draft, theory: dict, figure: bool) -> None:
     """What the plotted quantity needs of the scene: its own checks, the x axis, the keys only it accepts."""
-
     plot, mixture, simulation = draft.plot, draft.mixture, draft.simulation
     try:
         plotted = registered.get(plot["quantity"])
@@ -585,8 +586,6 @@ def _check_plotted(draft, theory: dict, figure: bool) -> None:
 
 def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256: str = "") -> Scene:
     """A :class:`Scene` from a parsed TOML document (``quick``: apply its ``[quick]`` table)."""
-    from kinmix import registry
-
     keys.table("", doc, TOP_KEYS)
     if "name" not in doc:
         keys.fail("name", MISSING, "given: letters, digits, '_' or '-' (1 to 64 characters)")
@@ -621,8 +620,6 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
     dim = mixture.pop("dim", 3)
     species = None
     if has_species:
-        from kinmix.scenes import species as scene_species
-
         species = scene_species.validate(effective, mixture.pop("alpha_pairs", ()), dim)
         values = species.axis_values()
         for k, v in enumerate(values or (None,)):

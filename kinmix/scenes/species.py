@@ -23,10 +23,12 @@ import math
 import re
 
 import attrs
+import numpy as np
 
 from kinmix.errors import ParameterError
-from kinmix.parameters import MAX_SPECIES, SIZE_DISTRIBUTION, SPECIES
+from kinmix.parameters import MAX_SPECIES, MIXTURE, SIZE_DISTRIBUTION, SPECIES
 from kinmix.scenes import keys
+from kinmix.theory.mixture import Species
 
 #: the species properties, in the columns' order
 PROPERTIES = ("x", "m", "sigma")
@@ -61,8 +63,6 @@ def alpha_matrix(n_species: int, alpha: float, pairs) -> list[list[float]]:
 
 def parse_pairs(path: str, value) -> tuple[tuple[int, int, float], ...]:
     """``alpha_pairs = [[i, j, a], ...]`` checked in form (the species numbers against ``s`` later)."""
-    from kinmix.parameters import MIXTURE
-
     declared = MIXTURE["alpha_pair"]
     if not isinstance(value, list) or not value:
         _fail(path, value, "a non-empty list of [i, j, a]: species numbers from 1 and a coefficient")
@@ -183,8 +183,6 @@ class SizeDistribution:
 
     def nodes(self, order: int) -> tuple[list[float], list[float]]:
         """``(sigma_k, x_k)``: the quadrature's diameters and number weights (summing to 1)."""
-        import numpy as np
-
         z, w = np.polynomial.hermite_e.hermegauss(order)
         w = w / w.sum()
         if self.kind == "lognormal":
@@ -288,7 +286,6 @@ def _species_list(value, pairs, path: str = "species") -> SpeciesList:
 
 def _property(where: str, table: dict, prop: str, number: int) -> tuple:
     """One species' ``x``, ``m`` or ``sigma``: a number, or a list (the grid axis ``x_2``, ``m_3`` ...)."""
-
     if prop not in table:
         _fail(where, "(missing)", "given (a number; one species' x, m or sigma may be a list)")
     declared = SPECIES[prop]
@@ -307,7 +304,6 @@ def _property(where: str, table: dict, prop: str, number: int) -> tuple:
 
 def _distribution_keys(path: str, value) -> dict:
     """The keys given in a ``[size_distribution]`` table, each checked as declared (``order`` a list)."""
-
     keys.table(path, value, tuple(p.key for p in SIZE_DISTRIBUTION.values()))
     got = {k: SIZE_DISTRIBUTION[k].check(value[k], keys.join(path, k)) for k in ("kind", "mean") if k in value}
     for key in ("sd", "sigma_g", "density"):
@@ -401,8 +397,6 @@ def drop_alternatives(effective: dict, quick: dict) -> None:
 
 def check_point(species: SceneSpecies, point: dict, index: int | None) -> None:
     """Refuse a grid point whose species the library refuses (a mass or diameter ratio beyond its range)."""
-    from kinmix.theory.mixture import Species
-
     triples = species.species(point)
     try:
         Species.build(triples, alpha_matrix(len(triples), point["alpha"], species.pairs))

@@ -37,9 +37,13 @@ from typing import TYPE_CHECKING
 
 from kinmix import limits as L
 from kinmix.errors import ParameterError
+from kinmix.esmc.config import RunConfig
 from kinmix.scenes.plan import PlannedPoint, PlannedRun, SimulatedPoint, StudyResult
 from kinmix.scenes.rows import BASIC, StudyFailed, TheoryValues, parameter_names, parameters
 from kinmix.scenes.scene import Scene
+from kinmix.scenes.species import alpha_matrix, triples
+from kinmix.sweep.run import Point
+from kinmix.theory.mixture import Mixture
 
 if TYPE_CHECKING:
     from kinmix.esmc.config import RunConfig
@@ -69,11 +73,8 @@ def point_seed(base: int, params: dict, protocol: str, a0=None) -> int:
 
 
 def _point_mixture(scene: Scene, params: dict) -> Mixture:
-    from kinmix.theory.mixture import Mixture
 
     if scene.species is not None:
-        from kinmix.scenes.species import alpha_matrix, triples
-
         species = triples(params)
         alpha = alpha_matrix(len(species), params["alpha"], scene.species.pairs)
         return Mixture.from_species(species, phi=params["phi"], alpha=alpha, dim=scene.dim)
@@ -92,7 +93,6 @@ def _point_mixture(scene: Scene, params: dict) -> Mixture:
 
 
 def _config(sim: dict, seed: int, shear_rates: list | None, replicas: int) -> RunConfig:
-    from kinmix.esmc.config import RunConfig
 
     config: dict = {
         "particles": sim["particles"],
@@ -118,8 +118,6 @@ def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> 
 
     Its seed is :func:`point_seed` of the scene's seed and the point.
     """
-    from kinmix.sweep.run import Point
-
     sim = scene.simulation_table
     rates = [a0] if a0 is not None else sim.get("shear_rates")
     seed = point_seed(sim["seed"], params, sim["protocol"], a0)
@@ -243,6 +241,7 @@ def run(
             raise ParameterError("store", None, "a directory for the simulation store")
         planned = plan(scene)
         t0 = time.perf_counter()
+        # the sweep layer (executors, the store, the tasks) loads only when a scene simulates
         from kinmix.sweep import executors
         from kinmix.sweep import run as sweep
 

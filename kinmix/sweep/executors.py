@@ -109,7 +109,7 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
 def _client(scheduler, timeout):
     """``(client, whether this call opened it)``."""
     try:
-        from distributed import Client
+        from distributed import Client  # dask: only for a cluster
     except ImportError:
         raise ParameterError(
             "scheduler", scheduler, "reachable with Dask installed (pip install 'kinmix[dask]')"

@@ -40,7 +40,7 @@ from kinmix.sweep.tasks import ReplicaDone, Task, TaskOutput, WholeRunDone, task
 from kinmix.theory.mixture import Mixture
 
 if TYPE_CHECKING:
-    from kinmix.esmc import Simulator
+    from kinmix.esmc import Simulator  # numba: only a task that runs needs the simulator
 
 MIXTURE_FIELDS = (*Mixture.parameter_names(), "dim")
 #: the keys of a mixture of more than two species in a point's definition (``Point.as_dict``)
@@ -169,8 +169,6 @@ class Point:
     @property
     def identity(self) -> RunIdentity:
         """What identifies the run (:class:`~kinmix.esmc.identity.RunIdentity`; the pair correlation resolved)."""
-        from kinmix import registry
-
         chi = self.chi if self.chi is not None else registry.default_chi(self.mixture.dim)
         return RunIdentity(self.mixture, chi, self.thermostat, self.config, self.theories)
 
@@ -213,7 +211,7 @@ class Point:
 
 def build(point: Point) -> tuple[Simulator, RunConfig]:
     """``(Simulator, resolved RunConfig)`` of a point, validated."""
-    from kinmix.esmc import Simulator
+    from kinmix.esmc import Simulator  # numba: only a task that runs needs the simulator
 
     sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
     config = sim.resolve(point.config)

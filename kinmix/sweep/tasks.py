@@ -24,7 +24,7 @@ from kinmix.outputs import json_ready
 
 if TYPE_CHECKING:
     from kinmix.esmc import RunConfig, Simulator
-    from kinmix.esmc.replica import ReplicaOutcome
+    from kinmix.esmc.replica import ReplicaOutcome  # numba: read back only when a stored outcome is loaded
 
 
 @attrs.frozen
@@ -48,7 +48,7 @@ class ReplicaTask:
         return ReplicaDone(task=self, outcome=outcome, wall_time_s=time.perf_counter() - started)
 
     def from_arrays(self, arrays) -> ReplicaDone:
-        from kinmix.esmc.replica import ReplicaOutcome
+        from kinmix.esmc.replica import ReplicaOutcome  # numba: read back only when a stored outcome is loaded
 
         return ReplicaDone(
             task=self, outcome=ReplicaOutcome.from_arrays(arrays), wall_time_s=float(arrays["wall_time_s"])

@@ -272,7 +272,7 @@ def flat_species(s, shape, values, axes):
 def _solve_species(mixture, chi):
     """``(T_i/T, zeta_1 at those T_i, iterations)`` of the compiled s-species solve; a mixture it
     cannot solve is a :class:`~kinmix.errors.ConvergenceError` (an ``ArithmeticError``)."""
-    from kinmix.theory import cooling_kernel
+    from kinmix.theory import cooling_kernel  # numba: a binary never needs the compiled solve
 
     shape = tuple(mixture.shape)
     s = mixture.n_species

@@ -11,6 +11,7 @@ from kinmix.plugin import (
     PlotStyle,
     PointsWarning,
     ShearViscosity,
+    flat_species,
     pair_thermal_speed,
 )
 from kinmix_plugins.gdh_terms import (
@@ -64,9 +65,7 @@ def compiled(state):
     """``(eta_k_species, eta_c, det_bound)`` of :mod:`kinmix_plugins.gdh_kernel` (``s > 2``), in the
     mixture's shape: the quantities :func:`solve_species` and :func:`eta_c_gdh` give, and the lower
     bound of the relative determinant that :func:`_near_singular_points` starts from."""
-    from kinmix.plugin import flat_species
-
-    from . import gdh_kernel
+    from . import gdh_kernel  # numba: a binary never needs the compiled kernel
 
     mix = state.mixture
     s, shape, d = mix.n_species, tuple(mix.shape), mix.dim

@@ -122,7 +122,7 @@ class EtaRatioVsAstar2(Quantity):
 
 def _draw(ax, result) -> None:
     """The transient series of ``eta_ratio_vs_astar2``: ``eta*(a*)/eta_E*`` against ``a*^2``, one curve per ``a0*``."""
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # matplotlib: only when the figure is drawn
 
     scene = result.scene
     reference = scene.plot["reference"]

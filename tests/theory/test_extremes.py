@@ -1,7 +1,7 @@
 """The corners of the parameter space: finite results, no floating-point warnings, a
 converged temperature ratio that balances the partial cooling rates.
 
-Ranges: m1/m2 in [1e-4, 1e4], sigma1/sigma2 in [0.1, 10], x1 in [1e-3, 1 - 1e-3],
+Ranges: m1/m2 and sigma1/sigma2 up to the ends of their declared ranges (1e-6..1e6, 1e-3..1e3), x1 in [1e-3, 1 - 1e-3],
 phi from 1e-8 to just below the pair correlation's limit, each alpha_ij in {0.05, 0.5, 1}.
 """
 
@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, PhysicsWarning, evaluate, zeroth_order
+from kinmix.parameters import DIAMETER_RATIO_RANGE, MASS_RATIO_RANGE
 from kinmix.registry import default_chi, get
 from kinmix.theory.cooling import partial_cooling_rates, solve_temperature_ratio
 
-MASS_RATIOS = [1e-4, 1e-2, 1.0, 1e2, 1e4]
-SIZE_RATIOS = [0.1, 1.0, 10.0]
+MASS_RATIOS = [MASS_RATIO_RANGE[0], 1e-4, 1e-2, 1.0, 1e2, 1e4, MASS_RATIO_RANGE[1]]
+SIZE_RATIOS = [DIAMETER_RATIO_RANGE[0], 0.1, 1.0, 10.0, DIAMETER_RATIO_RANGE[1]]
 MOLE_FRACTIONS = [1e-3, 0.5, 1 - 1e-3]
 ALPHAS = [0.05, 0.5, 1.0]
 
@@ -129,7 +130,9 @@ def test_temperature_ratio_balances_cooling_rates(corners):
     scale = _cooling_scale(corners, state.chi, state.temperatures).max(axis=0)
     assert np.all(np.abs(z1 - z2) <= 1e-13 * scale)
     conditioned = np.abs(z1) > 1e-3 * scale
-    assert conditioned.mean() > 0.5
+    # a guard that the rtol check below is not vacuous: 48 % of the corners out to the ends of the declared
+    # ratio ranges are conditioned (more than half of those within 1e-4..1e4 and 0.1..10)
+    assert conditioned.mean() > 0.45
     np.testing.assert_allclose(z1[conditioned], z2[conditioned], rtol=1e-10)
     # zeta^(0) reported by the state is the common value (eq. 3.6.0)
     x1 = corners.x1
