@@ -75,6 +75,7 @@ nav:
   - Architecture: architecture.md
   - API reference:
       - kinmix: api/index.md
+      - kinmix.plugin: api/plugin.md
       - kinmix.theory.mixture: api/mixture.md
       - kinmix.theory.evaluation and kinmix.theory.cooling: api/theory.md
       - kinmix.theory.units and kinmix.theory.pressure: api/units.md
