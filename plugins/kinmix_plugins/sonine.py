@@ -1,0 +1,189 @@
+"""Enskog shear viscosity beyond the first Sonine approximation: ``N`` Sonine terms per species (docs/theory.md).
+
+The first-order distribution of each species is expanded as
+
+    f_i^(1) = -a f_i,M m_i V_x V_y sum_{p < N} c_ip S_p(m_i V^2 / 2 T_i),   S_p = L_p^(d/2+1),
+
+and the Enskog equation for it is projected on ``m_i V_x V_y S_q`` (q < N).  ``N = 1`` is GDH's
+eqs. (3.16)-(3.21); the zeroth order is the Maxwellian of each species at its temperature, as in GDH.
+The collisional viscosity is eq. (3.15), which is exact in ``N``: the collisional transfer of
+``f^(1)`` is a second moment of it, so only ``eta_i^k`` enters.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from kinmix.errors import ParameterError, PointsWarning
+from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
+
+from . import gdh
+from .sonine_integrals import pair_integrals, sonine_index, sonine_norms
+
+#: Sonine terms per species by default: successive orders differ by < 1e-4 relative over the
+#: convergence table of docs/theory.md (alpha >= 0.3)
+DEFAULT_ORDER = 5
+#: highest order accepted (the quadrature grows as order^5)
+MAX_ORDER = 12
+#: relative change of eta* from order N - 1 to N above which the expansion counts as not converged
+CONVERGENCE_TOL = 1e-3
+
+
+def gram_diagonal(n_i, T_i, order, d):
+    """``N_i,pp = int f_i,M (m V V)_T : (m V V)_T S_p^2 = 4 n_i T_i^2 (1 - 1/d) <x^4 S_p^2>`` (full contraction)."""
+    return 4 * n_i * T_i**2 * (1 - 1 / d) * sonine_norms(order, d)
+
+
+def drift_matrix(order, d):
+    """``E_qp / N_00`` of the thermostat term: ``<x^4 S_p 2 x^2 S_q'(x^2)>`` over ``<x^4>``, from
+    ``u L_q' = q L_q - (q + d/2 + 1) L_{q-1}``."""
+    h = sonine_norms(order, d)
+    E = np.zeros((order, order))
+    for q in range(order):
+        E[q, q] = 2 * q * h[q]
+        if q:
+            E[q, q - 1] = -2 * (q + sonine_index(d)) * h[q - 1]
+    return E / h[0]
+
+
+def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
+    """``(c, kappa, B, a_j)`` of :mod:`kinmix_plugins.sonine_integrals` for the ordered pair ``(i, j)``."""
+    a_i, a_j = m_i / (2 * T_i), m_j / (2 * T_j)
+    c = math.sqrt(a_i / (a_i + a_j))
+    s = math.sqrt(a_j / (a_i + a_j))
+    return c, mu_ji * (1 + alpha_ij) / s, a_i * a_j / (a_i + a_j), a_j
+
+
+def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d):
+    """The projected equations ``M c = R`` of one mixture (``s`` species), unknowns ``c[i * order + p]``.
+
+    ``M_{iq,jp} = delta_ij [-lambda zeta N_i - (zeta/2) E_i] - sum over collisions`` (docs/theory.md),
+    ``zeta_shift = lambda zeta``; ``R_iq = N_i,q0/T_i`` plus the collisional transfer source.
+    """
+    s = len(n)
+    M = np.zeros((s * order, s * order))
+    R = np.zeros(s * order)
+    E = drift_matrix(order, d)
+    for i in range(s):
+        Ni = gram_diagonal(n[i], T[i], order, d)
+        blk = slice(i * order, (i + 1) * order)
+        M[blk, blk] -= zeta_shift * np.diag(Ni) + (zeta / 2) * Ni[0] * E
+        R[i * order] += Ni[0] / T[i]
+        for j in range(s):
+            sij = (sigma[i] + sigma[j]) / 2
+            mu_ji = m[j] / (m[i] + m[j])
+            c, kappa, B, a_j = pair_parameters(m[i], m[j], T[i], T[j], mu_ji, alpha[i, j])
+            self_, cross, source = pair_integrals(c, kappa, order, d)
+            pref = chi[i, j] * sij ** (d - 1) * n[i] * n[j] * math.pi ** (-d) / math.sqrt(B)
+            M[blk, blk] -= pref * 4 * T[i] ** 2 * self_
+            M[blk, j * order : (j + 1) * order] -= pref * 4 * T[i] * T[j] * cross
+            R[blk] -= pref * sij * 4 * T[i] * math.sqrt(a_j) * source
+    return M, R
+
+
+def kinetic_viscosities(M, R, n, T, order, d):
+    """``eta_i^k`` (eq. 3.14) of the solution of ``M c = R``: ``N_i,00 c_i0 / ((d - 1)(d + 2))``."""
+    c = np.linalg.solve(M, R)
+    s = len(n)
+    return np.array([gram_diagonal(n[i], T[i], 1, d)[0] * c[i * order] for i in range(s)]) / ((d - 1) * (d + 2))
+
+
+def truncated(M, R, s, order, keep):
+    """The equations of the first ``keep`` Sonine terms (the basis is nested: a sub-block)."""
+    idx = np.array([i * order + p for i in range(s) for p in range(keep)])
+    return M[np.ix_(idx, idx)], R[idx]
+
+
+class Sonine(KineticTheory):
+    """Chapman-Enskog solution of the Enskog equation with ``order`` Sonine terms per species."""
+
+    name = "sonine"
+    description = "Enskog Chapman-Enskog shear viscosity with N Sonine terms per species (N = 1: GDH), d = 2, 3"
+    reference = "GDH (PRE 76, 031303 (2007)) extended to N Sonine terms; docs/theory.md"
+    label = "Sonine"
+    rank = 5
+    dims = (2, 3)
+    style = PlotStyle(color="tab:purple", dash="-.")
+
+    def __init__(self, order: int = DEFAULT_ORDER):
+        if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= MAX_ORDER:
+            raise ParameterError("order", order, f"an integer in [1, {MAX_ORDER}]")
+        self.order = order
+
+    def _solve_all(self, state, orders):
+        """``eta_i^k`` at each of ``orders`` (shape ``(len(orders), s) + shape``)."""
+        mix = state.mixture
+        d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
+        size = int(np.prod(shape))
+
+        def flat(a, lead):
+            return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (size,))
+
+        n, m, sig, T = (
+            flat(np.asarray(v, float), 1) for v in (mix.densities, mix.masses, mix.diameters, state.temperatures)
+        )
+        chi, alpha = flat(np.asarray(state.chi, float), 2), flat(np.asarray(mix.alpha_ij, float), 2)
+        zeta = flat(np.asarray(state.zeta, float), 0)
+        lam = state.thermostat.zeta_weight()
+        out = np.full((len(orders), s, size), np.nan)
+        top = max(orders)
+        for k in range(size):
+            M, R = linear_system(
+                n[:, k], m[:, k], sig[:, k], T[:, k], chi[:, :, k], alpha[:, :, k], lam * zeta[k], zeta[k], top, d
+            )
+            for o, N in enumerate(orders):
+                try:
+                    out[o, :, k] = kinetic_viscosities(*truncated(M, R, s, top, N), n[:, k], T[:, k], N, d)
+                except np.linalg.LinAlgError:
+                    pass
+        return out.reshape((len(orders), s) + shape)
+
+    def evaluate(self, state):
+        orders = (self.order - 1, self.order) if self.order > 1 else (1,)
+        eta = self._solve_all(state, orders)
+        eta_i = eta[-1]
+        eta_c = gdh.eta_c_gdh(state, eta_i)
+        total = eta_i.sum(axis=0) + eta_c
+        if self.order > 1:
+            previous = eta[0].sum(axis=0) + gdh.eta_c_gdh(state, eta[0])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                change = np.abs(total / previous - 1)
+            _warn_unconverged(change, self.order)
+        _warn_unphysical(eta_i.sum(axis=0))
+        return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c)
+
+    def diagnostics(self, state):
+        """The relative change of ``eta`` from order ``N - 1`` to ``N`` (above :data:`CONVERGENCE_TOL`
+        :meth:`evaluate` warns)."""
+        if self.order == 1:
+            return ()
+        eta = self._solve_all(state, (self.order - 1, self.order))
+        totals = [e.sum(axis=0) + gdh.eta_c_gdh(state, e) for e in eta]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            change = np.abs(totals[1] / totals[0] - 1)
+        return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"),)
+
+
+def _warn_unconverged(change, order):
+    bad = int(np.count_nonzero(~(change <= CONVERGENCE_TOL)))
+    if bad:
+        warnings.warn(
+            PointsWarning(
+                f"Sonine expansion not converged at {{count}} point(s): eta changes by more than "
+                f"{CONVERGENCE_TOL:g} (relative) from order {order - 1} to {order}",
+                bad,
+            ),
+            stacklevel=3,
+        )
+
+
+def _warn_unphysical(eta_k):
+    negative = int(np.count_nonzero(eta_k < 0))
+    if negative:
+        warnings.warn(
+            PointsWarning("Sonine eta_k is negative at {count} point(s): the truncation is unphysical there", negative),
+            stacklevel=3,
+        )
