@@ -21,13 +21,15 @@ from kinmix.errors import ParameterError, PointsWarning
 from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
 
 from . import gdh
-from .sonine_integrals import pair_integrals, sonine_index, sonine_norms
+from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
 
 #: Sonine terms per species by default: successive orders differ by < 1e-4 relative over the
 #: convergence table of docs/theory.md (alpha >= 0.3)
 DEFAULT_ORDER = 5
 #: highest order accepted (the quadrature grows as order^5)
 MAX_ORDER = 12
+#: mixtures evaluated at once (the tables' weights are ``(2 D + 1)(2 N + 1)`` numbers per pair and mixture)
+BLOCK = 2048
 #: relative change of eta* from order N - 1 to N above which the expansion counts as not converged
 CONVERGENCE_TOL = 1e-3
 
@@ -50,51 +52,82 @@ def drift_matrix(order, d):
 
 
 def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
-    """``(c, kappa, B, a_j)`` of :mod:`kinmix_plugins.sonine_integrals` for the ordered pair ``(i, j)``."""
+    """``(c, kappa, B, a_j)`` of :mod:`kinmix_plugins.sonine_integrals` for the ordered pair ``(i, j)``
+    (elementwise): ``a_i = m_i/(2 T_i)``, ``c^2 = a_i/(a_i + a_j)``, ``kappa = mu_ji (1 + alpha_ij)/s``,
+    ``B = a_i a_j/(a_i + a_j)``."""
     a_i, a_j = m_i / (2 * T_i), m_j / (2 * T_j)
-    c = math.sqrt(a_i / (a_i + a_j))
-    s = math.sqrt(a_j / (a_i + a_j))
+    c = np.sqrt(a_i / (a_i + a_j))
+    s = np.sqrt(a_j / (a_i + a_j))
     return c, mu_ji * (1 + alpha_ij) / s, a_i * a_j / (a_i + a_j), a_j
 
 
-def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d):
-    """The projected equations ``M c = R`` of one mixture (``s`` species), unknowns ``c[i * order + p]``.
+def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integrals=None):
+    """The projected equations ``M c = R`` of ``K`` mixtures (``s`` species), unknowns ``c[i * order + p]``.
 
-    ``M_{iq,jp} = delta_ij [-lambda zeta N_i - (zeta/2) E_i] - sum over collisions`` (docs/theory.md),
-    ``zeta_shift = lambda zeta``; ``R_iq = N_i,q0/T_i`` plus the collisional transfer source.
+    Species arrays ``(s, K)``, pair arrays ``(s, s, K)``, ``zeta_shift = lambda zeta`` and ``zeta``
+    ``(K,)``; returns ``M`` ``(K, s order, s order)`` and ``R`` ``(K, s order)``:
+    ``M_{iq,jp} = delta_ij [-lambda zeta N_i - (zeta/2) E_i] - (collision integrals)``,
+    ``R_iq = N_i,q0/T_i - (collisional transfer)`` (docs/theory.md).  ``integrals(c, kappa, order, d)``
+    gives the reduced integrals at arrays ``(c, kappa)`` (default: the tables).
     """
-    s = len(n)
-    M = np.zeros((s * order, s * order))
-    R = np.zeros(s * order)
+    if integrals is None:
+        integrals = tabulated_integrals
+    s, K = n.shape
+    M = np.zeros((K, s * order, s * order))
+    R = np.zeros((K, s * order))
     E = drift_matrix(order, d)
+    norms = sonine_norms(order, d)
     for i in range(s):
-        Ni = gram_diagonal(n[i], T[i], order, d)
+        Ni = 4 * n[i] * T[i] ** 2 * (1 - 1 / d)  # N_i,00 / <x^4>
         blk = slice(i * order, (i + 1) * order)
-        M[blk, blk] -= zeta_shift * np.diag(Ni) + (zeta / 2) * Ni[0] * E
-        R[i * order] += Ni[0] / T[i]
+        M[:, blk, blk] -= (zeta_shift * Ni)[:, None, None] * np.diag(norms) + (zeta / 2 * Ni * norms[0])[
+            :, None, None
+        ] * E
+        R[:, i * order] += Ni * norms[0] / T[i]
         for j in range(s):
             sij = (sigma[i] + sigma[j]) / 2
             mu_ji = m[j] / (m[i] + m[j])
             c, kappa, B, a_j = pair_parameters(m[i], m[j], T[i], T[j], mu_ji, alpha[i, j])
-            self_, cross, source = pair_integrals(c, kappa, order, d)
-            pref = chi[i, j] * sij ** (d - 1) * n[i] * n[j] * math.pi ** (-d) / math.sqrt(B)
-            M[blk, blk] -= pref * 4 * T[i] ** 2 * self_
-            M[blk, j * order : (j + 1) * order] -= pref * 4 * T[i] * T[j] * cross
-            R[blk] -= pref * sij * 4 * T[i] * math.sqrt(a_j) * source
+            self_, cross, source = integrals(c, kappa, order, d)
+            pref = chi[i, j] * sij ** (d - 1) * n[i] * n[j] * math.pi ** (-d) / np.sqrt(B)
+            M[:, blk, blk] -= (pref * 4 * T[i] ** 2)[:, None, None] * self_
+            M[:, blk, j * order : (j + 1) * order] -= (pref * 4 * T[i] * T[j])[:, None, None] * cross
+            R[:, blk] -= (pref * sij * 4 * T[i] * np.sqrt(a_j))[:, None] * source
     return M, R
 
 
+def tabulated_integrals(c, kappa, order, d):
+    """The reduced integrals at arrays ``(c, kappa)`` from the tables (:func:`sonine_integrals.tables`)."""
+    return evaluate_tables(tables(order, d), c, kappa, order)
+
+
+def quadrature_integrals(c, kappa, order, d):
+    """The same by the direct quadrature, one pair at a time (the slow reference of the tables)."""
+    parts = [pair_integrals(float(ck), float(kk), order, d) for ck, kk in zip(np.ravel(c), np.ravel(kappa))]
+    return tuple(np.stack([p[k] for p in parts]) for k in range(3))
+
+
 def kinetic_viscosities(M, R, n, T, order, d):
-    """``eta_i^k`` (eq. 3.14) of the solution of ``M c = R``: ``N_i,00 c_i0 / ((d - 1)(d + 2))``."""
-    c = np.linalg.solve(M, R)
-    s = len(n)
-    return np.array([gram_diagonal(n[i], T[i], 1, d)[0] * c[i * order] for i in range(s)]) / ((d - 1) * (d + 2))
+    """``eta_i^k`` (eq. 3.14) of the solutions of ``M c = R``: ``N_i,00 c_i0 / ((d - 1)(d + 2))``, shape ``(s, K)``;
+    NaN where ``M`` is singular."""
+    try:
+        c = np.linalg.solve(M, R[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        c = np.full(R.shape, np.nan)
+        for k in range(M.shape[0]):
+            try:
+                c[k] = np.linalg.solve(M[k], R[k])
+            except np.linalg.LinAlgError:
+                pass
+    s = n.shape[0]
+    N00 = 4 * n * T**2 * (1 - 1 / d) * sonine_norms(1, d)[0]
+    return N00 * c[:, ::order][:, :s].T / ((d - 1) * (d + 2))
 
 
 def truncated(M, R, s, order, keep):
     """The equations of the first ``keep`` Sonine terms (the basis is nested: a sub-block)."""
     idx = np.array([i * order + p for i in range(s) for p in range(keep)])
-    return M[np.ix_(idx, idx)], R[idx]
+    return M[:, idx[:, None], idx[None, :]], R[:, idx]
 
 
 class Sonine(KineticTheory):
@@ -108,10 +141,12 @@ class Sonine(KineticTheory):
     dims = (2, 3)
     style = PlotStyle(color="tab:purple", dash="-.")
 
-    def __init__(self, order: int = DEFAULT_ORDER):
+    def __init__(self, order: int = DEFAULT_ORDER, integrals=None):
         if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= MAX_ORDER:
             raise ParameterError("order", order, f"an integer in [1, {MAX_ORDER}]")
         self.order = order
+        #: ``integrals(c, kappa, order, d)``: the reduced collision integrals (default: the tables)
+        self.integrals = integrals or tabulated_integrals
 
     def _solve_all(self, state, orders):
         """``eta_i^k`` at each of ``orders`` (shape ``(len(orders), s) + shape``)."""
@@ -128,17 +163,16 @@ class Sonine(KineticTheory):
         chi, alpha = flat(np.asarray(state.chi, float), 2), flat(np.asarray(mix.alpha_ij, float), 2)
         zeta = flat(np.asarray(state.zeta, float), 0)
         lam = state.thermostat.zeta_weight()
-        out = np.full((len(orders), s, size), np.nan)
         top = max(orders)
-        for k in range(size):
+        out = np.empty((len(orders), s, size))
+        for start in range(0, size, BLOCK):
+            b = slice(start, start + BLOCK)
             M, R = linear_system(
-                n[:, k], m[:, k], sig[:, k], T[:, k], chi[:, :, k], alpha[:, :, k], lam * zeta[k], zeta[k], top, d
-            )
+                n[:, b], m[:, b], sig[:, b], T[:, b], chi[..., b], alpha[..., b], lam * zeta[b], zeta[b], top, d,
+                self.integrals,
+            )  # fmt: skip
             for o, N in enumerate(orders):
-                try:
-                    out[o, :, k] = kinetic_viscosities(*truncated(M, R, s, top, N), n[:, k], T[:, k], N, d)
-                except np.linalg.LinAlgError:
-                    pass
+                out[o, :, b] = kinetic_viscosities(*truncated(M, R, s, top, N), n[:, b], T[:, b], N, d)
         return out.reshape((len(orders), s) + shape)
 
     def evaluate(self, state):

@@ -24,11 +24,12 @@ from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 
 import numpy as np
 
 #: largest number of quadrature points held at once (memory: a few arrays of this many doubles per order)
-CHUNK = 200_000
+CHUNK = 8192
 
 
 def sonine_index(d: int) -> float:
@@ -143,3 +144,158 @@ def pair_integrals(c: float, kappa: float, order: int, d: int):
         before = wk * (xi[:, -1] * np.einsum("pk,pk->p", xi, xj) - xj[:, -1] * xi2 / d)
         source += Sp @ after - Si @ before
     return self_, cross, source
+
+
+# ------------------------------------------------------------------ the integrals as functions of (c, kappa)
+def _pmul(a, b):
+    """Product of polynomials in ``kappa`` stored along axis ``-2`` (coefficients) over points (axis ``-1``)."""
+    out = np.zeros(a.shape[:-2] + (a.shape[-2] + b.shape[-2] - 1, a.shape[-1]))
+    for k in range(b.shape[-2]):
+        out[..., k : k + a.shape[-2], :] += a * b[..., k : k + 1, :]
+    return out
+
+
+def _sonine_poly(U, order, d):
+    """``S_p(U(kappa))`` for ``p < order`` as polynomials in ``kappa``, ``U`` given by its coefficients
+    ``(3, P)``: shape ``(order, 2 order - 1, P)`` (the recurrence of :func:`sonine_values`)."""
+    a = sonine_index(d)
+    K = 2 * order - 1
+    out = np.zeros((order, K, U.shape[-1]))
+    out[0, 0] = 1.0
+    if order > 1:
+        out[1, :3] = -U
+        out[1, 0] += 1 + a
+    for k in range(1, order - 1):
+        uS = _pmul(out[k, : 2 * k + 1], U)
+        nxt = (2 * k + 1 + a) * out[k, : 2 * k + 3] - (k + a) * out[k - 1, : 2 * k + 3]
+        nxt[: 2 * k + 3] -= uS
+        out[k + 1, : 2 * k + 3] = nxt / (k + 1)
+    return out
+
+
+def kappa_polynomials(c: float, order: int, d: int):
+    """The integrals of :func:`pair_integrals` as polynomials in ``kappa`` at ``c``: coefficient arrays
+    ``self_[k, q, p]``, ``cross[k, q, p]``, ``source[k, q]`` of ``kappa^k``, ``k <= 2 order``.
+
+    ``x_i' = x_i - kappa u sigma`` is expanded exactly: ``x_i'^2 = x_i^2 - 2 kappa u x_i.sigma + kappa^2 u^2``.
+    """
+    s = math.sqrt(max(1.0 - c * c, 0.0)) if abs(c) <= 1 else 0.0
+    return _kappa_polynomials(c, s, order, d)
+
+
+def _kappa_polynomials(c, s, order, d):
+    w, G, g = rule(d, 4 * order)
+    K = 2 * order + 1
+    self_ = np.zeros((K, order, order))
+    cross = np.zeros((K, order, order))
+    source = np.zeros((K, order))
+    for start in range(0, w.size, CHUNK):
+        sl = slice(start, start + CHUNK)
+        wk, Gk, gk = w[sl], G[sl], g[sl]
+        xi = c * Gk + s * gk
+        xj = s * Gk - c * gk
+        u = gk[:, -1]
+        xiz = xi[:, -1]
+        xi2, xj2 = np.einsum("pk,pk->p", xi, xi), np.einsum("pk,pk->p", xj, xj)
+        U = np.stack([xi2, -2 * u * xiz, u * u])
+        Sp = _sonine_poly(U, order, d)  # (order, 2 order - 1, P)
+        Si = sonine_values(xi2, order, d)
+        for y, y2, out in ((xi, xi2, self_), (xj, xj2, cross)):
+            Sy = sonine_values(y2, order, d)
+            xy, yz = np.einsum("pk,pk->p", xi, y), y[:, -1]
+            # (x'.y)^2 - x'^2 y^2/d, x'.y = x.y - kappa u y_z
+            after = np.stack([xy * xy - xi2 * y2 / d, -2 * u * (xy * yz - xiz * y2 / d), u * u * (yz * yz - y2 / d)])
+            term = _pmul(Sp, after * wk)  # (order, K, P)
+            out += (term.reshape(-1, term.shape[-1]) @ Sy.T).reshape(order, K, order).transpose(1, 0, 2)
+            out[0] -= (Si * (wk * (xy * xy - xi2 * y2 / d))) @ Sy.T
+        # sigma.(x'x')_T.x_j = x'_z (x'.x_j) - x_jz x'^2/d, x'_z = x_z - kappa u
+        xij, xjz = np.einsum("pk,pk->p", xi, xj), xj[:, -1]
+        after = np.stack(
+            [xiz * xij - xjz * xi2 / d, -u * xij - xiz * u * xjz + 2 * xjz * u * xiz / d, u * u * xjz - xjz * u * u / d]
+        )
+        source += _pmul(Sp, after * wk).sum(axis=-1).T
+        source[0] -= Si @ (wk * (xiz * xij - xjz * xi2 / d))
+    return self_, cross, source
+
+
+def build_tables(order: int, d: int):
+    """Fourier-in-``phi`` and power-in-``kappa`` coefficients of the integrals, ``c = cos phi``, ``s = sin phi``.
+
+    Each integral is a polynomial in ``c``, ``s`` of degree ``<= 4 order`` (that of the integrand in the
+    velocities), so a trigonometric polynomial in ``phi``: its ``M = 8 order + 1`` samples at equal
+    steps give it exactly (a discrete Fourier transform).  Returns ``(self_, cross, source)`` with a
+    leading harmonic axis ``(1, cos phi, sin phi, ..., cos D phi, sin D phi)``, ``D = 4 order``.
+    """
+    D = 4 * order
+    M = 2 * D + 1
+    phis = 2 * math.pi * np.arange(M) / M
+    samples = [_kappa_polynomials(math.cos(p), math.sin(p), order, d) for p in phis]
+    out = []
+    for part in range(3):
+        F = np.fft.rfft(np.stack([smp[part] for smp in samples]), axis=0) / M  # (D + 1, ...)
+        coef = np.empty((M,) + F.shape[1:])
+        coef[0] = F[0].real
+        coef[1::2] = 2 * F[1:].real
+        coef[2::2] = -2 * F[1:].imag
+        out.append(coef)
+    return tuple(out)
+
+
+def harmonics(phi, D):
+    """``(1, cos phi, sin phi, ..., cos D phi, sin D phi)`` of an array ``phi``: shape ``(2 D + 1,) + phi.shape``."""
+    n = np.arange(1, D + 1).reshape((-1,) + (1,) * np.ndim(phi))
+    out = np.empty((2 * D + 1,) + np.shape(phi))
+    out[0] = 1.0
+    out[1::2] = np.cos(n * phi)
+    out[2::2] = np.sin(n * phi)
+    return out
+
+
+def evaluate_tables(tables, c, kappa, order):
+    """The integrals of :func:`pair_integrals` at arrays ``c``, ``kappa`` (shape ``S``) from
+    :func:`build_tables` (of any order ``>= order``): ``(self_, cross, source)`` of shapes
+    ``S + (order, order)``, ``S + (order, order)``, ``S + (order,)``."""
+    self_t, cross_t, source_t = tables
+    D = (self_t.shape[0] - 1) // 2
+    K = 2 * order + 1
+    phi = np.arctan2(np.sqrt(np.maximum(1 - c * c, 0.0)), c)
+    basis = harmonics(phi, D)  # (H,) + S
+    powers = np.asarray(kappa)[None] ** np.arange(K).reshape((-1,) + (1,) * np.ndim(c))
+    weights = basis[:, None] * powers[None]  # (H, K) + S
+    H = weights.shape[0]
+    flat_w = weights.reshape((H * K, -1)).T
+    shape = np.shape(c)
+
+    def contract(t, tail):
+        sub = t[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in tail)]
+        return (flat_w @ sub.reshape(H * K, -1)).reshape(shape + tail)
+
+    return contract(self_t, (order, order)), contract(cross_t, (order, order)), contract(source_t, (order,))
+
+
+#: highest order of the shipped tables (higher orders are built in memory on first use)
+TABLE_ORDER = 6
+TABLE_FILE = Path(__file__).with_name("sonine_tables.npz")
+
+
+@functools.lru_cache(maxsize=None)
+def tables(order: int, d: int):
+    """The tables of :func:`build_tables` for at least ``order``: the shipped ones (``sonine_tables.npz``,
+    made by ``python -m kinmix_plugins.sonine_integrals``) up to :data:`TABLE_ORDER`, else built now."""
+    if order <= TABLE_ORDER and TABLE_FILE.exists():
+        with np.load(TABLE_FILE) as data:
+            if f"self_{d}" in data and data[f"self_{d}"].shape[2] >= order:
+                return tuple(np.array(data[f"{part}_{d}"]) for part in ("self", "cross", "source"))
+    return build_tables(order, d)
+
+
+def main() -> None:  # pragma: no cover - writes the shipped tables (~ minutes)
+    arrays = {}
+    for d in (2, 3):
+        for part, values in zip(("self", "cross", "source"), build_tables(TABLE_ORDER, d)):
+            arrays[f"{part}_{d}"] = values
+    np.savez_compressed(TABLE_FILE, **arrays)
+
+
+if __name__ == "__main__":
+    main()

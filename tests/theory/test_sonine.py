@@ -1,0 +1,204 @@
+"""The Sonine theory (N Sonine terms per species) against independent routes: GDH's closed forms at
+N = 1, the exact elastic Enskog reference order by order, the one-component gas, the symmetries of
+the species, and the quadrature's exactness on Gaussian moments.  Unequal masses and sizes throughout."""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture, ParameterError, evaluate, zeroth_order
+from kinmix_plugins import gdh, sonine
+from kinmix_plugins import sonine_integrals as si
+from support import random_species_mixtures
+
+REFERENCE = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference.json").read_text())
+
+
+def quiet(mixture, theories, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return evaluate(mixture, theories, **kw)
+
+
+def close(a, b, rel):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)) <= rel
+
+
+# ------------------------------------------------------------------ the quadrature
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_rule_integrates_gaussian_moments_exactly(d):
+    """int dG dg exp(-G^2-g^2) int dsigma Theta(u) u F for F = u^k G^2l g^2: closed forms
+    (the sphere's area times one-dimensional Gaussian moments)."""
+    area = 2 * math.pi ** (d / 2) / math.gamma(d / 2)
+    w, G, g = si.rule(d, 12)
+    u = g[:, -1]
+    for k in range(0, 9):
+        for l in range(0, 3):
+            F = u**k * np.sum(G**2, axis=1) ** l * np.sum(g[:, :-1] ** 2, axis=1)
+            # int_0^inf u^(k+1) e^(-u^2) = Gamma((k+2)/2)/2; <|G|^2l> = Gamma(d/2 + l)/Gamma(d/2) pi^(d/2)
+            exact = (
+                area
+                * math.gamma((k + 2) / 2)
+                / 2
+                * math.pi ** (d / 2)
+                * math.gamma(d / 2 + l)
+                / math.gamma(d / 2)
+                * (d - 1)
+                / 2
+                * math.pi ** ((d - 1) / 2)
+            )
+            if k + 2 * l + 2 <= 12:
+                assert np.sum(w * F) == pytest.approx(exact, rel=1e-13), (k, l)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_tables_equal_the_direct_quadrature(d):
+    rng = np.random.default_rng(5)
+    c, kappa = rng.uniform(0.02, 0.99, 4), rng.uniform(0.1, 3.0, 4)
+    for order in (1, 2, 3):
+        tab = sonine.tabulated_integrals(c, kappa, order, d)
+        direct = sonine.quadrature_integrals(c, kappa, order, d)
+        for a, b in zip(tab, direct):
+            assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))
+
+
+def test_the_shipped_tables_are_those_the_builder_makes_at_low_order():
+    """Sliced to order 2, the shipped order-6 tables equal a fresh build at order 2, and their
+    higher harmonics vanish there (the quadrature is exact at both degrees)."""
+    for d in (2, 3):
+        shipped = si.tables(si.TABLE_ORDER, d)
+        assert shipped[0].shape[2] == si.TABLE_ORDER
+        for a, b in zip(shipped, si.build_tables(2, d)):
+            H, K = b.shape[:2]
+            low = (slice(None), slice(0, K)) + tuple(slice(0, 2) for _ in b.shape[2:])
+            scale = np.max(np.abs(b))
+            assert np.max(np.abs(a[low][:H] - b)) <= 1e-13 * scale
+            assert np.max(np.abs(a[low][H:])) <= 1e-13 * scale
+
+
+# ------------------------------------------------------------------ N = 1 is GDH
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("s", [2, 3, 5])
+@pytest.mark.parametrize("thermostat", ["gaussian", "free-cooling"])
+def test_order_one_is_gdh(d, s, thermostat):
+    mix = random_species_mixtures(12, s, seed=100 * s + d, dim=d, phi=(1e-3, 0.3))
+    ours, theirs = quiet(mix, [sonine.Sonine(1), "gdh"], thermostat=thermostat)
+    for field in ("eta", "eta_k", "eta_c"):
+        assert close(getattr(ours, field), getattr(theirs, field), 1e-12), field
+    assert close(ours.eta_k_species, theirs.eta_k_species, 1e-11)
+
+
+# ------------------------------------------------------------------ alpha = 1: the exact Enskog reference
+@pytest.mark.parametrize("entry", REFERENCE["mixtures"], ids=lambda e: e["name"])
+def test_elastic_orders_equal_the_exact_enskog_reference(entry):
+    mix = Mixture.from_ratios(
+        x1=entry["x1"],
+        mass_ratio=entry["mass_ratio"],
+        diameter_ratio=entry["diameter_ratio"],
+        phi=entry["phi"],
+        alpha=1.0,
+    )
+    for N in range(1, si.TABLE_ORDER + 1):
+        (r,) = quiet(mix, [sonine.Sonine(N)], chi="grundke-henderson")
+        ref = entry["orders"][str(N)]
+        for field in ("eta", "eta_k", "eta_c"):
+            assert float(getattr(r, field)) == pytest.approx(ref[field], rel=1e-10), (N, field)
+        assert np.asarray(r.eta_k_species).tolist() == pytest.approx(ref["eta_k_species"], rel=1e-10)
+
+
+def dilute_factors(d, orders):
+    """``f_N = eta_N / eta_1`` of the dilute elastic one-component gas (two identical species)."""
+    mix = Mixture.from_ratios(x1=0.4, mass_ratio=1.0, diameter_ratio=1.0, phi=1e-9, alpha=1.0, dim=d)
+    first = quiet(mix, ["gdh"])[0].eta
+    return [float(quiet(mix, [sonine.Sonine(N)])[0].eta / first) for N in orders]
+
+
+def test_dilute_hard_spheres_give_the_known_sonine_factors():
+    """f_2 = 205/202 (Chapman-Cowling), f_N -> 1.016034 (Pekeris-Alterman)."""
+    f2, f6 = dilute_factors(3, (2, 6))
+    assert f2 == pytest.approx(205 / 202, rel=1e-9)
+    assert f6 == pytest.approx(1.016034, abs=5e-6)
+
+
+# ------------------------------------------------------------------ the one-component gas and the species' symmetries
+def one_component(n, m, sigma, T, chi, alpha, lam, zeta, order, d):
+    M, R = sonine.linear_system(
+        np.array([[n]]), np.array([[m]]), np.array([[sigma]]), np.array([[T]]), np.array([[[chi]]]),
+        np.array([[[alpha]]]), np.array([lam * zeta]), np.array([zeta]), order, d,
+    )  # fmt: skip
+    return sonine.kinetic_viscosities(M, R, np.array([[n]]), np.array([[T]]), order, d)[0, 0]
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("thermostat", ["gaussian", "free-cooling"])
+def test_identical_species_are_the_one_component_gas_order_by_order(d, thermostat):
+    mix = Mixture.from_species([(0.3, 2.5, 0.8), (0.7, 2.5, 0.8)], phi=0.25, alpha=np.full((2, 2), 0.6), dim=d)
+    state = zeroth_order(mix, thermostat=thermostat)
+    n = float(np.sum(mix.densities))
+    chi, zeta, lam = float(state.chi[0, 0]), float(state.zeta), state.thermostat.zeta_weight()
+    for N in range(1, 5):
+        mixture_eta_k = float(np.sum(sonine.Sonine(N)._solve_all(state, (N,))[0]))
+        assert mixture_eta_k == pytest.approx(one_component(n, 2.5, 0.8, 1.0, chi, 0.6, lam, zeta, N, d), rel=1e-12)
+
+
+def physical(mixture, order=4):
+    """``(eta_k_species, eta_c)`` in physical units (the reduced ones depend on which species are 1 and 2)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = sonine.Sonine(order).evaluate(zeroth_order(mixture))
+    return np.asarray(out.eta_k_species), float(out.eta_c)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_relabelled_species_give_the_same_viscosity(d):
+    species = [(0.2, 3.0, 1.4), (0.5, 0.7, 0.6), (0.3, 1.5, 1.0)]
+    alpha = np.array([[0.7, 0.8, 0.6], [0.8, 0.9, 0.75], [0.6, 0.75, 0.85]])
+    order = [2, 0, 1]
+    a = Mixture.from_species(species, phi=0.2, alpha=alpha, dim=d)
+    b = Mixture.from_species([species[k] for k in order], phi=0.2, alpha=alpha[np.ix_(order, order)], dim=d)
+    (ka, ca), (kb, cb) = physical(a), physical(b)
+    assert cb == pytest.approx(ca, rel=1e-12)
+    assert kb.tolist() == pytest.approx(ka[order].tolist(), rel=1e-11)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_a_species_split_in_two_gives_the_same_viscosity(d):
+    alpha = np.array([[0.8, 0.7], [0.7, 0.9]])
+    binary = Mixture.from_species([(0.35, 4.0, 1.6), (0.65, 1.0, 1.0)], phi=0.15, alpha=alpha, dim=d)
+    split = Mixture.from_species(
+        [(0.1, 4.0, 1.6), (0.25, 4.0, 1.6), (0.65, 1.0, 1.0)],
+        phi=0.15,
+        alpha=np.array([[0.8, 0.8, 0.7], [0.8, 0.8, 0.7], [0.7, 0.7, 0.9]]),
+        dim=d,
+    )
+    (kb, cb), (ks, cs) = physical(binary), physical(split)
+    assert cs == pytest.approx(cb, rel=1e-11)
+    assert [ks[0] + ks[1], ks[2]] == pytest.approx(kb.tolist(), rel=1e-11)
+
+
+# ------------------------------------------------------------------ the plugin's contract
+@pytest.mark.parametrize("order", [0, 13, 2.5, True, "3"])
+def test_a_bad_order_is_one_parameter_error(order):
+    with pytest.raises(ParameterError) as err:
+        sonine.Sonine(order)
+    assert err.value.field == "order"
+
+
+def test_order_one_matrix_is_gdh_tau_and_source():
+    mix = Mixture.from_ratios(x1=0.3, mass_ratio=4.0, diameter_ratio=1.7, phi=0.2, alpha=0.7)
+    state = zeroth_order(mix)
+    n, T = mix.densities[:, None], state.temperatures[:, None]
+    M, R = sonine.linear_system(
+        n, mix.masses[:, None], mix.diameters[:, None], T, np.asarray(state.chi)[..., None],
+        np.asarray(mix.alpha_ij)[..., None], np.zeros(1), np.zeros(1), 1, 3,
+    )  # fmt: skip
+    N00 = 4 * n[:, 0] * T[:, 0] ** 2 * (2 / 3) * si.sonine_norms(1, 3)[0]
+    assert M[0] / N00[None, :] == pytest.approx(gdh.collision_matrix(state), rel=1e-13)
+    assert R[0] / 10 == pytest.approx(gdh.kinetic_sources(state), rel=1e-13)
