@@ -3,7 +3,7 @@
 For the paper's figure mixtures and two stiff ones (m1/m2 = 50; sigma1/sigma2 = 5) at
 alpha = 0.3 ... 1 (Gaussian thermostat, d = 3, the default pair correlation), prints a markdown
 table: eta* at N = 1 (GDH) ... --nmax, the last relative increment |eta*_N/eta*_(N-1) - 1|, the
-first N from which every later increment is below 1e-4, and eta_k*, eta_c* at --nmax.  T1/T2 is
+first N from which every later increment (up to --nmax) is below 1e-4, and eta_k*, eta_c* at --nmax.  T1/T2 is
 that of the Maxwellian zeroth order at every N (the expansion is of f^(1) only).
 
 Usage::
@@ -50,7 +50,7 @@ def main(argv=None):
                 res = evaluate(mix, [Sonine(N) for N in orders])
             eta = [float(r.eta) for r in res]
             incr = [abs(eta[k] / eta[k - 1] - 1) for k in range(1, len(eta))]
-            conv = next((N for N in orders if all(i < 1e-4 for i in incr[N - 1 :])), None)
+            conv = next((N for N in orders[:-1] if all(i < 1e-4 for i in incr[N - 1 :])), None)
             cells = " | ".join(f"{e:.6f}" for e in eta)
             top = res[-1]
             print(

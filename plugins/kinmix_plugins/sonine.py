@@ -137,7 +137,7 @@ class Sonine(KineticTheory):
     description = "Enskog Chapman-Enskog shear viscosity with N Sonine terms per species (N = 1: GDH), d = 2, 3"
     reference = "GDH (PRE 76, 031303 (2007)) extended to N Sonine terms; docs/theory.md"
     label = "Sonine"
-    rank = 5
+    rank = 3
     dims = (2, 3)
     style = PlotStyle(color="tab:purple", dash="-.")
 

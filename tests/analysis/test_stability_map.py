@@ -11,7 +11,7 @@ from kinmix.stability import AXES, OUTPUT_FILES, evaluate_grid, grid_axes, markd
 from support import invoke
 
 OUTPUTS = ("eta", "eta_k", "eta_c", "eta_k_species", "temperature_ratio", "zeta")
-THEORIES = {3: ("gdh", "sm", "maxwellian"), 2: ("gdh", "maxwellian")}
+THEORIES = {3: ("gdh", "sm", "maxwellian", "sonine"), 2: ("gdh", "maxwellian", "sonine")}
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +54,7 @@ def test_unphysical_points_are_flagged_not_hidden(modest):
         dense = grid["axes"]["phi"] > 0.2
         assert not gdh["unphysical"][:, :, :, ~dense, :].any()  # ... only at high density
         for name in THEORIES[dim]:
-            if name != "gdh":
+            if name not in ("gdh", "sonine"):  # the Sonine truncations can fail too, and warn
                 assert not grid["theories"][name]["unphysical"].any()
                 assert np.all(grid["theories"][name]["eta_c"] >= 0)
         assert any("eta_k is negative" in w for w in grid["theories"]["gdh"]["warnings"])
@@ -81,7 +81,7 @@ def test_freezing_is_recorded_not_raised():
 def test_markdown_summary_has_one_row_per_theory(modest):
     theories, polydisperse = markdown_summary(modest).split("\n## The temperature solve of s species")
     rows = lambda text: [line for line in text.splitlines() if line.startswith(("| 3 |", "| 2 |"))]  # noqa: E731
-    assert len(rows(theories)) == 5
+    assert len(rows(theories)) == 7
     assert len(rows(polydisperse.split("\n## ")[0])) == 6  # s = 3, 5, 10 in each dimension
 
 

@@ -10,7 +10,7 @@ from kinmix import Mixture, evaluate
 from support import invoke
 
 TERNARY = [(0.5, 1.0, 1.0), (0.3, 2.0, 1.5), (0.2, 8.0, 2.0)]
-THEORIES = ["gdh", "sm", "maxwellian"]
+THEORIES = ["gdh", "sm", "maxwellian", "sonine"]
 PER_SPECIES = ("eta_k_species", "temperatures")
 
 

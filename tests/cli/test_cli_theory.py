@@ -67,7 +67,7 @@ def test_json_equals_evaluate_d3():
     assert payload["mixture"] == {**mixture.as_dict(), "species": species, "alpha": [[0.8, 0.8], [0.8, 0.8]]}
     assert payload["chi"] == "grundke-henderson"
     assert payload["thermostat"] == "gaussian"
-    expected = [r.as_dict() for r in evaluate(mixture, theories=["gdh", "sm", "maxwellian"])]
+    expected = [r.as_dict() for r in evaluate(mixture, theories=["gdh", "sm", "maxwellian", "sonine"])]
     assert payload["results"] == expected
     for row in payload["results"]:
         assert set(row) == {
@@ -88,9 +88,9 @@ def test_json_defaults_d2_use_disk_models():
     assert status == 0, err
     payload = json.loads(out)
     assert payload["chi"] == "jenkins-mancini"
-    assert [r["theory"] for r in payload["results"]] == ["gdh", "maxwellian"]
+    assert [r["theory"] for r in payload["results"]] == ["gdh", "maxwellian", "sonine"]
     mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.9, dim=2)
-    assert payload["results"] == [r.as_dict() for r in evaluate(mixture, theories=["gdh", "maxwellian"])]
+    assert payload["results"] == [r.as_dict() for r in evaluate(mixture, theories=["gdh", "maxwellian", "sonine"])]
 
 
 def test_individual_restitution_coefficients_override_alpha():
@@ -147,7 +147,7 @@ def test_table_names_each_theory():
     assert lines[0].startswith("mixture: d=3 x1=0.5 m1/m2=4 sigma1/sigma2=2 phi=0.1")
     assert "chi=grundke-henderson" in lines[0] and "thermostat=gaussian" in lines[0]
     assert lines[1].split() == ["theory", "eta*", "eta_k*", "eta_c*", "T1/T2", "zeta*"]
-    assert [line.split()[0] for line in lines[2:]] == ["gdh", "sm", "maxwellian"]
+    assert [line.split()[0] for line in lines[2:]] == ["gdh", "sm", "maxwellian", "sonine"]
     gdh = evaluate(Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8))[0]
     assert float(lines[2].split()[1]) == pytest.approx(float(gdh.eta), rel=1e-5)
 
@@ -415,7 +415,7 @@ def test_json_equals_evaluate_everywhere(x1, mass, diameter, phi, alpha, dim):
         warnings.simplefilter("ignore")
         status, out, err = invoke(*args)
         mixture = Mixture.from_ratios(x1=x1, mass_ratio=mass, diameter_ratio=diameter, phi=phi, alpha=alpha, dim=dim)
-        names = ["gdh", "sm", "maxwellian"] if dim == 3 else ["gdh", "maxwellian"]
+        names = ["gdh", "sm", "maxwellian", "sonine"] if dim == 3 else ["gdh", "maxwellian", "sonine"]
         expected = [r.as_dict() for r in evaluate(mixture, theories=names)]
     assert status == 0, err
     assert json.loads(out)["results"] == expected

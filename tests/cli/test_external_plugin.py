@@ -356,24 +356,25 @@ def extra(tmp_path, monkeypatch):
 
 
 def test_default_theory_lists_come_from_the_registry(extra):
-    assert registry.default_theories(3) == ["gdh", "sm", "maxwellian", "toy-extra"]
-    assert registry.default_theories(2) == ["gdh", "maxwellian", "toy-disks", "toy-extra"]
+    assert registry.default_theories(3) == ["gdh", "sm", "maxwellian", "sonine", "toy-extra"]
+    assert registry.default_theories(2) == ["gdh", "maxwellian", "sonine", "toy-disks", "toy-extra"]
 
 
 def test_an_unnamed_third_party_theory_shows_in_kinmix_theory(extra):
     status, out, err = invoke(*BASE, "--json")
     assert status == 0, err
     results = {r["theory"]: r for r in json.loads(out)["results"]}
-    assert list(results) == ["gdh", "sm", "maxwellian", "toy-extra"]
+    assert list(results) == ["gdh", "sm", "maxwellian", "sonine", "toy-extra"]
     assert results["toy-extra"]["eta_c"] == pytest.approx(3 * results["maxwellian"]["eta_c"], rel=1e-14)
     assert results["toy-extra"]["eta_k"] == 0 and results["toy-extra"]["eta"] == results["toy-extra"]["eta_c"]
     assert results["toy-extra"]["temperature_ratio"] == results["gdh"]["temperature_ratio"]
     status, out, err = invoke(*BASE)
     assert status == 0, err
-    assert [line.split()[0] for line in out.splitlines()[2:]] == ["gdh", "sm", "maxwellian", "toy-extra"]
+    assert [line.split()[0] for line in out.splitlines()[2:]] == ["gdh", "sm", "maxwellian", "sonine", "toy-extra"]
     status, out, err = invoke(*BASE, "--dim", "2", "--json")
     assert status == 0, err
-    assert [r["theory"] for r in json.loads(out)["results"]] == ["gdh", "maxwellian", "toy-disks", "toy-extra"]
+    names = [r["theory"] for r in json.loads(out)["results"]]
+    assert names == ["gdh", "maxwellian", "sonine", "toy-disks", "toy-extra"]
 
 
 def test_an_unnamed_third_party_theory_is_in_a_scenes_default_theories(extra):
@@ -386,7 +387,7 @@ def test_an_unnamed_third_party_theory_is_in_a_scenes_default_theories(extra):
         "plot": {"quantity": "eta_c", "x": "alpha"},
     }
     scene = validate(doc)
-    assert scene.theories == ("gdh", "sm", "maxwellian", "toy-extra")
+    assert scene.theories == ("gdh", "sm", "maxwellian", "sonine", "toy-extra")
     sources = {r["source"] for r in theory_rows(scene)}
     assert "toy-extra" in sources
     named = validate({**doc, "theory": {"names": ["gdh"]}})
@@ -397,13 +398,13 @@ def test_an_unnamed_third_party_theory_is_in_the_stability_map(extra, tmp_path):
     from kinmix.stability import evaluate_grid, markdown_summary, stability_map, summary_csv
 
     grid = evaluate_grid(3, 2)
-    assert list(grid["theories"]) == ["gdh", "sm", "maxwellian", "toy-extra"]
+    assert list(grid["theories"]) == ["gdh", "sm", "maxwellian", "sonine", "toy-extra"]
     margin = grid["theories"]["toy-extra"]["toy_margin"]
     assert margin.shape == grid["shape"]
     result = stability_map(2)
     rows = {(r["dim"], r["theory"]): r for r in result["summary"]}
-    assert set(rows) == {(3, t) for t in ("gdh", "sm", "maxwellian", "toy-extra")} | {
-        (2, t) for t in ("gdh", "maxwellian", "toy-disks", "toy-extra")
+    assert set(rows) == {(3, t) for t in ("gdh", "sm", "maxwellian", "sonine", "toy-extra")} | {
+        (2, t) for t in ("gdh", "maxwellian", "sonine", "toy-disks", "toy-extra")
     }
     mine = rows[(3, "toy-extra")]
     assert mine["toy_margin_min"] == pytest.approx(1e-3) and mine["toy_margin_below_threshold_points"] == 16
