@@ -127,6 +127,15 @@ def test_dilute_hard_spheres_give_the_known_sonine_factors():
     assert f6 == pytest.approx(1.016034, abs=5e-6)
 
 
+def test_dilute_hard_disks_approach_the_converged_factor():
+    """f_N -> 1.022 for hard disks (Gass, J. Chem. Phys. 54, 1898 (1971), three digits), from below and
+    with shrinking steps, as the variational principle of the elastic equation requires."""
+    f = dilute_factors(2, range(1, 7))
+    steps = np.diff(f)
+    assert np.all(steps > 0) and np.all(steps[1:] < steps[:-1])
+    assert f[-1] == pytest.approx(1.022, abs=5e-4)
+
+
 # ------------------------------------------------------------------ the one-component gas and the species' symmetries
 def one_component(n, m, sigma, T, chi, alpha, lam, zeta, order, d):
     M, R = sonine.linear_system(
@@ -202,3 +211,54 @@ def test_order_one_matrix_is_gdh_tau_and_source():
     N00 = 4 * n[:, 0] * T[:, 0] ** 2 * (2 / 3) * si.sonine_norms(1, 3)[0]
     assert M[0] / N00[None, :] == pytest.approx(gdh.collision_matrix(state), rel=1e-13)
     assert R[0] / 10 == pytest.approx(gdh.kinetic_sources(state), rel=1e-13)
+
+
+# ------------------------------------------------------------------ the reduced variables against direct sampling
+def traceless(v, d):
+    return v[:, :, None] * v[:, None, :] - np.eye(d) * np.sum(v * v, axis=1)[:, None, None] / d
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_integrals_equal_monte_carlo_in_the_physical_velocities(d):
+    """The collision integrals of one pair with unequal masses and temperatures, sampled in the
+    velocities themselves (V_i, V_j Maxwellian at T_i, T_j; sigma uniform; the collision rule as
+    written): no reduced variable, no quadrature.  Agreement within 5 standard errors (400k samples,
+    fixed seed; the standard error is 1-2 % of the leading diagonal elements, more off it)."""
+    m_i, m_j, T_i, T_j, alpha, order = 3.0, 0.7, 1.6, 0.55, 0.7, 3
+    rng = np.random.default_rng(11)
+    P = 400_000
+    Vi = rng.normal(0.0, math.sqrt(T_i / m_i), (P, d))
+    Vj = rng.normal(0.0, math.sqrt(T_j / m_j), (P, d))
+    sig = rng.normal(size=(P, d))
+    sig /= np.linalg.norm(sig, axis=1)[:, None]
+    gs = np.sum((Vi - Vj) * sig, axis=1)
+    kernel = np.where(gs > 0, gs, 0.0)
+    mu_ji = m_j / (m_i + m_j)
+    Vp = Vi - (mu_ji * (1 + alpha) * gs)[:, None] * sig
+    a_i, a_j = m_i / (2 * T_i), m_j / (2 * T_j)
+
+    def psi(V, m, a):  # m (V V)_T S_q(a V^2), for every q: (order, P, d, d)
+        return m * traceless(V, d)[None] * si.sonine_values(a * np.sum(V * V, axis=1), order, d)[:, :, None, None]
+
+    dpsi = psi(Vp, m_i, a_i) - psi(Vi, m_i, a_i)
+    area = 2 * math.pi ** (d / 2) / math.gamma(d / 2)
+    samples = {
+        "self": area * kernel[None, None] * np.einsum("qPab,pPab->qpP", dpsi, psi(Vi, m_i, a_i)),
+        "cross": area * kernel[None, None] * np.einsum("qPab,pPab->qpP", dpsi, psi(Vj, m_j, a_j)),
+        "source": area * kernel[None] * np.einsum("Pa,qPab,Pb->qP", sig, dpsi, m_j * Vj / T_j),
+    }
+    c, kappa, B, _ = sonine.pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha)
+    self_, cross, source = si.pair_integrals(float(c), float(kappa), order, d)
+    scale = math.pi ** (-d) / math.sqrt(B)
+    exact = {"self": scale * 4 * T_i**2 * self_, "cross": scale * 4 * T_i * T_j * cross}
+    exact["source"] = scale * 4 * T_i * math.sqrt(a_j) * source
+    for key, value in samples.items():
+        mean, err = value.mean(axis=-1), value.std(axis=-1) / math.sqrt(P)
+        assert np.all(np.abs(mean - exact[key]) <= 5 * err), (key, mean, exact[key], err)
+        if key == "cross":
+            continue  # its errors are 15-20 % even at (0, 0): tested within them only (and at N = 1 by GDH)
+        # its power: about 1 % on the (0, 0) elements, <= 10 % on the diagonal (the high Sonine weights
+        # fluctuate more; the off-diagonal elements are tested within their larger errors only)
+        rel = err / np.abs(exact[key])
+        diagonal = np.diagonal(rel) if rel.ndim == 2 else rel
+        assert diagonal[0] < 0.02 and np.max(diagonal[:2]) < 0.1, (key, rel)
