@@ -12,6 +12,7 @@ The collisional viscosity is eq. (3.15), which is exact in ``N``: the collisiona
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 
@@ -39,6 +40,7 @@ def gram_diagonal(n_i, T_i, order, d):
     return 4 * n_i * T_i**2 * (1 - 1 / d) * sonine_norms(order, d)
 
 
+@functools.lru_cache(maxsize=None)
 def drift_matrix(order, d):
     """``E_qp / N_00`` of the thermostat term: ``<x^4 S_p 2 x^2 S_q'(x^2)>`` over ``<x^4>``, from
     ``u L_q' = q L_q - (q + d/2 + 1) L_{q-1}``."""
@@ -48,7 +50,9 @@ def drift_matrix(order, d):
         E[q, q] = 2 * q * h[q]
         if q:
             E[q, q - 1] = -2 * (q + sonine_index(d)) * h[q - 1]
-    return E / h[0]
+    E /= h[0]
+    E.flags.writeable = False
+    return E
 
 
 def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
@@ -77,22 +81,24 @@ def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integr
     R = np.zeros((K, s * order))
     E = drift_matrix(order, d)
     norms = sonine_norms(order, d)
+    # every ordered pair (i, j) at once: arrays (s, s, K)
+    mi, mj, Ti, Tj = m[:, None], m[None, :], T[:, None], T[None, :]
+    sij = (sigma[:, None] + sigma[None, :]) / 2
+    c, kappa, B, a_j = pair_parameters(mi, mj, Ti, Tj, mj / (mi + mj), alpha)
+    self_, cross, source = (v.reshape((s, s, K) + v.shape[1:]) for v in integrals(c.ravel(), kappa.ravel(), order, d))
+    pref = chi * sij ** (d - 1) * n[:, None] * n[None, :] * math.pi ** (-d) / np.sqrt(B)
+    self_w, cross_w = pref * 4 * Ti**2, pref * 4 * Ti * Tj
+    source_w = pref * sij * 4 * Ti * np.sqrt(a_j)
     for i in range(s):
         Ni = 4 * n[i] * T[i] ** 2 * (1 - 1 / d)  # N_i,00 / <x^4>
         blk = slice(i * order, (i + 1) * order)
-        M[:, blk, blk] -= (zeta_shift * Ni)[:, None, None] * np.diag(norms) + (zeta / 2 * Ni * norms[0])[
-            :, None, None
-        ] * E
+        drift = (zeta / 2 * Ni * norms[0])[:, None, None] * E
+        M[:, blk, blk] -= (zeta_shift * Ni)[:, None, None] * np.diag(norms) + drift
+        M[:, blk, blk] -= np.einsum("jK,jKqp->Kqp", self_w[i], self_[i])
         R[:, i * order] += Ni * norms[0] / T[i]
+        R[:, blk] -= np.einsum("jK,jKq->Kq", source_w[i], source[i])
         for j in range(s):
-            sij = (sigma[i] + sigma[j]) / 2
-            mu_ji = m[j] / (m[i] + m[j])
-            c, kappa, B, a_j = pair_parameters(m[i], m[j], T[i], T[j], mu_ji, alpha[i, j])
-            self_, cross, source = integrals(c, kappa, order, d)
-            pref = chi[i, j] * sij ** (d - 1) * n[i] * n[j] * math.pi ** (-d) / np.sqrt(B)
-            M[:, blk, blk] -= (pref * 4 * T[i] ** 2)[:, None, None] * self_
-            M[:, blk, j * order : (j + 1) * order] -= (pref * 4 * T[i] * T[j])[:, None, None] * cross
-            R[:, blk] -= (pref * sij * 4 * T[i] * np.sqrt(a_j))[:, None] * source
+            M[:, blk, j * order : (j + 1) * order] -= cross_w[i, j][:, None, None] * cross[i, j]
     return M, R
 
 

@@ -50,6 +50,7 @@ def sonine_values(u, order: int, d: int) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=None)
 def sonine_norms(order: int, d: int) -> np.ndarray:
     """``<x^4 S_p(x^2)^2>`` over ``exp(-x^2)/pi^(d/2)`` in ``d`` dimensions: ``Gamma(p + d/2 + 2)/(p! Gamma(d/2))``."""
     return np.array(
