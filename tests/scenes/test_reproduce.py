@@ -94,7 +94,7 @@ def test_theory_only_run_of_each_figure_writes_every_output(figure, tmp_path, ca
     assert rows and all(c in rows[0] for c in REQUIRED)
     for row in rows:
         assert math.isfinite(float(row["value"])) and row["err"] == ""
-        assert row["source"] in ("gdh", "sm")
+        assert row["source"] in ("gdh", "sm", "sonine")
         for c in ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha"):
             assert math.isfinite(float(row[c]))
     if figure == "fig1":

@@ -75,7 +75,7 @@ def test_fig1_is_the_caption():
 def test_fig2_to_fig5_are_the_captions():
     f2, f3, f4, f5 = (scenes.load_builtin(n) for n in FIGURES[1:])
     assert (f2.mixture["diameter_ratio"], f2.mixture["phi"], f2.mixture["mass_ratio"]) == ((0.5,), (0.2,), (10.0, 2.0))
-    assert f2.plot["quantity"] == "eta_c_ratio" and f2.plot["x"] == "alpha" and f2.theories == ("gdh", "sm")
+    assert f2.plot["quantity"] == "eta_c_ratio" and f2.plot["x"] == "alpha" and f2.theories == ("gdh", "sm", "sonine")
     assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"], f3.mixture["alpha"]) == (
         (2.0,),
         (10.0,),
@@ -87,9 +87,9 @@ def test_fig2_to_fig5_are_the_captions():
         (1.0,),
         (0.9, 0.8, 0.7),
     )
-    assert f4.plot["quantity"] == "eta_c" and f4.theories == ("gdh", "sm")
+    assert f4.plot["quantity"] == "eta_c" and f4.theories == ("gdh", "sm", "sonine")
     assert (f5.mixture["diameter_ratio"], f5.mixture["phi"], f5.mixture["alpha"]) == ((1.0,), (0.1,), (0.9, 0.8, 0.7))
-    assert f5.plot["quantity"] == "eta" and f5.plot["x"] == "mass_ratio" and f5.theories == ("gdh",)
+    assert f5.plot["quantity"] == "eta" and f5.plot["x"] == "mass_ratio" and f5.theories == ("gdh", "sonine")
     for s in (f2, f3, f4, f5):
         sim = s.simulation
         assert sim["protocol"] == "steady" and len(sim["shear_rates"]) >= 2
@@ -114,7 +114,7 @@ def test_default_settings_reach_the_papers_statistics_budget():
 # ---------------------------------------------------------- validation
 def test_minimal_scene_defaults():
     s = load_doc(minimal())
-    assert s.theories == ("gdh", "sm", "maxwellian") and s.simulation is None and s.plot["x"] == "phi"
+    assert s.theories == ("gdh", "sm", "maxwellian", "sonine") and s.simulation is None and s.plot["x"] == "phi"
     assert s.chi == "grundke-henderson" and s.thermostat == "gaussian"
     assert [p["phi"] for p in s.grid()] == [0.1]
 
