@@ -18,8 +18,7 @@ import warnings
 
 import numpy as np
 
-from kinmix.errors import ParameterError, PointsWarning
-from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
+from kinmix.plugin import Diagnostic, KineticTheory, ParameterError, PlotStyle, PointsWarning, ShearViscosity
 
 from . import gdh
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
