@@ -11,7 +11,8 @@ two stiff ones), N = 2e4, dt = 0.02 of the shortest mean free time:
 * **kinmix**: the defaults (steady, three shear rates designed from the Weissenberg
   number, a quadratic in a*^2, lengths 1125/225/150; 4 replicas);
   for both, core-s to 1 % = (CPU s of the run) x (reported calibrated error /
-  (0.01 value))^2.
+  (0.01 value))^2. Beside the default, the same run estimated with the
+  Rao-Blackwellised collisional stress (``collisional="rao-blackwell"``; same CPU s).
 * **target**: the CPU seconds ``Simulator.run`` actually takes with
   ``target_error=0.01`` on that quantity (``kinmix simulate --target-error 0.01``),
   and the error it reached -- what a user waits for, pilot and overshoot included --
@@ -35,6 +36,7 @@ import plain_esmc as P  # noqa: E402
 
 from kinmix import Mixture  # noqa: E402
 from kinmix.esmc import RunConfig, Simulator  # noqa: E402
+from kinmix.esmc.replica import ReplicaOutcome  # noqa: E402
 from kinmix.limits import LEGACY_STEADY_SHEAR_RATES  # noqa: E402
 
 QUANTITIES = ("eta", "eta_c")
@@ -58,9 +60,16 @@ def kinmix_core_seconds(mixture: dict, seed: int = 0, particles: int = 20000, **
     res = sim.run(RunConfig(particles=particles, workers=1, seed=seed, **config))
     cpu = time.process_time() - cpu
     out = {"cpu_s": cpu, "converged": res.converged, "collisions": res.collisions, "target": res.target}
+    outcomes = [
+        ReplicaOutcome(astar=a, index=r, accepted=0.0, samples=t)
+        for a, tables in res.samples
+        for r, t in enumerate(tables)
+    ]
+    rb = sim.estimate(res.config, outcomes, theories=False, collisional="rao-blackwell")
     for q in QUANTITIES:
-        e = res.estimates[q]
+        e, f = res.estimates[q], rb.estimates[q]
         out[q] = {"value": e.value, "err": e.err, "core_s": cpu * (e.err / (0.01 * e.value)) ** 2}
+        out[q + "_rb"] = {"value": f.value, "err": f.err, "core_s": cpu * (f.err / (0.01 * f.value)) ** 2}
     return out
 
 
@@ -82,9 +91,10 @@ def main():
     names = list(MIXTURES) if args.mixtures == "all" else args.mixtures.split(",")
     print(
         "| mixture | quantity | plain: value, core-s to 1 % | 0.1: value +- err, core-s | "
-        "kinmix: value +- err, core-s | plain / 0.1 | plain / kinmix | --target-error 0.01: CPU s, reached |"
+        "kinmix: value +- err, core-s | kinmix, Rao-Blackwellised P^c (same run): value +- err, core-s | plain / 0.1 | "
+        "plain / kinmix | plain / kinmix RB | --target-error 0.01: CPU s, reached |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         plain = P.time_to_error(
             MIXTURES[name], quantity=QUANTITIES, N=20000, a0=0.4, cpp=200.0, dt=0.02, replicas=args.replicas, seed=1000
@@ -92,7 +102,7 @@ def main():
         old = kinmix_core_seconds(MIXTURES[name], shear_rates=LEGACY_STEADY_SHEAR_RATES)
         new = kinmix_core_seconds(MIXTURES[name])
         for q in QUANTITIES:
-            p, o, k = plain[q], old[q], new[q]
+            p, o, k, ks = plain[q], old[q], new[q], new[q + "_rb"]
             target = "-"
             if not args.no_target:
                 cells = []
@@ -107,13 +117,15 @@ def main():
             print(
                 f"| {name} | {q} | {p['mean']:.4f}, {p['core_s']:.1f} | {o['value']:.4f} +- {o['err']:.4f}, "
                 f"{o['core_s']:.2f}{_flag(old)} | {k['value']:.4f} +- {k['err']:.4f}, "
-                f"{k['core_s']:.2f}{_flag(new)} | "
-                f"{p['core_s'] / o['core_s']:.1f}x | {p['core_s'] / k['core_s']:.1f}x | {target} |",
+                f"{k['core_s']:.2f}{_flag(new)} | {ks['value']:.4f} +- {ks['err']:.4f}, {ks['core_s']:.2f} | "
+                f"{p['core_s'] / o['core_s']:.1f}x | {p['core_s'] / k['core_s']:.1f}x | "
+                f"{p['core_s'] / ks['core_s']:.1f}x | {target} |",
                 flush=True,
             )
         print(
             f"|  | throughput | {plain['collisions_per_cpu_s']:.3g} /CPU s | "
-            f"{old['collisions'] / old['cpu_s']:.3g} /CPU s | {new['collisions'] / new['cpu_s']:.3g} /CPU s | | | |",
+            f"{old['collisions'] / old['cpu_s']:.3g} /CPU s | {new['collisions'] / new['cpu_s']:.3g} /CPU s "
+            "| | | | | |",
             flush=True,
         )
 

@@ -30,7 +30,9 @@ from .replica import Replica, ReplicaOutcome, column_index, columns, outcome
 #: the layout written; formats 1 (counters instead of each replica's outcome arrays) and 2 are still read.
 #: Format 3's binary sample tables have 20 columns (``pk_xy_1, pk_xy_2`` appended); those of 1 and 2
 #: have 18, and a replica resumed from them goes on recording its 18 (no ``eta_k_i``, every other
-#: estimate bitwise as before). The metadata's ``columns`` name a checkpoint's columns in every format.
+#: estimate bitwise as before); tables written before ``pc_xy_rb`` was appended (16 + 2 s columns)
+#: likewise go on in their layout (``eta_c`` from the sampled transfer). The metadata's ``columns``
+#: name a checkpoint's columns in every format.
 FORMAT = 3
 _READABLE = (1, 2, 3)
 _ARRAYS = ("v", "frame", "moments", "kappa", "remainder", "rng")
@@ -133,10 +135,12 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
 def _saved_width(saved: dict, table: np.ndarray, n_species: int, path) -> int:
     """The width of a checkpoint's sample tables: its metadata's ``columns``, which its tables must have.
 
-    Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`).
+    Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`);
+    format 3 also those of :func:`~kinmix.esmc.kernel.columns_without_rb`.
     """
     names = tuple(saved.get("columns") or (K.LEGACY_BINARY_COLUMNS if n_species == 2 else columns(n_species)))
-    allowed = (columns(n_species),) + ((K.LEGACY_BINARY_COLUMNS,) if n_species == 2 else ())
+    allowed: tuple = (columns(n_species), K.columns_without_rb(n_species))
+    allowed += (K.LEGACY_BINARY_COLUMNS,) if n_species == 2 else ()
     if names not in allowed or np.shape(table)[1:] != (len(names),):
         raise ParameterError(
             "resume", str(path), f"a checkpoint whose sample tables have the columns of {n_species} species"

@@ -57,6 +57,14 @@ DRIFT_Z = 4.0
 REPLICA_P = 1e-6
 #: one standard deviation of a normal distribution covers this probability
 ONE_SIGMA = 0.6826894921370859
+#: the estimators of the collisional stress ``P^c_xy`` (and so of ``eta_c``, ``eta``): the
+#: transfer of the accepted collisions sampled (``pc_xy``), and the Rao-Blackwellised expected
+#: transfer of every candidate (:mod:`kinmix.esmc.rao_blackwell`; column ``pc_xy_rb``)
+COLLISIONAL_ESTIMATORS = ("sampled", "rao-blackwell")
+#: the default: the Rao-Blackwellised one has 4-6x less variance on ``eta_c*`` at equal run
+#: length but its errors do not yet pass the calibration test (docs/simulation.md,
+#: "The Rao-Blackwellised collisional stress"), so it is asked for, not the default
+DEFAULT_COLLISIONAL = "sampled"
 
 
 @attrs.frozen
@@ -110,13 +118,35 @@ def _shear_viscosity(stress: np.ndarray, a: np.ndarray) -> np.ndarray:
         return np.where(a > 0, -stress / a, np.nan)
 
 
-def sample_observables(table: np.ndarray, dim: int) -> dict:
-    """Per-sample reduced observables (arrays), from a replica's sample table of any number of species."""
+def collisional_estimators(table: np.ndarray) -> tuple:
+    """The estimators of ``P^c_xy`` a sample table allows (of :data:`COLLISIONAL_ESTIMATORS`).
+
+    ``"rao-blackwell"`` needs ``pc_xy_rb``, which every table written since it was added
+    has (:func:`kinmix.esmc.kernel.columns_of_width`).
+    """
+    return COLLISIONAL_ESTIMATORS if "pc_xy_rb" in table_columns(table) else ("sampled",)
+
+
+def _collisional_column(table: np.ndarray, collisional: str | None) -> str:
+    """The column of ``P^c_xy`` for ``collisional`` (``None``: :data:`DEFAULT_COLLISIONAL`)."""
+    chosen = DEFAULT_COLLISIONAL if collisional is None else collisional
+    allowed = collisional_estimators(table)
+    if chosen not in allowed:
+        raise ValueError(f"collisional estimator {chosen!r}: this sample table allows one of {allowed}")
+    return "pc_xy_rb" if chosen == "rao-blackwell" else "pc_xy"
+
+
+def sample_observables(table: np.ndarray, dim: int, collisional: str | None = None) -> dict:
+    """Per-sample reduced observables (arrays), from a replica's sample table of any number of species.
+
+    ``eta_c`` (and ``eta``) from the estimator ``collisional`` of ``P^c_xy``
+    (:data:`COLLISIONAL_ESTIMATORS`; ``None``: :data:`DEFAULT_COLLISIONAL`).
+    """
     s = table_species(table)
     col = {name: i for i, name in enumerate(table_columns(table))}
     a = table[:, col["astar"]]
     eta_k = _shear_viscosity(table[:, col["pk_xy"]], a)
-    eta_c = _shear_viscosity(table[:, col["pc_xy"]], a)
+    eta_c = _shear_viscosity(table[:, col[_collisional_column(table, collisional)]], a)
     trace = ["xx", "yy", "zz"][:dim]
     out = {
         "astar": a,
@@ -249,13 +279,18 @@ def _halves(series: list, value: float):
     return tuple(out)
 
 
-def steady(tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None) -> SteadyRate:
-    """Estimates at one steady shear rate from the replicas' sample tables."""
+def steady(
+    tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None, collisional: str | None = None
+) -> SteadyRate:
+    """Estimates at one steady shear rate from the replicas' sample tables.
+
+    ``collisional``: the estimator of ``P^c_xy`` (:func:`sample_observables`).
+    """
     label = "" if astar is None else f" at a* = {astar:g}"
     tables = common_columns(tables)
     n_species = table_species(tables[0])
     watched = followed(n_species)
-    full = [sample_observables(table, dim) for table in tables]
+    full = [sample_observables(table, dim, collisional) for table in tables]
     t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup, watched)
     obs = [{k: v[t0:] for k, v in o.items()} for o in full]
     weights = [table[t0:, COL["duration"]] for table in tables]
@@ -358,9 +393,12 @@ def extrapolate(shear_rates, estimates: list, degree: int = 1) -> tuple[Estimate
     return Estimate(float(beta[0]), err), warning
 
 
-def transient_fit(table: np.ndarray, dim: int, quantity: str) -> float | None:
-    """``y0`` of ``y(a*) = y0 + c a*^2`` over the late part of one transient run."""
-    obs = sample_observables(table, dim)
+def transient_fit(table: np.ndarray, dim: int, quantity: str, collisional: str | None = None) -> float | None:
+    """``y0`` of ``y(a*) = y0 + c a*^2`` over the late part of one transient run.
+
+    ``collisional``: the estimator of ``P^c_xy``, as for :func:`steady`.
+    """
+    obs = sample_observables(table, dim, collisional)
     if quantity not in obs:
         return None
     cpp = table[:, COL["cpp"]]

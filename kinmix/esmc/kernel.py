@@ -81,6 +81,11 @@ step", has the measured convergence and the first-order bias this replaced).
       ``V_l += (J/m_j) s``; accumulate ``J sigma_ij s s^T`` (collisional transfer,
       eq. 5.9 with the prefactor ``n/(N dt)`` of errata item 6) and the inelastic loss
       ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (errata item 7).
+   f. Beside the chain, with no draw of its own: every candidate adds its expected
+      ``J sigma_ij s_x s_y`` given ``w`` (the closed form over the hemisphere, over
+      ``W_max``) and every candidate that passed stage 1 the band correction at its
+      proposed ``s`` (:mod:`kinmix.esmc.rao_blackwell`): the Rao-Blackwellised
+      ``P^c_xy``, accumulated and reduced as the sampled one.
 4. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is added.
 5. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
    ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
@@ -121,6 +126,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from .rao_blackwell import BETA_2, BETA_3, C_2, C_3, band_correction, expected_shear_transfer
 from .rng import seed_states, xo_double
 
 __all__ = [
@@ -146,6 +152,7 @@ __all__ = [
     "SAMPLE_COLUMNS",
     "sample_columns",
     "LEGACY_BINARY_COLUMNS",
+    "columns_without_rb",
     "species_of_columns",
     "columns_of_width",
     "SAMPLES_DONE",
@@ -214,8 +221,13 @@ def _slot_exceedances(s):
 
 
 @njit(inline="always")
-def _acc_size(s):
+def _slot_pc_rb(s):
     return ACC_HEAD + 10 * s + 3 * s * s
+
+
+@njit(inline="always")
+def _acc_size(s):
+    return ACC_HEAD + 10 * s + 3 * s * s + 1
 
 
 class AccSlots(NamedTuple):
@@ -226,6 +238,7 @@ class AccSlots(NamedTuple):
     accepted: int  #: s^2 slots: accepted collisions per ordered pair
     candidates: int  #: s^2 slots: candidates per ordered pair
     exceedances: int  #: s^2 slots: majorant exceedances per ordered pair
+    pc_rb: int  #: 1 slot: the Rao-Blackwellised ``P^c_xy`` (:mod:`kinmix.esmc.rao_blackwell`), reduced as ``ACC_PC``
     size: int  #: the length of the accumulator array
 
 
@@ -233,7 +246,13 @@ def acc_slots(s: int) -> AccSlots:
     """The accumulator layout for ``s`` species: ``ACC_HEAD`` fixed slots, then the blocks of :class:`AccSlots`."""
     s = int(s)
     return AccSlots(
-        _slot_ts(s), _slot_pk_species(s), _slot_accepted(s), _slot_candidates(s), _slot_exceedances(s), _acc_size(s)
+        _slot_ts(s),
+        _slot_pk_species(s),
+        _slot_accepted(s),
+        _slot_candidates(s),
+        _slot_exceedances(s),
+        _slot_pc_rb(s),
+        _acc_size(s),
     )
 
 
@@ -274,11 +293,18 @@ def sample_columns(s: int) -> tuple:
     ``cpp, duration, T, astar``, the kinetic and collisional stresses ``pk_*``, ``pc_*``
     (reduced by ``n T``), the partial temperatures ``t1 .. ts`` (``T_i/T``), ``zeta,
     accepted, candidates, exceedances``, then the per-species kinetic shear stresses
-    ``pk_xy_1 .. pk_xy_s`` (``sum_i pk_xy_i = pk_xy``). Species are numbered from 1, as
-    in the paper. A binary's sample tables had the first 18 alone
-    (:data:`LEGACY_BINARY_COLUMNS`) until they carried the species stresses too; the
-    columns they share are bitwise the same.
+    ``pk_xy_1 .. pk_xy_s`` (``sum_i pk_xy_i = pk_xy``), then ``pc_xy_rb``, the
+    Rao-Blackwellised estimate of ``pc_xy`` (:mod:`kinmix.esmc.rao_blackwell`). Species
+    are numbered from 1, as in the paper. A binary's sample tables had the first 18
+    alone (:data:`LEGACY_BINARY_COLUMNS`) until they carried the species stresses too,
+    and every table lacked ``pc_xy_rb`` until it was added (:func:`columns_of_width`
+    names the columns of each width); the columns they share are bitwise the same.
     """
+    return columns_without_rb(s) + ("pc_xy_rb",)
+
+
+def columns_without_rb(s: int) -> tuple:
+    """The columns of ``s`` species before ``pc_xy_rb`` was appended (an even width, ``16 + 2 s``)."""
     s = int(s)
     temperatures = tuple(f"t{i + 1}" for i in range(s))
     stresses = tuple(f"pk_xy_{i + 1}" for i in range(s))
@@ -287,24 +313,30 @@ def sample_columns(s: int) -> tuple:
 
 #: the 18 columns of a binary's sample table written before it carried ``pk_xy_1, pk_xy_2``
 #: (stores and checkpoints keep such tables; they are read, and resumed, as they are)
-LEGACY_BINARY_COLUMNS = sample_columns(2)[:-2]
+LEGACY_BINARY_COLUMNS = columns_without_rb(2)[:-2]
 
 
 def species_of_columns(ncols: int) -> int:
-    """The number of species ``s`` whose :func:`sample_columns` (or :data:`LEGACY_BINARY_COLUMNS`) has ``ncols``."""
+    """The number of species ``s`` of a sample table ``ncols`` wide (see :func:`columns_of_width`)."""
     if ncols == len(LEGACY_BINARY_COLUMNS):
         return 2
     s, odd = divmod(ncols - len(_HEAD_COLUMNS) - len(_TAIL_COLUMNS), 2)
-    if odd or s < 2:
+    if s < 2:
         raise ValueError(f"no sample table of s species has {ncols} columns")
     return s
 
 
 def columns_of_width(ncols: int) -> tuple:
-    """The columns of a sample table ``ncols`` wide: :func:`sample_columns` or :data:`LEGACY_BINARY_COLUMNS`."""
+    """The columns of a sample table ``ncols`` wide: the width names them.
+
+    ``17 + 2 s`` (odd): :func:`sample_columns` ``(s)``; ``16 + 2 s`` (even): the same
+    without ``pc_xy_rb``, as tables were written before it; 18:
+    :data:`LEGACY_BINARY_COLUMNS` (a binary's, before ``pk_xy_1, pk_xy_2``).
+    """
     if ncols == len(LEGACY_BINARY_COLUMNS):
         return LEGACY_BINARY_COLUMNS
-    return sample_columns(species_of_columns(ncols))
+    s = species_of_columns(ncols)
+    return sample_columns(s) if ncols % 2 else columns_without_rb(s)
 
 
 #: the columns of one sample row of a binary (``sample_columns(2)``)
@@ -561,6 +593,7 @@ def _collide_pair(
     sbuf,
     dbuf,
     tbuf,
+    rbuf,
     seen,
     i,
     j,
@@ -606,11 +639,17 @@ def _collide_pair(
     The operations on each candidate are those of the one-by-one order, so the result
     is bitwise the same. Scratch: ``kbuf``, ``lbuf`` (int64, BLOCK), ``ubuf``
     (float64, BLOCK), ``wbuf`` (float64, (4, BLOCK)), ``sbuf`` (float64, (5, BLOCK)),
-    ``dbuf`` (float64, (4, BLOCK)), ``tbuf`` (int64, (5, BLOCK)); ``seen`` (uint8,
-    ceil(N/8), all zero).
+    ``dbuf`` (float64, (4, BLOCK)), ``tbuf`` (int64, (5, BLOCK)), ``rbuf`` (float64,
+    (5, BLOCK)); ``seen`` (uint8, ceil(N/8), all zero).
+
+    Beside the chain, without a draw of its own, each candidate adds its expected
+    collisional shear transfer (:mod:`kinmix.esmc.rao_blackwell`): the closed form over
+    ``W_max`` for every candidate before the sub-block's end (from ``w`` and ``1/W_max``
+    noted in ``rbuf`` by pass 1) and the band correction for each that passed stage 1 (``sbuf[5]``).
 
     Returns ``(accepted, exceedances, loss)``; mutates ``v``, ``moments``,
-    ``kappa[i, j]``, ``rng`` and adds to ``pc`` (9 slots, sum J sigma s s^T).
+    ``kappa[i, j]``, ``rng`` and adds to ``pc`` (9 slots, sum J sigma s s^T; slot 9,
+    the Rao-Blackwellised sum of J sigma s_x s_y).
     """
     d = v.shape[1]
     three = d == 3
@@ -627,6 +666,10 @@ def _collide_pair(
     bd_u = bd * u_ij
     bd2 = bd * bd
     em2 = (wmax - shear) * (wmax - shear)
+    inv_wmax = 1.0 / wmax
+    c_d = C_3 if three else C_2
+    beta_d = BETA_3 if three else BETA_2
+    rb = 0.0
     same = i == j
     if same:
         sl = start_i
@@ -739,11 +782,16 @@ def _collide_pair(
                         kappa[i, j] = (W - shear) / bd_u
                         wmax = W
                         em2 = (wmax - shear) * (wmax - shear)
+                        inv_wmax = 1.0 / wmax
                 seen[k >> 3] |= np.uint8(1 << (k & 7))
                 seen[l >> 3] |= np.uint8(1 << (l & 7))
                 marked = t + 1
                 thr = ubuf[t] * wmax - shear
                 passed = not ((thr >= 0.0) & (thr * thr >= bd2 * wsq))
+                rbuf[0, t] = wx
+                rbuf[1, t] = wy
+                rbuf[2, t] = wsq
+                rbuf[3, t] = inv_wmax
                 tbuf[4, t] = 1 if passed else 0
                 tbuf[2, t] = pk
                 tbuf[3, t] = pl
@@ -816,6 +864,7 @@ def _collide_pair(
                 sbuf[2, p] = sz
                 sbuf[3, p] = gs
                 sbuf[4, p] = 1.0 if ok else 0.0
+                sbuf[5, p] = band_correction(sx, sy, ws, gs, half_as)
             # pass 3: apply the accepted collisions in order, up to the first candidate
             # whose k or l an earlier accepted collision of the sub-block changed
             xi = 0
@@ -833,6 +882,7 @@ def _collide_pair(
                 if t >= end:
                     break
                 kept += 1
+                rb += sbuf[5, p]
                 if sbuf[4, p] == 0.0:
                     continue
                 tbuf[4, t] = 3
@@ -899,6 +949,13 @@ def _collide_pair(
                 if (pk >= 0 and tbuf[4, pk] == 3) or (pl >= 0 and tbuf[4, pl] == 3):
                     end = tx
                     break
+            # the expected transfer of the sub-block's candidates (a vectorised pass)
+            for t in range(start, end):
+                rbuf[4, t] = rbuf[3, t] * expected_shear_transfer(
+                    rbuf[0, t], rbuf[1, t], rbuf[2, t], a_sig, c_d, beta_d
+                )
+            for t in range(start, end):
+                rb += rbuf[4, t]
             for t in range(start, marked):
                 seen[kbuf[t] >> 3] = 0
                 seen[lbuf[t] >> 3] = 0
@@ -943,6 +1000,7 @@ def _collide_pair(
     pc[6] += pxz
     pc[7] += pyz
     pc[8] += pzz
+    pc[9] += jfac * sig * rb
     return accepted, exceed, loss
 
 
@@ -1015,6 +1073,7 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, t
     NTc = n * t_c
     for p in range(9):
         acc[ACC_PC + p] += pc[p] / NTc
+    acc[_slot_pc_rb(ns)] += pc[9] / NTc
     if nu_coef > 0.0:
         nu = nu_coef * math.sqrt(t_c)
         acc[ACC_ZETA] += loss / ((d / 2.0) * NTc * nu)
@@ -1066,16 +1125,17 @@ def _run_steps(
     cand_pairs = _slot_candidates(ns)
     exc_pairs = _slot_exceedances(ns)
     P = np.empty((ns, d, d), dtype=np.float64)
-    pc = np.zeros(9, dtype=np.float64)
+    pc = np.zeros(10, dtype=np.float64)  # sum J sigma s s^T (9), the Rao-Blackwellised xy (1)
     Ts = np.empty(ns, dtype=np.float64)
     trs = np.empty(ns, dtype=np.float64)
     kbuf = np.empty(BLOCK, dtype=np.int64)
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
     wbuf = np.empty((4, BLOCK), dtype=np.float64)
-    sbuf = np.empty((5, BLOCK), dtype=np.float64)
+    sbuf = np.empty((6, BLOCK), dtype=np.float64)
     dbuf = np.empty((4, BLOCK), dtype=np.float64)
     tbuf = np.empty((5, BLOCK), dtype=np.int64)
+    rbuf = np.empty((5, BLOCK), dtype=np.float64)
     since_exact = 0
     Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
@@ -1108,7 +1168,7 @@ def _run_steps(
             t_pre += Ts[s] * counts[s]
         t_pre = t_pre / n
         # 3. collisions
-        for p in range(9):
+        for p in range(10):
             pc[p] = 0.0
         loss = 0.0
         for stage in range(2 * npairs):
@@ -1147,6 +1207,7 @@ def _run_steps(
                 sbuf,
                 dbuf,
                 tbuf,
+                rbuf,
                 seen,
                 i,
                 j,
@@ -1258,6 +1319,7 @@ def _row_into(row, acc, cpp, T, ns):
     pks0 = _slot_pk_species(ns)
     for s in range(ns):
         row[16 + ns + s] = acc[pks0 + 9 * s + 1] / time
+    row[16 + 2 * ns] = acc[_slot_pc_rb(ns)] / time
 
 
 @njit(inline="always")

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from . import kernel as _k
+from .rao_blackwell import band_correction, expected_shear_transfer, hemisphere_coefficients
 from .rng import PyXoshiro256pp
 
 __all__ = ["reference_run_steps"]
@@ -88,8 +89,12 @@ def _direction(gen, d, w, wn, W, bd):
     return (math.cos(th), math.sin(th), 0.0)
 
 
-def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig, masses, alp, bd, shear, acc, pc):
-    """All candidates of ordered pair (i, j); returns ``(inelastic loss, final W_max)``."""
+def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig, masses, alp, bd, shear, acc, pc, rb):
+    """All candidates of ordered pair (i, j); returns ``(inelastic loss, final W_max)``.
+
+    ``rb[0]`` gets the Rao-Blackwellised shear transfer of every candidate
+    (:mod:`kinmix.esmc.rao_blackwell`), which takes no draw.
+    """
     d = V.shape[1]
     ns = len(counts)
     slots = _k.acc_slots(ns)
@@ -97,6 +102,8 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
     n_i, n_j = counts[i], counts[j]
     m_i, m_j = float(masses[i]), float(masses[j])
     m_red = m_i * m_j / (m_i + m_j)
+    c_d, beta_d = hemisphere_coefficients(d)
+    jsig = m_red * (1.0 + alp) * sig
     loss = 0.0
     # the candidates come in blocks of BLOCK: first, for each candidate of the block,
     # its pair (k, l) and its stage-1 uniform are drawn; then the block's candidates
@@ -121,6 +128,8 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
                 acc[slots.exceedances + pair] += 1
                 kappa[i, j] = (W - shear) / (bd * u_ij)
                 wmax = W
+            # the candidate's expected transfer over the hemisphere w.s > 0
+            rb[0] += jsig * expected_shear_transfer(w[0], w[1], wn * wn, a * sig, c_d, beta_d) / wmax
             # stage 1: accept with probability W / W_max
             if not (u1 * wmax < W):
                 continue
@@ -130,6 +139,8 @@ def _collide_pair(V, gen, i, j, starts, counts, ncand, wmax, u_ij, kappa, a, sig
             ws = w[0] * s[0] + w[1] * s[1] + w[2] * s[2]
             gs = ws - a * sig * s[0] * s[1]  # g.s with g = V_k - V_l - sigma a s_y e_x
             u = gen.next_double()
+            # and the rest of it, on the band where w.s and g.s differ in sign
+            rb[0] += jsig * band_correction(s[0], s[1], ws, gs, a * sig * 0.5)
             if not (gs > 0.0 and u * (max(0.0, ws) + a * sig * 0.5) < gs):
                 continue
             # accepted: eqs (5.6)-(5.7)
@@ -206,6 +217,7 @@ def reference_run_steps(
             # 3. collisions
             loss = 0.0
             pc = np.zeros((3, 3))
+            rb = np.zeros(1)
             for i, j in pairs:
                 n_i, n_j = counts[i], counts[j]
                 if n_i < 1 or n_j < 1 or (i == j and n_i < 2):
@@ -240,6 +252,7 @@ def reference_run_steps(
                     shear,
                     acc,
                     pc,
+                    rb,
                 )
                 loss += ploss
             # 4. second half of the streaming
@@ -279,6 +292,7 @@ def reference_run_steps(
                 acc[slots.ts + s] += dt * (trs[s] / (d * counts[s])) / T
             t_c = 0.5 * (t_pre + t_post)
             acc[_k.ACC_PC : _k.ACC_PC + 9] += (pc / (n * t_c)).ravel()
+            acc[slots.pc_rb] += rb[0] / (n * t_c)
             if nu_coef > 0.0:
                 nu = nu_coef * math.sqrt(t_c)
                 acc[_k.ACC_ZETA] += loss / ((d / 2.0) * n * t_c * nu)

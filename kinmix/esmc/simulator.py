@@ -29,7 +29,16 @@ from ..errors import Interrupted, ParameterError
 from ..limits import TARGET_PILOT_COLLISIONS
 from ..theory import checked_evaluate
 from .config import RunConfig
-from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, table_quantities, transient_fit
+from .estimate import (
+    DEFAULT_COLLISIONAL,
+    Estimate,
+    combine_replicas,
+    extrapolate,
+    quantities,
+    steady,
+    table_quantities,
+    transient_fit,
+)
 from .replica import (
     COL,
     KernelParams,
@@ -74,6 +83,9 @@ class SimulationResult:
     warmup: tuple = ()
     #: with a target error: how the run ended (:class:`TargetOutcome`)
     target: TargetOutcome | None = None
+    #: the estimator of ``P^c_xy`` behind ``eta_c`` and ``eta``
+    #: (:data:`~kinmix.esmc.estimate.COLLISIONAL_ESTIMATORS`)
+    collisional_estimator: str = DEFAULT_COLLISIONAL
 
     @property
     def lengths(self) -> tuple:
@@ -108,6 +120,7 @@ class SimulationResult:
         out["shear_rates"] = list(self.config.shear_rates)
         out["lengths"] = list(self.lengths)
         out["fit_degree"] = self.config.fit_degree
+        out["eta_c_estimator"] = self.collisional_estimator
         out["per_shear_rate"] = [
             {"astar": a, **{q: e.value for q, e in est.items()}, **{q + "_err": e.err for q, e in est.items()}}
             for a, est in self.per_shear_rate
@@ -484,9 +497,16 @@ class Simulator:
         keep_velocities: bool = False,
         target=None,
         theories: bool = True,
+        collisional: str | None = None,
     ) -> SimulationResult:
         """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
-        (ordered as :meth:`prepare` makes them)."""
+        (ordered as :meth:`prepare` makes them).
+
+        ``collisional``: the estimator of ``P^c_xy``
+        (:data:`~kinmix.esmc.estimate.COLLISIONAL_ESTIMATORS`; ``None``:
+        :data:`~kinmix.esmc.estimate.DEFAULT_COLLISIONAL`); ``"rao-blackwell"`` needs sample
+        tables that have ``pc_xy_rb`` (:func:`~kinmix.esmc.estimate.collisional_estimators`).
+        """
         config = self.resolve(config)
         dim = self.mixture.dim
         per_rate: list = []
@@ -495,14 +515,15 @@ class Simulator:
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
         by_rate = _tables_by_rate(groups)
         names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.n_species)
+        collisional = DEFAULT_COLLISIONAL if collisional is None else collisional
         for (a, _), tables in zip(groups, by_rate):
             if config.protocol == "steady":
-                analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None)
+                analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None, collisional)
                 est = analysis.estimates
                 warnings.extend(analysis.warnings)
                 warmups.append(analysis.warmup)
             else:
-                est = {q: combine_replicas([transient_fit(t, dim, q) for t in tables]) for q in names}
+                est = {q: combine_replicas([transient_fit(t, dim, q, collisional) for t in tables]) for q in names}
                 if a == 0:
                     est.update({q: Estimate(None, None) for q in est if q.startswith("eta")})
                 if len(tables) < 2:
@@ -543,6 +564,7 @@ class Simulator:
             warnings=tuple(warnings),
             warmup=tuple(warmups),
             target=target,
+            collisional_estimator=collisional,
         )
 
 

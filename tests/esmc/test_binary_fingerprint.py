@@ -10,6 +10,9 @@ Binary tables have since gained two columns at the end, the species' kinetic she
 stresses ``pk_xy_1, pk_xy_2``: the recorded 18 columns are compared bit for bit as
 before, and the new ones only for what they are (they sum to ``pk_xy``); the recorded
 estimates and warnings are compared exactly, the new ``eta_k_i`` being extra keys.
+Then a third, the Rao-Blackwellised ``pc_xy_rb``, which takes no random draw (the
+chain, the recorded columns and the final states, is unchanged) and which the default
+estimator does not use.
 """
 
 import hashlib
@@ -52,9 +55,9 @@ def test_binary_sample_tables_and_states_unchanged(dim, protocol, shear_rate):
     table = rep.sample_table()
     old = len(LEGACY_BINARY_COLUMNS)
     assert expected.shape[1] == old == 18 and COLUMNS[:old] == LEGACY_BINARY_COLUMNS
-    assert table.shape == (expected.shape[0], 20) and table.shape[1] == len(COLUMNS)
+    assert table.shape == (expected.shape[0], 21) and table.shape[1] == len(COLUMNS)
     assert np.array_equal(table[:, :old], expected)  # bit for bit
-    assert COLUMNS[old:] == ("pk_xy_1", "pk_xy_2")
+    assert COLUMNS[old:] == ("pk_xy_1", "pk_xy_2", "pc_xy_rb")
     np.testing.assert_allclose(table[:, old] + table[:, old + 1], table[:, COL["pk_xy"]], rtol=1e-12, atol=1e-15)
     assert _state_hash(rep.state) == expected_hash
 
@@ -73,6 +76,7 @@ def test_binary_estimates_unchanged():
             workers=1,
         )
         res = Simulator(mix).run(cfg)
+        assert res.collisional_estimator == "sampled" and res.as_dict()["eta_c_estimator"] == "sampled"
         for q, (value, err) in expected[protocol].items():
             assert [res.estimates[q].value, res.estimates[q].err] == [value, err], q
         assert list(res.warnings) == expected[protocol + "_warnings"]

@@ -267,26 +267,29 @@ def test_ternary_checkpoint_and_outcome_round_trip(tmp_path):
 
 
 def test_sample_columns():
-    assert K.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 20
-    assert R.COLUMNS[12:14] == ("t1", "t2") and R.COLUMNS[-2:] == ("pk_xy_1", "pk_xy_2")
+    assert K.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 21
+    assert R.COLUMNS[12:14] == ("t1", "t2") and R.COLUMNS[-3:] == ("pk_xy_1", "pk_xy_2", "pc_xy_rb")
     # an old binary table: the first 18, read by its width
     assert K.LEGACY_BINARY_COLUMNS == R.COLUMNS[:18] and K.species_of_columns(18) == 2
-    assert K.columns_of_width(18) == K.LEGACY_BINARY_COLUMNS and K.columns_of_width(20) == R.COLUMNS
+    assert K.columns_of_width(18) == K.LEGACY_BINARY_COLUMNS and K.columns_of_width(21) == R.COLUMNS
+    # a table written before pc_xy_rb: all but the last, read by its (even) width
+    assert K.columns_of_width(20) == K.columns_without_rb(2) == R.COLUMNS[:20] and K.species_of_columns(20) == 2
     five = K.sample_columns(5)
     assert five[12:17] == ("t1", "t2", "t3", "t4", "t5")
-    assert five[-5:] == tuple(f"pk_xy_{i}" for i in range(1, 6))
+    assert five[-6:] == tuple(f"pk_xy_{i}" for i in range(1, 6)) + ("pc_xy_rb",)
+    assert K.columns_of_width(len(five) - 1) == five[:-1] and K.species_of_columns(len(five) - 1) == 5
     # the shared columns sit where the binary has them
     for name in R.COLUMNS[:12]:
         assert five.index(name) == R.COL[name]
     for s in (2, 3, 4, 5, 10):
         assert K.species_of_columns(len(K.sample_columns(s))) == s
-    for ncols in (16, 17, 19, 21):
+    for ncols in (15, 16, 17, 19):
         with pytest.raises(ValueError):
             K.species_of_columns(ncols)
     # the pair blocks of the accumulators do not overlap
     slots = K.acc_slots(4)
     assert slots.pk_species - slots.ts == 4 and slots.accepted - slots.pk_species == 36
-    assert slots.size - slots.exceedances == 16
+    assert slots.pc_rb - slots.exceedances == 16 and slots.size - slots.pc_rb == 1
     assert np.array_equal(pair_matrix((1, 2, 3), 2), [[1, 2], [2, 3]])
 
 

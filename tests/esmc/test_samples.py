@@ -50,6 +50,7 @@ def _python_record(rep, acc):
             candidates,
             exceed,
             *pk_species,  # for a binary too (appended after the 18 columns it had)
+            acc[slots.pc_rb] / time,  # the Rao-Blackwellised P^c_xy, appended after them
         ]
     )
     if not np.all(np.isfinite(row)):
@@ -232,7 +233,7 @@ def test_ternary_samples_match_the_python_loop_bit_for_bit(dim, shear_rate, weig
         new.advance(target, 0.02, 0.5)
         _assert_same(old, new)
     table = new.sample_table()
-    assert table.shape[1] == len(columns(3)) == 22
+    assert table.shape[1] == len(columns(3)) == 23
     col = replica_module.column_index(3)
     # the species' kinetic shear stresses add up to the total; sum_i x_i T_i/T = 1
     pk_species = table[:, [col[f"pk_xy_{i}"] for i in (1, 2, 3)]]

@@ -286,14 +286,32 @@ def _without_species_stresses(record: dict) -> dict:
     return out
 
 
-def _cut_to_old_columns(path) -> None:
-    """Rewrite a task file as one written before binary tables had ``pk_xy_1, pk_xy_2`` (18 columns)."""
-    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
+def _cut_to_old_columns(path, width: int = 18) -> None:
+    """Rewrite a task file as one written before binary tables had ``pk_xy_1, pk_xy_2`` (18 columns), or,
+    with ``width = 20``, before they had ``pc_xy_rb``."""
+    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS, columns_without_rb
 
+    assert width in (len(LEGACY_BINARY_COLUMNS), len(columns_without_rb(2)))
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
-    arrays["samples"] = np.ascontiguousarray(arrays["samples"][:, : len(LEGACY_BINARY_COLUMNS)])
+    arrays["samples"] = np.ascontiguousarray(arrays["samples"][:, :width])
     np.savez(path, **arrays)
+
+
+def test_a_store_of_20_column_binary_tables_gives_its_estimates(here, tmp_path):
+    """Task files written before ``pc_xy_rb``: bitwise the estimates of new ones (the default estimator does
+    not read it), ``eta_k_i`` included, for an old store and one half old."""
+    p = _points()[0]
+    new = here[1][p.key].as_dict()
+    assert new["eta_c_estimator"] == "sampled"
+    for cut in (("a0_r0", "a0_r1", "a1_r0", "a1_r1"), ("a1_r0",)):
+        store = tmp_path / ("20-" + "-".join(cut))
+        shutil.copytree(here[0], store)
+        (store / p.key / "result.json").unlink()
+        for name in cut:
+            _cut_to_old_columns(store / p.key / f"{name}.npz", 20)
+        got = run_sweep(_points(), store)[p.key].as_dict()
+        assert same_json({**got, "wall_time_s": 0}, {**new, "wall_time_s": 0}), cut
 
 
 def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_path):
@@ -320,7 +338,7 @@ def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
 
     mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     meta = json.loads(bytes(arrays.pop("metadata")).decode())
-    assert meta["format"] == 3 and len(meta["columns"]) == 20
+    assert meta["format"] == 3 and len(meta["columns"]) == 21
     old_meta = dict(meta, columns=list(LEGACY_BINARY_COLUMNS))
     for k in range(meta["replicas_saved"]):
         arrays[f"r{k}_samples"] = np.ascontiguousarray(arrays[f"r{k}_samples"][:, :18])
@@ -352,6 +370,29 @@ def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
     np.savez(tmp_path / "bad.npz", **bad)
     with pytest.raises(ParameterError, match="^resume: .*columns of 2 species"):
         Simulator(mix).run(cfg, resume=tmp_path / "bad.npz")
+
+
+def test_a_checkpoint_of_20_column_tables_resumes_in_its_layout(tmp_path):
+    """Tables written before ``pc_xy_rb`` (format 3, 20 columns for a binary): resumed, the replicas go on
+    recording those 20 and the run gives the uninterrupted run's estimates bit for bit; the
+    Rao-Blackwellised estimator, which needs the column, is refused for them."""
+    from kinmix.esmc.kernel import columns_without_rb
+
+    mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
+    meta = json.loads(bytes(arrays.pop("metadata")).decode())
+    names = list(columns_without_rb(2))
+    old = dict(arrays, metadata=np.frombuffer(json.dumps(dict(meta, columns=names)).encode(), dtype=np.uint8))
+    for k in range(meta["replicas_saved"]):
+        old[f"r{k}_samples"] = np.ascontiguousarray(arrays[f"r{k}_samples"][:, :20])
+    np.savez(tmp_path / "before-rb.npz", **old)
+    result = Simulator(mix).run(cfg, resume=tmp_path / "before-rb.npz")
+    assert all(t.shape[1] == 20 for _, tables in result.samples for t in tables)
+    assert same_json({**result.as_dict(), "wall_time_s": 0}, {**whole, "wall_time_s": 0})
+    from kinmix.esmc.replica import ReplicaOutcome
+
+    outcomes = [ReplicaOutcome(a, r, 0.0, t) for a, tables in result.samples for r, t in enumerate(tables)]
+    with pytest.raises(ValueError, match="'rao-blackwell': this sample table allows one of \\('sampled',\\)"):
+        Simulator(mix).estimate(cfg, outcomes, collisional="rao-blackwell")
 
 
 def test_a_scheduler_is_asked_for_only_when_a_task_is_left(here, tmp_path):
