@@ -432,7 +432,9 @@ def esmc_probes(
     The kernels are compiled first (a tiny run), so ``wall_time_s`` is the run's own.
 
     ``finite``: every estimate (eta, eta_k, eta_c, T1/T2, zeta) exists and is
-    finite.  ``physical``: also ``T1/T2 > 0`` and ``eta > 0``.
+    finite.  ``physical``: also ``T1/T2 > 0`` and ``eta > 0``.  ``converged`` and
+    ``warnings`` (``"; "``-joined) are the run's own (:class:`~kinmix.esmc.SimulationResult`),
+    as every ESMC output carries them; a run that failed is not converged.
     """
     from .esmc import RunConfig, Simulator
     from .mixture import Mixture
@@ -459,6 +461,8 @@ def esmc_probes(
                 "gdh_eta": gdh["eta"],
                 "gdh_eta_c": gdh["eta_c"],
                 "gdh_temperature_ratio": gdh["temperature_ratio"],
+                "converged": False,
+                "warnings": "",
                 "error": "",
             }
             start = time.perf_counter()
@@ -483,6 +487,8 @@ def esmc_probes(
                 row["finite"] = all(v is not None and math.isfinite(v) for v in values)
                 row["physical"] = bool(row["finite"] and est["temperature_ratio"].value > 0 and est["eta"].value > 0)
                 row["wall_time_s"] = float(result.wall_time_s)
+                row["converged"] = bool(result.converged)
+                row["warnings"] = "; ".join(result.warnings)
                 if caught:
                     row["error"] = "; ".join(_record(caught))
             except (KinmixError, ArithmeticError, FloatingPointError) as exc:
@@ -625,6 +631,7 @@ def markdown_summary(result) -> str:
                     "coll/particle",
                     "finite",
                     "physical",
+                    "converged",
                     "s",
                     "eta*",
                     "err",
@@ -642,13 +649,14 @@ def markdown_summary(result) -> str:
                         r["collisions_per_particle"],
                         r["finite"],
                         r["physical"],
+                        r["converged"],
                         r["wall_time_s"],
                         r.get("eta"),
                         r.get("eta_err"),
                         r["gdh_eta"],
                         r.get("temperature_ratio"),
                         r["gdh_temperature_ratio"],
-                        r["error"] or "",
+                        "; ".join(x for x in (r["error"], r["warnings"]) if x),
                     ]
                     for r in result["probes"]
                 ],
@@ -732,7 +740,8 @@ def plot_grid(grid):
         "(reduced over the other three axes)",
         fontsize=9,
     )
-    fig.tight_layout()
+    # tight_layout ignores the suptitle: keep the top 0.45 inch for it
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))
     return fig
 
 

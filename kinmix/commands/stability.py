@@ -68,4 +68,13 @@ def run(args) -> int:
     written = st.write_outputs(result, args.out, force=args.force)
     sys.stdout.write(st.markdown_summary(result))
     print("\nwrote " + ", ".join(str(p) for p in written))
+    # an ESMC probe that did not converge is flagged as every unconverged run is
+    unconverged = [
+        f"ESMC probe m1/m2 = {r['mass_ratio']:g}, {r['protocol']}: not converged: "
+        + (r["warnings"] or r["error"] or "no estimate")
+        for r in result.get("probes") or ()
+        if not r["converged"]
+    ]
+    if _common.write_warnings(unconverged):
+        return _common.EXIT_UNCONVERGED
     return _common.EXIT_OK

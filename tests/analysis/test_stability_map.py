@@ -126,6 +126,43 @@ def test_esmc_probe_records_its_outcome():
         assert np.isfinite(row["eta"])
     else:
         assert row["error"]
+    # 2 collisions per particle: flagged, with the run's own warnings, as every ESMC output is
+    assert row["converged"] is False and "production too short" in row["warnings"]
+    summary = markdown_summary(dict(stability_map(2), probes=rows))
+    (line,) = [x for x in summary.splitlines() if x.startswith("| 100 |")]
+    assert "| no |" in line and "production too short" in line
+
+
+def test_an_unconverged_esmc_probe_is_flagged_by_the_command(tmp_path, monkeypatch):
+    """The command writes one warning line per unconverged probe and exits 3 (converged probes: 0)."""
+    import kinmix.stability as st
+
+    probe = dict(st.PROBE_POINT, mass_ratio=100.0, protocol="steady", warnings="drift at a* = 0.1", error="")
+    for converged, status_wanted in ((False, 3), (True, 0)):
+        monkeypatch.setattr(st, "esmc_probes", lambda converged=converged, **kw: [dict(probe, converged=converged)])
+        monkeypatch.setattr(st, "markdown_summary", lambda result: "summary\n")
+        out = tmp_path / str(converged)
+        status, _, stderr = invoke("stability", "--points", "2", "--out", out)
+        assert status == status_wanted, stderr
+        flagged = [x for x in stderr.splitlines() if x.startswith("kinmix: warning: ESMC probe")]
+        assert flagged == (
+            [] if converged else ["kinmix: warning: ESMC probe m1/m2 = 100, steady: not converged: drift at a* = 0.1"]
+        )
+
+
+def test_the_figure_title_is_above_the_top_row_of_panels():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from kinmix.stability import plot_grid
+
+    fig = plot_grid(stability_map(2)["grids"][3])
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    for ax in fig.axes:
+        top = max(ax.get_window_extent(renderer).y1, ax.title.get_window_extent(renderer).y1)
+        assert title.y0 >= top, (title, ax.title.get_text())
 
 
 def test_any_theory_is_mapped_with_its_declared_diagnostics():
