@@ -29,6 +29,17 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+  - pymdownx.arithmatex:
+      generic: true
+
+# The math is rendered by KaTeX, vendored under docs/assets/katex (npm package katex, MIT licence), so the site works offline.
+extra_javascript:
+  - assets/katex/katex.min.js
+  - assets/katex/contrib/auto-render.min.js
+  - assets/javascripts/katex-init.js
+extra_css:
+  - assets/katex/katex.min.css
+  - assets/stylesheets/math.css
 
 plugins:
   - search
