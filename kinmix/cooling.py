@@ -321,6 +321,9 @@ class HomogeneousState:
         Cooling rate ``zeta^(0)`` at ``T = 1`` (physical units, eq. 3.6.0).
     iterations : array of int
         Steps the temperature solve took.
+    thermostat_temperature : array or None
+        ``T`` in the thermostat's own unit of temperature (a bath's ``T/T_b``, :mod:`kinmix.driven`);
+        ``None`` for a scale-free thermostat (the Gaussian family).
     """
 
     mixture: Any
@@ -331,6 +334,7 @@ class HomogeneousState:
     temperatures: np.ndarray
     zeta: np.ndarray
     iterations: np.ndarray
+    thermostat_temperature: Any = None
 
     @property
     def nu(self):
@@ -361,9 +365,15 @@ def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState
     """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects).
 
     ``s = 2`` takes the bracketed binary solve (bitwise today's), ``s > 2``
-    :func:`solve_temperatures`; ``zeta^(0)`` is ``zeta_1`` at the solved ``T_i``.
+    :func:`solve_temperatures`; ``zeta^(0)`` is ``zeta_1`` at the solved ``T_i``.  A thermostat
+    with an energy input of its own (``scale_free = False``) balances it against the cooling
+    instead (:func:`kinmix.driven.driven_state`).
     """
     chi = pair_correlation.chi(mixture)
+    if not getattr(thermostat, "scale_free", True):
+        from .driven import driven_state
+
+        return driven_state(mixture, pair_correlation, thermostat, chi)
     if mixture.n_species == 2:
         coefficients = _coefficients(mixture, chi)
         gamma, iterations = _solve(coefficients, mixture.shape)

@@ -86,24 +86,78 @@ class PairCorrelation(Plugin):
 
 
 class Thermostat(Plugin):
-    """An external driving that the theory consults and the simulator applies.
+    """An external driving, declared once for the theory and the simulator.
 
-    kinmix's thermostats are of the Gaussian family, a force ``(1/2) m xi V``
-    (eq. 5.0) that scales every peculiar velocity by the same factor.
+    What a thermostat contributes, method by method:
+
+    * zeroth order, :meth:`energy_input`: its heating of each species in the homogeneous
+      state, which the temperature solve balances against the collisional cooling
+      (:func:`kinmix.cooling.homogeneous_state`); ``scale_free`` thermostats (the Gaussian
+      family, ``dT_i/dt = xi T_i`` with one ``xi``) leave it to the solve of eq. (3.5.0);
+    * first order, :meth:`kinetic_shift`: the rates ``D_i`` of ``(tau_ij - D_i delta_ij) eta_j^k = A_i``
+      (eqs. 3.17-3.18; ``D_i = lambda zeta`` for the Gaussian family);
+    * simulation, :meth:`simulation_step`: the compiled velocity update the ESMC kernel calls in each
+      time step (:mod:`kinmix.esmc.thermostat_step`);
+    * parameters, :attr:`parameters`: the names of its declarations in
+      :data:`kinmix.parameters.THERMOSTAT`, set through :meth:`configured`.
+
+    The Gaussian family (eq. 5.0), a force ``(1/2) m xi V`` that scales every peculiar
+    velocity by the same factor, needs only :meth:`zeta_weight` and :meth:`energy_weights`.
     """
 
-    @abc.abstractmethod
+    #: the Gaussian family: the thermostat fixes no temperature scale (``energy_input`` unused)
+    scale_free: ClassVar[bool] = True
+    #: names of its parameters (:data:`kinmix.parameters.THERMOSTAT`)
+    parameters: ClassVar[tuple[str, ...]] = ()
+    #: the theories whose first order includes it (``None``: every theory)
+    theories: ClassVar[tuple[str, ...] | None] = None
+    #: ``False``: theory only, the simulator refuses it
+    simulates: ClassVar[bool] = True
+    #: the thermostat's unit of temperature in simulation units (a bath's ``T_b``; 1 for the scale-free)
+    temperature_scale: float = 1.0
+
     def zeta_weight(self) -> float:
         """``lambda`` in the first-order equations: ``(tau_ij - lambda zeta delta_ij) eta_j = A_i``.
 
         The Gaussian thermostat of the paper gives ``lambda = 1`` (eqs. 3.17-3.18);
         the undriven homogeneous cooling state gives ``lambda = 1/2``.
         """
+        raise NotImplementedError(f"thermostat {self.name!r} declares neither zeta_weight nor kinetic_shift")
 
-    @abc.abstractmethod
     def energy_weights(self) -> tuple[float, float]:
         """``(w_loss, w_heat)``: the fractions of the step's inelastic loss the simulator
         restores and of the rest of its energy change (viscous heating) it removes."""
+        raise NotImplementedError(f"thermostat {self.name!r} declares neither energy_weights nor simulation_step")
+
+    def energy_input(self, mixture, temperatures):
+        """``(gain_i, loss_i)``, both ``>= 0``, shape ``(s, ...)``: the thermostat's ``dT_i/dt = gain_i -
+        loss_i`` at the partial temperatures ``T_i`` (in the thermostat's unit of temperature, the
+        mixture's units of mass, length and density).  Only for ``scale_free = False``."""
+        raise NotImplementedError(f"thermostat {self.name!r} is scale free: it has no energy input of its own")
+
+    def kinetic_shift(self, state):
+        """``D_i`` of ``(tau_ij - D_i delta_ij) eta_j^k = A_i`` at ``T = 1``, shape ``(s, ...)``:
+        ``lambda zeta`` of :meth:`zeta_weight` for every species (eqs. 3.17-3.18)."""
+        s = state.mixture.n_species
+        shift = self.zeta_weight() * state.zeta
+        return np.broadcast_to(shift, (s,) + np.shape(shift))
+
+    def simulation_step(self, mixture, protocol: str):
+        """``(step, params)``: the compiled update of :mod:`kinmix.esmc.thermostat_step` and its
+        parameters in simulation units (temperature unit: the one of the mixture, initial ``T = 1``
+        for the scale-free); ``None``: the Gaussian family's rescaling with :meth:`energy_weights`."""
+        return None
+
+    def configured(self, **values) -> Thermostat:
+        """This thermostat with its parameters set (the names of :attr:`parameters`); a name it
+        has not is a :class:`~kinmix.errors.ParameterError` on that field."""
+        for field, value in values.items():
+            if field not in self.parameters:
+                has = ", ".join(self.parameters) if self.parameters else "none"
+                raise ParameterError(
+                    field, value, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
+                )
+        return self
 
 
 def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:

@@ -653,12 +653,52 @@ _RUN = (
     ),
 )
 
+# ----------------------------------------------------------- the thermostats
+#: the largest reduced friction accepted (far into the Brownian limit: eta_k* ~ 1/(2 gamma*))
+FRICTION_MAX = 1e6
+
+_THERMOSTAT = (
+    Parameter(
+        name="friction",
+        value_type="real",
+        help="drag rate gamma_i of the stochastic bath (force -gamma_i m_i V), one for every species "
+        "or one per species (comma-separated)",
+        unit="nu(T_b), eq. (5.1.2) at the bath temperature",
+        low=0.0,
+        high=FRICTION_MAX,
+        allowed_text=f"in [0, {FRICTION_MAX:g}]: a finite number >= 0",
+        default=(1.0,),
+        flag="--friction",
+        cli_list=",",
+        metavar="G",
+        key="friction",
+        table="thermostat",
+    ),
+    Parameter(
+        name="bath_temperature",
+        value_type="real",
+        help="temperature T_b of the stochastic bath's noise (white, 2 gamma_i T_b/m_i per component)",
+        unit="the simulation's unit of temperature; reduced results depend on friction only",
+        low=0.0,
+        low_open=True,
+        high=1e6,
+        allowed_text="a finite number > 0 (at most 1e+06)",
+        default=1.0,
+        flag="--bath-temperature",
+        metavar="T",
+        key="bath_temperature",
+        table="thermostat",
+    ),
+)
+
 #: the mixture's parameters, by library name (``alpha`` sets alpha11, alpha22 and alpha12)
 MIXTURE: dict[str, Parameter] = {p.name: p for p in _MIXTURE}
 #: the run settings, by library name (RunConfig's fields; enabled, reference_replicas, bin_collisions:
 #: scenes only)
 RUN: dict[str, Parameter] = {p.name: p for p in _RUN}
-ALL: dict[str, Parameter] = {**MIXTURE, **RUN}
+#: the parameters of the thermostats, by library name (a thermostat names its own in ``Thermostat.parameters``)
+THERMOSTAT: dict[str, Parameter] = {p.name: p for p in _THERMOSTAT}
+ALL: dict[str, Parameter] = {**MIXTURE, **RUN, **THERMOSTAT}
 #: the keys of a scene's [[species]] tables
 SPECIES: dict[str, Parameter] = {p.name: p for p in _SPECIES}
 #: the keys of a scene's [size_distribution] table

@@ -117,6 +117,7 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                     state=state,
                     shear_rate=rep.shear_rate,
                     weights=rep.weights,
+                    thermostat=rep.thermostat,
                     astar=rep.astar,
                     index=rep.index,
                     accepted=float(accepted),

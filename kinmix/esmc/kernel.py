@@ -40,6 +40,8 @@ collision-stage quantities reduced by that stage's temperature (step 7), so that
 accumulated observables are second-order accurate too (docs/simulation.md, "Time
 step", has the measured convergence and the first-order bias this replaced).
 
+0. The thermostat's first stage (:mod:`kinmix.esmc.thermostat_step`; the Gaussian family's
+   does nothing).
 1. ``E_start`` = kinetic energy ``(1/2) sum m V^2``.
 2. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is kept.
 3. Collisions, ``2 s^2`` sub-stages as above, each of duration ``dt/2``. With the
@@ -82,7 +84,9 @@ step", has the measured convergence and the first-order bias this replaced).
       eq. 5.9 with the prefactor ``n/(N dt)`` of errata item 6) and the inelastic loss
       ``(1/2) m_ij (1 - alpha_ij^2) gs^2`` (errata item 7).
 4. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is added.
-5. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
+5. Thermostat, its second stage: a compiled function the kernel is handed
+   (:mod:`kinmix.esmc.thermostat_step`); for the Gaussian family
+   ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
    ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
    thermostat compensating the inelastic loss only; ``(1, 1)``: total energy held
    (steady state); ``(0, 0)``: no thermostat.
@@ -122,6 +126,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .rng import seed_states, xo_double
+from .thermostat_step import rescaling
 
 __all__ = [
     "ACC_TIME",
@@ -1041,8 +1046,9 @@ def _run_steps(
     a,
     dt,
     nsteps,
-    w_loss,
-    w_heat,
+    thermostat_step,
+    thermostat_params,
+    energy,
     nu_coef,
     counts,
     acc,
@@ -1080,6 +1086,10 @@ def _run_steps(
     Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
     for step in range(nsteps):
+        # 0. the thermostat's first stage (kinmix.esmc.thermostat_step)
+        status = thermostat_step(0, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
+        if status != STATUS_OK:
+            return status, step
         c = frame[0]
         b = frame[1]
         # 1. energy at the start of the step
@@ -1189,14 +1199,14 @@ def _run_steps(
         e_after = 0.5 * tr
         if not (np.isfinite(e_after) and e_after > 0.0):
             return STATUS_BAD_ENERGY, step
-        e_target = e_after + w_loss * loss - w_heat * (e_after + loss - e_start)
-        if not (np.isfinite(e_target) and e_target > 0.0):
-            return STATUS_BAD_TARGET, step
-        lam = math.sqrt(e_target / e_after)
-        c = c * lam
-        frame[0] = c
-        if not (np.isfinite(c) and c > 0.0 and np.isfinite(b)):
-            return STATUS_BAD_FRAME, step
+        energy[0] = e_start
+        energy[1] = e_after
+        energy[2] = loss
+        status = thermostat_step(1, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
+        if status != STATUS_OK:
+            return status, step
+        c = frame[0]
+        b = frame[1]
         # 6. fold / exact moments
         if abs(b) > 0.5 or c < 0.5 or c > 2.0:
             _fold_into(v, frame, masses, counts, True)
@@ -1283,8 +1293,9 @@ def _run_samples(
     chi,
     alpha,
     a,
-    w_loss,
-    w_heat,
+    thermostat_step,
+    thermostat_params,
+    energy,
     nu_coef,
     counts,
     rate_coef,
@@ -1357,8 +1368,9 @@ def _run_samples(
             a,
             dt,
             nsteps,
-            w_loss,
-            w_heat,
+            thermostat_step,
+            thermostat_params,
+            energy,
             nu_coef,
             counts,
             acc,
@@ -1417,6 +1429,9 @@ def run_steps(
     nu_coef,
     counts,
     acc,
+    *,
+    thermostat=None,
+    energy=None,
 ):
     """Advance one replica of ``s`` species by ``nsteps`` time steps (see the module docstring).
 
@@ -1435,7 +1450,13 @@ def run_steps(
     Returns ``(status, step)``: ``(STATUS_OK, nsteps)`` or an error code and the index
     (0-based, within this call) of the step that failed; after an error the state is
     part-way through that step and should be discarded. Releases the GIL.
+
+    ``thermostat``: ``(step, params)`` of :mod:`kinmix.esmc.thermostat_step` (``None``: the
+    Gaussian family's rescaling with ``w_loss``, ``w_heat``, which are then its parameters);
+    ``energy``: its float64 ``[E_start, E_after, loss, injected]`` (``None``: a scratch array),
+    whose last slot sums the energy the thermostat put in.
     """
+    step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     status, step = _run_steps(
         v,
         frame,
@@ -1451,8 +1472,9 @@ def run_steps(
         float(a),
         float(dt),
         int(nsteps),
-        float(w_loss),
-        float(w_heat),
+        step_fn,
+        step_params,
+        _energy(energy),
         float(nu_coef),
         _counts_array(counts),
         acc,
@@ -1485,6 +1507,9 @@ def run_samples(
     rows,
     min_exceedances,
     max_exceedance_fraction,
+    *,
+    thermostat=None,
+    energy=None,
 ):
     """Advance one replica sample by sample up to ``target_cpp`` collisions per particle.
 
@@ -1507,8 +1532,10 @@ def run_samples(
     :func:`run_steps` for the failed sample (``STATUS_BAD_ENERGY``, step 0, also when
     the temperatures give no finite time step); with ``SAMPLES_NON_FINITE`` the
     offending row is ``rows[nrows]`` (its steps and accepted collisions counted, its
-    candidates and exceedances not). Releases the GIL.
+    candidates and exceedances not). Releases the GIL. ``thermostat`` and ``energy`` as
+    :func:`run_steps`.
     """
+    step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     d = v.shape[1]
     counts = _counts_array(counts)
     if rows.shape[1] != len(sample_columns(len(counts))):
@@ -1534,8 +1561,9 @@ def run_samples(
         chi,
         alpha,
         float(a),
-        float(w_loss),
-        float(w_heat),
+        step_fn,
+        step_params,
+        _energy(energy),
         float(nu_coef),
         counts,
         rate_coef,
@@ -1549,6 +1577,18 @@ def run_samples(
         rows,
     )
     return int(reason), int(status), int(step), int(nrows)
+
+
+def _thermostat(thermostat, w_loss, w_heat):
+    """The ``(step, params)`` the jitted loops call: ``thermostat``, or the rescaling of ``(w_loss, w_heat)``."""
+    if thermostat is None:
+        return rescaling(w_loss, w_heat)
+    step, params = thermostat
+    return step, np.ascontiguousarray(params, dtype=np.float64)
+
+
+def _energy(energy) -> np.ndarray:
+    return np.zeros(4, dtype=np.float64) if energy is None else energy
 
 
 def physical_velocities(v, frame) -> np.ndarray:

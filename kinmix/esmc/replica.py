@@ -151,6 +151,8 @@ class Replica:
     state: K.ReplicaState
     shear_rate: float  # physical a
     weights: tuple  # (w_loss, w_heat)
+    #: ``(step, params)`` of :mod:`kinmix.esmc.thermostat_step`; ``None``: the rescaling of ``weights``
+    thermostat: object = None
     astar: float = 0.0  # the reduced shear rate this replica was started with
     index: int = 0
     accepted: float = 0.0  # accepted collisions so far
@@ -213,6 +215,7 @@ class Replica:
                 rows,
                 MIN_EXCEEDANCES,
                 MAX_EXCEEDANCE_FRACTION,
+                thermostat=self.thermostat,
             )
             self.accepted = float(counters[0])
             self.steps = int(counters[1])

@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import limits as L
 from .. import registry, units
-from ..errors import Interrupted, ParameterError
+from ..errors import Interrupted, ParameterError, PluginError
 from ..limits import TARGET_PILOT_COLLISIONS
 from ..theory import checked_evaluate
 from .config import RunConfig
@@ -164,6 +164,38 @@ class Simulator:
             w_heat = 1.0
         return float(w_loss), float(w_heat)
 
+    def thermostat_step(self, protocol: str):
+        """``(step, params)`` the kernel calls (:mod:`kinmix.esmc.thermostat_step`): the thermostat's own
+        :meth:`~kinmix.interfaces.Thermostat.simulation_step`, or the Gaussian family's rescaling with
+        :meth:`thermostat_weights`.  A step that does not build is a :class:`~kinmix.errors.PluginError`
+        naming the thermostat."""
+        from .thermostat_step import compiled_step, rescaling
+
+        t = self.thermostat
+        if not t.simulates:
+            raise ParameterError("thermostat", t.name, "one that simulates (this one is for the theory only)")
+        try:
+            given = t.simulation_step(self.mixture, protocol)
+        except (ParameterError, PluginError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - a plugin's step that fails to build, whatever the reason
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            raise PluginError(
+                f"thermostat {t.name!r}: its simulation step does not build ({type(exc).__name__}: {first:.200})"
+            ) from None
+        if given is None:
+            return rescaling(*self.thermostat_weights(protocol))
+        return compiled_step(t, *given)
+
+    def reference_temperature(self) -> float:
+        """The homogeneous state's ``T`` in simulation units: 1 for a scale-free thermostat (the
+        Gaussian family), the theory's steady ``T`` for one of its own scale (a bath's ``T/T_b``
+        times ``T_b``), where the replicas start and the shear rates are reduced."""
+        if self.thermostat.scale_free:
+            return 1.0
+        state = self.homogeneous_state()
+        return float(state.thermostat_temperature) * float(self.thermostat.temperature_scale)
+
     def homogeneous_state(self):
         """The zeroth-order state (:func:`kinmix.cooling.homogeneous_state`), computed once."""
         if getattr(self, "_homogeneous", None) is None:
@@ -198,9 +230,13 @@ class Simulator:
         0.8: 7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from
         36 to 28 collisions per particle); more species: the homogeneous state's ``T_i/T``
         likewise. Transient: equal temperatures, the paper's initial state (the warm-up
-        detection follows the relaxation of the partial temperatures).
+        detection follows the relaxation of the partial temperatures). A thermostat of its own
+        temperature scale (a bath): the theory's steady ``T_i`` in simulation units, either protocol.
         """
         equal = (1.0,) * len(counts)
+        if not self.thermostat.scale_free:  # the theory's steady T_i, in simulation units
+            t = np.asarray(self.homogeneous_state().temperatures, dtype=float) * self.reference_temperature()
+            return tuple(float(v) for v in t)
         if config.protocol != "steady":
             return equal
         if len(counts) != 2:
@@ -307,7 +343,9 @@ class Simulator:
         counts = self.species_counts(config)
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, counts)
-        weights = self.thermostat_weights(config.protocol)
+        weights = self.thermostat_weights(config.protocol) if self.thermostat.scale_free else (0.0, 0.0)
+        step = self.thermostat_step(config.protocol)
+        scale = 1.0 if self.thermostat.scale_free else math.sqrt(self.reference_temperature())
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
@@ -323,8 +361,9 @@ class Simulator:
                         1.0,
                         np.random.SeedSequence(config.seed, spawn_key=(r, a)),
                     ),
-                    shear_rate=config.shear_rates[a] * nu_coef,
+                    shear_rate=config.shear_rates[a] * nu_coef * scale,
                     weights=weights,
+                    thermostat=step,
                     astar=config.shear_rates[a],
                     index=r,
                 ),

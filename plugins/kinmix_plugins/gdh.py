@@ -78,16 +78,19 @@ def self_term(n_i, sigma_i, chi_ii, alpha_ii, T_i, m_i, d, K):
     return K * n_i * power(sigma_i, d - 1) * chi_ii * (3 + 2 * d - 3 * alpha_ii) * (1 + alpha_ii) * root(T_i / m_i)
 
 
-def compiled(state):
+def compiled(state, shift=None):
     """``(eta_k_species, eta_c, det_bound)`` of :mod:`kinmix_plugins.gdh_kernel` (``s > 2``), in the
     mixture's shape: the quantities :func:`solve_species` and :func:`eta_c_gdh` give, and the lower
-    bound of the relative determinant that :func:`_near_singular_points` starts from."""
+    bound of the relative determinant that :func:`_near_singular_points` starts from; ``shift`` the
+    thermostat's rate ``D``, the same for every species (``None``: that of the state's thermostat)."""
     from kinmix.cooling import flat_species
 
     from . import gdh_kernel
 
     mix = state.mixture
     s, shape, d = mix.n_species, tuple(mix.shape), mix.dim
+    if shift is None:
+        shift = np.asarray(state.thermostat.kinetic_shift(state))[0]
     flat = functools.partial(flat_species, s, shape)
     eta_i, eta_c, det_bound = gdh_kernel.gdh_flat(
         flat(mix.densities, 1),
@@ -99,7 +102,7 @@ def compiled(state):
         flat(mix.mu_ij, 2),
         flat(mix.alpha_ij, 2),
         flat(mix.reduced_mass_ij, 2),
-        flat(state.thermostat.zeta_weight() * state.zeta, 0),
+        flat(shift, 0),
         d,
         collision_prefactor(d),
         source_prefactor(d),
@@ -160,10 +163,12 @@ def source_terms(n_i, n_j, sigma_ij, m_ij, chi_ij, alpha_ij, mu_ji, T_i, T_j, m_
 
 
 def shifted_matrix(state):
-    """``B = tau - lambda zeta I`` of eqs. (3.17)-(3.18), shape ``(s, s, ...)``."""
+    """``B_ij = tau_ij - D_i delta_ij`` of eqs. (3.17)-(3.18), shape ``(s, s, ...)``: ``D_i`` the
+    thermostat's :meth:`~kinmix.interfaces.Thermostat.kinetic_shift` (``lambda zeta`` for the
+    Gaussian family, ``-2 gamma_i`` for the stochastic bath)."""
     tau = collision_matrix(state)
-    shift = state.thermostat.zeta_weight() * state.zeta
-    return tau - _eye_like(tau) * shift
+    shift = np.asarray(state.thermostat.kinetic_shift(state))
+    return tau - _eye_like(tau) * shift[:, None]
 
 
 def kinetic_viscosities(state):
@@ -274,8 +279,10 @@ class GDH(KineticTheory):
 
     def evaluate(self, state):
         s = state.mixture.n_species
-        if s > 2:
-            eta_i, eta_c, det_bound = compiled(state)
+        shift = np.asarray(state.thermostat.kinetic_shift(state)) if s > 2 else None
+        # the compiled kernel takes one D for every species
+        if s > 2 and np.all((shift == shift[0]) | (np.isnan(shift) & np.isnan(shift[0]))):
+            eta_i, eta_c, det_bound = compiled(state, shift[0])
             singular = _singular_in_doubt(np.ravel(det_bound), lambda doubt: _stacked(shifted_matrix(state))[doubt])
             _warn_unphysical(eta_i.sum(axis=0), singular, s)
             return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c)
