@@ -23,7 +23,7 @@ import numpy as np
 
 from . import registry, units
 from .cooling import HomogeneousState, homogeneous_state
-from .errors import ConvergenceError, PluginError, PointsWarning
+from .errors import ConvergenceError, ParameterError, PluginError, PointsWarning
 from .interfaces import Diagnostic, ShearViscosity, TheoryResult
 
 #: the fields of a TheoryResult, each checked for shape (and, on request, finiteness)
@@ -59,11 +59,26 @@ def evaluate(
     plugins = [registry.get("theory", t) for t in theories]
     for plugin in plugins:
         plugin.check_dim(mixture.dim)
+    check_thermostat(plugins, registry.get("thermostat", thermostat))
     size = int(np.prod(mixture.shape))
     if mixture.n_species > 2 and size > BLOCK:
         return _in_blocks(mixture, plugins, chi, thermostat, require_finite)
     state = zeroth_order(mixture, chi, thermostat)
     return [checked_evaluate(plugin, state, require_finite=require_finite) for plugin in plugins]
+
+
+def check_thermostat(plugins, thermostat) -> None:
+    """A :class:`~kinmix.errors.ParameterError` on ``theory`` for a theory whose first order leaves
+    ``thermostat`` out (``Thermostat.theories``: the ones that include it; ``None``: every one)."""
+    if thermostat.theories is None:
+        return
+    for plugin in plugins:
+        if plugin.name not in thermostat.theories:
+            raise ParameterError(
+                "theory",
+                plugin.name,
+                f"one that includes thermostat {thermostat.name!r}: {', '.join(thermostat.theories)}",
+            )
 
 
 #: mixtures of more than two species evaluated together: their ``(s, s, N)`` arrays stay in

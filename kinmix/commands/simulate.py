@@ -90,10 +90,10 @@ def run(args) -> int:
 
     mixture = theory.build_mixture(args)
     config = build_config(args)
-    names = _common.unique(args.theories or theory.default_theories(mixture.dim))
+    thermostat = theory.configured_thermostat(args)
+    names = _common.unique(args.theories or theory.theories_for(thermostat, theory.default_theories(mixture.dim)))
     theories = [_common.plugin("theory", n) for n in names]
     chi = _common.plugin("chi", args.chi) if args.chi is not None else None
-    thermostat = _common.plugin("thermostat", args.thermostat)
     interval = finite_number("checkpoint-interval", args.checkpoint_interval)
     if interval <= 0:
         raise ParameterError("checkpoint-interval", args.checkpoint_interval, "> 0 seconds")

@@ -17,6 +17,8 @@ HELP = "shear viscosity of one mixture from the kinetic theories (every register
 ALPHAS = ("alpha11", "alpha22", "alpha12")
 #: a mixture of s species: one --species each, --alpha-pair for single pairs
 SPECIES_OPTIONS = ("species", "alpha_pair")
+#: the thermostats' parameters (kinmix.parameters.THERMOSTAT), for the thermostat that has them
+THERMOSTAT_OPTIONS = ("friction", "bath_temperature")
 #: the mixture's options, as declared in kinmix.parameters
 MIXTURE_OPTIONS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha") + ALPHAS + ("dim",) + SPECIES_OPTIONS
 RATIOS = ("x1", "mass_ratio", "diameter_ratio", "phi")
@@ -58,6 +60,7 @@ def add_arguments(parser) -> None:
         metavar="NAME",
         help=f"driving of the homogeneous state (default: {DEFAULT_THERMOSTAT})",
     )
+    add_options(models, THERMOSTAT_OPTIONS, defaults={name: None for name in THERMOSTAT_OPTIONS})
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
 
 
@@ -178,11 +181,11 @@ def compute(args):
     from ..theory import evaluate
 
     mixture = build_mixture(args)
-    names = _common.unique(args.theories or default_theories(mixture.dim))
+    thermostat = configured_thermostat(args)
+    names = _common.unique(args.theories or theories_for(thermostat, default_theories(mixture.dim)))
     theories = [_common.plugin("theory", name) for name in names]
     chi_name = args.chi if args.chi is not None else registry.default_chi(mixture.dim)
     pair_correlation = _common.plugin("chi", chi_name)
-    thermostat = _common.plugin("thermostat", args.thermostat)
     try:
         results = evaluate(mixture, theories=theories, chi=pair_correlation, thermostat=thermostat)
     except (ArithmeticError, FloatingPointError) as exc:
@@ -194,6 +197,24 @@ def compute(args):
         _common.require_finite(f"theory {name!r}", row)
         rows.append(row)
     return mixture, chi_name, args.thermostat, rows
+
+
+def configured_thermostat(args):
+    """The ``--thermostat`` plugin with the thermostat options given (``--friction``, ...); an option
+    the thermostat has not is a ``ParameterError`` naming it."""
+    thermostat = _common.plugin("thermostat", args.thermostat)
+    with spelled(cli_field):
+        given = {name: from_command_line(args, name) for name in THERMOSTAT_OPTIONS if given_option(args, name)}
+        return thermostat.configured(**given)
+
+
+def given_option(args, name: str) -> bool:
+    return getattr(args, name, None) is not None
+
+
+def theories_for(thermostat, names) -> list[str]:
+    """The default theories that include ``thermostat`` (``Thermostat.theories``; ``None``: all)."""
+    return list(names) if thermostat.theories is None else [n for n in names if n in thermostat.theories]
 
 
 def result_row(result, n_species: int) -> dict:

@@ -27,7 +27,7 @@ from .. import limits as L
 from .. import registry, units
 from ..errors import Interrupted, ParameterError, PluginError
 from ..limits import TARGET_PILOT_COLLISIONS
-from ..theory import checked_evaluate
+from ..theory import check_thermostat, checked_evaluate
 from .config import RunConfig
 from .estimate import Estimate, combine_replicas, extrapolate, quantities, steady, table_quantities, transient_fit
 from .replica import (
@@ -145,6 +145,7 @@ class Simulator:
         self.theories = [registry.get("theory", t) for t in theories]
         for t in self.theories:
             t.check_dim(mixture.dim)
+        check_thermostat(self.theories, self.thermostat)
         self.chi = np.asarray(self.pair_correlation.chi(mixture), dtype=float)
 
     @property
@@ -338,13 +339,14 @@ class Simulator:
         each time so nothing depends on the order in which replicas are prepared.
         """
         from . import kernel as K
+        from .thermostat_step import rescaling_step
 
         config = self.resolve(config)
         counts = self.species_counts(config)
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, counts)
-        weights = self.thermostat_weights(config.protocol) if self.thermostat.scale_free else (0.0, 0.0)
         step = self.thermostat_step(config.protocol)
+        weights = (float(step[1][0]), float(step[1][1])) if step[0] is rescaling_step else (0.0, 0.0)
         scale = 1.0 if self.thermostat.scale_free else math.sqrt(self.reference_temperature())
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
