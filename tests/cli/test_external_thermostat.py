@@ -1,0 +1,146 @@
+"""A thermostat defined outside kinmix drops into the theory and the simulator, with no edit to kinmix.
+
+A throwaway distribution (written into ``tmp_path`` as ``pip install`` would leave
+it: a module and a ``*.dist-info`` with ``entry_points.txt``) provides white noise
+without drag: ``dT_i/dt = q`` for every species (``q = Q nu(1)``), no first-order
+term of its own, and the compiled step ``V -> V + sqrt(q h / m_i) xi`` at both ends
+of each time step (``h = dt/2``).  The theory must balance it species by species,
+``zeta_i T_i = q``, and ``kinmix simulate`` must run it.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from kinmix import Mixture, registry
+from kinmix.cooling import partial_cooling_rates
+from kinmix.theory import zeroth_order
+from kinmix.units import collision_frequency
+from support import invoke
+from tests.cli.test_external_plugin import on_path, write_distribution
+
+MODULE = '''
+"""White noise without drag: a third-party kinmix thermostat (test fixture)."""
+import math
+
+import numpy as np
+from numba import cfunc
+
+from kinmix.esmc.rng import xo_double
+from kinmix.esmc.thermostat_step import STATUS_OK, STEP_SIGNATURE
+from kinmix.interfaces import Thermostat
+from kinmix.units import collision_frequency
+
+#: the heating rate dT_i/dt in units of nu(1) (temperature unit 1)
+Q = 0.05
+
+
+@cfunc(STEP_SIGNATURE, cache=False)
+def kick(stage, v, frame, moments, masses, counts, rng, dt, params, energy):
+    c = frame[0]
+    b = frame[1]
+    d = v.shape[1]
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    hi = 0
+    for s in range(counts.shape[0]):
+        lo = hi
+        hi = lo + counts[s]
+        m = masses[s]
+        amp = math.sqrt(params[0] * 0.5 * dt / m)
+        for p in range(d):
+            for q in range(d):
+                moments[s, p, q] = 0.0
+        for k in range(lo, hi):
+            v[k, 0] = c * (v[k, 0] - b * v[k, 1])
+            for p in range(1, d):
+                v[k, p] = c * v[k, p]
+            old = 0.0
+            for p in range(d):
+                old += v[k, p] * v[k, p]
+                u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+                v[k, p] += amp * math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
+            new = 0.0
+            for p in range(d):
+                new += v[k, p] * v[k, p]
+                for q in range(d):
+                    moments[s, p, q] += m * v[k, p] * v[k, q]
+            energy[3] += 0.5 * m * (new - old)
+    frame[0] = 1.0
+    frame[1] = 0.0
+    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+    return STATUS_OK
+
+
+class WhiteNoise(Thermostat):
+    name = "white-noise"
+    description = "white noise without drag, dT_i/dt = Q nu(1) (test plugin)"
+    reference = "none"
+    scale_free = False
+    theories = ("gdh", "maxwellian")
+
+    def energy_input(self, mixture, temperatures):
+        q = Q * collision_frequency(mixture, 1.0)
+        gain = np.broadcast_to(q, np.shape(temperatures))
+        return gain, np.zeros(np.shape(temperatures))
+
+    def kinetic_shift(self, state):
+        return np.zeros((state.mixture.n_species,) + np.shape(state.zeta))
+
+    def simulation_step(self, mixture, protocol):
+        return kick, [Q * float(collision_frequency(mixture, 1.0))]
+'''
+
+ENTRY_POINTS = """
+[kinmix.thermostats]
+white-noise = noise_thermostat:WhiteNoise
+"""
+
+MIXTURE = ["--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
+
+
+@pytest.fixture
+def noise(tmp_path, monkeypatch):
+    write_distribution(tmp_path, "noise_thermostat", ENTRY_POINTS, MODULE)
+    with on_path(monkeypatch, tmp_path) as root:
+        yield root
+    import sys
+
+    sys.modules.pop("noise_thermostat", None)
+
+
+def test_the_white_noise_thermostat_is_balanced_species_by_species(noise):
+    assert "white-noise" in registry.names("thermostat")
+    status, out, err = invoke("theory", *MIXTURE, "--thermostat", "white-noise", "--json")
+    assert status == 0, err
+    payload = json.loads(out)
+    assert payload["thermostat"] == "white-noise"
+    assert {r["theory"] for r in payload["results"]} == {"gdh", "maxwellian"}
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+    state = zeroth_order(mix, thermostat="white-noise")
+    T = np.asarray(state.temperatures) * state.thermostat_temperature
+    np.testing.assert_allclose(
+        partial_cooling_rates(mix, state.chi, T) * T, 0.05 * collision_frequency(mix, 1.0), rtol=1e-10
+    )
+    gdh = next(r for r in payload["results"] if r["theory"] == "gdh")
+    assert gdh["temperature_ratio"] == pytest.approx(float(state.temperature_ratio), rel=1e-12)
+
+
+def test_the_white_noise_thermostat_is_refused_a_parameter_it_has_not(noise):
+    status, _, err = invoke("theory", *MIXTURE, "--thermostat", "white-noise", "--friction", "1")
+    assert status == 2 and err.startswith("kinmix: error: friction:") and len(err.strip().splitlines()) == 1
+
+
+def test_the_white_noise_thermostat_simulates(noise):
+    status, out, err = invoke(
+        "simulate", *MIXTURE, "--thermostat", "white-noise", "--particles", "600", "--replicas", "2",
+        "--shear-rate", "0.05", "--shear-rate", "0.1", "--collisions-per-particle", "60", "--workers", "1", "--quiet", "--json",
+    )  # fmt: skip
+    assert status in (0, 3), err  # 3: ran, but too short to pass every convergence check
+    payload = json.loads(out)
+    assert payload["thermostat"] == "white-noise"
+    theory = payload["theory"]["gdh"]
+    assert np.isfinite(payload["temperature_ratio"]) and np.isfinite(payload["eta"])
+    # the sheared steady state's T1/T2 near the homogeneous theory's (a* <= 0.1, a short run)
+    assert payload["temperature_ratio"] == pytest.approx(theory["temperature_ratio"], rel=0.05)
