@@ -4,7 +4,6 @@ thermostat, and eta* of a few mixtures; prints its figures (python benchmarks/ba
 Timings are ratios of runs made side by side in this one process, after the kernels are compiled.
 """
 
-import math
 import sys
 import time
 
@@ -42,7 +41,10 @@ def dt_check():
     from kinmix.theory import zeroth_order
 
     st = zeroth_order(mix, thermostat=th)
-    print(f"theory (Maxwellian zeta_i): T/T_b = {float(st.thermostat_temperature):.5f}, T1/T2 = {float(st.temperature_ratio):.5f}")
+    print(
+        f"theory (Maxwellian zeta_i): T/T_b = {float(st.thermostat_temperature):.5f}, "
+        f"T1/T2 = {float(st.temperature_ratio):.5f}"
+    )
     for dt in (0.2, 0.1, 0.05, 0.025):
         (T, eT), (r, er) = homogeneous(mix, th, dt, 1200)
         print(f"time_step {dt:<6g} T/T_b = {T:.5f} +- {eT:.5f}   T1/T2 = {r:.5f} +- {er:.5f}")
@@ -58,26 +60,48 @@ def cost():
         t0 = time.perf_counter()
         sim.run(cfg)
         times[name] = time.perf_counter() - t0
-    print(f"cost, N = 4000, 60 collisions per particle: gaussian {times['gaussian']:.2f} s, bath {times['bath']:.2f} s, "
-          f"ratio {times['bath'] / times['gaussian']:.2f}")
+    print(
+        f"cost, N = 4000, 60 collisions per particle: gaussian {times['gaussian']:.2f} s, bath {times['bath']:.2f} s, "
+        f"ratio {times['bath'] / times['gaussian']:.2f}"
+    )
 
 
-def compare():
-    cases = [
-        ("m1/m2=4 s=2 phi=0.1 a=0.8 g=0.5", Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8), 0.5),
-        ("m1/m2=0.5 s=0.8 phi=0.25 a=0.6 g=2", Mixture.from_ratios(x1=0.3, mass_ratio=0.5, diameter_ratio=0.8, phi=0.25, alpha=0.6), 2.0),
-        ("m1/m2=2 s=1.5 phi=0.05 a=1 g=0.1", Mixture.from_ratios(x1=0.6, mass_ratio=2, diameter_ratio=1.5, phi=0.05, alpha=1.0), 0.1),
-    ]
-    for label, mix, g in cases:
+#: the mixtures of the ESMC-against-theory table: alpha 0.5-1, friction weak to strong, phi 0.05-0.3,
+#: unequal masses and sizes
+TABLE = [
+    ("A", dict(x1=0.5, mass_ratio=4.0, diameter_ratio=2.0, phi=0.1, alpha=0.8), 0.5),
+    ("B", dict(x1=0.3, mass_ratio=0.5, diameter_ratio=0.8, phi=0.25, alpha=0.6), 2.0),
+    ("C", dict(x1=0.6, mass_ratio=2.0, diameter_ratio=1.5, phi=0.05, alpha=1.0), 0.1),
+    ("D", dict(x1=0.5, mass_ratio=10.0, diameter_ratio=0.5, phi=0.2, alpha=0.5), 1.0),
+    ("E", dict(x1=0.4, mass_ratio=3.0, diameter_ratio=1.2, phi=0.3, alpha=0.9), 0.05),
+    ("F", dict(x1=0.5, mass_ratio=0.25, diameter_ratio=1.0, phi=0.15, alpha=0.7), 5.0),
+]
+
+
+def compare(names=None, particles=2000, replicas=4, cpp=300.0, workers=1):
+    """The table of docs/simulation.md: T1/T2, eta*, eta_k*, eta_c* of GDH with the bath and the ESMC's."""
+    print("| | mixture | gamma* | a* | T1/T2 ESMC | GDH | eta* ESMC | GDH | eta_k* ESMC | GDH | eta_c* ESMC | GDH |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for label, values, g in TABLE:
+        if names and label not in names:
+            continue
+        mix = Mixture.from_ratios(**values)
         sim = Simulator(mix, thermostat=bath(friction=g), theories=["gdh"])
-        cfg = RunConfig(particles=2000, replicas=4, seed=7, collisions_per_particle=300, workers=2)
+        cfg = RunConfig(particles=particles, replicas=replicas, seed=7, collisions_per_particle=cpp, workers=workers)
         t0 = time.perf_counter()
-        r = sim.run(cfg).as_dict()
+        res = sim.run(cfg)
+        r = res.as_dict()
         th = sim.theory_values()["gdh"]
-        print(f"{label}: a* = {sim.resolve(cfg).shear_rates}  ({time.perf_counter() - t0:.0f} s)")
-        for q in ("temperature_ratio", "eta", "eta_k", "eta_c"):
-            print(f"   {q:18s} ESMC {r[q]:.4f} +- {r[q + '_err']:.4f}   GDH {th[q]:.4f}")
-        print("   warnings:", r["warnings"])
+        cells = [
+            f"{r[q]:.4f} +- {r[q + '_err']:.4f} | {th[q]:.4f}" for q in ("temperature_ratio", "eta", "eta_k", "eta_c")
+        ]
+        mixture = ", ".join(f"{k}={v:g}" for k, v in values.items())
+        rates = ", ".join(f"{a:.3g}" for a in sim.resolve(cfg).shear_rates)
+        print(f"| {label} | {mixture} | {g:g} | {rates} | " + " | ".join(cells) + " |")
+        print(
+            f"<!-- {label}: {time.perf_counter() - t0:.0f} s, converged {res.converged}, warnings {r['warnings']} -->"
+        )
+        sys.stdout.flush()
 
 
 if __name__ == "__main__":

@@ -188,8 +188,15 @@ def gh_chi(x1, mr, dr, phi):
     ]
 
 
-def ret_viscosity(x1, mr, dr, phi, N, chi):
-    """Reduced eta*, eta_k*, eta_c*, per-species eta_k* at Sonine order N (N terms, p = 0..N-1)."""
+def ret_viscosity(x1, mr, dr, phi, N, chi, friction=(0, 0)):
+    """Reduced eta*, eta_k*, eta_c*, per-species eta_k* at Sonine order N (N terms, p = 0..N-1).
+
+    ``friction``: the stochastic bath's ``gamma_i* = gamma_i/nu`` (at ``T_i = T_b = 1``, alpha = 1).  Its
+    Fokker-Planck operator is diagonal in the Sonine basis: ``S_p^(5/2)(c^2) c_x c_y`` is an eigenfunction
+    of eigenvalue ``2 (1 + p) gamma_i``, and in the standard normalisation of these brackets (V_11/V_00 =
+    205/48 for one dilute species) the basis function's weight is ``(7/2)_p / p!`` times that of ``p = 0``,
+    where the drag adds ``2 gamma_i x_i / n`` to ``V`` (``tau_ij = n V_ij / x_j``).
+    """
     m, x = [mr, Fr(1)], [x1, 1 - x1]
     xm, sm = [_mpf(v) for v in x], [_mpf(dr), mp.mpf(1)]
     n = _mpf(phi) / (mp.pi / 6 * sum(xm[i] * sm[i] ** 3 for i in range(2)))
@@ -210,6 +217,11 @@ def ret_viscosity(x1, mr, dr, phi, N, chi):
                             for k in range(2)
                         )
                     V[p * 2 + i, q * 2 + j] = 2 * v / 5
+    nu = mp.sqrt(mp.pi) * n * sij[0][1] ** 2 * mp.sqrt(2 / mu[0][1])
+    for p in range(N):
+        weight = mp.rf(mp.mpf(7) / 2, p) / mp.factorial(p)
+        for i in range(2):
+            V[p * 2 + i, p * 2 + i] += 2 * (1 + p) * _mpf(friction[i]) * nu * xm[i] / n * weight
     K = [
         1 + 8 * mp.pi * n / 15 * sum(xm[j] * _mpf(M[j][i]) * sij[i][j] ** 3 * chi[i][j] for j in range(2))
         for i in range(2)

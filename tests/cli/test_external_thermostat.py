@@ -135,7 +135,8 @@ def test_the_white_noise_thermostat_is_refused_a_parameter_it_has_not(noise):
 def test_the_white_noise_thermostat_simulates(noise):
     status, out, err = invoke(
         "simulate", *MIXTURE, "--thermostat", "white-noise", "--particles", "600", "--replicas", "2",
-        "--shear-rate", "0.05", "--shear-rate", "0.1", "--collisions-per-particle", "60", "--workers", "1", "--quiet", "--json",
+        "--shear-rate", "0.05", "--shear-rate", "0.1", "--collisions-per-particle", "60", "--workers", "1",
+        "--quiet", "--json",
     )  # fmt: skip
     assert status in (0, 3), err  # 3: ran, but too short to pass every convergence check
     payload = json.loads(out)
