@@ -13,7 +13,7 @@ import re
 import sys
 from pathlib import Path
 
-from .parameters import MIXTURE, RUN, SIZE_DISTRIBUTION, SPECIES, Parameter
+from .parameters import MIXTURE, RUN, SIZE_DISTRIBUTION, SPECIES, THERMOSTAT, Parameter
 
 #: the mixture's keys a scene must give
 REQUIRED = ("x1", "mass_ratio", "diameter_ratio", "phi")
@@ -98,6 +98,13 @@ def cli_run() -> str:
     return "\n".join(lines)
 
 
+def cli_thermostat() -> str:
+    lines = _header("option", "value", "default", "unit", "meaning")
+    for p in THERMOSTAT.values():
+        lines.append(_row(f"`{p.flag} {p.metavar}`", p.allowed(), p.shown_default(), p.unit, p.help))
+    return "\n".join(lines)
+
+
 def _scene_type(p: Parameter) -> str:
     if p.value_type == "boolean":
         return "boolean"
@@ -116,6 +123,7 @@ TABLES = {
     "scene-simulation": scene_simulation,
     "cli-mixture": cli_mixture,
     "cli-run": cli_run,
+    "cli-thermostat": cli_thermostat,
 }
 
 
