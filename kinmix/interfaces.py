@@ -148,6 +148,22 @@ class Thermostat(Plugin):
         for the scale-free); ``None``: the Gaussian family's rescaling with :meth:`energy_weights`."""
         return None
 
+    def parameter_values(self) -> dict:
+        """The values of its :attr:`parameters`, by name (none for a thermostat without parameters)."""
+        return {}
+
+    def spec(self) -> str:
+        """What identifies the configured thermostat in run identities, checkpoints and outputs:
+        its name, with its parameter values after it (``bath(friction=0.5;bath_temperature=1)``)."""
+        values = self.parameter_values()
+        if not values:
+            return self.name
+
+        def shown(v):
+            return ",".join(f"{x:g}" for x in v) if isinstance(v, (tuple, list)) else f"{v:g}"
+
+        return f"{self.name}(" + ";".join(f"{k}={shown(v)}" for k, v in values.items()) + ")"
+
     def configured(self, **values) -> Thermostat:
         """This thermostat with its parameters set (the names of :attr:`parameters`); a name it
         has not is a :class:`~kinmix.errors.ParameterError` on that field."""

@@ -141,14 +141,14 @@ def run(args) -> int:
     payload = {
         "mixture": theory.mixture_record(mixture),
         "chi": sim.pair_correlation.name,
-        "thermostat": sim.thermostat.name,
+        "thermostat": sim.thermostat.spec(),
         "config": sim.metadata(config)["config"],
         **out,
     }
     if args.json:
         _common.emit_json(payload)
     else:
-        print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
+        print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.spec()))
         lengths = ", ".join(f"{c:.0f}" for c in result.lengths)
         print(
             f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)} "

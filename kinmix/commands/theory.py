@@ -196,7 +196,7 @@ def compute(args):
         row["theory"] = name
         _common.require_finite(f"theory {name!r}", row)
         rows.append(row)
-    return mixture, chi_name, args.thermostat, rows
+    return mixture, chi_name, thermostat.spec(), rows
 
 
 def configured_thermostat(args):

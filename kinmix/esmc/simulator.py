@@ -325,7 +325,7 @@ class Simulator:
         return RunIdentity(
             mixture=self.mixture,
             chi=self.pair_correlation.name,
-            thermostat=self.thermostat.name,
+            thermostat=self.thermostat.spec(),
             config=self.resolve(config),
             theories=tuple(t.name for t in self.theories),
         ).checkpoint_record()

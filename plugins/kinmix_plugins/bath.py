@@ -58,9 +58,12 @@ class Bath(Thermostat):
     def __repr__(self) -> str:
         return f"Bath(friction={self.friction}, bath_temperature={self.bath_temperature:g})"
 
+    def parameter_values(self) -> dict:
+        return {"friction": self.friction, "bath_temperature": self.bath_temperature}
+
     def configured(self, **values) -> Bath:
         super().configured(**values)
-        merged = {"friction": self.friction, "bath_temperature": self.bath_temperature, **values}
+        merged = {**self.parameter_values(), **values}
         return Bath(**merged)
 
     def reduced_friction(self, mixture) -> np.ndarray:

@@ -163,3 +163,16 @@ def test_nothing_but_a_finite_step_parameter_is_taken():
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=2.0, diameter_ratio=1.0, phi=0.1, alpha=0.9)
     with pytest.raises(PluginError, match="not all finite"):
         Simulator(mix, thermostat=thermostat).prepare(RunConfig(particles=400, replicas=1))
+
+
+def test_a_checkpoint_of_one_friction_does_not_resume_another():
+    from kinmix.esmc import checkpoint
+
+    cfg = RunConfig(particles=400, replicas=1, shear_rates=(0.1,))
+    one = Simulator(ELASTIC, thermostat=bath(friction=0.5)).metadata(cfg)
+    other = Simulator(ELASTIC, thermostat=bath(friction=(0.5, 1.0))).metadata(cfg)
+    assert one["thermostat"] == "bath(friction=0.5;bath_temperature=1)"
+    with pytest.raises(ParameterError, match="thermostat"):
+        checkpoint.check_compatible(one, other, "run.ckpt")
+    # the Gaussian family's identity is its name, as before
+    assert Simulator(ELASTIC).metadata(cfg)["thermostat"] == "gaussian"
