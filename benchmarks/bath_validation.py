@@ -104,8 +104,59 @@ def compare(names=None, particles=2000, replicas=4, cpp=300.0, workers=1):
         sys.stdout.flush()
 
 
+def sheared(time_steps=(0.02, 0.08), astar=0.2, friction=0.5):
+    """The time-step check under shear (one steady a*, no extrapolation) and the wall time per run,
+    the Gaussian thermostat's beside it at the same settings."""
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+    for name, th in (("bath", bath(friction=friction)), ("gaussian", "gaussian")):
+        sim = Simulator(mix, thermostat=th)
+        sim.run(
+            RunConfig(particles=400, replicas=1, seed=1, shear_rates=(astar,), collisions_per_particle=4, workers=1)
+        )
+        for dt in time_steps:
+            cfg = RunConfig(
+                particles=2000,
+                replicas=4,
+                seed=5,
+                shear_rates=(astar,),
+                collisions_per_particle=400,
+                time_step=dt,
+                workers=1,
+            )
+            t0 = time.perf_counter()
+            r = sim.run(cfg).as_dict()
+            wall = time.perf_counter() - t0
+            print(
+                f"{name:8s} a* = {astar} time_step {dt:<5g}: eta* = {r['eta']:.4f} +- {r['eta_err']:.4f}, "
+                f"T1/T2 = {r['temperature_ratio']:.4f} +- {r['temperature_ratio_err']:.4f}, {wall:.1f} s"
+            )
+            sys.stdout.flush()
+
+
+def calibration(seeds=8, astar=0.2, friction=0.5):
+    """Seed-to-seed scatter of eta* and T1/T2 against the mean reported standard error."""
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+    sim = Simulator(mix, thermostat=bath(friction=friction))
+    values = {"eta": [], "temperature_ratio": []}
+    errors = {"eta": [], "temperature_ratio": []}
+    for seed in range(seeds):
+        cfg = RunConfig(
+            particles=1000, replicas=2, seed=100 + seed, shear_rates=(astar,), collisions_per_particle=200, workers=1
+        )
+        r = sim.run(cfg).as_dict()
+        for q in values:
+            values[q].append(r[q])
+            errors[q].append(r[q + "_err"])
+    for q in values:
+        v, e = np.array(values[q]), np.array(errors[q])
+        print(
+            f"calibration {q}: {seeds} seeds, scatter {v.std(ddof=1):.5f}, mean reported error {e.mean():.5f}, "
+            f"ratio {v.std(ddof=1) / e.mean():.2f}"
+        )
+
+
 if __name__ == "__main__":
     parts = sys.argv[1:] or ["dt", "cost", "compare"]
     for part in parts:
-        {"dt": dt_check, "cost": cost, "compare": compare}[part]()
+        {"dt": dt_check, "cost": cost, "compare": compare, "sheared": sheared, "calibration": calibration}[part]()
         sys.stdout.flush()
