@@ -170,8 +170,11 @@ class Thermostat(Plugin):
         for field, value in values.items():
             if field not in self.parameters:
                 has = ", ".join(self.parameters) if self.parameters else "none"
+                shown = value
+                if isinstance(value, (tuple, list)):
+                    shown = value[0] if len(value) == 1 else ",".join(f"{v:g}" for v in value)
                 raise ParameterError(
-                    field, value, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
+                    field, shown, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
                 )
         return self
 

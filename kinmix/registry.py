@@ -95,9 +95,16 @@ def get_class(kind: str, name: str):
 
 
 def get(kind: str, name_or_instance):
-    """An instance: a registered name is looked up, an instance is passed through."""
+    """An instance: a registered name is looked up, an instance is passed through; a thermostat may be
+    named with its parameters, ``bath(friction=0.5;bath_temperature=1)`` (:mod:`kinmix.thermostat_spec`)."""
     if not isinstance(name_or_instance, str):
         return name_or_instance
+    if kind == "thermostat":
+        from .thermostat_spec import is_spec, parse
+
+        if is_spec(name_or_instance):  # a thermostat with its parameters, NAME(KEY=VALUE;...)
+            name, values = parse(name_or_instance)
+            return get_class(kind, name)().configured(**values)
     return get_class(kind, name_or_instance)()
 
 

@@ -612,8 +612,34 @@ def _check_plugins(doc, dim):
     from . import registry
 
     chi = _plugin_name("chi", doc["chi"], "chi") if "chi" in doc else registry.default_chi(dim)
-    thermostat = _plugin_name("thermostat", doc["thermostat"], "thermostat") if "thermostat" in doc else "gaussian"
+    thermostat = _thermostat(doc["thermostat"]) if "thermostat" in doc else "gaussian"
     return chi, thermostat
+
+
+def _thermostat(value) -> str:
+    """A scene's ``thermostat``: a registered name, or a table ``{ name = "bath", friction = 0.5, ... }``
+    with the thermostat's parameters (:data:`kinmix.parameters.THERMOSTAT`); as its spec string
+    (``bath(friction=0.5;bath_temperature=1)``, :mod:`kinmix.thermostat_spec`)."""
+    from . import registry
+    from .parameters import THERMOSTAT
+
+    if not isinstance(value, dict):
+        return _plugin_name("thermostat", value, "thermostat")
+    name = _plugin_name("thermostat.name", value.get("name"), "thermostat")
+    values = {}
+    for key, given in value.items():
+        if key == "name":
+            continue
+        if key not in THERMOSTAT:
+            _fail(f"thermostat.{key}", given, "a key of: name, " + ", ".join(THERMOSTAT))
+        items = given if isinstance(given, list) else [given]
+        values[key] = tuple(THERMOSTAT[key].check(v, f"thermostat.{key}") for v in items)
+        if not isinstance(given, list):
+            values[key] = values[key][0]
+    try:
+        return registry.get("thermostat", name).configured(**values).spec()
+    except ParameterError as exc:
+        raise ParameterError(f"thermostat.{exc.field}", exc.value, exc.allowed) from None
 
 
 def _claimed(attribute: str) -> dict:

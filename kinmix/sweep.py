@@ -217,7 +217,7 @@ def build(point: Point) -> tuple[Simulator, RunConfig]:
     sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
     config = sim.resolve(point.config)
     sim.species_counts(config)
-    sim.thermostat_weights(config.protocol)
+    sim.thermostat_step(config.protocol)
     return sim, config
 
 
