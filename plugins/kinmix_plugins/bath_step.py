@@ -12,19 +12,34 @@ is symmetric: ``B(dt/2) S(dt/2) C(dt) S(dt/2) B(dt/2)``.  The map is applied to 
 physical peculiar velocities, so the frame is folded into the stored ones first
 (``c = 1, b = 0``, no recentring: the drag, not a projection, holds the mean
 velocity at the flow's) and the species' moments are recomputed exactly.  The
-normal deviates come from the replica's own xoshiro256++ stream, two by the
-Box-Muller transform from two uniforms, in particle order, the spare of d = 3 kept
-for the next particle.  ``params = [T_b, gamma_1, ..., gamma_s]`` in simulation units.
+normal deviates come from the replica's own xoshiro256++ stream, two at a time by
+Marsaglia's polar method, in particle order, the spare of d = 3 kept for the next
+particle.  ``params = [T_b, gamma_1, ..., gamma_s]`` in simulation units.
 """
 
 import math
 
-from numba import cfunc
+from numba import cfunc, njit
 
 from kinmix.esmc.rng import xo_double
 from kinmix.esmc.thermostat_step import STATUS_OK, STEP_SIGNATURE
 
-TWO_PI = 2.0 * math.pi
+
+@njit(inline="always")
+def normal_pair(s0, s1, s2, s3):
+    """Two independent standard normal deviates by Marsaglia's polar method (a uniform point in the
+    unit disk, ``sqrt(-2 ln q / q)`` times its coordinates): ``(z0, z1, s0, s1, s2, s3)``.  Twice as fast
+    here as Box-Muller's cosine and sine."""
+    while True:
+        u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        x = 2.0 * u1 - 1.0
+        y = 2.0 * u2 - 1.0
+        q = x * x + y * y
+        if 0.0 < q < 1.0:
+            break
+    f = math.sqrt(-2.0 * math.log(q) / q)
+    return x * f, y * f, s0, s1, s2, s3
 
 
 @cfunc(STEP_SIGNATURE, cache=True)
@@ -61,23 +76,15 @@ def ornstein_uhlenbeck_step(stage, v, frame, moments, masses, counts, rng, dt, p
             vx = c * (v[k, 0] - b * v[k, 1])
             vy = c * v[k, 1]
             vz = c * v[k, 2] if d == 3 else 0.0
-            # two normals per Box-Muller pair; d = 3 takes a third from the next pair (its spare)
-            u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            r = math.sqrt(-2.0 * math.log(1.0 - u1))
-            z0 = r * math.cos(TWO_PI * u2)
-            z1 = r * math.sin(TWO_PI * u2)
+            # two normals per pair; d = 3 takes a third from the next pair (its spare)
+            z0, z1, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
             z2 = 0.0
             if d == 3:
                 if have_spare:
                     z2 = spare
                     have_spare = False
                 else:
-                    u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-                    u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-                    r = math.sqrt(-2.0 * math.log(1.0 - u1))
-                    z2 = r * math.cos(TWO_PI * u2)
-                    spare = r * math.sin(TWO_PI * u2)
+                    z2, spare, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
                     have_spare = True
             nx = decay * vx + amp * z0
             ny = decay * vy + amp * z1

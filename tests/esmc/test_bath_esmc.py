@@ -176,3 +176,30 @@ def test_a_checkpoint_of_one_friction_does_not_resume_another():
         checkpoint.check_compatible(one, other, "run.ckpt")
     # the Gaussian family's identity is its name, as before
     assert Simulator(ELASTIC).metadata(cfg)["thermostat"] == "gaussian"
+
+
+def test_the_normal_deviates_are_standard_and_independent():
+    """Marsaglia's polar pairs of the bath's step: mean 0, variance 1, fourth moment 3, uncorrelated
+    (2e5 pairs from a fixed stream; each statistic within 4 of its standard errors)."""
+    from numba import njit
+
+    from kinmix_plugins.bath_step import normal_pair
+
+    @njit
+    def draw(n, rng):
+        out = np.empty((n, 2))
+        s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+        for k in range(n):
+            a, b, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+            out[k, 0] = a
+            out[k, 1] = b
+        return out
+
+    n = 200_000
+    z = draw(n, np.array([11, 22, 33, 44], dtype=np.uint64))
+    for col in z.T:
+        assert abs(col.mean()) < 4 / math.sqrt(n)
+        assert abs(col.var() - 1) < 4 * math.sqrt(2 / n)
+        assert abs(np.mean(col**4) - 3) < 4 * math.sqrt(96 / n)
+    assert abs(np.mean(z[:, 0] * z[:, 1])) < 4 / math.sqrt(n)
+    assert abs(np.mean(z[1:, 0] * z[:-1, 0])) < 4 / math.sqrt(n)
