@@ -418,7 +418,7 @@ def species_starts(counts) -> np.ndarray:
 
 def _counts_array(counts) -> np.ndarray:
     """``counts`` as the C-contiguous int64 array the jitted functions take."""
-    return np.ascontiguousarray(np.asarray(counts, dtype=np.int64).reshape(-1))
+    return np.require(np.asarray(counts, dtype=np.int64).reshape(-1), requirements=("C", "W"))
 
 
 # ---------------------------------------------------------------------------
@@ -1464,7 +1464,7 @@ def run_steps(
         kappa,
         remainder,
         rng,
-        masses,
+        _writable(masses),
         sigma,
         n_dens,
         chi,
@@ -1542,7 +1542,7 @@ def run_samples(
         raise ValueError(
             f"rows have {rows.shape[1]} columns, {len(sample_columns(len(counts)))} for {len(counts)} species"
         )
-    masses = np.ascontiguousarray(masses, dtype=np.float64)
+    masses = _writable(masses)  # a thermostat's step takes it as a writable array
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)
     n_dens = np.ascontiguousarray(n_dens, dtype=np.float64)
     chi = np.ascontiguousarray(chi, dtype=np.float64)
@@ -1585,6 +1585,11 @@ def _thermostat(thermostat, w_loss, w_heat):
         return rescaling(w_loss, w_heat)
     step, params = thermostat
     return step, np.ascontiguousarray(params, dtype=np.float64)
+
+
+def _writable(masses) -> np.ndarray:
+    """``masses`` as a C-contiguous, writable float64 array (the signature of a thermostat's step)."""
+    return np.require(np.asarray(masses, dtype=np.float64), requirements=("C", "W"))
 
 
 def _energy(energy) -> np.ndarray:

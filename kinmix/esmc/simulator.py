@@ -346,7 +346,9 @@ class Simulator:
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, counts)
         step = self.thermostat_step(config.protocol)
-        weights = (float(step[1][0]), float(step[1][1])) if step[0] is rescaling_step else (0.0, 0.0)
+        gaussian = step[0] is rescaling_step  # a replica rescales by its weights, as it always has
+        weights = (float(step[1][0]), float(step[1][1])) if gaussian else (0.0, 0.0)
+        step = None if gaussian else step
         scale = 1.0 if self.thermostat.scale_free else math.sqrt(self.reference_temperature())
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:

@@ -72,17 +72,24 @@ def test_elastic_mixture_relaxes_to_the_bath_temperature(dim, time_step):
         assert abs(mean - 1.7) < 4 * err, (i, mean, err)
 
 
-def test_energy_injected_is_the_change_less_the_loss():
-    """Unsheared: E_end - E_start = injected - inelastic loss, to round-off (the step's bookkeeping)."""
-    mix = Mixture.from_ratios(x1=0.4, mass_ratio=3.0, diameter_ratio=1.5, phi=0.15, alpha=0.7)
-    sim, rep = homogeneous_replica(mix, bath(friction=(0.5, 2.0)))
+@pytest.mark.parametrize(
+    "mix, friction",
+    [
+        (Mixture.from_ratios(x1=0.4, mass_ratio=3.0, diameter_ratio=1.5, phi=0.15, alpha=0.7), (0.5, 2.0)),
+        (Mixture.from_species([(0.3, 4.0, 1.5), (0.3, 1.0, 1.0), (0.4, 0.5, 0.8)], phi=0.2, alpha=0.8, dim=2), (1.0,)),
+    ],
+)
+def test_energy_injected_is_the_change_less_the_loss(mix, friction):
+    """Unsheared: E_end - E_start = injected - inelastic loss, to round-off (the step's bookkeeping);
+    a binary in d = 3 with a friction per species, three species in d = 2."""
+    sim, rep = homogeneous_replica(mix, bath(friction=friction))
     s, p = rep.state, rep.params
 
     def energy():
         return 0.5 * float(np.trace(K.physical_moments(s.moments, s.frame), axis1=1, axis2=2).sum())
 
     e0 = energy()
-    acc = K.new_accumulators(2)
+    acc = K.new_accumulators(mix.n_species)
     spent = np.zeros(4)
     status = K.run_steps(
         s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng, p.masses, p.sigma, p.densities, p.chi, p.alpha,
