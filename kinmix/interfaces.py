@@ -116,6 +116,15 @@ class Thermostat(Plugin):
     #: the thermostat's unit of temperature in simulation units (a bath's ``T_b``; 1 for the scale-free)
     temperature_scale: float = 1.0
 
+    def __new__(cls, *args, **kwargs):
+        # what the abstract methods would say, for the two ways of declaring each order
+        base = Thermostat
+        if cls.zeta_weight is base.zeta_weight and cls.kinetic_shift is base.kinetic_shift:
+            raise TypeError(f"thermostat class {cls.__name__} declares neither zeta_weight nor kinetic_shift")
+        if not cls.scale_free and cls.energy_input is base.energy_input:
+            raise TypeError(f"thermostat class {cls.__name__} is not scale free but declares no energy_input")
+        return super().__new__(cls)
+
     def zeta_weight(self) -> float:
         """``lambda`` in the first-order equations: ``(tau_ij - lambda zeta delta_ij) eta_j = A_i``.
 

@@ -185,7 +185,10 @@ class Simulator:
                 f"thermostat {t.name!r}: its simulation step does not build ({type(exc).__name__}: {first:.200})"
             ) from None
         if given is None:
-            return rescaling(*self.thermostat_weights(protocol))
+            try:
+                return rescaling(*self.thermostat_weights(protocol))
+            except NotImplementedError as exc:
+                raise PluginError(f"{exc}: it cannot drive a simulation") from None
         return compiled_step(t, *given)
 
     def reference_temperature(self) -> float:
