@@ -133,7 +133,7 @@ def sheared(time_steps=(0.02, 0.08), astar=0.2, friction=0.5):
             sys.stdout.flush()
 
 
-def calibration(seeds=8, astar=0.2, friction=0.5):
+def calibration(seeds=40, astar=0.2, friction=0.5):
     """Seed-to-seed scatter of eta* and T1/T2 against the mean reported standard error."""
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
     sim = Simulator(mix, thermostat=bath(friction=friction))
