@@ -767,10 +767,14 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             chi_plugin.check_phi(phi, dim)
 
     theory = _validate_theory("theory", effective.get("theory", {}))
-    theories = tuple(theory["names"] if "names" in theory else registry.default_theories(dim))
+    includes = registry.get("thermostat", thermostat).theories  # the theories whose first order has it
+    defaults = [t for t in registry.default_theories(dim) if includes is None or t in includes]
+    theories = tuple(theory["names"] if "names" in theory else defaults)
     for i, t in enumerate(theories):
         if dim not in registry.get_class("theory", t).dims:
             _fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
+        if includes is not None and t not in includes:
+            _fail(f"theory.names[{i}]", t, f"a theory that includes thermostat {thermostat!r}: {', '.join(includes)}")
     plot = _validate_plot("plot", effective.get("plot", {"quantity": DEFAULT_QUANTITY}))
     simulation = None
     if "simulation" in effective:

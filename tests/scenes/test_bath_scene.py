@@ -87,3 +87,11 @@ def test_a_bad_thermostat_table_names_its_key(table, path):
     with pytest.raises(ParameterError) as info:
         scene(table)
     assert info.value.field == path
+
+
+def test_a_scene_with_the_bath_defaults_to_the_theories_that_include_it():
+    text = SCENE.replace("{thermostat}", '{ name = "bath", friction = 0.5 }').replace('names = ["gdh"]', "")
+    assert set(loads(text).theories) == {"gdh", "maxwellian"}
+    with pytest.raises(ParameterError) as info:
+        loads(SCENE.replace("{thermostat}", '{ name = "bath" }').replace('names = ["gdh"]', 'names = ["gdh", "sm"]'))
+    assert info.value.field == "theory.names[1]"
