@@ -155,8 +155,43 @@ def calibration(seeds=40, astar=0.2, friction=0.5):
         )
 
 
+def exact(name="A", friction=0.1, particles=4000, replicas=8, cpp=1000.0, workers=2):
+    """The ESMC at alpha = 1 in the bath against the exact Enskog value converged in the Sonine order
+    (tests/data/enskog_bath_reference.json) and GDH's first Sonine."""
+    import json
+    from pathlib import Path
+
+    ref = json.loads((Path(__file__).parents[1] / "tests" / "data" / "enskog_bath_reference.json").read_text())
+    (case,) = [m for m in ref["mixtures"] if m["name"] == name and m["friction"] == [friction, friction]]
+    mix = Mixture.from_ratios(
+        x1=case["x1"], mass_ratio=case["mass_ratio"], diameter_ratio=case["diameter_ratio"], phi=case["phi"], alpha=1.0
+    )
+    sim = Simulator(mix, chi="grundke-henderson", thermostat=bath(friction=friction), theories=["gdh"])
+    cfg = RunConfig(particles=particles, replicas=replicas, seed=21, collisions_per_particle=cpp, workers=workers)
+    t0 = time.perf_counter()
+    res = sim.run(cfg)
+    r = res.as_dict()
+    print(
+        f"exact Enskog, mixture {name}, friction {friction}, a* = {sim.resolve(cfg).shear_rates}, "
+        f"{time.perf_counter() - t0:.0f} s, converged {res.converged} {r['warnings']}"
+    )
+    last = case["orders"][str(case["sonine_order"])]
+    for q in ("eta", "eta_k", "eta_c"):
+        print(
+            f"   {q:6s} ESMC {r[q]:.4f} +- {r[q + '_err']:.4f}   exact {last[q]:.4f}   "
+            f"first Sonine {case['orders']['1'][q]:.4f}"
+        )
+
+
 if __name__ == "__main__":
     parts = sys.argv[1:] or ["dt", "cost", "compare"]
     for part in parts:
-        {"dt": dt_check, "cost": cost, "compare": compare, "sheared": sheared, "calibration": calibration}[part]()
+        {
+            "dt": dt_check,
+            "cost": cost,
+            "compare": compare,
+            "sheared": sheared,
+            "calibration": calibration,
+            "exact": exact,
+        }[part]()
         sys.stdout.flush()
