@@ -210,3 +210,72 @@ def test_the_normal_deviates_are_standard_and_independent():
         assert abs(np.mean(col**4) - 3) < 4 * math.sqrt(96 / n)
     assert abs(np.mean(z[:, 0] * z[:, 1])) < 4 / math.sqrt(n)
     assert abs(np.mean(z[1:, 0] * z[:-1, 0])) < 4 / math.sqrt(n)
+
+
+def _reference_ou(v, frame, masses, counts, rng, h, tb, gamma):
+    """The bath's map written out plainly in Python: every physical V = c (I - b E) v to
+    e^(-g h) V + sqrt(T_b/m (1 - e^(-2 g h))) xi, the deviates from the same stream in the same order
+    (polar pairs, the spare of d = 3 for the next particle); returns (V, injected energy)."""
+    from kinmix.esmc.rng import PyXoshiro256pp
+
+    gen = PyXoshiro256pp(rng)
+    spare = []
+
+    def pair():
+        while True:
+            x, y = 2 * gen.next_double() - 1, 2 * gen.next_double() - 1
+            q = x * x + y * y
+            if 0 < q < 1:
+                f = math.sqrt(-2 * math.log(q) / q)
+                return x * f, y * f
+
+    c, b = frame
+    V = c * v.copy()
+    V[:, 0] -= c * b * v[:, 1]
+    out = np.empty_like(V)
+    injected = 0.0
+    k = 0
+    for s, n in enumerate(counts):
+        m, g = masses[s], gamma[s]
+        for _ in range(n):
+            z = list(pair())
+            if V.shape[1] == 3:
+                z.append(spare.pop() if spare else None)
+                if z[2] is None:
+                    z[2], extra = pair()
+                    spare.append(extra)
+            z = np.array(z)
+            out[k] = math.exp(-g * h) * V[k] + math.sqrt(tb / m * -math.expm1(-2 * g * h)) * z
+            injected += 0.5 * m * (out[k] @ out[k] - V[k] @ V[k])
+            k += 1
+    return out, injected, gen.to_array()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_compiled_step_is_the_plain_map(dim):
+    """One stage of the compiled bath step against :func:`_reference_ou` on a sheared, rescaled frame:
+    velocities, moments, injected energy and the stream's state (a stated 1e-13: libm in both)."""
+    from numba import njit
+
+    from kinmix_plugins.bath_step import ornstein_uhlenbeck_step
+
+    @njit
+    def call(f, v, frame, moments, masses, counts, rng, dt, params, energy):
+        return f(1, v, frame, moments, masses, counts, rng, dt, params, energy)
+
+    gen = np.random.default_rng(5)
+    counts = np.array([7, 12], dtype=np.int64)
+    masses = np.array([3.0, 0.5])
+    v = gen.standard_normal((19, dim))
+    frame = np.array([1.3, 0.2])
+    moments = K.exact_moments(v, masses, counts)
+    rng = np.array([9, 8, 7, 6], dtype=np.uint64)
+    params = np.array([1.7, 0.4, 2.5])  # T_b, gamma_1, gamma_2
+    energy = np.zeros(4)
+    expected, injected, stream = _reference_ou(v, frame, masses, counts, rng, 0.05, 1.7, (0.4, 2.5))
+    assert call(ornstein_uhlenbeck_step, v, frame, moments, masses, counts, rng, 0.1, params, energy) == 0
+    assert frame.tolist() == [1.0, 0.0]
+    np.testing.assert_allclose(v, expected, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(moments, K.exact_moments(expected, masses, counts), rtol=1e-13, atol=1e-13)
+    assert energy[3] == pytest.approx(injected, rel=1e-12, abs=1e-13)
+    assert rng.tolist() == stream.tolist()
