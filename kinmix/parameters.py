@@ -1,9 +1,10 @@
 """Every user-facing parameter, declared once: range, default, unit, command-line flag, scene key, help.
 
-The mixture's parameters (:class:`~kinmix.Mixture`, ``Mixture.from_ratios``)
-and the run settings (:class:`~kinmix.esmc.RunConfig`, a scene's
-``[simulation]`` table) are each one :class:`Parameter` in :data:`MIXTURE` or
-:data:`RUN`.  From these declarations come
+The mixture's parameters (:class:`~kinmix.Mixture`, ``Mixture.from_ratios``),
+the run settings (:class:`~kinmix.esmc.RunConfig`, a scene's
+``[simulation]`` table) and the thermostats' parameters (``Thermostat.configured``,
+a scene's ``thermostat = { name = ..., ... }``) are each one :class:`Parameter` in
+:data:`MIXTURE`, :data:`RUN` or :data:`THERMOSTAT`.  From these declarations come
 
 * the library's checks (``Mixture``'s validators, ``RunConfig``'s converters),
 * a scene's checks of ``[mixture]`` and ``[simulation]`` (:mod:`kinmix.scene`),
