@@ -49,9 +49,10 @@ import numpy as np
 from kinmix import fields, limits, registry
 from kinmix.errors import KinmixError, ParameterError, PluginError
 from kinmix.outputs import csv_text, figure_bytes, write_output
-from kinmix.theory.cooling import homogeneous_state, partial_cooling_rates, temperature_ratio_residual
+from kinmix.theory.cooling import partial_cooling_rates, temperature_ratio_residual
 from kinmix.theory.evaluation import checked_diagnostics, checked_evaluate, zeroth_order
 from kinmix.theory.mixture import Mixture
+from kinmix.theory.state import homogeneous_state
 
 AXES = ("mass_ratio", "diameter_ratio", "alpha", "phi", "x1")
 AXIS_LABELS = {

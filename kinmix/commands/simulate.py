@@ -89,10 +89,10 @@ def run(args) -> int:
 
     mixture = theory.build_mixture(args)
     config = build_config(args)
-    names = _common.unique(args.theories or theory.default_theories(mixture.dim))
+    thermostat = theory.configured_thermostat(args)
+    names = _common.unique(args.theories or theory.theories_for(thermostat, theory.default_theories(mixture.dim)))
     theories = [_common.plugin("theory", n) for n in names]
     chi = _common.plugin("chi", args.chi) if args.chi is not None else None
-    thermostat = _common.plugin("thermostat", args.thermostat)
     interval = finite_number("checkpoint-interval", args.checkpoint_interval)
     if interval <= 0:
         raise ParameterError("checkpoint-interval", args.checkpoint_interval, "> 0 seconds")
@@ -140,14 +140,14 @@ def run(args) -> int:
     payload = {
         "mixture": theory.mixture_record(mixture),
         "chi": sim.pair_correlation.name,
-        "thermostat": sim.thermostat.name,
+        "thermostat": sim.thermostat.spec(),
         "config": sim.metadata(config)["config"],
         **out,
     }
     if args.json:
         _common.emit_json(payload)
     else:
-        print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.name))
+        print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.spec()))
         lengths = ", ".join(f"{c:.0f}" for c in result.lengths)
         print(
             f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)} "

@@ -40,6 +40,8 @@ collision-stage quantities reduced by that stage's temperature (step 7), so that
 accumulated observables are second-order accurate too (docs/simulation.md, "Time
 step", has the measured convergence and the first-order bias this replaced).
 
+0. The thermostat's first stage (:mod:`kinmix.esmc.thermostat_step`; the Gaussian family's
+   does nothing).
 1. ``E_start`` = kinetic energy ``(1/2) sum m V^2``.
 2. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is kept.
 3. Collisions, ``2 s^2`` sub-stages as above, each of duration ``dt/2``. With the
@@ -87,7 +89,9 @@ step", has the measured convergence and the first-order bias this replaced).
       proposed ``s`` (:mod:`kinmix.esmc.rao_blackwell`): the Rao-Blackwellised
       ``P^c_xy``, accumulated and reduced as the sampled one.
 4. Half-streaming ``b += a dt/2``; the kinetic tensors' mean over it is added.
-5. Thermostat: ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
+5. Thermostat, its second stage: a compiled function the kernel is handed
+   (:mod:`kinmix.esmc.thermostat_step`); for the Gaussian family
+   ``E_target = E_after + w_loss loss - w_heat (E_after + loss - E_start)``,
    ``lambda = sqrt(E_target / E_after)``. ``(w_loss, w_heat) = (1, 0)``: Gaussian
    thermostat compensating the inelastic loss only; ``(1, 1)``: total energy held
    (steady state); ``(0, 0)``: no thermostat.
@@ -128,6 +132,7 @@ from numba.extending import intrinsic
 
 from kinmix.esmc.rao_blackwell import BETA_2, BETA_3, C_2, C_3, band_correction, expected_shear_transfer
 from kinmix.esmc.rng import seed_states, xo_double
+from kinmix.esmc.thermostat_step import rescaling
 
 __all__ = [
     "ACC_TIME",
@@ -445,7 +450,7 @@ def species_starts(counts) -> np.ndarray:
 
 def _counts_array(counts) -> np.ndarray:
     """``counts`` as the C-contiguous int64 array the jitted functions take."""
-    return np.ascontiguousarray(np.asarray(counts, dtype=np.int64).reshape(-1))
+    return np.require(np.asarray(counts, dtype=np.int64).reshape(-1), requirements=("C", "W"))
 
 
 # ---------------------------------------------------------------------------
@@ -1100,8 +1105,9 @@ def _run_steps(
     a,
     dt,
     nsteps,
-    w_loss,
-    w_heat,
+    thermostat_step,
+    thermostat_params,
+    energy,
     nu_coef,
     counts,
     acc,
@@ -1140,6 +1146,10 @@ def _run_steps(
     Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
     for step in range(nsteps):
+        # 0. the thermostat's first stage (kinmix.esmc.thermostat_step)
+        status = thermostat_step(0, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
+        if status != STATUS_OK:
+            return status, step
         c = frame[0]
         b = frame[1]
         # 1. energy at the start of the step
@@ -1250,14 +1260,14 @@ def _run_steps(
         e_after = 0.5 * tr
         if not (np.isfinite(e_after) and e_after > 0.0):
             return STATUS_BAD_ENERGY, step
-        e_target = e_after + w_loss * loss - w_heat * (e_after + loss - e_start)
-        if not (np.isfinite(e_target) and e_target > 0.0):
-            return STATUS_BAD_TARGET, step
-        lam = math.sqrt(e_target / e_after)
-        c = c * lam
-        frame[0] = c
-        if not (np.isfinite(c) and c > 0.0 and np.isfinite(b)):
-            return STATUS_BAD_FRAME, step
+        energy[0] = e_start
+        energy[1] = e_after
+        energy[2] = loss
+        status = thermostat_step(1, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
+        if status != STATUS_OK:
+            return status, step
+        c = frame[0]
+        b = frame[1]
         # 6. fold / exact moments
         if abs(b) > 0.5 or c < 0.5 or c > 2.0:
             _fold_into(v, frame, masses, counts, True)
@@ -1345,8 +1355,9 @@ def _run_samples(
     chi,
     alpha,
     a,
-    w_loss,
-    w_heat,
+    thermostat_step,
+    thermostat_params,
+    energy,
     nu_coef,
     counts,
     rate_coef,
@@ -1419,8 +1430,9 @@ def _run_samples(
             a,
             dt,
             nsteps,
-            w_loss,
-            w_heat,
+            thermostat_step,
+            thermostat_params,
+            energy,
             nu_coef,
             counts,
             acc,
@@ -1479,6 +1491,9 @@ def run_steps(
     nu_coef,
     counts,
     acc,
+    *,
+    thermostat=None,
+    energy=None,
 ):
     """Advance one replica of ``s`` species by ``nsteps`` time steps (see the module docstring).
 
@@ -1497,7 +1512,13 @@ def run_steps(
     Returns ``(status, step)``: ``(STATUS_OK, nsteps)`` or an error code and the index
     (0-based, within this call) of the step that failed; after an error the state is
     part-way through that step and should be discarded. Releases the GIL.
+
+    ``thermostat``: ``(step, params)`` of :mod:`kinmix.esmc.thermostat_step` (``None``: the
+    Gaussian family's rescaling with ``w_loss``, ``w_heat``, which are then its parameters);
+    ``energy``: its float64 ``[E_start, E_after, loss, injected]`` (``None``: a scratch array),
+    whose last slot sums the energy the thermostat put in.
     """
+    step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     status, step = _run_steps(
         v,
         frame,
@@ -1505,7 +1526,7 @@ def run_steps(
         kappa,
         remainder,
         rng,
-        masses,
+        _writable(masses),
         sigma,
         n_dens,
         chi,
@@ -1513,8 +1534,9 @@ def run_steps(
         float(a),
         float(dt),
         int(nsteps),
-        float(w_loss),
-        float(w_heat),
+        step_fn,
+        step_params,
+        _energy(energy),
         float(nu_coef),
         _counts_array(counts),
         acc,
@@ -1547,6 +1569,9 @@ def run_samples(
     rows,
     min_exceedances,
     max_exceedance_fraction,
+    *,
+    thermostat=None,
+    energy=None,
 ):
     """Advance one replica sample by sample up to ``target_cpp`` collisions per particle.
 
@@ -1569,15 +1594,17 @@ def run_samples(
     :func:`run_steps` for the failed sample (``STATUS_BAD_ENERGY``, step 0, also when
     the temperatures give no finite time step); with ``SAMPLES_NON_FINITE`` the
     offending row is ``rows[nrows]`` (its steps and accepted collisions counted, its
-    candidates and exceedances not). Releases the GIL.
+    candidates and exceedances not). Releases the GIL. ``thermostat`` and ``energy`` as
+    :func:`run_steps`.
     """
+    step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     d = v.shape[1]
     counts = _counts_array(counts)
     if rows.shape[1] != len(sample_columns(len(counts))):
         raise ValueError(
             f"rows have {rows.shape[1]} columns, {len(sample_columns(len(counts)))} for {len(counts)} species"
         )
-    masses = np.ascontiguousarray(masses, dtype=np.float64)
+    masses = _writable(masses)  # a thermostat's step takes it as a writable array
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)
     n_dens = np.ascontiguousarray(n_dens, dtype=np.float64)
     chi = np.ascontiguousarray(chi, dtype=np.float64)
@@ -1596,8 +1623,9 @@ def run_samples(
         chi,
         alpha,
         float(a),
-        float(w_loss),
-        float(w_heat),
+        step_fn,
+        step_params,
+        _energy(energy),
         float(nu_coef),
         counts,
         rate_coef,
@@ -1611,6 +1639,23 @@ def run_samples(
         rows,
     )
     return int(reason), int(status), int(step), int(nrows)
+
+
+def _thermostat(thermostat, w_loss, w_heat):
+    """The ``(step, params)`` the jitted loops call: ``thermostat``, or the rescaling of ``(w_loss, w_heat)``."""
+    if thermostat is None:
+        return rescaling(w_loss, w_heat)
+    step, params = thermostat
+    return step, np.ascontiguousarray(params, dtype=np.float64)
+
+
+def _writable(masses) -> np.ndarray:
+    """``masses`` as a C-contiguous, writable float64 array (the signature of a thermostat's step)."""
+    return np.require(np.asarray(masses, dtype=np.float64), requirements=("C", "W"))
+
+
+def _energy(energy) -> np.ndarray:
+    return np.zeros(4, dtype=np.float64) if energy is None else energy
 
 
 def physical_velocities(v, frame) -> np.ndarray:

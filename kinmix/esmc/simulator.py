@@ -25,7 +25,7 @@ import numpy as np
 
 from kinmix import fields, registry
 from kinmix import limits as L
-from kinmix.errors import Interrupted, ParameterError
+from kinmix.errors import Interrupted, ParameterError, PluginError
 from kinmix.esmc.config import RunConfig
 from kinmix.esmc.design import design
 from kinmix.esmc.estimate import (
@@ -51,7 +51,8 @@ from kinmix.esmc.replica import (
 )
 from kinmix.limits import MIN_PER_SPECIES, TARGET_PILOT_COLLISIONS, counts_of
 from kinmix.theory import units
-from kinmix.theory.evaluation import checked_evaluate
+from kinmix.theory.evaluation import check_thermostat, checked_evaluate
+from kinmix.theory.state import homogeneous_state
 
 if TYPE_CHECKING:
     from kinmix.theory.mixture import Mixture
@@ -161,6 +162,7 @@ class Simulator:
         self.theories = [registry.get("theory", t) for t in theories]
         for t in self.theories:
             t.check_dim(mixture.dim)
+        check_thermostat(self.theories, self.thermostat)
         self.chi = np.asarray(self.pair_correlation.chi(mixture), dtype=float)
 
     @property
@@ -180,11 +182,44 @@ class Simulator:
             w_heat = 1.0
         return float(w_loss), float(w_heat)
 
-    def homogeneous_state(self):
-        """The zeroth-order state (:func:`kinmix.theory.cooling.homogeneous_state`), computed once."""
-        if getattr(self, "_homogeneous", None) is None:
-            from kinmix.theory.cooling import homogeneous_state
+    def thermostat_step(self, protocol: str):
+        """``(step, params)`` the kernel calls (:mod:`kinmix.esmc.thermostat_step`): the thermostat's own
+        :meth:`~kinmix.theory.interfaces.Thermostat.simulation_step`, or the Gaussian family's rescaling with
+        :meth:`thermostat_weights`.  A step that does not build is a :class:`~kinmix.errors.PluginError`
+        naming the thermostat."""
+        from kinmix.esmc.thermostat_step import compiled_step, rescaling
 
+        t = self.thermostat
+        if not t.simulates:
+            raise ParameterError("thermostat", t.name, "one that simulates (this one is for the theory only)")
+        try:
+            given = t.simulation_step(self.mixture, protocol)
+        except (ParameterError, PluginError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - a plugin's step that fails to build, whatever the reason
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            raise PluginError(
+                f"thermostat {t.name!r}: its simulation step does not build ({type(exc).__name__}: {first:.200})"
+            ) from None
+        if given is None:
+            try:
+                return rescaling(*self.thermostat_weights(protocol))
+            except NotImplementedError as exc:
+                raise PluginError(f"{exc}: it cannot drive a simulation") from None
+        return compiled_step(t, *given)
+
+    def reference_temperature(self) -> float:
+        """The homogeneous state's ``T`` in simulation units: 1 for a scale-free thermostat (the
+        Gaussian family), the theory's steady ``T`` for one of its own scale (a bath's ``T/T_b``
+        times ``T_b``), where the replicas start and the shear rates are reduced."""
+        if self.thermostat.scale_free:
+            return 1.0
+        state = self.homogeneous_state()
+        return float(state.thermostat_temperature) * float(self.thermostat.temperature_scale)
+
+    def homogeneous_state(self):
+        """The zeroth-order state (:func:`kinmix.theory.state.homogeneous_state`), computed once."""
+        if getattr(self, "_homogeneous", None) is None:
             self._homogeneous = homogeneous_state(self.mixture, self.pair_correlation, self.thermostat)
         return self._homogeneous
 
@@ -213,9 +248,13 @@ class Simulator:
         0.8: 7.96, against 8.04 measured at a* = 0.024; the detected warm-up fell from
         36 to 28 collisions per particle); more species: the homogeneous state's ``T_i/T``
         likewise. Transient: equal temperatures, the paper's initial state (the warm-up
-        detection follows the relaxation of the partial temperatures).
+        detection follows the relaxation of the partial temperatures). A thermostat of its own
+        temperature scale (a bath): the theory's steady ``T_i`` in simulation units, either protocol.
         """
         equal = (1.0,) * len(counts)
+        if not self.thermostat.scale_free:  # the theory's steady T_i, in simulation units
+            t = np.asarray(self.homogeneous_state().temperatures, dtype=float) * self.reference_temperature()
+            return tuple(float(v) for v in t)
         if config.protocol != "steady":
             return equal
         if len(counts) != 2:
@@ -296,7 +335,7 @@ class Simulator:
         return RunIdentity(
             mixture=self.mixture,
             chi=self.pair_correlation.name,
-            thermostat=self.thermostat.name,
+            thermostat=self.thermostat.spec(),
             config=self.resolve(config),
             theories=tuple(t.name for t in self.theories),
         ).checkpoint_record()
@@ -310,12 +349,17 @@ class Simulator:
         each time so nothing depends on the order in which replicas are prepared.
         """
         from kinmix.esmc import kernel as K
+        from kinmix.esmc.thermostat_step import rescaling_step
 
         config = self.resolve(config)
         counts = self.species_counts(config)
         nu_coef = float(units.collision_frequency(self.mixture, 1.0))
         params = KernelParams.from_mixture(self.mixture, self.chi, nu_coef, counts)
-        weights = self.thermostat_weights(config.protocol)
+        step = self.thermostat_step(config.protocol)
+        gaussian = step[0] is rescaling_step  # a replica rescales by its weights, as it always has
+        weights = (float(step[1][0]), float(step[1][1])) if gaussian else (0.0, 0.0)
+        step = None if gaussian else step
+        scale = 1.0 if self.thermostat.scale_free else math.sqrt(self.reference_temperature())
         jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
@@ -331,8 +375,9 @@ class Simulator:
                         1.0,
                         np.random.SeedSequence(config.seed, spawn_key=(r, a)),
                     ),
-                    shear_rate=config.shear_rates[a] * nu_coef,
+                    shear_rate=config.shear_rates[a] * nu_coef * scale,
                     weights=weights,
+                    thermostat=step,
                     astar=config.shear_rates[a],
                     index=r,
                 ),

@@ -12,6 +12,7 @@ A plugin -- built in (``kinmix_plugins``) or a third party's -- imports kinmix t
 """
 
 from kinmix.errors import ParameterError, PhysicsWarning, PluginError, PointsWarning
+from kinmix.parameters import THERMOSTAT
 from kinmix.registry import REFERENCE_THEORY, PlotStyle, Plugin, theory_style
 from kinmix.theory.cooling import HomogeneousState, flat_species
 from kinmix.theory.elementwise import power, root
@@ -24,10 +25,11 @@ from kinmix.theory.interfaces import (
     Thermostat,
 )
 from kinmix.theory.mixture import Mixture, Species
-from kinmix.theory.units import pair_thermal_speed, thermal_speed_of
+from kinmix.theory.units import collision_frequency, pair_thermal_speed, thermal_speed_of
 
 __all__ = [
     "REFERENCE_THEORY",
+    "THERMOSTAT",
     "Diagnostic",
     "HomogeneousState",
     "KineticTheory",
@@ -43,6 +45,7 @@ __all__ = [
     "Species",
     "TheoryResult",
     "Thermostat",
+    "collision_frequency",
     "flat_species",
     "pair_thermal_speed",
     "power",

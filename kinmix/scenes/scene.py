@@ -36,7 +36,7 @@ from kinmix import limits as L
 from kinmix import registry
 from kinmix.errors import ParameterError
 from kinmix.esmc.config import check_consistent, check_weissenberg
-from kinmix.parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
+from kinmix.parameters import MIXTURE, RUN, SPECIES, THERMOSTAT, scene_field, spelled
 from kinmix.scenes import keys, registered
 from kinmix.scenes import species as scene_species
 from kinmix.scenes.draft import Draft
@@ -512,8 +512,31 @@ def _validate_quick(table, doc: dict) -> dict:
 def _check_plugins(doc, dim):
 
     chi = _plugin_name("chi", doc["chi"], "chi") if "chi" in doc else registry.default_chi(dim)
-    thermostat = _plugin_name("thermostat", doc["thermostat"], "thermostat") if "thermostat" in doc else "gaussian"
+    thermostat = _thermostat(doc["thermostat"]) if "thermostat" in doc else "gaussian"
     return chi, thermostat
+
+
+def _thermostat(value) -> str:
+    """A scene's ``thermostat``: a registered name, or a table ``{ name = "bath", friction = 0.5, ... }``
+    with the thermostat's parameters (:data:`kinmix.parameters.THERMOSTAT`); as its spec string
+    (``bath(friction=0.5;bath_temperature=1)``, :mod:`kinmix.thermostat_spec`)."""
+    if not isinstance(value, dict):
+        return _plugin_name("thermostat", value, "thermostat")
+    name = _plugin_name("thermostat.name", value.get("name"), "thermostat")
+    values = {}
+    for key, given in value.items():
+        if key == "name":
+            continue
+        if key not in THERMOSTAT:
+            keys.fail(f"thermostat.{key}", given, "a key of: name, " + ", ".join(THERMOSTAT))
+        items = given if isinstance(given, list) else [given]
+        values[key] = tuple(THERMOSTAT[key].check(v, f"thermostat.{key}") for v in items)
+        if not isinstance(given, list):
+            values[key] = values[key][0]
+    try:
+        return registry.get("thermostat", name).configured(**values).spec()
+    except ParameterError as exc:
+        raise ParameterError(f"thermostat.{exc.field}", exc.value, exc.allowed) from None
 
 
 def _claimed(attribute: str) -> dict:
@@ -637,10 +660,16 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             chi_plugin.check_phi(phi, dim)
 
     theory = _validate_theory("theory", effective.get("theory", {}))
-    theories = tuple(theory["names"] if "names" in theory else registry.default_theories(dim))
+    includes = registry.get("thermostat", thermostat).theories  # the theories whose first order has it
+    defaults = [t for t in registry.default_theories(dim) if includes is None or t in includes]
+    theories = tuple(theory["names"] if "names" in theory else defaults)
     for i, t in enumerate(theories):
         if dim not in registry.get_class("theory", t).dims:
             keys.fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
+        if includes is not None and t not in includes:
+            keys.fail(
+                f"theory.names[{i}]", t, f"a theory that includes thermostat {thermostat!r}: {', '.join(includes)}"
+            )
     plot = _validate_plot("plot", effective.get("plot", {"quantity": DEFAULT_QUANTITY}))
     simulation = None
     if "simulation" in effective:

@@ -306,6 +306,9 @@ class HomogeneousState:
         Cooling rate ``zeta^(0)`` at ``T = 1`` (physical units, eq. 3.6.0).
     iterations : array of int
         Steps the temperature solve took.
+    thermostat_temperature : array or None
+        ``T`` in the thermostat's own unit of temperature (a bath's ``T/T_b``, :mod:`kinmix.theory.driven`);
+        ``None`` for a scale-free thermostat (the Gaussian family).
     """
 
     mixture: Any
@@ -316,6 +319,7 @@ class HomogeneousState:
     temperatures: np.ndarray
     zeta: np.ndarray
     iterations: np.ndarray
+    thermostat_temperature: Any = None
 
     @property
     def nu(self):
@@ -342,13 +346,12 @@ def temperature_ratio_residual(state: HomogeneousState):
     return np.take_along_axis(G, worst[None], axis=0)[0]
 
 
-def homogeneous_state(mixture, pair_correlation, thermostat) -> HomogeneousState:
-    """Solve the zeroth-order problem for ``mixture`` (pair correlation and thermostat as objects).
+def scale_free_state(mixture, pair_correlation, thermostat, chi) -> HomogeneousState:
+    """The zeroth-order state of a thermostat of the Gaussian family (``scale_free``): ``zeta_i = zeta^(0)``.
 
-    ``s = 2`` takes the bracketed binary solve (bitwise today's), ``s > 2``
-    :func:`solve_temperatures`; ``zeta^(0)`` is ``zeta_1`` at the solved ``T_i``.
+    ``s = 2`` takes the bracketed binary solve, ``s > 2`` :func:`solve_temperatures`; ``zeta^(0)`` is
+    ``zeta_1`` at the solved ``T_i``.
     """
-    chi = pair_correlation.chi(mixture)
     if mixture.n_species == 2:
         coefficients = _coefficients(mixture, chi)
         gamma, iterations = _solve(coefficients, mixture.shape)
