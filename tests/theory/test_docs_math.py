@@ -126,7 +126,9 @@ def test_every_figure_page_shows_its_figure(fig):
 def test_the_paper_is_cited_with_its_two_authors():
     for path in [*PAGES, ROOT / "README.md", ROOT / "ARCHITECTURE.md"]:
         text = " ".join(path.read_text(encoding="utf-8").split())
-        assert "Gomez Gonzalez" not in text and "Gómez González" not in text, path.name
+        # the seed paper's author list had a third name; Gómez González may be cited for other papers
+        for wrong in ("Chamorro, Gomez Gonzalez", "Chamorro, Gómez González"):
+            assert wrong not in text, path.name
         assert "Garcia Chamorro" not in text, f"{path.name}: García Chamorro"
     for path in (DOCS / "theory.md", DOCS / "errata.md", ROOT / "README.md"):
         text = " ".join(path.read_text(encoding="utf-8").split())
