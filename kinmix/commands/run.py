@@ -30,7 +30,6 @@ from kinmix.plot import figures as fig
 from kinmix.scenes import scene as scenes
 from kinmix.scenes import study
 from kinmix.scenes.study import comparison
-from kinmix.sweep.run import count_stored
 
 NAME = "run"
 HELP = "run a scene file (TOML): theory curves, ESMC points, CSV, JSON and figures"
@@ -88,6 +87,8 @@ def default_out(name: str) -> Path:
 # -------------------------------------------------------------------- run
 def _stored(store) -> str:
     try:
+        from kinmix.sweep.run import count_stored  # the sweep layer loads only when a scene simulates
+
         tasks, points = count_stored(store)
         return f"{points} finished points ({tasks} tasks)"
     except Exception:  # noqa: BLE001 - only a message

@@ -11,8 +11,6 @@ import attrs
 
 from kinmix.scenes.rows import StudyFailed, columns
 from kinmix.scenes.scene import Scene
-from kinmix.sweep.store import Store
-from kinmix.sweep.tasks import ReplicaTask
 
 if TYPE_CHECKING:
     from kinmix.sweep.run import Point
@@ -86,7 +84,9 @@ class StudyResult:
 
 def stored_tables(store, key: str, replicas: int, shear_rate_index: int = 0) -> list:
     """The sample tables (``kinmix.esmc.replica.COLUMNS``) of a finished point's replicas, from the store."""
-    # the sweep layer imports the simulator (numba); a theory-only scene never needs it
+    # the sweep layer loads only when a scene simulates (a theory-only scene run never imports it)
+    from kinmix.sweep.store import Store
+    from kinmix.sweep.tasks import ReplicaTask
 
     tasks = [ReplicaTask(shear_rate_index, r) for r in range(replicas)]
     tables = []

@@ -42,7 +42,6 @@ from kinmix.scenes.plan import PlannedPoint, PlannedRun, SimulatedPoint, StudyRe
 from kinmix.scenes.rows import BASIC, StudyFailed, TheoryValues, parameter_names, parameters
 from kinmix.scenes.scene import Scene
 from kinmix.scenes.species import alpha_matrix, triples
-from kinmix.sweep.run import Point
 from kinmix.theory.mixture import Mixture
 
 if TYPE_CHECKING:
@@ -118,6 +117,8 @@ def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> 
 
     Its seed is :func:`point_seed` of the scene's seed and the point.
     """
+    from kinmix.sweep.run import Point  # the sweep layer loads only when a scene simulates
+
     sim = scene.simulation_table
     rates = [a0] if a0 is not None else sim.get("shear_rates")
     seed = point_seed(sim["seed"], params, sim["protocol"], a0)
