@@ -21,7 +21,7 @@ import numpy as np
 from kinmix.errors import ParameterError, PointsWarning
 from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosity
 
-from . import gdh
+from . import gdh, sonine_hcs
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
 
 #: Sonine terms per species by default: successive orders differ by < 1e-4 relative over the
@@ -197,14 +197,17 @@ class Sonine(KineticTheory):
 
     def diagnostics(self, state):
         """The relative change of ``eta`` from order ``N - 1`` to ``N`` (above :data:`CONVERGENCE_TOL`
-        :meth:`evaluate` warns)."""
+        :meth:`evaluate` warns), and the largest ``|a_2,i|`` of the homogeneous state
+        (:func:`kinmix_plugins.sonine_hcs.cumulants`): how far the Maxwellian zeroth order is from it."""
+        a2, _ = sonine_hcs.cumulants(state)
+        non_gaussian = Diagnostic("max_abs_a2", np.max(np.abs(a2), axis=0), "max |a2_i|", worst="high")
         if self.order == 1:
-            return ()
+            return (non_gaussian,)
         eta = self._solve_all(state, (self.order - 1, self.order))
         totals = [e.sum(axis=0) + gdh.eta_c_gdh(state, e) for e in eta]
         with np.errstate(divide="ignore", invalid="ignore"):
             change = np.abs(totals[1] / totals[0] - 1)
-        return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"),)
+        return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"), non_gaussian)
 
 
 def _warn_unconverged(change, order):

@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, ParameterError, evaluate, zeroth_order
+from kinmix.cooling import partial_cooling_rates
 from kinmix_plugins import gdh, sonine
+from kinmix_plugins import sonine_hcs as sonhcs
 from kinmix_plugins import sonine_integrals as si
 from support import random_species_mixtures
 
@@ -262,3 +264,51 @@ def test_the_integrals_equal_monte_carlo_in_the_physical_velocities(d):
         rel = err / np.abs(exact[key])
         diagonal = np.diagonal(rel) if rel.ndim == 2 else rel
         assert diagonal[0] < 0.02 and np.max(diagonal[:2]) < 0.1, (key, rel)
+
+
+# ------------------------------------------------------------------ the fourth cumulants of the homogeneous state
+@pytest.mark.parametrize("d", [2, 3])
+def test_one_species_a2_is_van_noije_ernst(d):
+    """a2 = 16 (1 - a)(1 - 2 a^2)/(9 + 24 d - a (41 - 8 d) + 30 a^2 (1 - a)) (van Noije and Ernst 1998),
+    for two identical species (unequal x); the Maxwellian cooling rate is eq. (3.7)'s."""
+    for alpha in (0.2, 0.5, 0.7071, 0.9, 1.0):
+        mix = Mixture.from_species([(0.3, 2.5, 0.8), (0.7, 2.5, 0.8)], phi=0.2, alpha=np.full((2, 2), alpha), dim=d)
+        state = zeroth_order(mix)
+        a2, zeta = sonhcs.cumulants(state)
+        denominator = 9 + 24 * d - alpha * (41 - 8 * d) + 30 * alpha**2 * (1 - alpha)
+        exact = 16 * (1 - alpha) * (1 - 2 * alpha**2) / denominator
+        assert a2.tolist() == pytest.approx([exact, exact], rel=1e-12, abs=1e-14)
+        assert zeta.tolist() == pytest.approx([float(state.zeta)] * 2, rel=1e-12, abs=1e-14)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_scalar_tables_equal_the_direct_quadrature(d):
+    rng = np.random.default_rng(8)
+    c, kappa = rng.uniform(0.01, 0.99, 6), rng.uniform(0.0, 6.0, 6)
+    tab, direct = sonhcs.scalar_integrals(c, kappa, d), sonhcs.direct_scalar_integrals(c, kappa, d)
+    assert np.max(np.abs(tab - direct)) <= 1e-12 * np.max(np.abs(direct))
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_mixture_cooling_rates_by_the_quadrature_are_eq_3_7(d):
+    mix = random_species_mixtures(6, 3, seed=40 + d, dim=d, phi=(1e-3, 0.3))
+    state = zeroth_order(mix)
+    _, zeta = sonhcs.cumulants(state)
+    exact = partial_cooling_rates(mix, state.chi, state.temperatures)
+    assert np.max(np.abs(zeta - exact) / np.abs(exact).max(axis=0)) <= 1e-12
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_a2_moves_with_its_species_and_splits(d):
+    species = [(0.2, 3.0, 1.4), (0.5, 0.7, 0.6), (0.3, 1.5, 1.0)]
+    alpha = np.array([[0.7, 0.8, 0.6], [0.8, 0.9, 0.75], [0.6, 0.75, 0.85]])
+    order = [2, 0, 1]
+    a = sonhcs.cumulants(zeroth_order(Mixture.from_species(species, phi=0.2, alpha=alpha, dim=d)))[0]
+    relabelled = Mixture.from_species([species[k] for k in order], phi=0.2, alpha=alpha[np.ix_(order, order)], dim=d)
+    b = sonhcs.cumulants(zeroth_order(relabelled))[0]
+    assert b.tolist() == pytest.approx(a[order].tolist(), rel=1e-10)
+    assert not np.allclose(a, a[0])  # the species differ
+    doubled = alpha[np.ix_([0, 0, 1, 2], [0, 0, 1, 2])]
+    split = Mixture.from_species([(0.05, 3.0, 1.4), (0.15, 3.0, 1.4)] + species[1:], phi=0.2, alpha=doubled, dim=d)
+    c = sonhcs.cumulants(zeroth_order(split))[0]
+    assert c.tolist() == pytest.approx([a[0], a[0], a[1], a[2]], rel=1e-10)

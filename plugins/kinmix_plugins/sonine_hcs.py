@@ -1,0 +1,155 @@
+"""The fourth cumulants ``a_2,i`` of the homogeneous state, to first order in them (docs/theory.md).
+
+Each species' zeroth-order distribution is taken as ``f_i = f_i,M [1 + a_i S(x_i^2)]`` with the
+scalar Sonine polynomial ``S(u) = u^2/2 - (d + 2) u/2 + d (d + 2)/8`` (so that
+``<V^4>_i = d (d + 2)/4 (2 T_i/m_i)^2 (1 + a_i)``), at the temperatures of the shared zeroth order.
+The second and fourth moments of eq. (3.9) with ``(m_i V^2/2T_i)^k``, ``k = 1, 2``,
+
+    -k zeta_i(a) n_i <x^2k>_M (1 + delta_k2 a_i) = sum_j P_ij <[x_i'^2k - x_i^2k] (1 + a_i S(x_i^2) + a_j S(x_j^2))>,
+
+(``P_ij = chi_ij sigma_ij^(d-1) n_i n_j pi^(-d) B_ij^(-1/2)`` and the bracket of
+:mod:`kinmix_plugins.sonine_integrals`), linearised in the ``a``'s: ``k = 1`` gives the partial
+cooling rates ``zeta_i(a)``, ``k = 2`` the ``s x s`` linear system for the ``a_i``.  The temperatures
+stay those of the Maxwellian closure (3.5.0): for ``s >= 2`` a consistent first order would also
+shift the ``T_i`` by ``O(a)`` (equal ``zeta_i(a)``), which the shared zeroth order does not do, so the
+mixtures' ``a_2,i`` are this closure's estimate; each species' equation uses its own ``zeta_i(a)``.  For one species it
+is the classic first-order result (van Noije and Ernst, Granular Matter 1, 57 (1998)), tested.
+The viscosity of :mod:`kinmix_plugins.sonine` does not use them (its zeroth order is Maxwellian);
+they measure how far that zeroth order is from the homogeneous state's.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from .sonine_integrals import rule
+
+
+def scalar_sonine(u, d):
+    """``S(u) = L_2^(d/2-1)(u) = u^2/2 - (d + 2) u/2 + d (d + 2)/8``."""
+    return u * u / 2 - (d + 2) * u / 2 + d * (d + 2) / 8
+
+
+@functools.lru_cache(maxsize=None)
+def _rule(d):
+    return rule(d, 8)  # x'^4 S(x^2): degree 8
+
+
+def direct_scalar_integrals(c, kappa, d):
+    """``<[x_i'^2k - x_i^2k] w>`` for ``k = 1, 2`` and ``w = 1, S(x_i^2), S(x_j^2)`` at arrays ``(c, kappa)``
+    by the quadrature (exact: degree 8), shape ``c.shape + (2, 3)``; a block of pairs at a time."""
+    c = np.asarray(c, float)
+    flat_c, flat_k = c.ravel(), np.broadcast_to(np.asarray(kappa, float), c.shape).ravel()
+    w, G, g = _rule(d)
+    out = np.zeros((flat_c.size, 2, 3))
+    for lo in range(0, flat_c.size, 64):
+        cb, kb = flat_c[lo : lo + 64], flat_k[lo : lo + 64]
+        sb = np.sqrt(np.maximum(1 - cb**2, 0.0))
+        for start in range(0, w.size, 2048):
+            sl = slice(start, start + 2048)
+            wk, Gk, gk = w[sl], G[sl], g[sl]
+            xi = cb[:, None, None] * Gk + sb[:, None, None] * gk  # (K, P, d)
+            xj = sb[:, None, None] * Gk - cb[:, None, None] * gk
+            xp = xi.copy()
+            xp[..., -1] -= kb[:, None] * gk[:, -1]
+            xi2, xj2, xp2 = (np.sum(v * v, axis=-1) for v in (xi, xj, xp))
+            weights = np.stack([np.ones_like(xi2), scalar_sonine(xi2, d), scalar_sonine(xj2, d)])  # (3, K, P)
+            for k, (after, before) in enumerate(((xp2, xi2), (xp2**2, xi2**2))):
+                out[lo : lo + 64, k, :] += np.einsum("wKP,KP,P->Kw", weights, after - before, wk)
+    return out.reshape(c.shape + (2, 3))
+
+
+#: the integrals' degrees: in kappa (x'^4) and in (c, s) (x'^4 S(x^2))
+KAPPA_DEGREE, PHI_DEGREE = 4, 8
+
+
+@functools.lru_cache(maxsize=None)
+def _scalar_tables(d):
+    """Coefficients ``(2 PHI_DEGREE + 1, KAPPA_DEGREE + 1, 2, 3)`` of harmonics in ``phi`` (``c = cos phi``)
+    and powers of ``kappa``: exact samples at equal steps in ``phi`` and at ``kappa = 0 .. 4``
+    (a 5 x 5 Vandermonde solve), as :func:`kinmix_plugins.sonine_integrals.build_tables`."""
+    M = 2 * PHI_DEGREE + 1
+    phis = 2 * math.pi * np.arange(M) / M
+    nodes = np.arange(KAPPA_DEGREE + 1, dtype=float)
+    samples = np.empty((M, nodes.size, 2, 3))
+    for m, phi in enumerate(phis):  # over the whole circle: (c, s) with their signs
+        samples[m] = _direct_cs(math.cos(phi), math.sin(phi), nodes, d)
+    powers = np.linalg.solve(np.vander(nodes, increasing=True), samples.transpose(1, 0, 2, 3).reshape(nodes.size, -1))
+    powers = powers.reshape(nodes.size, M, 2, 3).transpose(1, 0, 2, 3)
+    F = np.fft.rfft(powers, axis=0) / M
+    coef = np.empty((M,) + F.shape[1:])
+    coef[0] = F[0].real
+    coef[1::2] = 2 * F[1:].real
+    coef[2::2] = -2 * F[1:].imag
+    return coef
+
+
+def _direct_cs(c, s, kappas, d):
+    """:func:`direct_scalar_integrals` at one ``(c, s)`` (any signs) and several ``kappa``."""
+    w, G, g = _rule(d)
+    out = np.zeros((len(kappas), 2, 3))
+    xi, xj = c * G + s * g, s * G - c * g
+    xi2, xj2 = np.sum(xi * xi, axis=1), np.sum(xj * xj, axis=1)
+    weights = np.stack([np.ones_like(xi2), scalar_sonine(xi2, d), scalar_sonine(xj2, d)]) * w
+    for n, kappa in enumerate(kappas):
+        xp = xi.copy()
+        xp[:, -1] -= kappa * g[:, -1]
+        xp2 = np.sum(xp * xp, axis=1)
+        out[n, 0] = weights @ (xp2 - xi2)
+        out[n, 1] = weights @ (xp2**2 - xi2**2)
+    return out
+
+
+def scalar_integrals(c, kappa, d):
+    """:func:`direct_scalar_integrals` from the tables of :func:`_scalar_tables`, shape ``c.shape + (2, 3)``."""
+    from .sonine_integrals import harmonics
+
+    c = np.asarray(c, float)
+    phi = np.arctan2(np.sqrt(np.maximum(1 - c * c, 0.0)), c)
+    basis = harmonics(phi.ravel(), PHI_DEGREE)  # (H, K)
+    powers = np.asarray(kappa, float).ravel()[None] ** np.arange(KAPPA_DEGREE + 1)[:, None]  # (P, K)
+    coef = _scalar_tables(d)
+    return np.einsum("hK,pK,hpab->Kab", basis, powers, coef).reshape(c.shape + (2, 3))
+
+
+def cumulants(state):
+    """``(a_2, zeta_M)``: the fourth cumulants ``a_2,i`` (shape ``(s,) + shape``) of the homogeneous state to
+    first order, and the Maxwellian partial cooling rates ``zeta_i`` (eq. 3.7 by this route, a check)."""
+    mix = state.mixture
+    d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
+    size = int(np.prod(shape))
+
+    def flat(a, lead):
+        a = np.asarray(a, float)
+        return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (size,))
+
+    n, m, sig, T = (flat(v, 1) for v in (mix.densities, mix.masses, mix.diameters, state.temperatures))
+    chi, alpha = flat(state.chi, 2), flat(mix.alpha_ij, 2)
+    mi, mj, Ti, Tj = m[:, None], m[None, :], T[:, None], T[None, :]
+    a_i, a_j = mi / (2 * Ti), mj / (2 * Tj)
+    c = np.sqrt(a_i / (a_i + a_j))
+    kappa = (mj / (mi + mj)) * (1 + alpha) / np.sqrt(a_j / (a_i + a_j))
+    B = a_i * a_j / (a_i + a_j)
+    sij = (sig[:, None] + sig[None, :]) / 2
+    P = chi * sij ** (d - 1) * n[:, None] * n[None, :] * math.pi ** (-d) / np.sqrt(B)  # (s, s, K)
+    I = scalar_integrals(c, kappa, d)  # (s, s, K, 2, 3)
+    x2, x4 = d / 2, d * (d + 2) / 4  # <x^2>_M, <x^4>_M
+    # zeta_i(a) = zeta0_i + sum_k Z_ik a_k  from k = 1 (second moment)
+    zeta0 = -np.einsum("ijK,ijK->iK", P, I[..., 0, 0]) / (x2 * n)
+    Z = np.zeros((s, s, size))
+    for i in range(s):
+        Z[i, i] -= np.einsum("jK,jK->K", P[i], I[i, :, :, 0, 1]) / (x2 * n[i])
+        Z[i] -= P[i] * I[i, :, :, 0, 2] / (x2 * n[i])
+    # fourth moment: -2 n_i x4 [zeta0_i (1 + a_i) + sum_k Z_ik a_k] = sum_j P_ij [F0 + a_i F_i + a_j F_j]
+    A = np.zeros((size, s, s))
+    rhs = np.zeros((size, s))
+    for i in range(s):
+        A[:, i, :] += (2 * n[i] * x4)[:, None] * Z[i].T
+        A[:, i, i] += 2 * n[i] * x4 * zeta0[i] + np.einsum("jK,jK->K", P[i], I[i, :, :, 1, 1])
+        A[:, i, :] += (P[i] * I[i, :, :, 1, 2]).T
+        rhs[:, i] = -2 * n[i] * x4 * zeta0[i] - np.einsum("jK,jK->K", P[i], I[i, :, :, 1, 0])
+    a2 = np.linalg.solve(A, rhs[..., None])[..., 0].T
+    return a2.reshape((s,) + shape), zeta0.reshape((s,) + shape)
