@@ -279,14 +279,22 @@ TABLE_ORDER = 6
 TABLE_FILE = Path(__file__).with_name("sonine_tables.npz")
 
 
+@functools.lru_cache(maxsize=1)
+def _shipped() -> dict:
+    """The arrays of ``sonine_tables.npz``, read once for both dimensions (``{}`` if it is missing)."""
+    if not TABLE_FILE.exists():
+        return {}
+    with np.load(TABLE_FILE) as data:
+        return {key: np.array(data[key]) for key in data.files}
+
+
 @functools.lru_cache(maxsize=None)
 def tables(order: int, d: int):
     """The tables of :func:`build_tables` for at least ``order``: the shipped ones (``sonine_tables.npz``,
     made by ``python -m kinmix_plugins.sonine_integrals``) up to :data:`TABLE_ORDER`, else built now."""
-    if order <= TABLE_ORDER and TABLE_FILE.exists():
-        with np.load(TABLE_FILE) as data:
-            if f"self_{d}" in data and data[f"self_{d}"].shape[2] >= order:
-                return tuple(np.array(data[f"{part}_{d}"]) for part in ("self", "cross", "source"))
+    data = _shipped()
+    if order <= TABLE_ORDER and f"self_{d}" in data and data[f"self_{d}"].shape[2] >= order:
+        return tuple(data[f"{part}_{d}"] for part in ("self", "cross", "source"))
     return build_tables(order, d)
 
 
