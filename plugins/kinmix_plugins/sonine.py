@@ -24,11 +24,13 @@ from kinmix.interfaces import Diagnostic, KineticTheory, PlotStyle, ShearViscosi
 from . import gdh, sonine_hcs
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
 
-#: Sonine terms per species by default: successive orders differ by < 1e-4 relative over the
-#: convergence table of docs/theory.md (alpha >= 0.3)
+#: Sonine terms per species by default: from here successive orders differ by < 1e-4 at alpha >= 0.9
+#: and in most of the figure mixtures at alpha = 0.7 (docs/theory.md, "Convergence in the order");
+#: at strong inelasticity the expansion stops converging whatever the order, and evaluate warns
 DEFAULT_ORDER = 5
-#: highest order accepted (the quadrature grows as order^5)
-MAX_ORDER = 12
+#: highest order accepted: tables up to TABLE_ORDER = 6 ship, orders 7 and 8 are built on first use
+#: (minutes; the quadrature grows as order^5 and the samples as order)
+MAX_ORDER = 8
 #: mixtures evaluated at once (the tables' weights are ``(2 D + 1)(2 N + 1)`` numbers per pair and mixture)
 BLOCK = 2048
 #: relative change of eta* from order N - 1 to N above which the expansion counts as not converged

@@ -195,7 +195,7 @@ def test_a_species_split_in_two_gives_the_same_viscosity(d):
 
 
 # ------------------------------------------------------------------ the plugin's contract
-@pytest.mark.parametrize("order", [0, 13, 2.5, True, "3"])
+@pytest.mark.parametrize("order", [0, 9, 2.5, True, "3"])
 def test_a_bad_order_is_one_parameter_error(order):
     with pytest.raises(ParameterError) as err:
         sonine.Sonine(order)
