@@ -20,14 +20,16 @@ import numpy as np
 
 from kinmix.plugin import Diagnostic, KineticTheory, ParameterError, PlotStyle, PointsWarning, ShearViscosity
 
-from . import gdh
+from . import gdh, sonine_hcs
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
 
-#: Sonine terms per species by default: successive orders differ by < 1e-4 relative over the
-#: convergence table of docs/theory.md (alpha >= 0.3)
+#: Sonine terms per species by default: from here successive orders differ by < 1e-4 at alpha >= 0.9
+#: and in most of the figure mixtures at alpha = 0.7 (docs/theory.md, "Convergence in the order");
+#: at strong inelasticity the expansion stops converging whatever the order, and evaluate warns
 DEFAULT_ORDER = 5
-#: highest order accepted (the quadrature grows as order^5)
-MAX_ORDER = 12
+#: highest order accepted: tables up to TABLE_ORDER = 6 ship, orders 7 and 8 are built on first use
+#: (minutes; the quadrature grows as order^5 and the samples as order)
+MAX_ORDER = 8
 #: mixtures evaluated at once (the tables' weights are ``(2 D + 1)(2 N + 1)`` numbers per pair and mixture)
 BLOCK = 2048
 #: relative change of eta* from order N - 1 to N above which the expansion counts as not converged
@@ -196,14 +198,17 @@ class Sonine(KineticTheory):
 
     def diagnostics(self, state):
         """The relative change of ``eta`` from order ``N - 1`` to ``N`` (above :data:`CONVERGENCE_TOL`
-        :meth:`evaluate` warns)."""
+        :meth:`evaluate` warns), and the largest ``|a_2,i|`` of the homogeneous state
+        (:func:`kinmix_plugins.sonine_hcs.cumulants`): how far the Maxwellian zeroth order is from it."""
+        a2, _ = sonine_hcs.cumulants(state)
+        non_gaussian = Diagnostic("max_abs_a2", np.max(np.abs(a2), axis=0), "max |a2_i|", worst="high")
         if self.order == 1:
-            return ()
+            return (non_gaussian,)
         eta = self._solve_all(state, (self.order - 1, self.order))
         totals = [e.sum(axis=0) + gdh.eta_c_gdh(state, e) for e in eta]
         with np.errstate(divide="ignore", invalid="ignore"):
             change = np.abs(totals[1] / totals[0] - 1)
-        return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"),)
+        return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"), non_gaussian)
 
 
 def _warn_unconverged(change, order):
