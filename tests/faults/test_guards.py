@@ -48,7 +48,9 @@ def test_nan_velocity_stops_naming_the_quantity_and_step(tmp_path):
         return v
 
     _rewrite(bad, r0_v=poison)
-    with pytest.raises(SimulationError, match=r"replica 0: non-finite .*energy.* at step \d+"):
+    # the NaN shows first in the Rao-Blackwellised P^c_xy (every candidate of the particle adds to it,
+    # none is accepted) at the end of a sample, or, without a candidate of it, in the energy at a fold
+    with pytest.raises(SimulationError, match=r"replica 0: non-finite (.*energy.*|pc_xy_rb) at step \d+"):
         Simulator(MIX).run(CFG, resume=bad, checkpoint=good)
     assert good.read_bytes() == good_bytes  # the last good checkpoint is kept
 
