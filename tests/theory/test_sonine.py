@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, ParameterError, evaluate, zeroth_order
-from kinmix.cooling import partial_cooling_rates
+from kinmix.theory.cooling import partial_cooling_rates
 from kinmix_plugins import gdh, sonine
 from kinmix_plugins import sonine_hcs as sonhcs
 from kinmix_plugins import sonine_integrals as si
