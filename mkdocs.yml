@@ -74,6 +74,7 @@ nav:
       - Polydisperse mixtures: polydisperse.md
       - Reduced units: units.md
       - The ESMC simulation: simulation.md
+      - The ESMC kernel, step by step: kernel.md
       - Convergence: convergence.md
       - Stability of the theories: stability.md
       - Errata: errata.md
