@@ -199,9 +199,34 @@ class RunConfig:
     def n_shear_rates(self) -> int:
         return len(self.weissenberg) if self.shear_rates is None else len(self.shear_rates)
 
+    @property
+    def rates(self) -> tuple:
+        """The shear rates of a resolved configuration (:meth:`kinmix.esmc.Simulator.resolve` designs them
+        when none are given); asking an unresolved one is an error."""
+        if self.shear_rates is None:
+            raise ValueError("the shear rates are not resolved yet: Simulator.resolve(config) designs them")
+        return self.shear_rates
+
+    @property
+    def length(self) -> float:
+        """``collisions_per_particle`` of a resolved configuration (:meth:`kinmix.esmc.Simulator.resolve`
+        fills in the default); asking an unresolved one is an error."""
+        if self.collisions_per_particle is None:
+            raise ValueError("collisions_per_particle is not resolved yet: Simulator.resolve(config) sets it")
+        return self.collisions_per_particle
+
+    @property
+    def target(self) -> float:
+        """``target_error`` of a configuration that has one (an error to ask of one without)."""
+        if self.target_error is None:
+            raise ValueError("this configuration has no target_error")
+        return self.target_error
+
     def run_lengths(self, collisions_per_particle: float | None = None) -> tuple:
         """Collisions per particle of each shear rate's replicas (``lengths`` times the mean length)."""
         cpp = self.collisions_per_particle if collisions_per_particle is None else collisions_per_particle
+        if cpp is None:
+            raise ValueError("collisions_per_particle is not resolved yet: Simulator.resolve(config) sets it")
         return tuple(cpp * f for f in (self.lengths or (1.0,) * self.n_shear_rates))
 
     def memory_bytes(self, dim: int) -> int:

@@ -319,7 +319,7 @@ def steady(
             continue
         if sum(lengths) < MIN_LENGTH_OVER_G * g:
             short.append(f"{q} ({sum(lengths)} samples, g = {g:.1f})")
-        halves = _halves(series, est.value)
+        halves = None if est.value is None else _halves(series, est.value)
         if halves is not None:
             (m1, e1), (m2, e2) = halves
             if math.hypot(e1, e2) > 0 and abs(m1 - m2) > DRIFT_Z * math.hypot(e1, e2):

@@ -121,7 +121,7 @@ class SimulationResult:
         out["collisions"] = self.collisions
         out["wall_time_s"] = self.wall_time_s
         out["protocol"] = self.config.protocol
-        out["shear_rates"] = list(self.config.shear_rates)
+        out["shear_rates"] = list(self.config.rates)
         out["lengths"] = list(self.lengths)
         out["fit_degree"] = self.config.fit_degree
         out["eta_c_estimator"] = self.collisional_estimator
@@ -360,7 +360,7 @@ class Simulator:
         weights = (float(step[1][0]), float(step[1][1])) if gaussian else (0.0, 0.0)
         step = None if gaussian else step
         scale = 1.0 if self.thermostat.scale_free else math.sqrt(self.reference_temperature())
-        jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
+        jobs = [(a, r) for a in range(len(config.rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
         temperatures = self.initial_temperatures(config, counts)
@@ -375,10 +375,10 @@ class Simulator:
                         1.0,
                         np.random.SeedSequence(config.seed, spawn_key=(r, a)),
                     ),
-                    shear_rate=config.shear_rates[a] * nu_coef * scale,
+                    shear_rate=config.rates[a] * nu_coef * scale,
                     weights=weights,
                     thermostat=step,
-                    astar=config.shear_rates[a],
+                    astar=config.rates[a],
                     index=r,
                 ),
                 temperatures,
@@ -441,7 +441,7 @@ class Simulator:
         meta = self.metadata(config)
         if resume is not None:
             replicas = ckpt.load(resume, meta, replicas)
-        rate_index = {a: k for k, a in enumerate(config.shear_rates)}
+        rate_index = {a: k for k, a in enumerate(config.rates)}
         state = {"last_save": time.monotonic()}
 
         def advance_to(goals, total):
@@ -504,7 +504,7 @@ class Simulator:
             if met or not in_time or nxt is None:
                 return TargetOutcome(
                     quantity=config.target_quantity,
-                    target_error=config.target_error,
+                    target_error=config.target,
                     relative_error=err,
                     met=met,
                     rounds=len(lengths),
@@ -552,7 +552,7 @@ class Simulator:
         per_rate: list = []
         warnings: list[str] = []
         warmups: list = []
-        groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
+        groups = [(a, [r for r in replicas if r.astar == a]) for a in config.rates]
         by_rate = _tables_by_rate(groups)
         names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.n_species)
         collisional = DEFAULT_COLLISIONAL if collisional is None else collisional
@@ -569,7 +569,7 @@ class Simulator:
                 if len(tables) < 2:
                     warnings.append("no error estimate: the transient protocol needs >= 2 replicas")
             per_rate.append((a, est))
-        if config.protocol == "steady" and len(config.shear_rates) > 1:
+        if config.protocol == "steady" and len(config.rates) > 1:
             estimates = {}
             for q in names:
                 estimates[q], bad_fit = extrapolate(
@@ -687,14 +687,14 @@ def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fr
     kept within [:data:`ROUND_GROWTH_MIN`, :data:`ROUND_GROWTH_MAX`] times ``L``;
     without a trustworthy error yet (too short, or flagged), it doubles.
     """
-    cap = config.collisions_per_particle
+    cap = config.length
     if length >= cap:
         return None
     if rel_err is None or not math.isfinite(rel_err):
         want = 2.0 * length
     else:
         warm = min(warm_fraction, 0.9) * length
-        want = warm + (length - warm) * (rel_err / config.target_error) ** 2 * ROUND_MARGIN
+        want = warm + (length - warm) * (rel_err / config.target) ** 2 * ROUND_MARGIN
         want = min(max(want, ROUND_GROWTH_MIN * length), ROUND_GROWTH_MAX * length)
     seg = _segment_length(config)
     return float(min(cap, math.ceil(want / seg) * seg))
@@ -713,5 +713,5 @@ def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
 
 
 def _goals_per_replica(config: RunConfig, replicas: list, mean_length: float) -> list:
-    goals = dict(zip(config.shear_rates, config.run_lengths(mean_length)))
+    goals = dict(zip(config.rates, config.run_lengths(mean_length)))
     return [goals[r.astar] for r in replicas]
