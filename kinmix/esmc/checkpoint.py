@@ -24,6 +24,7 @@ import numpy as np
 
 from kinmix.errors import ParameterError
 from kinmix.esmc import kernel as K
+from kinmix.esmc import schema
 from kinmix.esmc.replica import Replica, ReplicaOutcome, column_index, columns, outcome
 from kinmix.outputs import write_arrays
 
@@ -55,7 +56,7 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
         for name in _ARRAYS:
             arrays[_prefix(k) + name] = getattr(rep.state, name)
         arrays[_prefix(k) + "steps"] = np.array(rep.steps)
-    names = K.columns_of_width(replicas[0].ncols) if replicas else columns(2)
+    names = schema.columns_of_width(replicas[0].ncols) if replicas else columns(2)
     meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(names))
     arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
     write_arrays(path, arrays)
@@ -139,9 +140,9 @@ def _saved_width(saved: dict, table: np.ndarray, n_species: int, path) -> int:
     Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`);
     format 3 also those of :func:`~kinmix.esmc.kernel.columns_without_rb`.
     """
-    names = tuple(saved.get("columns") or (K.LEGACY_BINARY_COLUMNS if n_species == 2 else columns(n_species)))
-    allowed: tuple = (columns(n_species), K.columns_without_rb(n_species))
-    allowed += (K.LEGACY_BINARY_COLUMNS,) if n_species == 2 else ()
+    names = tuple(saved.get("columns") or (schema.LEGACY_BINARY_COLUMNS if n_species == 2 else columns(n_species)))
+    allowed: tuple = (columns(n_species), schema.columns_without_rb(n_species))
+    allowed += (schema.LEGACY_BINARY_COLUMNS,) if n_species == 2 else ()
     if names not in allowed or np.shape(table)[1:] != (len(names),):
         raise ParameterError(
             "resume", str(path), f"a checkpoint whose sample tables have the columns of {n_species} species"

@@ -16,6 +16,7 @@ import numpy as np
 
 from kinmix.errors import ParameterError, SimulationError
 from kinmix.esmc import kernel as K
+from kinmix.esmc.schema import SampleSchema
 
 #: the columns of a binary's sample table
 COLUMNS = K.SAMPLE_COLUMNS
@@ -27,28 +28,28 @@ COL = {name: i for i, name in enumerate(COLUMNS)}
 
 
 def columns(n_species: int) -> tuple:
-    """The sample table's columns for ``n_species`` species (:func:`kinmix.esmc.kernel.sample_columns`)."""
-    return K.sample_columns(n_species)
+    """The sample table's columns for ``n_species`` species (:class:`~kinmix.esmc.schema.SampleSchema`)."""
+    return SampleSchema.of_species(n_species).columns
 
 
 def column_index(n_species: int) -> dict:
     """Column name -> index in the sample table of ``n_species`` species."""
-    return {name: i for i, name in enumerate(columns(n_species))}
+    return SampleSchema.of_species(n_species).index
 
 
 def table_species(table: np.ndarray) -> int:
     """The number of species of a sample table, from its width."""
-    return K.species_of_columns(np.shape(table)[1])
+    return SampleSchema.of_table(table).n_species
 
 
 def table_columns(table: np.ndarray) -> tuple:
     """The columns of a sample table, from its width (an old binary table has 18, without ``pk_xy_1, pk_xy_2``)."""
-    return K.columns_of_width(np.shape(table)[1])
+    return SampleSchema.of_table(table).columns
 
 
 def has_species_stresses(table: np.ndarray) -> bool:
     """Whether a sample table carries the per-species kinetic shear stresses ``pk_xy_i`` (all but old binary ones)."""
-    return "pk_xy_1" in table_columns(table)
+    return SampleSchema.of_table(table).has_species_stresses
 
 
 def common_columns(tables: list) -> list:

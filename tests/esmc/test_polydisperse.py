@@ -21,6 +21,7 @@ from kinmix.errors import ParameterError
 from kinmix.esmc import checkpoint
 from kinmix.esmc import kernel as K
 from kinmix.esmc import replica as R
+from kinmix.esmc import schema as S
 from kinmix.esmc.estimate import FOLLOWED, followed, quantities, species_quantities, steady, transient_fit
 
 from .species_arrays import TERNARY, pair_matrix, species_params
@@ -268,25 +269,25 @@ def test_ternary_checkpoint_and_outcome_round_trip(tmp_path):
 
 
 def test_sample_columns():
-    assert K.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 21
+    assert S.sample_columns(2) == R.COLUMNS and len(R.COLUMNS) == 21
     assert R.COLUMNS[12:14] == ("t1", "t2") and R.COLUMNS[-3:] == ("pk_xy_1", "pk_xy_2", "pc_xy_rb")
     # an old binary table: the first 18, read by its width
-    assert K.LEGACY_BINARY_COLUMNS == R.COLUMNS[:18] and K.species_of_columns(18) == 2
-    assert K.columns_of_width(18) == K.LEGACY_BINARY_COLUMNS and K.columns_of_width(21) == R.COLUMNS
+    assert S.LEGACY_BINARY_COLUMNS == R.COLUMNS[:18] and S.species_of_columns(18) == 2
+    assert S.columns_of_width(18) == S.LEGACY_BINARY_COLUMNS and S.columns_of_width(21) == R.COLUMNS
     # a table written before pc_xy_rb: all but the last, read by its (even) width
-    assert K.columns_of_width(20) == K.columns_without_rb(2) == R.COLUMNS[:20] and K.species_of_columns(20) == 2
-    five = K.sample_columns(5)
+    assert S.columns_of_width(20) == S.columns_without_rb(2) == R.COLUMNS[:20] and S.species_of_columns(20) == 2
+    five = S.sample_columns(5)
     assert five[12:17] == ("t1", "t2", "t3", "t4", "t5")
     assert five[-6:] == tuple(f"pk_xy_{i}" for i in range(1, 6)) + ("pc_xy_rb",)
-    assert K.columns_of_width(len(five) - 1) == five[:-1] and K.species_of_columns(len(five) - 1) == 5
+    assert S.columns_of_width(len(five) - 1) == five[:-1] and S.species_of_columns(len(five) - 1) == 5
     # the shared columns sit where the binary has them
     for name in R.COLUMNS[:12]:
         assert five.index(name) == R.COL[name]
     for s in (2, 3, 4, 5, 10):
-        assert K.species_of_columns(len(K.sample_columns(s))) == s
+        assert S.species_of_columns(len(S.sample_columns(s))) == s
     for ncols in (15, 16, 17, 19):
         with pytest.raises(ValueError):
-            K.species_of_columns(ncols)
+            S.species_of_columns(ncols)
     # the pair blocks of the accumulators do not overlap
     slots = K.acc_slots(4)
     assert slots.pk_species - slots.ts == 4 and slots.accepted - slots.pk_species == 36
@@ -326,3 +327,17 @@ def test_simulator_runs_a_ternary_task_by_task():
     with pytest.raises(ParameterError) as info:  # 60 particles of species 3
         sim.species_counts(RunConfig(particles=300, replicas=1, shear_rates=(0.2,)))
     assert info.value.field == "particles"
+
+
+@pytest.mark.parametrize("s", [2, 3, 5])
+def test_the_sample_schema_names_every_width_it_reads(s):
+    now = S.SampleSchema.of_species(s)
+    assert now.width == 17 + 2 * s and now.n_species == s and now.has_species_stresses and now.has_rao_blackwell
+    before_rb = S.SampleSchema.of_width(now.width - 1)
+    assert before_rb.columns == now.columns[:-1] and before_rb.n_species == s and not before_rb.has_rao_blackwell
+    assert now.index["pc_xy_rb"] == now.width - 1 and now.index["pk_xy_1"] == 16 + s
+    table = np.zeros((3, now.width))
+    assert S.SampleSchema.of_table(table) == now
+    if s == 2:
+        legacy = S.SampleSchema.of_width(18)
+        assert legacy.columns == S.LEGACY_BINARY_COLUMNS and not legacy.has_species_stresses
