@@ -112,7 +112,7 @@ def _protocol_fit(runs, quantity, ref, targets, clock="wall_time_s"):
     while first > 0 and consistent[first - 1]:
         first -= 1
     cross, ci = first_time_below(t, e, dev) if dev > 0 else (None, None)
-    out = {
+    out: dict = {
         "prefactor": c,
         "slope": slope,
         "fit_runs": n_fit,

@@ -42,7 +42,9 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -692,7 +694,7 @@ def plot_grid(grid):
     name = main_theory(grid)
     t = grid["theories"][name]
     label = registry.theory_style(name).label
-    panels = [
+    panels: list[tuple[str, Any, Callable, str]] = [
         (f"fraction unphysical ({label})", t["unphysical"].astype(float), np.mean, "viridis"),
         ("max iterations, T1/T2 solve", grid["iterations"].astype(float), np.max, "magma"),
     ]

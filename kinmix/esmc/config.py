@@ -185,9 +185,9 @@ class RunConfig:
         elif self.shear_rates is not None:
             put("fit_degree", 1)
         check_consistent(self.protocol, self.collisions_per_particle, self.warmup, self.target_error, self.max_time)
-        if self.protocol == "transient" and len(self.shear_rates) != 1:
+        if self.protocol == "transient" and len(self.shear_rates or ()) != 1:
             raise ParameterError(
-                "shear_rates", list(self.shear_rates), "a single initial a* for the transient protocol"
+                "shear_rates", list(self.shear_rates or ()), "a single initial a* for the transient protocol"
             )
 
     @property

@@ -553,7 +553,7 @@ def _collide_pair(
             kbuf[t] = k
             lbuf[t] = l
             ubuf[t] = u
-            prefetch(v, k, 0)
+            prefetch(v, k, 0)  # type: ignore[call-arg]  # a numba intrinsic: its typing context is implicit
             prefetch(v, k, last)
             prefetch(v, l, 0)
             prefetch(v, l, last)

@@ -276,7 +276,7 @@ def draw_grid(ax, result, quantity):
                     [],
                     [],
                     color="dimgray" if len(keys) > 1 else SERIES_COLORS[0],
-                    linestyle=theory_style(theory).dash,
+                    linestyle=theory_style(theory).dash,  # type: ignore[arg-type]  # a matplotlib dash (PlotStyle checks it)
                 )
             h.set_label(theory_style(theory).label)
             handles.append(h)

@@ -282,7 +282,7 @@ def _solve_species(mixture, chi):
         flat(mixture.sigma_ij, 2), flat(chi, 2), flat(mixture.mu_ij, 2), flat(mixture.alpha_ij, 2),
         mixture.dim, cooling_prefactor(mixture.dim), _MAX_NEWTON, _MAX_STEP, _MAX_HALVINGS, _MERIT_FLOOR,
     )  # fmt: skip
-    failed = np.count_nonzero(status != cooling_kernel.SOLVED)
+    failed = int(np.count_nonzero(status != cooling_kernel.SOLVED))
     if failed:
         raise ConvergenceError("temperature iteration did not converge for {count} mixture(s)", failed)
     return T.reshape((s,) + shape), zeta.reshape(shape), iterations.reshape(shape)

@@ -245,7 +245,7 @@ class Mixture:
             self._check_species_fields()
         for name, a, b in (("mass_ratio", self.m1, self.m2), ("diameter_ratio", self.sigma1, self.sigma2)):
             a, b = np.asarray(a), np.asarray(b)
-            high = MIXTURE[name].high
+            high = float(MIXTURE[name].high or math.inf)  # both ratios are declared with an upper bound
             # the larger over the smaller, one division whichever species is first: a mixture and its
             # relabelling are both accepted or both refused (the declared ranges are [1/high, high]); a ratio
             # at an end of its range is accepted up to the rounding of m1/m2 and of its inverse

@@ -229,8 +229,8 @@ class GDH(KineticTheory):
 
     def evaluate(self, state):
         s = state.mixture.n_species
-        shift = np.asarray(state.thermostat.kinetic_shift(state)) if s > 2 else None
-        # the compiled kernel takes one D for every species
+        # the compiled kernel (s > 2) takes one D for every species
+        shift = np.asarray(state.thermostat.kinetic_shift(state)) if s > 2 else np.zeros(1)
         if s > 2 and np.all((shift == shift[0]) | (np.isnan(shift) & np.isnan(shift[0]))):
             eta_i, eta_c, det_bound = compiled(state, shift[0])
             singular = _singular_in_doubt(np.ravel(det_bound), lambda doubt: _stacked(shifted_matrix(state))[doubt])
@@ -303,7 +303,7 @@ def _singular_in_doubt(bound, matrices) -> int:
 
 
 def _warn_unphysical(eta_k, singular, s):
-    negative = np.count_nonzero(eta_k < 0)
+    negative = int(np.count_nonzero(eta_k < 0))
     if negative:
         warnings.warn(
             PointsWarning(

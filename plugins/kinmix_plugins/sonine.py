@@ -131,7 +131,7 @@ def kinetic_viscosities(M, R, n, T, order, d):
     return N00 * c[:, ::order][:, :s].T / ((d - 1) * (d + 2))
 
 
-def truncated(M, R, s, order, keep):
+def truncated(M, R, s, order, keep) -> tuple[np.ndarray, np.ndarray]:
     """The equations of the first ``keep`` Sonine terms (the basis is nested: a sub-block)."""
     idx = np.array([i * order + p for i in range(s) for p in range(keep)])
     return M[:, idx[:, None], idx[None, :]], R[:, idx]
