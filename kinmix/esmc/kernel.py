@@ -10,6 +10,7 @@ All jitted functions take arrays and scalars only and mutate only the arrays of 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -20,6 +21,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from kinmix.esmc import rao_blackwell, rng, schema, thermostat_step
 from kinmix.esmc.rao_blackwell import BETA_2, BETA_3, C_2, C_3, band_correction, expected_shear_transfer
 from kinmix.esmc.rng import seed_states, xo_double
 from kinmix.esmc.schema import (
@@ -30,6 +32,11 @@ from kinmix.esmc.schema import (
     species_of_columns,
 )
 from kinmix.esmc.thermostat_step import rescaling
+from kinmix.theory.kernel_cache import kernel
+
+#: njit with the on-disk cache keyed also on the modules compiled in (the random stream, the
+#: Rao-Blackwellised transfer, the thermostat step and the sample layout)
+compiled = functools.partial(kernel, rng, rao_blackwell, thermostat_step, schema)
 
 __all__ = [
     "ACC_TIME",
@@ -284,7 +291,7 @@ def _counts_array(counts) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # jitted helpers
 # ---------------------------------------------------------------------------
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _exact_moments_into(v, masses, counts, out):
     """out[s] = sum_{k in s} m_s v_k v_k^T; species s holds the next counts[s] rows."""
     d = v.shape[1]
@@ -338,7 +345,7 @@ def _exact_moments_into(v, masses, counts, out):
             out[s, 1, 1] = m * a11
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _phys_moments_into(moments, c, b, out):
     """out[s] = c^2 A moments[s] A^T with A = I - b e_x e_y^T."""
     d = moments.shape[1]
@@ -362,7 +369,7 @@ def _phys_moments_into(moments, c, b, out):
             out[s, 2, 2] = c2 * moments[s, 2, 2]
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _fold_into(v, frame, masses, counts, recenter):
     """v <- physical V (c = 1, b = 0); if ``recenter``, also subtract the
     centre-of-mass velocity sum(m V)/sum(m) from every particle."""
@@ -410,7 +417,7 @@ def _fold_into(v, frame, masses, counts, recenter):
                 v[k, 2] -= uz
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _collide_pair(
     v,
     c,
@@ -837,7 +844,7 @@ def _collide_pair(
     return accepted, exceed, loss
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _stream_mean_into(P, delta, weight, out):
     """Mean of the kinetic tensors over a streaming of shear displacement ``delta``.
 
@@ -867,7 +874,7 @@ def _stream_mean_into(P, delta, weight, out):
                     out[s, p, q] = weight * out[s, p, q] + 0.5 * m
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs):
     """Step 7: add one step's reduced observables to ``acc`` (see the ``ACC_*`` slots).
 
@@ -917,7 +924,7 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, t
     acc[ACC_STEPS] += 1.0
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _run_steps(
     v,
     frame,
@@ -1111,7 +1118,7 @@ def _run_steps(
     return STATUS_OK, nsteps
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _temperatures_into(moments, c, b, counts, P, ts):
     """Partial temperatures ``ts[s] = tr(P_s)/(d N_s)`` of the physical moments (into
     ``P``); returns the total ``T``. Summed in the order numpy sums them."""
@@ -1129,7 +1136,7 @@ def _temperatures_into(moments, c, b, counts, P, ts):
     return tr_all / (d * n)
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _row_into(row, acc, cpp, T, ns):
     """One sample row of :func:`sample_columns` (``ns`` species) from a sample's accumulators."""
     time = acc[ACC_TIME]
@@ -1169,7 +1176,7 @@ def _pair_sum(acc, first, ns):
     return tot
 
 
-@njit(nogil=True, cache=True)
+@compiled(nogil=True)
 def _run_samples(
     v,
     frame,
