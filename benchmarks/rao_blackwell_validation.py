@@ -1,4 +1,4 @@
-"""Validation of the Rao-Blackwellised collisional stress as the default estimator of eta_c*.
+"""Validation of the Rao-Blackwellised collisional stress as an alternative estimator of eta_c* (not the default).
 
 Two parts, each from default runs (the designed three shear rates, N = 20000 unless
 ``--particles``), every run estimated twice from the same samples: with the

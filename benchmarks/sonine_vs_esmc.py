@@ -81,7 +81,8 @@ def main(argv=None):
         for fields, mean, err, gdh_page, point in esmc_rows(name):
             gdh = quantity(name, fields, "gdh")
             assert abs(gdh / gdh_page - 1) < 1e-3, (name, point, gdh, gdh_page)  # the page's GDH column
-            top, below = quantity(name, fields, Sonine(N)), quantity(name, fields, Sonine(N - 1))
+            top = quantity(name, fields, Sonine(N))
+            below = quantity(name, fields, Sonine(N - 1)) if N > 1 else top  # order 1 has no order below
             dg, ds = gdh - mean, top - mean
             pulls["gdh"].append(dg / err)
             pulls["sonine"].append(ds / err)

@@ -26,13 +26,13 @@ import time
 
 import numpy as np
 
-from kinmix import Mixture
+from kinmix import Mixture, registry
 from kinmix.errors import KinmixError
 from kinmix.esmc import RunConfig, Simulator
 
 BASE = dict(x1=0.5, mass_ratio=4.0, diameter_ratio=1.0, phi=0.2, alpha=0.7)
 #: the freezing fraction of hard spheres (the Grundke-Henderson plugin's)
-PHI_FREEZE_3D = 0.494
+PHI_FREEZE_3D = registry.get("chi", registry.default_chi(3)).phi_freeze(3)  # the default chi's, as declared
 
 
 def corners() -> dict:

@@ -123,34 +123,30 @@ def read_arrays(path) -> dict:
         return {k: data[k] for k in data.files}
 
 
-def json_ready(value):
-    """numpy scalars and arrays (also inside dicts, lists and tuples) as Python numbers and lists."""
+def json_ready(value, *, null_non_finite: bool = False):
+    """numpy scalars and arrays (also inside dicts, lists and tuples) as Python numbers and lists.
+
+    ``null_non_finite``: NaN and infinities become ``None``, the rule of every file a user reads
+    (:func:`json_bytes`); the sweep store's own records keep them, so that they read back as written.
+    """
     if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
+        value = value.tolist()
+        if not null_non_finite:
+            return value
+    elif isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
+        return [json_ready(v, null_non_finite=null_non_finite) for v in value]
     if isinstance(value, dict):
-        return {str(k): json_ready(v) for k, v in value.items()}
-    return value
-
-
-def _plain(value):
-    """:func:`json_ready`, with non-finite floats as ``None`` (the rule of every file a user reads)."""
-    value = json_ready(value)
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_plain(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
+        return {str(k): json_ready(v, null_non_finite=null_non_finite) for k, v in value.items()}
+    if null_non_finite and isinstance(value, float) and not math.isfinite(value):
         return None
     return value
 
 
 def json_bytes(payload) -> bytes:
     """``payload`` as indented JSON (NaN and infinities stored as ``null``)."""
-    return (json.dumps(_plain(payload), indent=1, allow_nan=False) + "\n").encode()
+    return (json.dumps(json_ready(payload, null_non_finite=True), indent=1, allow_nan=False) + "\n").encode()
 
 
 def _cell(value) -> str:

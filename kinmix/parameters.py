@@ -659,6 +659,8 @@ _RUN = (
 # ----------------------------------------------------------- the thermostats
 #: the largest reduced friction accepted (far into the Brownian limit: eta_k* ~ 1/(2 gamma*))
 FRICTION_MAX = 1e6
+#: the largest bath temperature accepted (in the simulation's unit; reduced results do not depend on it)
+BATH_TEMPERATURE_MAX = 1e6
 
 _THERMOSTAT = (
     Parameter(
@@ -669,7 +671,6 @@ _THERMOSTAT = (
         unit="nu(T_b), eq. (5.1.2) at the bath temperature",
         low=0.0,
         high=FRICTION_MAX,
-        allowed_text=f"in [0, {FRICTION_MAX:g}]: a finite number >= 0",
         default=(1.0,),
         flag="--friction",
         cli_list=",",
@@ -684,8 +685,7 @@ _THERMOSTAT = (
         unit="the simulation's unit of temperature; reduced results depend on friction only",
         low=0.0,
         low_open=True,
-        high=1e6,
-        allowed_text="a finite number > 0 (at most 1e+06)",
+        high=BATH_TEMPERATURE_MAX,
         default=1.0,
         flag="--bath-temperature",
         metavar="T",

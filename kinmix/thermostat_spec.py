@@ -29,5 +29,5 @@ def parse(text: str) -> tuple[str, dict]:
             allowed = ", ".join(THERMOSTAT)
             raise ParameterError("thermostat", text, f"NAME(KEY=VALUE;...) with each KEY once, one of: {allowed}")
         parts = tuple(THERMOSTAT[key].parse(v, key) for v in value.split(","))
-        values[key] = parts if len(parts) > 1 or key == "friction" else parts[0]
+        values[key] = parts if len(parts) > 1 or THERMOSTAT[key].cli_list is not None else parts[0]
     return name.strip(), values

@@ -11,9 +11,7 @@ import sys
 
 from kinmix.analysis import convergence as conv
 from kinmix.analysis.convergence import POINTS, point_mixture
-from kinmix.analysis.fits import analyse
 from kinmix.commands import _common, simulate, theory
-from kinmix.commands import convergence_files as files
 from kinmix.commands._common import UsageError
 from kinmix.commands.theory import mixture_line
 from kinmix.errors import ParameterError
@@ -183,6 +181,9 @@ def summary_lines(analysis) -> list[str]:
 
 
 def run(args) -> int:
+    # the study's fits and files load when it runs: the CLI imports every command module to build its parser
+    from kinmix.analysis.fits import analyse
+    from kinmix.commands import convergence_files as files
 
     mixture = build_mixture(args)
     budget = finite_number("budget", args.budget)

@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 from kinmix.commands import run as run_command
-from kinmix.scenes import scene as scenes
 
 NAME = "reproduce"
 HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal): CSV, JSON, PNG and PDF"
@@ -23,6 +22,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    # the command's own layer loads when it runs: the CLI imports every command module to build its parser
+    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load_builtin(args.figure, quick=args.quick)
     return run_command.execute(loaded, args)

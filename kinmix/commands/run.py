@@ -26,10 +26,6 @@ from kinmix import __version__, outputs
 from kinmix.commands import _common
 from kinmix.errors import Interrupted, ParameterError
 from kinmix.parameters import finite_number
-from kinmix.plot import figures as fig
-from kinmix.scenes import scene as scenes
-from kinmix.scenes import study
-from kinmix.scenes.study import comparison
 
 NAME = "run"
 HELP = "run a scene file (TOML): theory curves, ESMC points, CSV, JSON and figures"
@@ -147,6 +143,8 @@ def provenance(scene, result, args, paths, wall: float) -> dict:
 
 
 def _comparison(result):
+    # the command's own layer loads when it runs: the CLI imports every command module to build its parser
+    from kinmix.scenes.study import comparison
 
     return comparison(result) if result.simulated else []
 
@@ -216,6 +214,10 @@ def unconverged_lines(result, json_path=None) -> list[str]:
 
 def execute(scene, args) -> int:
     """Run ``scene`` with the options of :func:`add_run_options`; write the outputs."""
+    # the command's own layer loads when it runs: the CLI imports every command module to build its parser
+    from kinmix.plot import figures as fig
+    from kinmix.scenes import study
+
     start = time.perf_counter()
     workers = _workers(args.workers)
     scheduler = _scheduler(args.scheduler)
@@ -286,6 +288,8 @@ def execute(scene, args) -> int:
 
 
 def run(args) -> int:
+    # the command's own layer loads when it runs: the CLI imports every command module to build its parser
+    from kinmix.scenes import scene as scenes
 
     loaded = scenes.load(args.scene, quick=args.quick)
     return execute(loaded, args)

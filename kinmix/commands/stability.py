@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import sys
 
-from kinmix.analysis import stability as st
 from kinmix.commands import _common
 from kinmix.errors import ParameterError
 from kinmix.outputs import check_outputs
@@ -50,6 +49,8 @@ def _positive_integer(field, text, minimum=1):
 
 
 def run(args) -> int:
+    # the command's own layer loads when it runs: the CLI imports every command module to build its parser
+    from kinmix.analysis import stability as st
 
     points = _positive_integer("points", args.points, 2)
     if points > 24:

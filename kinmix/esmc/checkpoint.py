@@ -137,8 +137,8 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
 def _saved_width(saved: dict, table: np.ndarray, n_species: int, path) -> int:
     """The width of a checkpoint's sample tables: its metadata's ``columns``, which its tables must have.
 
-    Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.kernel.LEGACY_BINARY_COLUMNS`);
-    format 3 also those of :func:`~kinmix.esmc.kernel.columns_without_rb`.
+    Formats 1 and 2 wrote a binary's 18 columns (:data:`~kinmix.esmc.schema.LEGACY_BINARY_COLUMNS`);
+    format 3 also those of :func:`~kinmix.esmc.schema.columns_without_rb`.
     """
     names = tuple(saved.get("columns") or (schema.LEGACY_BINARY_COLUMNS if n_species == 2 else columns(n_species)))
     allowed: tuple = (columns(n_species), schema.columns_without_rb(n_species))

@@ -38,6 +38,7 @@ import numpy as np
 
 from kinmix import fields
 from kinmix.esmc.replica import COL, common_columns, has_species_stresses, table_columns, table_species
+from kinmix.esmc.schema import SampleSchema
 from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
@@ -125,12 +126,17 @@ def collisional_estimators(table: np.ndarray) -> tuple:
     ``"rao-blackwell"`` needs ``pc_xy_rb``, which every table written since it was added
     has (:func:`kinmix.esmc.kernel.columns_of_width`).
     """
-    return COLLISIONAL_ESTIMATORS if "pc_xy_rb" in table_columns(table) else ("sampled",)
+    return COLLISIONAL_ESTIMATORS if SampleSchema.of_table(table).has_rao_blackwell else ("sampled",)
+
+
+def resolve_collisional(collisional: str | None) -> str:
+    """The estimator of ``P^c_xy`` asked for (``None``: :data:`DEFAULT_COLLISIONAL`)."""
+    return DEFAULT_COLLISIONAL if collisional is None else collisional
 
 
 def _collisional_column(table: np.ndarray, collisional: str | None) -> str:
     """The column of ``P^c_xy`` for ``collisional`` (``None``: :data:`DEFAULT_COLLISIONAL`)."""
-    chosen = DEFAULT_COLLISIONAL if collisional is None else collisional
+    chosen = resolve_collisional(collisional)
     allowed = collisional_estimators(table)
     if chosen not in allowed:
         raise ValueError(f"collisional estimator {chosen!r}: this sample table allows one of {allowed}")

@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING
 from kinmix import fields
 from kinmix.esmc.config import RunConfig
 from kinmix.esmc.estimate import (
-    DEFAULT_COLLISIONAL,
     Estimate,
     combine_replicas,
     extrapolate,
     quantities,
+    resolve_collisional,
     steady,
     table_quantities,
     transient_fit,
@@ -61,7 +61,7 @@ class Estimator:
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.rates]
         by_rate = _tables_by_rate(groups)
         names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.sim.n_species)
-        collisional = DEFAULT_COLLISIONAL if collisional is None else collisional
+        collisional = resolve_collisional(collisional)
         for (a, _), tables in zip(groups, by_rate):
             if config.protocol == "steady":
                 analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None, collisional)

@@ -31,7 +31,9 @@ from kinmix.esmc.schema import (
     sample_columns,
     species_of_columns,
 )
-from kinmix.esmc.thermostat_step import rescaling
+
+# STATUS_OK, STATUS_BAD_TARGET, STATUS_BAD_FRAME: declared with the thermostat step, which returns them
+from kinmix.esmc.thermostat_step import STATUS_BAD_FRAME, STATUS_BAD_TARGET, STATUS_OK, rescaling
 from kinmix.theory.kernel_cache import kernel
 
 #: njit with the on-disk cache keyed also on the modules compiled in (the random stream, the
@@ -166,10 +168,7 @@ def acc_slots(s: int) -> AccSlots:
 
 
 # status codes returned by run_steps (with the index of the failing step)
-STATUS_OK = 0  #: all steps done
 STATUS_BAD_ENERGY = 1  #: kinetic energy non-finite or <= 0 (start of step or after collisions)
-STATUS_BAD_TARGET = 2  #: thermostat target energy non-finite or <= 0
-STATUS_BAD_FRAME = 3  #: frame scalar c or b non-finite (or c <= 0) after the thermostat
 STATUS_BAD_CANDIDATES = 4  #: candidate count non-finite or absurdly large (>= 1e15)
 STATUS_NAMES = {
     STATUS_OK: "ok",

@@ -53,9 +53,9 @@ STEP_SIGNATURE = types.int64(
 E_START, E_AFTER, LOSS, INJECTED = range(4)
 
 #: the kernel's status codes (kinmix.esmc.kernel), repeated so that a step needs no kernel import
-STATUS_OK = 0
-STATUS_BAD_TARGET = 2
-STATUS_BAD_FRAME = 3
+STATUS_OK = 0  #: the step (and a kernel run) went well
+STATUS_BAD_TARGET = 2  #: a thermostat target energy non-finite or <= 0
+STATUS_BAD_FRAME = 3  #: the frame scalar c or b non-finite (or c <= 0) after the thermostat
 
 
 @cfunc(STEP_SIGNATURE, cache=True)

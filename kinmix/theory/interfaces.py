@@ -147,8 +147,13 @@ class Thermostat(Plugin):
         if not values:
             return self.name
 
+        def number(x) -> str:
+            # every digit: the spec identifies a run, so two values must never print alike ("1.0" as "1")
+            text = repr(float(x))
+            return text[:-2] if text.endswith(".0") else text
+
         def shown(v):
-            return ",".join(f"{x:g}" for x in v) if isinstance(v, (tuple, list)) else f"{v:g}"
+            return ",".join(number(x) for x in v) if isinstance(v, (tuple, list)) else number(v)
 
         return f"{self.name}(" + ";".join(f"{k}={shown(v)}" for k, v in values.items()) + ")"
 

@@ -126,9 +126,7 @@ def kinetic_viscosities(M, R, n, T, order, d):
                 c[k] = np.linalg.solve(M[k], R[k])
             except np.linalg.LinAlgError:
                 pass
-    s = n.shape[0]
-    N00 = 4 * n * T**2 * (1 - 1 / d) * sonine_norms(1, d)[0]
-    return N00 * c[:, ::order][:, :s].T / ((d - 1) * (d + 2))
+    return gram_diagonal(n, T, 1, d) * c[:, ::order].T / ((d - 1) * (d + 2))
 
 
 def truncated(M, R, s, order, keep) -> tuple[np.ndarray, np.ndarray]:

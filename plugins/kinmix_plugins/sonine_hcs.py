@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from .sonine_integrals import rule
+from .sonine_integrals import harmonics, rule
 
 
 def scalar_sonine(u, d):
@@ -105,8 +105,6 @@ def _direct_cs(c, s, kappas, d):
 
 def scalar_integrals(c, kappa, d):
     """:func:`direct_scalar_integrals` from the tables of :func:`_scalar_tables`, shape ``c.shape + (2, 3)``."""
-    from .sonine_integrals import harmonics
-
     c = np.asarray(c, float)
     phi = np.arctan2(np.sqrt(np.maximum(1 - c * c, 0.0)), c)
     basis = harmonics(phi.ravel(), PHI_DEGREE)  # (H, K)

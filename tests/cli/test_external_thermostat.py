@@ -141,5 +141,7 @@ def test_the_white_noise_thermostat_simulates(noise):
     assert payload["thermostat"] == "white-noise"
     theory = payload["theory"]["gdh"]
     assert np.isfinite(payload["temperature_ratio"]) and np.isfinite(payload["eta"])
-    # the sheared steady state's T1/T2 near the homogeneous theory's (a* <= 0.1, a short run)
-    assert payload["temperature_ratio"] == pytest.approx(theory["temperature_ratio"], rel=0.05)
+    # the sheared steady state's T1/T2 is the homogeneous theory's to within the run's own error and the
+    # shift of order a*^2 that shear makes (a* <= 0.1: below 1 %)
+    value, err = payload["temperature_ratio"], payload["temperature_ratio_err"]
+    assert abs(value - theory["temperature_ratio"]) <= 4 * err + 0.01 * theory["temperature_ratio"]

@@ -291,7 +291,7 @@ def _without_species_stresses(record: dict) -> dict:
 def _cut_to_old_columns(path, width: int = 18) -> None:
     """Rewrite a task file as one written before binary tables had ``pk_xy_1, pk_xy_2`` (18 columns), or,
     with ``width = 20``, before they had ``pc_xy_rb``."""
-    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS, columns_without_rb
+    from kinmix.esmc.schema import LEGACY_BINARY_COLUMNS, columns_without_rb
 
     assert width in (len(LEGACY_BINARY_COLUMNS), len(columns_without_rb(2)))
     with np.load(path) as data:
@@ -336,7 +336,7 @@ def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_
 def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
     """Formats 1 and 2 hold a binary's 18 columns: resumed, the replicas go on recording those (no
     eta_k_i), every other estimate bitwise that of the uninterrupted run; saved again, format 3."""
-    from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
+    from kinmix.esmc.schema import LEGACY_BINARY_COLUMNS
 
     mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     meta = json.loads(bytes(arrays.pop("metadata")).decode())

@@ -159,3 +159,14 @@ def test_a_theory_that_leaves_the_bath_out_is_refused():
     with pytest.raises(ParameterError, match="includes thermostat 'bath'") as info:
         evaluate(binary(0.8), ["sm"], thermostat=bath())
     assert info.value.field == "theory"
+
+
+def test_the_spec_keeps_every_digit_and_reads_back():
+    from kinmix.thermostat_spec import parse
+
+    bath = registry.get("thermostat", "bath")
+    near = [bath.configured(friction=f, bath_temperature=1.0).spec() for f in (0.1234567, 0.1234568)]
+    assert near[0] != near[1]
+    spec = bath.configured(friction=(0.3, 2.0), bath_temperature=1.0).spec()
+    assert spec == "bath(friction=0.3,2;bath_temperature=1)"
+    assert parse(near[0]) == ("bath", {"friction": (0.1234567,), "bath_temperature": 1.0})

@@ -312,3 +312,21 @@ def test_a2_moves_with_its_species_and_splits(d):
     split = Mixture.from_species([(0.05, 3.0, 1.4), (0.15, 3.0, 1.4)] + species[1:], phi=0.2, alpha=doubled, dim=d)
     c = sonhcs.cumulants(zeroth_order(split))[0]
     assert c.tolist() == pytest.approx([a[0], a[0], a[1], a[2]], rel=1e-10)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_drift_matrix_is_its_defining_integral(d):
+    """``E_qp = <x^4 S_p 2 x^2 S_q'> / <x^4>`` by generalised Gauss-Laguerre quadrature in ``y = x^2``
+    (exact for these polynomials), against the closed form the plugin builds from the recurrence: at
+    alpha = 1 zeta = 0 and at order 1 E = 0, so no other test reaches it."""
+    from scipy.special import genlaguerre, roots_genlaguerre
+
+    order = 5
+    a = d / 2 + 1  # S_p = L_p^(d/2 + 1); <x^4 F(x^2)> is int y^(d/2+1) F(y) e^-y dy / Gamma(d/2)
+    y, w = roots_genlaguerre(2 * order + 2, a)
+    S = [genlaguerre(p, a) for p in range(order)]
+    norm = np.sum(w)  # <x^4> up to the common factor 1/Gamma(d/2)
+    direct = np.array(
+        [[np.sum(w * S[p](y) * 2 * y * S[q].deriv()(y)) / norm for p in range(order)] for q in range(order)]
+    )
+    np.testing.assert_allclose(sonine.drift_matrix(order, d), direct, rtol=1e-12, atol=1e-12)
