@@ -16,6 +16,9 @@ DEFAULT_SEED = 0
 #: the simulation protocols (docs/simulation.md)
 PROTOCOLS = ("steady", "transient")
 DEFAULT_PROTOCOL = "steady"
+#: the collision majorants of the ESMC kernel (docs/kernel.md): per species pair, or per speed class
+MAJORANTS = ("pair", "classes")
+DEFAULT_MAJORANT = "pair"
 #: steady: the Weissenberg numbers Wi = a* eta_k* of the designed shear rates (kinmix.esmc.design)
 DEFAULT_WEISSENBERG = (0.1, 0.2, 0.3)
 #: steady, before the design (kinmix 0.1): a* = 0.05 and 0.1, extrapolated linearly in a*^2

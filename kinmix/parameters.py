@@ -645,6 +645,17 @@ _RUN = (
         key="max_time",
     ),
     Parameter(
+        name="majorant",
+        value_type="choice",
+        help="the collision majorant of the ESMC kernel: pair, one bound per species pair (the chain of every "
+        "pinned result); classes, a bound per pair of speed classes, about half the candidates per collision "
+        "(docs/kernel.md, \"Speed-class majorant\")",
+        choices=L.MAJORANTS,
+        default=L.DEFAULT_MAJORANT,
+        flag="--majorant",
+        metavar="M",
+    ),
+    Parameter(
         name="workers",
         value_type="integer",
         help="replicas run at once (threads; results do not depend on it)",

@@ -30,6 +30,7 @@ RUN_OPTIONS = (
     "warmup",
     "time_step",
     "sample_every",
+    "majorant",
     "workers",
 )
 

@@ -121,6 +121,7 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                     shear_rate=rep.shear_rate,
                     weights=rep.weights,
                     thermostat=rep.thermostat,
+                    majorant=rep.majorant,
                     astar=rep.astar,
                     index=rep.index,
                     accepted=float(accepted),

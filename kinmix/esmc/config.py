@@ -125,6 +125,10 @@ class RunConfig:
         Collisions per particle between two recorded samples.
     workers : int
         Replicas run concurrently (threads; results do not depend on it).
+    majorant : str
+        The kernel's collision majorant (``kinmix.limits.MAJORANTS``): ``"pair"`` (the
+        default, the chain of every pinned result) or ``"classes"`` (speed classes,
+        docs/kernel.md). A run at the default has the key and checkpoint it always had.
     """
 
     particles: int = attrs.field(default=RUN["particles"].default, validator=_declared)
@@ -143,6 +147,7 @@ class RunConfig:
     target_error: float | None = attrs.field(default=None, validator=_declared)
     target_quantity: str = attrs.field(default=RUN["target_quantity"].default, validator=_declared)
     max_time: float | None = attrs.field(default=None, validator=_declared)
+    majorant: str = attrs.field(default=RUN["majorant"].default, validator=_declared)
 
     def __attrs_post_init__(self):
         def put(name, value):

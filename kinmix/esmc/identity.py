@@ -24,6 +24,7 @@ import json
 import attrs
 
 from kinmix import __version__
+from kinmix import limits as L
 from kinmix.esmc.config import RunConfig
 from kinmix.theory.mixture import Mixture
 
@@ -31,6 +32,15 @@ from kinmix.theory.mixture import Mixture
 _INT_SETTINGS = ("particles", "replicas", "seed")
 _FLOAT_SETTINGS = ("collisions_per_particle", "warmup", "time_step", "sample_every")
 _TUPLE_SETTINGS = ("shear_rates", "lengths", "weissenberg")
+#: settings added after results were stored: left out of a record at their default, so that the
+#: keys and checkpoints of the runs that leave them there are those they always had
+_OPTIONAL_SETTINGS = {"majorant": L.DEFAULT_MAJORANT}
+
+
+def _drop_defaults(settings: dict) -> None:
+    for name, default in _OPTIONAL_SETTINGS.items():
+        if settings.get(name) == default:
+            settings.pop(name)
 
 
 @attrs.frozen(eq=False)
@@ -71,6 +81,7 @@ class RunIdentity:
         """The result's identity as plain JSON (the point.json ``canonical`` entry)."""
         settings = attrs.asdict(self.config)
         settings.pop("workers")
+        _drop_defaults(settings)
         for name in _TUPLE_SETTINGS:
             if settings[name] is not None:
                 settings[name] = [float(v) for v in settings[name]]
@@ -98,6 +109,7 @@ class RunIdentity:
         settings = attrs.asdict(self.config)
         settings.pop("workers")
         settings.pop("max_time")
+        _drop_defaults(settings)
         for name in _TUPLE_SETTINGS:
             if settings[name] is not None:
                 settings[name] = list(settings[name])

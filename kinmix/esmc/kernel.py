@@ -21,6 +21,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from kinmix import limits as L
 from kinmix.esmc import rao_blackwell, rng, schema, thermostat_step
 from kinmix.esmc.rao_blackwell import BETA_2, BETA_3, C_2, C_3, band_correction, expected_shear_transfer
 from kinmix.esmc.rng import seed_states, xo_double
@@ -33,7 +34,7 @@ from kinmix.esmc.schema import (
 )
 
 # STATUS_OK, STATUS_BAD_TARGET, STATUS_BAD_FRAME: declared with the thermostat step, which returns them
-from kinmix.esmc.thermostat_step import STATUS_BAD_FRAME, STATUS_BAD_TARGET, STATUS_OK, rescaling
+from kinmix.esmc.thermostat_step import STATUS_BAD_FRAME, STATUS_BAD_TARGET, STATUS_OK, rescaling, rescaling_step
 from kinmix.theory.kernel_cache import kernel
 
 #: njit with the on-disk cache keyed also on the modules compiled in (the random stream, the
@@ -60,6 +61,8 @@ __all__ = [
     "STATUS_BAD_CANDIDATES",
     "STATUS_NAMES",
     "EXACT_EVERY",
+    "MAJORANTS",
+    "CLASSES",
     "SAMPLE_COLUMNS",
     "sample_columns",
     "LEGACY_BINARY_COLUMNS",
@@ -843,6 +846,452 @@ def _collide_pair(
     return accepted, exceed, loss
 
 
+# ---------------------------------------------------------------------------
+# the speed-class majorant (majorant = "classes"; docs/kernel.md, "Speed-class majorant")
+# ---------------------------------------------------------------------------
+MAJORANTS = L.MAJORANTS  #: the collision majorants of the run setting ``majorant``
+MAJORANT_PAIR = 0  #: the kernel's code of ``"pair"``
+MAJORANT_CLASSES = 1  #: ``"classes"``
+MAJORANT_CLASSES_REBUILD = 2  #: ``"classes"`` with a thermostat that may change ``v``: rebuilt every step
+CLASSES = 16  #: speed classes per species
+CLASS_LOW = 0.25  #: the upper edge of the slowest class, in units of the species' rms stored speed
+CLASS_HIGH = 3.0  #: the lower edge of the fastest class (its bound: the largest speed in it)
+#: relative margin on the class bound (covers the rounding of |w| and of the speeds)
+_BOUND_MARGIN = 1e-9
+
+
+@compiled(nogil=True)
+def _build_classes(v, moments, masses, counts, perm, pos, cls, off, edge, edge2):
+    """Sort every species' particles into ``CLASSES`` classes of stored speed ``|v_k|``.
+
+    Class ``A < K-1`` of species ``s`` holds the speeds in ``(e_{A-1}, e_A]`` (class 0:
+    ``[0, e_0]``), with geometric edges from ``CLASS_LOW`` to ``CLASS_HIGH`` times the rms
+    stored speed of ``s``; the fastest class holds the rest and its bound ``edge[s, K-1]``
+    is the largest speed in it (at least ``e_{K-2}``). Class ``A`` of ``s`` lists its
+    ``off[s, A]`` rows in ``perm[off[s, K+A] :]``, a region of ``counts[s]`` places of its
+    own (``perm``: int32, ``K N``), so that a particle changes class in O(1); ``pos[k]`` is
+    the place of row ``k`` in its class's list and ``cls[k]`` (int8) its class. ``edge2``
+    holds the squared edges (inf for the last). O(N).
+    """
+    d = v.shape[1]
+    K = edge.shape[1]
+    ratio = (CLASS_HIGH / CLASS_LOW) ** (1.0 / (K - 2))
+    inv_lr2 = 1.0 / (2.0 * math.log(ratio))
+    lo = 0
+    for s in range(counts.shape[0]):
+        n_s = counts[s]
+        tr = 0.0
+        for p in range(d):
+            tr += moments[s, p, p]
+        ms = masses[s] * n_s
+        vrms = math.sqrt(tr / ms) if ms > 0.0 and tr > 0.0 else 1.0
+        e = CLASS_LOW * vrms
+        for A in range(K - 1):
+            edge[s, A] = e
+            edge2[s, A] = e * e
+            e *= ratio
+        edge2[s, K - 1] = np.inf
+        top = edge[s, K - 2]
+        inv_e02 = 1.0 / edge2[s, 0]
+        for A in range(K):
+            off[s, A] = 0
+            off[s, K + A] = K * lo + A * n_s
+        for k in range(lo, lo + n_s):
+            q = v[k, 0] * v[k, 0] + v[k, 1] * v[k, 1]
+            if d == 3:
+                q += v[k, 2] * v[k, 2]
+            # a first guess from the logarithm, then exact against the edges
+            A = 0
+            if q > edge2[s, 0]:
+                A = min(K - 1, max(0, int(math.log(q * inv_e02) * inv_lr2)))
+            while A < K - 1 and q > edge2[s, A]:
+                A += 1
+            while A > 0 and q <= edge2[s, A - 1]:
+                A -= 1
+            cls[k] = A
+            perm[off[s, K + A] + off[s, A]] = k
+            pos[k] = off[s, A]
+            off[s, A] += 1
+            if A == K - 1:
+                top = max(top, math.sqrt(q))
+        edge[s, K - 1] = top
+        lo += n_s
+
+
+@compiled(nogil=True)
+def _class_weights(cum, i, j, same, n_i, nl, off, edge, beta, shear):
+    """The cumulative weights of the candidate draws of ordered pair (i, j); returns their sum ``Z``.
+
+    ``Z = sum_{k, l} W_kl`` over the candidate pairs with ``W_kl = beta (e_k + e_l) + shear``
+    (``e_k`` the bound of ``k``'s class), written as a mixture: entry ``A < K``: ``k`` from
+    class ``A`` of ``i`` (weight ``beta n_A e_A nl``, ``l`` uniform), entry ``K + B``: ``l``
+    from class ``B`` of ``j`` (``beta n_i n_B e_B``, ``k`` uniform; for ``i == j`` folded into
+    the first ``K``, twice their weight), entry ``2K``: both uniform (``shear n_i nl``).
+    """
+    K = edge.shape[1]
+    tot = 0.0
+    f = 2.0 if same else 1.0
+    for A in range(K):
+        tot += f * beta * off[i, A] * edge[i, A] * nl
+        cum[A] = tot
+    for B in range(K):
+        if not same:
+            tot += beta * n_i * off[j, B] * edge[j, B]
+        cum[K + B] = tot
+    tot += shear * n_i * nl
+    cum[2 * K] = tot
+    return tot
+
+
+@compiled(nogil=True)
+def _collide_pair_classes(
+    v,
+    c,
+    b,
+    moments,
+    rng,
+    pc,
+    perm,
+    pos,
+    cls,
+    off,
+    edge,
+    edge2,
+    cum,
+    i,
+    j,
+    start_i,
+    n_i,
+    start_j,
+    n_j,
+    budget,
+    Z,
+    beta,
+    a,
+    sig,
+    m_i,
+    m_j,
+    alpha,
+    bd,
+    shear,
+):
+    """Step 3 of ordered pair (i, j) with the speed-class majorant (docs/kernel.md).
+
+    A candidate ``(k, l)`` is drawn with probability ``W_kl / Z`` (:func:`_class_weights`)
+    and accepted with ``max(0, g.s) / W_kl``: stage 1 ``u W_kl < W``, stage 2 as in
+    :func:`_collide_pair`. Its accepted rate is the pair kernel's, ``max(0, g.s) / Z`` per
+    candidate, and ``W_kl >= B_d |w| + shear`` always (``beta`` holds the frame's norm),
+    so there is nothing to exceed (an exceedance is still counted). The candidates are
+    counted against the stage's duration: ``budget`` (``coef Z + remainder``, with ``Z``
+    and ``cum`` from :func:`_class_weights`) candidates, and whenever an accepted collision
+    moves a particle to another class ``Z`` changes and the remaining budget is rescaled
+    by ``Z'/Z`` (the same remaining time). One candidate at a time. Returns
+    ``(accepted, candidates, exceedances, loss, remainder)``.
+    """
+    d = v.shape[1]
+    three = d == 3
+    K = edge.shape[1]
+    inv_c = 1.0 / c
+    m_red = m_i * m_j / (m_i + m_j)
+    jfac = m_red * (1.0 + alpha)
+    fk = jfac / m_i
+    fl = jfac / m_j
+    lossfac = 0.5 * m_red * (1.0 - alpha * alpha)
+    a_sig = a * sig
+    half_as = a * sig * 0.5
+    bd2 = bd * bd
+    c_d = C_3 if three else C_2
+    beta_d = BETA_3 if three else BETA_2
+    same = i == j
+    if same:
+        sl = start_i
+        nl = n_i - 1
+    else:
+        sl = start_j
+        nl = n_j
+    s0 = rng[0]
+    s1 = rng[1]
+    s2 = rng[2]
+    s3 = rng[3]
+    accepted = 0
+    ncand = 0
+    exceed = 0
+    loss = 0.0
+    rb = 0.0
+    pxx = 0.0
+    pxy = 0.0
+    pxz = 0.0
+    pyy = 0.0
+    pyz = 0.0
+    pzz = 0.0
+    # moment changes of species i (particles k) and species j (particles l)
+    kxx = 0.0
+    kxy = 0.0
+    kxz = 0.0
+    kyy = 0.0
+    kyz = 0.0
+    kzz = 0.0
+    lxx = 0.0
+    lxy = 0.0
+    lxz = 0.0
+    lyy = 0.0
+    lyz = 0.0
+    lzz = 0.0
+    # the weight of one particle per unit bound in the entries of k's and of l's classes
+    wk = (2.0 if same else 1.0) * beta * nl
+    wl = wk if same else beta * n_i
+    while budget >= 1.0:
+        budget -= 1.0
+        ncand += 1
+        # the candidate pair: which entry of the mixture, then the particles (an entry of an
+        # empty class, whose weight is zero up to the rounding of the updates, is drawn again)
+        t = 0
+        while True:
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            x = u * Z
+            t = 0
+            for q in range(2 * K):
+                t += 1 if cum[q] <= x else 0
+            if t == 2 * K:
+                break
+            if t < K:
+                if off[i, t] > 0:
+                    break
+            elif off[j, t - K] > 0:
+                break
+        u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        if t < K:
+            k = perm[off[i, K + t] + min(int(u * off[i, t]), off[i, t] - 1)]
+            l = sl + int(u2 * nl)
+            if same and l >= k:
+                l += 1
+        elif t < 2 * K:
+            B = t - K
+            l = perm[off[j, K + B] + min(int(u * off[j, B]), off[j, B] - 1)]
+            k = start_i + int(u2 * n_i)
+        else:
+            k = start_i + int(u * n_i)
+            l = sl + int(u2 * nl)
+            if same and l >= k:
+                l += 1
+        u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        okx = v[k, 0]
+        oky = v[k, 1]
+        olx = v[l, 0]
+        oly = v[l, 1]
+        if three:
+            okz = v[k, 2]
+            olz = v[l, 2]
+        else:
+            okz = 0.0
+            olz = 0.0
+        dy = oky - oly
+        wx = c * ((okx - olx) - b * dy)
+        wy = c * dy
+        wz = c * (okz - olz)
+        wsq = wx * wx + wy * wy + wz * wz
+        wkl = beta * (edge[i, cls[k]] + edge[j, cls[l]]) + shear
+        if bd2 * wsq > (wkl - shear) * (wkl - shear):
+            exceed += 1
+        # (f) the expected transfer of every candidate, over its own majorant
+        rb += expected_shear_transfer(wx, wy, wsq, a_sig, c_d, beta_d) / wkl
+        thr = u1 * wkl - shear
+        if (thr >= 0.0) and (thr * thr >= bd2 * wsq):
+            continue
+        # stage 2 (as _collide_pair's pass 2)
+        u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        d0 = u
+        u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        d1 = u
+        u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+        d2 = u
+        if three:
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            dlast = u
+        else:
+            dlast = d2
+        wn = math.sqrt(wsq)
+        W = bd * wn + shear
+        hemi = (wn > 0.0) and (d0 * W < bd * wn)
+        if three:
+            ez = 2.0 * d1 - 1.0
+            cphi, sphi = sincos2pi(d2)
+            r = math.sqrt(max(0.0, 1.0 - ez * ez))
+            ex = r * cphi
+            ey = r * sphi
+            if hemi:
+                hx = wx + wn * ex
+                hy = wy + wn * ey
+                hz = wz + wn * ez
+                ns_ = math.sqrt(hx * hx + hy * hy + hz * hz)
+                if ns_ > 0.0:
+                    sx = hx / ns_
+                    sy = hy / ns_
+                    sz = hz / ns_
+                else:
+                    sx = wx / wn
+                    sy = wy / wn
+                    sz = wz / wn
+            else:
+                sx = ex
+                sy = ey
+                sz = ez
+        else:
+            if hemi:
+                sp = 2.0 * d1 - 1.0
+                cp = math.sqrt(max(0.0, 1.0 - sp * sp))
+                hx = wx / wn
+                hy = wy / wn
+                sx = cp * hx - sp * hy
+                sy = sp * hx + cp * hy
+            else:
+                sx, sy = sincos2pi(d1)
+            sz = 0.0
+        ws = wx * sx + wy * sy + wz * sz
+        gs = ws - a_sig * sx * sy
+        rb += band_correction(sx, sy, ws, gs, half_as)
+        if not ((gs > 0.0) and (dlast * (max(0.0, ws) + half_as) < gs)):
+            continue
+        # accepted (e)
+        accepted += 1
+        tk = fk * gs * inv_c
+        tl = fl * gs * inv_c
+        qx = sx + b * sy
+        nkx = okx - tk * qx
+        nky = oky - tk * sy
+        nlx = olx + tl * qx
+        nly = oly + tl * sy
+        v[k, 0] = nkx
+        v[k, 1] = nky
+        v[l, 0] = nlx
+        v[l, 1] = nly
+        kxx += nkx * nkx - okx * okx
+        kxy += nkx * nky - okx * oky
+        kyy += nky * nky - oky * oky
+        lxx += nlx * nlx - olx * olx
+        lxy += nlx * nly - olx * oly
+        lyy += nly * nly - oly * oly
+        if three:
+            nkz = okz - tk * sz
+            nlz = olz + tl * sz
+            v[k, 2] = nkz
+            v[l, 2] = nlz
+            kxz += nkx * nkz - okx * okz
+            kyz += nky * nkz - oky * okz
+            kzz += nkz * nkz - okz * okz
+            lxz += nlx * nlz - olx * olz
+            lyz += nly * nlz - oly * olz
+            lzz += nlz * nlz - olz * olz
+        J = jfac * gs
+        js = J * sig
+        pxx += js * sx * sx
+        pxy += js * sx * sy
+        pxz += js * sx * sz
+        pyy += js * sy * sy
+        pyz += js * sy * sz
+        pzz += js * sz * sz
+        loss += lossfac * gs * gs
+        # the classes of k and l (written out here: a call that takes arrays costs their
+        # reference counts at every collision); a changed Z rescales what is left of the stage
+        for side in range(2):
+            r = k if side == 0 else l
+            sp_ = i if side == 0 else j
+            first = 0 if (side == 0 or same) else K
+            w = wk if side == 0 else wl
+            q = v[r, 0] * v[r, 0] + v[r, 1] * v[r, 1]
+            if three:
+                q += v[r, 2] * v[r, 2]
+            A = np.int64(cls[r])
+            B = 0
+            for C in range(K - 1):  # branch-free: the number of edges below the speed
+                B += 1 if q > edge2[sp_, C] else 0
+            if B != A:
+                # the last of class A takes r's place; r goes at the end of class B
+                p = pos[r]
+                n_a = off[sp_, A] - 1
+                last = perm[off[sp_, K + A] + n_a]
+                perm[off[sp_, K + A] + p] = last
+                pos[last] = p
+                off[sp_, A] = n_a
+                n_b = off[sp_, B]
+                perm[off[sp_, K + B] + n_b] = r
+                pos[r] = n_b
+                off[sp_, B] = n_b + 1
+                cls[r] = B
+                dA = -w * edge[sp_, A]
+                for q2 in range(first + A, 2 * K + 1):
+                    cum[q2] += dA
+                dB = w * edge[sp_, B]
+                for q2 in range(first + B, 2 * K + 1):
+                    cum[q2] += dB
+            if B == K - 1:
+                spd = math.sqrt(q)
+                if spd > edge[sp_, K - 1]:
+                    # the fastest class's bound rises for all its members
+                    dT = w * off[sp_, K - 1] * (spd - edge[sp_, K - 1])
+                    edge[sp_, K - 1] = spd
+                    for q2 in range(first + K - 1, 2 * K + 1):
+                        cum[q2] += dT
+        Z_new = cum[2 * K]
+        if Z_new != Z:
+            budget *= Z_new / Z
+            Z = Z_new
+    rng[0] = s0
+    rng[1] = s1
+    rng[2] = s2
+    rng[3] = s3
+    moments[i, 0, 0] += m_i * kxx
+    moments[i, 0, 1] += m_i * kxy
+    moments[i, 1, 0] += m_i * kxy
+    moments[i, 1, 1] += m_i * kyy
+    moments[j, 0, 0] += m_j * lxx
+    moments[j, 0, 1] += m_j * lxy
+    moments[j, 1, 0] += m_j * lxy
+    moments[j, 1, 1] += m_j * lyy
+    if three:
+        moments[i, 0, 2] += m_i * kxz
+        moments[i, 2, 0] += m_i * kxz
+        moments[i, 1, 2] += m_i * kyz
+        moments[i, 2, 1] += m_i * kyz
+        moments[i, 2, 2] += m_i * kzz
+        moments[j, 0, 2] += m_j * lxz
+        moments[j, 2, 0] += m_j * lxz
+        moments[j, 1, 2] += m_j * lyz
+        moments[j, 2, 1] += m_j * lyz
+        moments[j, 2, 2] += m_j * lzz
+    pc[0] += pxx
+    pc[1] += pxy
+    pc[2] += pxz
+    pc[3] += pxy
+    pc[4] += pyy
+    pc[5] += pyz
+    pc[6] += pxz
+    pc[7] += pyz
+    pc[8] += pzz
+    pc[9] += jfac * sig * rb
+    return accepted, ncand, exceed, loss, budget
+
+
+@compiled(nogil=True)
+def _class_arrays(n, ns, used):
+    """The speed-class arrays of :func:`_run_steps` for ``n`` particles of ``ns`` species
+    (``used`` false: the pair majorant, which reads none of them, gets tiny ones): ``perm``
+    int32 (CLASSES n,), ``pos`` int32 (n,), ``built`` int64 (1,) (0: build them at the next
+    step), ``cls`` int8 (n,), ``off`` int64 (ns, 2 CLASSES), ``edge``, ``edge2`` float64
+    (ns, CLASSES), ``cum`` float64 (2 CLASSES + 1,); see :func:`_build_classes`."""
+    m = n if used else 1
+    perm = np.empty(CLASSES * m, dtype=np.int32)
+    pos = np.empty(m, dtype=np.int32)
+    built = np.zeros(1, dtype=np.int64)
+    cls = np.zeros(m, dtype=np.int8)
+    off = np.zeros((ns, 2 * CLASSES), dtype=np.int64)
+    edge = np.zeros((ns, CLASSES), dtype=np.float64)
+    edge2 = np.zeros((ns, CLASSES), dtype=np.float64)
+    cum = np.zeros(2 * CLASSES + 1, dtype=np.float64)
+    return perm, pos, built, cls, off, edge, edge2, cum
+
+
 @compiled(nogil=True)
 def _stream_mean_into(P, delta, weight, out):
     """Mean of the kinetic tensors over a streaming of shear displacement ``delta``.
@@ -946,6 +1395,15 @@ def _run_steps(
     counts,
     acc,
     seen,
+    majorant,
+    perm,
+    pos,
+    built,
+    cls,
+    off,
+    edge,
+    edge2,
+    cum,
 ):
     d = v.shape[1]
     ns = counts.shape[0]
@@ -1015,6 +1473,15 @@ def _run_steps(
         for p in range(10):
             pc[p] = 0.0
         loss = 0.0
+        beta = 0.0
+        if majorant != MAJORANT_PAIR:
+            if majorant == MAJORANT_CLASSES_REBUILD or built[0] == 0:
+                # (re)build the speed classes: after a fold, at the start, or each step for a
+                # thermostat that may change the stored velocities
+                _build_classes(v, moments, masses, counts, perm, pos, cls, off, edge, edge2)
+                built[0] = 1
+            # B_d times the norm of the frame c (I - b E): |w| <= that (|v_k| + |v_l|)
+            beta = bd * c * 0.5 * (abs(b) + math.sqrt(b * b + 4.0)) * (1.0 + _BOUND_MARGIN)
         for stage in range(2 * npairs):
             # the ordered pairs (0,0), (0,1), ..., (s-1,s-1) for dt/2 each, then in reverse
             pair = stage if stage < npairs else 2 * npairs - 1 - stage
@@ -1029,8 +1496,52 @@ def _run_steps(
             m_j = masses[j]
             u_ij = math.sqrt(Ts[i] / m_i + Ts[j] / m_j)
             shear = sd * a * sig / 2.0
-            wmax = bd * kappa[i, j] * u_ij + shear
             sigp = sig if d == 2 else sig * sig
+            if majorant != MAJORANT_PAIR:
+                nl = n_i - 1 if i == j else n_j
+                Z = _class_weights(cum, i, j, i == j, n_i, nl, off, edge, beta, shear)
+                x = 0.25 * n_dens[j] * chi[i, j] * sigp * dt * (Z / nl) + remainder[i, j]
+                if not (np.isfinite(x) and x < _MAX_CAND):
+                    return STATUS_BAD_CANDIDATES, step
+                nacc, ncand, nexc, ploss, rem = _collide_pair_classes(
+                    v,
+                    c,
+                    b,
+                    moments,
+                    rng,
+                    pc,
+                    perm,
+                    pos,
+                    cls,
+                    off,
+                    edge,
+                    edge2,
+                    cum,
+                    i,
+                    j,
+                    st_arr[i],
+                    n_i,
+                    st_arr[j],
+                    n_j,
+                    x,
+                    Z,
+                    beta,
+                    a,
+                    sig,
+                    m_i,
+                    m_j,
+                    alpha[i, j],
+                    bd,
+                    shear,
+                )
+                remainder[i, j] = rem
+                loss += ploss
+                acc[acc_pairs + pair] += nacc
+                acc[cand_pairs + pair] += ncand
+                acc[exc_pairs + pair] += nexc
+                since_exact += nacc
+                continue
+            wmax = bd * kappa[i, j] * u_ij + shear
             x = 0.25 * n_i * n_dens[j] * chi[i, j] * sigp * wmax * dt + remainder[i, j]
             if not (np.isfinite(x) and x < _MAX_CAND):
                 return STATUS_BAD_CANDIDATES, step
@@ -1108,6 +1619,7 @@ def _run_steps(
             _exact_moments_into(v, masses, counts, moments)
             since_exact = 0
             acc[ACC_FOLDS] += 1.0
+            built[0] = 0  # the stored velocities changed: rebuild the speed classes
         elif since_exact >= EXACT_EVERY:
             _exact_moments_into(v, masses, counts, moments)
             since_exact = 0
@@ -1203,6 +1715,7 @@ def _run_samples(
     min_exceed,
     max_exceed_frac,
     rows,
+    majorant,
 ):
     ns = counts.shape[0]
     n = 0
@@ -1216,6 +1729,7 @@ def _run_samples(
     rates = np.empty((ns, ns), dtype=np.float64)
     acc = np.empty(_acc_size(ns), dtype=np.float64)
     seen = np.zeros((n + 7) // 8, dtype=np.uint8)
+    perm, pos, built, cls, off, edge, edge2, cum = _class_arrays(n, ns, majorant != MAJORANT_PAIR)
     accepted = counters[0]
     steps = counters[1]
     total_cand = counters[2]
@@ -1271,6 +1785,15 @@ def _run_samples(
             counts,
             acc,
             seen,
+            majorant,
+            perm,
+            pos,
+            built,
+            cls,
+            off,
+            edge,
+            edge2,
+            cum,
         )
         if status != STATUS_OK:
             reason = SAMPLES_STEP_FAILED
@@ -1328,6 +1851,7 @@ def run_steps(
     *,
     thermostat=None,
     energy=None,
+    majorant="pair",
 ):
     """Advance one replica of ``s`` species by ``nsteps`` time steps (see the module docstring).
 
@@ -1350,9 +1874,13 @@ def run_steps(
     ``thermostat``: ``(step, params)`` of :mod:`kinmix.esmc.thermostat_step` (``None``: the
     Gaussian family's rescaling with ``w_loss``, ``w_heat``, which are then its parameters);
     ``energy``: its float64 ``[E_start, E_after, loss, injected]`` (``None``: a scratch array),
-    whose last slot sums the energy the thermostat put in.
+    whose last slot sums the energy the thermostat put in. ``majorant``: one of :data:`MAJORANTS`
+    (``"pair"``, the chain of the pinned results; ``"classes"``, the speed-class majorant of
+    docs/kernel.md, whose classes are built at the start of the call).
     """
     step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
+    code = _majorant_code(majorant, step_fn)
+    counts = _counts_array(counts)
     status, step = _run_steps(
         v,
         frame,
@@ -1372,9 +1900,11 @@ def run_steps(
         step_params,
         _energy(energy),
         float(nu_coef),
-        _counts_array(counts),
+        counts,
         acc,
         np.zeros((v.shape[0] + 7) // 8, dtype=np.uint8),
+        code,
+        *_class_arrays(v.shape[0], len(counts), code != MAJORANT_PAIR),
     )
     return int(status), int(step)
 
@@ -1406,6 +1936,7 @@ def run_samples(
     *,
     thermostat=None,
     energy=None,
+    majorant="pair",
 ):
     """Advance one replica sample by sample up to ``target_cpp`` collisions per particle.
 
@@ -1428,10 +1959,11 @@ def run_samples(
     :func:`run_steps` for the failed sample (``STATUS_BAD_ENERGY``, step 0, also when
     the temperatures give no finite time step); with ``SAMPLES_NON_FINITE`` the
     offending row is ``rows[nrows]`` (its steps and accepted collisions counted, its
-    candidates and exceedances not). Releases the GIL. ``thermostat`` and ``energy`` as
-    :func:`run_steps`.
+    candidates and exceedances not). Releases the GIL. ``thermostat``, ``energy`` and ``majorant``
+    as :func:`run_steps` (the classes are built at the start of the call).
     """
     step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
+    code = _majorant_code(majorant, step_fn)
     d = v.shape[1]
     counts = _counts_array(counts)
     if rows.shape[1] != len(sample_columns(len(counts))):
@@ -1471,6 +2003,7 @@ def run_samples(
         float(min_exceedances),
         float(max_exceedance_fraction),
         rows,
+        code,
     )
     return int(reason), int(status), int(step), int(nrows)
 
@@ -1481,6 +2014,16 @@ def _thermostat(thermostat, w_loss, w_heat):
         return rescaling(w_loss, w_heat)
     step, params = thermostat
     return step, np.ascontiguousarray(params, dtype=np.float64)
+
+
+def _majorant_code(majorant, step_fn) -> int:
+    """The kernel's code of ``majorant`` (:data:`MAJORANTS`): the classes are rebuilt every step
+    unless the thermostat is the Gaussian family's rescaling, which changes the frame only."""
+    if majorant == "pair":
+        return MAJORANT_PAIR
+    if majorant != "classes":
+        raise ValueError(f"majorant {majorant!r}: one of {', '.join(MAJORANTS)}")
+    return MAJORANT_CLASSES if step_fn is rescaling_step else MAJORANT_CLASSES_REBUILD
 
 
 def _writable(masses) -> np.ndarray:

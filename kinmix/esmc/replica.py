@@ -161,6 +161,7 @@ class Replica:
     samples: list = attrs.Factory(list)
     candidates: float = 0.0  # candidates so far
     exceedances: float = 0.0  # majorant exceedances so far
+    majorant: str = "pair"  # the kernel's collision majorant (kinmix.limits.MAJORANTS)
     #: the width of the recorded rows: ``len(columns(s))``, or the 18 of an old binary
     #: table resumed from a checkpoint, which goes on in its own layout
     ncols: int = attrs.Factory(lambda self: len(columns(self.params.n_species)), takes_self=True)
@@ -217,6 +218,7 @@ class Replica:
                 MIN_EXCEEDANCES,
                 MAX_EXCEEDANCE_FRACTION,
                 thermostat=self.thermostat,
+                majorant=self.majorant,
             )
             self.accepted = float(counters[0])
             self.steps = int(counters[1])

@@ -90,6 +90,7 @@ class Runner:
                     thermostat=step,
                     astar=config.rates[a],
                     index=r,
+                    majorant=config.majorant,
                 ),
                 temperatures,
             )

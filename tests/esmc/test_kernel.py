@@ -4,8 +4,8 @@
 * the lazy-frame kernel against the eager reference (identical trajectories to
   round-off), d = 2 and 3, two species and three (unequal masses, sizes, alphas);
 * folding, incremental moments, status codes, thread independence;
-* seeded statistical checks at equilibrium (a = 0, alpha = 1): the collision
-  frequencies and the collisional pressure of eq. (3.11) (errata items 2 and 6).
+* seeded statistical checks at equilibrium (a = 0, alpha = 1), with each collision majorant:
+  the collision frequencies and the collisional pressure of eq. (3.11) (errata items 2 and 6).
 """
 
 import math
@@ -285,15 +285,17 @@ def _eq_params(d):
     )
 
 
-@pytest.fixture(scope="module", params=[2, 3])
+@pytest.fixture(scope="module", params=[(d, m) for d in (2, 3) for m in K.MAJORANTS], ids=lambda p: f"d{p[0]}-{p[1]}")
 def equilibrium_runs(request):
-    d = request.param
+    """Equilibrium runs of each dimension, with each collision majorant (both must give the
+    Enskog collision rates and pressure exactly: the acceptance is a rejection sampling)."""
+    d, majorant = request.param
     masses, sigma, n_dens, chi, alpha = _eq_params(d)
     out = []
     for seed in np.random.SeedSequence(31 + d).spawn(EQ_REPLICAS):
         st = K.init_state((EQ_N0, EQ_N1), d, masses, 1.0, seed)
         args = (masses, sigma, n_dens, chi, alpha, 0.0, 0.05)
-        K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), K.new_accumulators())
+        K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), K.new_accumulators(), majorant=majorant)
         e0 = (
             0.5
             * np.trace(
@@ -301,7 +303,7 @@ def equilibrium_runs(request):
             ).sum()
         )
         acc = K.new_accumulators()
-        assert K.run_steps(*st, *args, EQ_STEPS, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), acc)[0] == 0
+        assert K.run_steps(*st, *args, EQ_STEPS, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), acc, majorant=majorant)[0] == 0
         e1 = (
             0.5
             * np.trace(
