@@ -1219,20 +1219,24 @@ def _collide_pair_classes(
                 pos[r] = n_b
                 off[sp_, B] = n_b + 1
                 cls[r] = B
-                dA = -w * edge[sp_, A]
-                for q2 in range(first + A, 2 * K + 1):
-                    cum[q2] += dA
-                dB = w * edge[sp_, B]
-                for q2 in range(first + B, 2 * K + 1):
-                    cum[q2] += dB
+            rise = 0.0
             if B == K - 1:
                 spd = math.sqrt(q)
                 if spd > edge[sp_, K - 1]:
-                    # the fastest class's bound rises for all its members
-                    dT = w * off[sp_, K - 1] * (spd - edge[sp_, K - 1])
+                    # the fastest class's bound rises, for all its members
+                    rise = spd - edge[sp_, K - 1]
                     edge[sp_, K - 1] = spd
-                    for q2 in range(first + K - 1, 2 * K + 1):
-                        cum[q2] += dT
+            if B != A or rise > 0.0:
+                # one branch-free pass over the cumulative weights: r out of A, into B (at B's
+                # bound before a rise), and the rise for every member of the fastest class
+                dA = -w * edge[sp_, A] if B != A else 0.0
+                dB = w * (edge[sp_, B] - rise) if B != A else 0.0
+                dT = w * off[sp_, K - 1] * rise
+                fa = first + A
+                fb = first + B
+                ft = first + K - 1
+                for q2 in range(2 * K + 1):
+                    cum[q2] += (dA if q2 >= fa else 0.0) + (dB if q2 >= fb else 0.0) + (dT if q2 >= ft else 0.0)
         Z_new = cum[2 * K]
         if Z_new != Z:
             budget *= Z_new / Z
