@@ -85,8 +85,8 @@ def estimate():
     print("|---|---|---|---|")
     for q in ("eta", "eta_k", "eta_c", "temperature_ratio"):
         a, b = res["pair"].estimates[q], res["classes"].estimates[q]
-        z = (b.value - a.value) / math.hypot(a.error, b.error)
-        print(f"| {q} | {a.value:.4g} +- {a.error:.2g} | {b.value:.4g} +- {b.error:.2g} | {z:+.2f} |")
+        z = (b.value - a.value) / math.hypot(a.err, b.err)
+        print(f"| {q} | {a.value:.4g} +- {a.err:.2g} | {b.value:.4g} +- {b.err:.2g} | {z:+.2f} |")
 
 
 def main():

@@ -854,6 +854,7 @@ MAJORANT_PAIR = 0  #: the kernel's code of ``"pair"``
 MAJORANT_CLASSES = 1  #: ``"classes"``
 MAJORANT_CLASSES_REBUILD = 2  #: ``"classes"`` with a thermostat that may change ``v``: rebuilt every step
 CLASSES = 16  #: speed classes per species
+AHEAD = 8  #: candidates whose uniforms are drawn, and rows prefetched, in advance
 CLASS_LOW = 0.25  #: the upper edge of the slowest class, in units of the species' rms stored speed
 CLASS_HIGH = 3.0  #: the lower edge of the fastest class (its bound: the largest speed in it)
 #: relative margin on the class bound (covers the rounding of |w| and of the speeds)
@@ -958,6 +959,7 @@ def _collide_pair_classes(
     edge,
     edge2,
     cum,
+    ring,
     i,
     j,
     start_i,
@@ -990,6 +992,7 @@ def _collide_pair_classes(
     """
     d = v.shape[1]
     three = d == 3
+    last = d - 1
     K = edge.shape[1]
     inv_c = 1.0 / c
     m_red = m_i * m_j / (m_i + m_j)
@@ -1040,15 +1043,48 @@ def _collide_pair_classes(
     # the weight of one particle per unit bound in the entries of k's and of l's classes
     wk = (2.0 if same else 1.0) * beta * nl
     wl = wk if same else beta * n_i
+    # the uniforms of the next AHEAD candidates are drawn in advance (a ring), and their rows,
+    # mapped through the classes as they are now, prefetched; each candidate maps its own
+    # uniforms again through the classes as they are when it is processed (the uniforms are
+    # independent of the chain, so this is an exact draw whatever changed in between)
+    for t in range(AHEAD):
+        for q in range(4):
+            u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            ring[q, t] = u
+    slot = 0
     while budget >= 1.0:
         budget -= 1.0
         ncand += 1
-        # the candidate pair: which entry of the mixture, then the particles (an entry of an
-        # empty class, whose weight is zero up to the rounding of the updates, is drawn again)
-        t = 0
-        while True:
+        us = ring[0, slot]
+        um = ring[1, slot]
+        uo = ring[2, slot]
+        u1 = ring[3, slot]
+        for q in range(4):
             u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            x = u * Z
+            ring[q, slot] = u
+        # the candidate AHEAD on: its rows now, prefetched
+        x = ring[0, slot] * Z
+        t = 0
+        for q in range(2 * K):
+            t += 1 if cum[q] <= x else 0
+        if t < K:
+            pk_ = perm[off[i, K + t] + min(int(ring[1, slot] * off[i, t]), max(off[i, t] - 1, 0))]
+            pl_ = sl + int(ring[2, slot] * nl)
+        elif t < 2 * K:
+            pl_ = perm[off[j, t] + min(int(ring[1, slot] * off[j, t - K]), max(off[j, t - K] - 1, 0))]
+            pk_ = start_i + int(ring[2, slot] * n_i)
+        else:
+            pk_ = start_i + int(ring[1, slot] * n_i)
+            pl_ = sl + int(ring[2, slot] * nl)
+        prefetch(v, pk_, 0)  # type: ignore[call-arg]  # a numba intrinsic: its typing context is implicit
+        prefetch(v, pk_, last)
+        prefetch(v, pl_, 0)
+        prefetch(v, pl_, last)
+        slot = slot + 1 if slot + 1 < AHEAD else 0
+        # this candidate: which entry of the mixture, then the particles (an entry of an empty
+        # class, whose weight is zero up to the rounding of the updates, is drawn again)
+        while True:
+            x = us * Z
             t = 0
             for q in range(2 * K):
                 t += 1 if cum[q] <= x else 0
@@ -1059,23 +1095,21 @@ def _collide_pair_classes(
                     break
             elif off[j, t - K] > 0:
                 break
-        u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-        u2, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
+            us, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
         if t < K:
-            k = perm[off[i, K + t] + min(int(u * off[i, t]), off[i, t] - 1)]
-            l = sl + int(u2 * nl)
+            k = perm[off[i, K + t] + min(int(um * off[i, t]), off[i, t] - 1)]
+            l = sl + int(uo * nl)
             if same and l >= k:
                 l += 1
         elif t < 2 * K:
             B = t - K
-            l = perm[off[j, K + B] + min(int(u * off[j, B]), off[j, B] - 1)]
-            k = start_i + int(u2 * n_i)
+            l = perm[off[j, K + B] + min(int(um * off[j, B]), off[j, B] - 1)]
+            k = start_i + int(uo * n_i)
         else:
-            k = start_i + int(u * n_i)
-            l = sl + int(u2 * nl)
+            k = start_i + int(um * n_i)
+            l = sl + int(uo * nl)
             if same and l >= k:
                 l += 1
-        u1, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
         okx = v[k, 0]
         oky = v[k, 1]
         olx = v[l, 0]
@@ -1438,6 +1472,7 @@ def _run_steps(
     dbuf = np.empty((4, BLOCK), dtype=np.float64)
     tbuf = np.empty((5, BLOCK), dtype=np.int64)
     rbuf = np.empty((5, BLOCK), dtype=np.float64)
+    ring = np.empty((4, AHEAD), dtype=np.float64)
     since_exact = 0
     Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
@@ -1521,6 +1556,7 @@ def _run_steps(
                     edge,
                     edge2,
                     cum,
+                    ring,
                     i,
                     j,
                     st_arr[i],

@@ -72,12 +72,13 @@ def test_class_structure_after_collisions(d):
     beta = bd * c * 0.5 * (abs(b) + math.sqrt(b * b + 4.0)) * (1.0 + 1e-9)
     shear = K.sphere_area(d) * 0.4 * 0.75 / 2
     pc = np.zeros(10)
+    ring = np.empty((4, K.AHEAD))
     total = 0
     for i, j in [(0, 1), (1, 1), (1, 0), (0, 0)] * 3:
         nl = counts[i] - 1 if i == j else counts[j]
         Z = K._class_weights(cum, i, j, i == j, counts[i], nl, off, edge, beta, shear)
         acc, ncand, exc, _, rem = K._collide_pair_classes(
-            st.v, c, b, st.moments, st.rng, pc, perm, pos, cls, off, edge, edge2, cum, i, j,
+            st.v, c, b, st.moments, st.rng, pc, perm, pos, cls, off, edge, edge2, cum, ring, i, j,
             starts[i], counts[i], starts[j], counts[j], 400.0, Z, beta, 0.4, 0.75,
             masses[i], masses[j], 0.7, bd, shear,
         )  # fmt: skip
