@@ -1803,6 +1803,10 @@ def _run_samples(
             break
         nsteps = max(1, int(math.ceil(ratio)))
         acc[:] = 0.0
+        # the speed classes are built afresh at the start of every sample (and after each
+        # fold), so that the chain does not depend on how the samples are batched into calls
+        # nor on where a checkpoint resumed it
+        built[0] = 0
         status, fail_step = _run_steps(
             v,
             frame,
@@ -2000,7 +2004,7 @@ def run_samples(
     the temperatures give no finite time step); with ``SAMPLES_NON_FINITE`` the
     offending row is ``rows[nrows]`` (its steps and accepted collisions counted, its
     candidates and exceedances not). Releases the GIL. ``thermostat``, ``energy`` and ``majorant``
-    as :func:`run_steps` (the classes are built at the start of the call).
+    as :func:`run_steps` (the classes are built at the start of every sample).
     """
     step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     code = _majorant_code(majorant, step_fn)

@@ -223,3 +223,20 @@ def test_default_majorant_leaves_keys_unchanged():
     assert other.store_record()["config"]["majorant"] == "classes"
     assert other.checkpoint_record()["config"]["majorant"] == "classes"
     assert other.key != base.key
+
+
+def test_classes_chain_does_not_depend_on_batching():
+    """Samples run one call each (a progress callback) or in one batch: the same chain, bitwise
+    (the classes are built afresh at every sample's start, as a checkpoint's resume needs)."""
+    from kinmix.esmc import Simulator
+
+    sim = Simulator(Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=0.7))
+    cfg = sim.resolve(RunConfig(particles=600, replicas=1, workers=1, seed=2, majorant="classes"))
+    tables = []
+    for callback in (None, lambda rep: None):
+        rep = sim.prepare(cfg)[0]
+        assert rep.majorant == "classes"
+        rep.advance(12.0, cfg.time_step, cfg.sample_every, on_sample=callback)
+        tables.append((rep.sample_table(), rep.state.v.copy(), rep.exceedances))
+    assert np.array_equal(tables[0][0], tables[1][0]) and np.array_equal(tables[0][1], tables[1][1])
+    assert tables[0][2] == 0
