@@ -37,7 +37,8 @@ _TUPLE_SETTINGS = ("shear_rates", "lengths", "weissenberg")
 _OPTIONAL_SETTINGS = {"majorant": L.DEFAULT_MAJORANT}
 
 
-def _drop_defaults(settings: dict) -> None:
+def drop_default_settings(settings: dict) -> None:
+    """Remove from a record's ``settings`` (in place) the optional ones left at their default."""
     for name, default in _OPTIONAL_SETTINGS.items():
         if settings.get(name) == default:
             settings.pop(name)
@@ -81,7 +82,7 @@ class RunIdentity:
         """The result's identity as plain JSON (the point.json ``canonical`` entry)."""
         settings = attrs.asdict(self.config)
         settings.pop("workers")
-        _drop_defaults(settings)
+        drop_default_settings(settings)
         for name in _TUPLE_SETTINGS:
             if settings[name] is not None:
                 settings[name] = [float(v) for v in settings[name]]
@@ -109,7 +110,7 @@ class RunIdentity:
         settings = attrs.asdict(self.config)
         settings.pop("workers")
         settings.pop("max_time")
-        _drop_defaults(settings)
+        drop_default_settings(settings)
         for name in _TUPLE_SETTINGS:
             if settings[name] is not None:
                 settings[name] = list(settings[name])

@@ -33,7 +33,7 @@ import attrs
 from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
 from kinmix.esmc.config import RunConfig
-from kinmix.esmc.identity import RunIdentity
+from kinmix.esmc.identity import RunIdentity, drop_default_settings
 from kinmix.outputs import json_ready
 from kinmix.sweep.store import STORE_FORMAT, Store, StoredResult
 from kinmix.sweep.tasks import ReplicaDone, Task, TaskOutput, WholeRunDone, tasks_of
@@ -184,6 +184,7 @@ class Point:
             mixture = {k: mixture[k] for k in SPECIES_FIELDS}
         config = json_ready(attrs.asdict(self.config))
         del config["workers"]
+        drop_default_settings(config)
         return {
             "mixture": mixture,
             "chi": self.chi,

@@ -292,7 +292,9 @@ def equilibrium_runs(request):
     d, majorant = request.param
     masses, sigma, n_dens, chi, alpha = _eq_params(d)
     out = []
-    for seed in np.random.SeedSequence(31 + d).spawn(EQ_REPLICAS):
+    # (the pair majorant's seeds as they always were; the classes' chain is another, with its own seeds)
+    root = np.random.SeedSequence(31 + d) if majorant == "pair" else np.random.SeedSequence([31 + d, 1])
+    for seed in root.spawn(EQ_REPLICAS):
         st = K.init_state((EQ_N0, EQ_N1), d, masses, 1.0, seed)
         args = (masses, sigma, n_dens, chi, alpha, 0.0, 0.05)
         K.run_steps(*st, *args, EQ_WARM, 0.0, 0.0, 0.0, (EQ_N0, EQ_N1), K.new_accumulators(), majorant=majorant)

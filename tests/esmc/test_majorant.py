@@ -223,6 +223,12 @@ def test_default_majorant_leaves_keys_unchanged():
     assert other.store_record()["config"]["majorant"] == "classes"
     assert other.checkpoint_record()["config"]["majorant"] == "classes"
     assert other.key != base.key
+    # nor the definition a sweep stores of a point
+    from kinmix.sweep.run import Point
+
+    assert "majorant" not in Point(mix, config=RunConfig()).as_dict()["config"]
+    point = Point(mix, config=RunConfig(majorant="classes"))
+    assert Point.from_dict(point.as_dict()).config.majorant == "classes"
 
 
 def test_classes_chain_does_not_depend_on_batching():
