@@ -246,3 +246,34 @@ def test_classes_chain_does_not_depend_on_batching():
         tables.append((rep.sample_table(), rep.state.v.copy(), rep.exceedances))
     assert np.array_equal(tables[0][0], tables[1][0]) and np.array_equal(tables[0][1], tables[1][1])
     assert tables[0][2] == 0
+
+
+def test_classes_with_a_thermostat_that_changes_the_velocities():
+    """The stochastic bath moves every stored velocity each step: the classes are then rebuilt
+    every step, and the bound still holds (no exceedance; unsheared, the energy bookkeeping exact)."""
+    from kinmix import registry
+    from kinmix.esmc import Simulator
+
+    mix = Mixture.from_ratios(x1=0.4, mass_ratio=3.0, diameter_ratio=1.5, phi=0.15, alpha=0.8)
+    sim = Simulator(mix, thermostat=registry.get("thermostat", "bath").configured(friction=1.0))
+    rep = sim.prepare(RunConfig(particles=1000, replicas=1, seed=3, shear_rates=(0.01,), majorant="classes"))[0]
+    assert K._majorant_code("classes", rep.thermostat[0]) == K.MAJORANT_CLASSES_REBUILD
+    s, p = rep.state, rep.params
+
+    def energy():
+        return 0.5 * float(np.trace(K.physical_moments(s.moments, s.frame), axis1=1, axis2=2).sum())
+
+    e0 = energy()
+    acc = K.new_accumulators(2)
+    spent = np.zeros(4)
+    status = K.run_steps(
+        s.v, s.frame, s.moments, s.kappa, s.remainder, s.rng, p.masses, p.sigma, p.densities, p.chi, p.alpha,
+        0.0, 0.01, 400, 0.0, 0.0, p.nu_coef, p.counts, acc, thermostat=rep.thermostat, energy=spent,
+        majorant="classes",
+    )  # fmt: skip
+    assert status == (K.STATUS_OK, 400)
+    slots = K.acc_slots(2)
+    assert acc[slots.exceedances : slots.exceedances + 4].sum() == 0
+    assert 2 * acc[slots.accepted : slots.accepted + 4].sum() > 3 * 1000
+    assert abs(energy() - e0 - (spent[3] - acc[K.ACC_LOSS])) < 1e-10 * e0
+    np.testing.assert_allclose(s.moments, K.exact_moments(s.v, p.masses, p.counts), rtol=1e-12, atol=1e-12 * e0)
