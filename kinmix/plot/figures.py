@@ -80,11 +80,11 @@ def _series_keys(scene) -> list:
 
 
 def _x_of(scene, row):
-    return row[scene.plot["x"]]
+    return row[scene.plot.x]
 
 
 def _styles(scene):
-    style = scene.plot.get("style", "auto")
+    style = scene.plot.style
     if style == "auto":
         style = "series_dash" if len(scene.theories) == 1 else "theory_dash"
     return style
@@ -111,18 +111,18 @@ def draw(result):
 
 def _finish_axes(ax, scene):
     plot = scene.plot
-    ax.set_xscale(plot.get("xscale", "linear"))
-    ax.set_yscale(plot.get("yscale", "linear"))
-    if "xlim" in plot:
-        ax.set_xlim(*plot["xlim"])
-    if "ylim" in plot:
-        ax.set_ylim(*plot["ylim"])
-    if plot.get("xscale") == "log":
+    ax.set_xscale(plot.xscale)
+    ax.set_yscale(plot.yscale)
+    if plot.xlim is not None:
+        ax.set_xlim(*plot.xlim)
+    if plot.ylim is not None:
+        ax.set_ylim(*plot.ylim)
+    if plot.xscale == "log":
         from matplotlib.ticker import FuncFormatter  # matplotlib, as above
 
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    ax.set_xlabel(plot.get("xlabel") or scene.quantity.x_label(scene))
-    ax.set_ylabel(plot.get("ylabel") or y_label(scene))
+    ax.set_xlabel(plot.xlabel or scene.quantity.x_label(scene))
+    ax.set_ylabel(plot.ylabel or y_label(scene))
     ax.minorticks_on()
     ax.tick_params(which="both", direction="in", top=True, right=True)
 
@@ -156,7 +156,7 @@ def _note_handle(color="gray"):
 
 
 def legend(ax, scene, handles, title=None, unconverged=False):
-    loc = scene.plot.get("legend", "best")
+    loc = scene.plot.legend
     if unconverged:
         if loc != "none":
             handles = list(handles) + [_note_handle()]
@@ -195,7 +195,7 @@ def draw_grid(ax, result, quantity):
     name = quantity.name
     style = _styles(scene)
     keys = _series_keys(scene)
-    markers = scene.plot.get("markers") or DEFAULT_MARKERS
+    markers = scene.plot.markers or DEFAULT_MARKERS
 
     def series_style(i):
         return {

@@ -70,8 +70,8 @@ class Quantity(Plugin):
     def plan(self, scene: Scene) -> list[PlannedRun]:
         """The ESMC runs of the scene: by default one per grid point (its first shear rate, if transient)."""
         sim = scene.simulation_table
-        a0 = float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None
-        return [PlannedRun(parameters(p), "grid", a0, sim["replicas"]) for p in scene.grid()]
+        a0 = float(sim.shear_rates[0]) if sim.protocol == "transient" else None
+        return [PlannedRun(parameters(p), "grid", a0, sim.replicas) for p in scene.grid()]
 
     # ------------------------------------------------------------- rows
     def theory_values(self, values: TheoryValues) -> dict:
@@ -142,7 +142,7 @@ class Quantity(Plugin):
         return True
 
     def x_label(self, scene: Scene) -> str:
-        return axis_label(scene.plot["x"])
+        return axis_label(scene.plot.x)
 
     def y_label(self, scene: Scene) -> str:
         return self.label or self.name

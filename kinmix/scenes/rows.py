@@ -146,9 +146,9 @@ def ratio(num, den, num_err=None, den_err=None):
 def curve_values(scene: Scene) -> np.ndarray:
     """The x values of the dense theory curve."""
     c = scene.curve_table
-    if c["scale"] == "log":
-        return np.geomspace(c["start"], c["stop"], c["points"])
-    return np.linspace(c["start"], c["stop"], c["points"])
+    if c.scale == "log":
+        return np.geomspace(c.start, c.stop, c.points)
+    return np.linspace(c.start, c.stop, c.points)
 
 
 def series_key(scene: Scene, point: dict) -> tuple:
@@ -158,7 +158,7 @@ def series_key(scene: Scene, point: dict) -> tuple:
 
 def curve_parameters(scene: Scene) -> list[dict]:
     """The parameter sets of the dense curves: one curve per series key, along the curve's parameter."""
-    axis = scene.curve_table["parameter"]
+    axis = scene.curve_table.parameter
     seen, params = set(), []
     for point in scene.grid():
         key = series_key(scene, point)

@@ -41,6 +41,7 @@ from kinmix.scenes import keys, registered
 from kinmix.scenes import species as scene_species
 from kinmix.scenes.draft import Draft
 from kinmix.scenes.keys import MISSING
+from kinmix.scenes.section import Section, section
 from kinmix.scenes.species import (
     ORDER_AXIS,
     SceneSpecies,
@@ -129,6 +130,29 @@ MARKERS = ("s", "^", "o", "D", "v", "p", "h", "<", ">")
 QUICK_KEYS = ("mixture", "species", "size_distribution", "theory", "simulation", "plot", "outputs")
 
 
+# ------------------------------------------------------------ the tables
+@section(SIMULATION_KEYS)
+class SimulationTable(Section):
+    """The validated ``[simulation]`` table of a scene that simulates: one field per run setting declared with a
+    scene key (:data:`kinmix.parameters.RUN`), ``None`` where neither given nor filled in.
+
+    ``enabled``, ``protocol``, ``particles``, ``replicas``, ``seed`` and ``collisions_per_particle`` are always
+    set (their declared defaults), and ``shear_rates`` for the transient protocol.
+    """
+
+
+@section(PLOT_KEYS)
+class PlotTable(Section):
+    """The validated ``[plot]`` table (:data:`PLOT_KEYS`); ``quantity``, ``xscale``, ``yscale``, ``legend`` and
+    ``style`` are always set, ``x`` wherever the plotted quantity has an x axis that the scene names."""
+
+
+@section(CURVE_KEYS)
+class CurveTable(Section):
+    """The validated ``[theory.curve]`` table (:data:`CURVE_KEYS`), every key set: the grid axis ``parameter``
+    the dense curve runs along, from ``start`` to ``stop`` in ``points`` points spaced by ``scale``."""
+
+
 def _plugin_name(path, value, kind) -> str:
 
     name = keys.text(path, value, max_len=100)
@@ -179,7 +203,9 @@ class Scene:
 
     ``mixture`` maps each given axis of :data:`AXES` to a tuple of values
     (``alpha`` expanded into ``alpha11, alpha22, alpha12`` where those are not
-    given); ``simulation`` is ``None`` when the scene does not simulate.  A
+    given); ``simulation`` (:class:`SimulationTable`) is ``None`` when the scene
+    does not simulate, ``curve`` (:class:`CurveTable`) when it has no dense
+    theory curve; ``plot`` is a :class:`PlotTable`.  A
     scene with ``[[species]]`` or ``[size_distribution]`` has them in
     ``species`` (:class:`~kinmix.scenes.species.SceneSpecies`), and ``mixture``
     holds its axes: the varied species property (``m_3``) or ``n_species``, then
@@ -194,9 +220,9 @@ class Scene:
     thermostat: str
     mixture: dict
     theories: tuple
-    curve: dict | None
-    simulation: dict | None
-    plot: dict
+    curve: CurveTable | None
+    simulation: SimulationTable | None
+    plot: PlotTable
     outputs: dict
     quick: bool
     source: str
@@ -206,14 +232,14 @@ class Scene:
 
     # ------------------------------------------------------------- sections
     @property
-    def simulation_table(self) -> dict:
+    def simulation_table(self) -> SimulationTable:
         """``simulation`` of a scene that simulates (an error to ask of one that does not)."""
         if self.simulation is None:
             raise ValueError(f"scene {self.name!r} does not simulate")
         return self.simulation
 
     @property
-    def curve_table(self) -> dict:
+    def curve_table(self) -> CurveTable:
         """``curve`` of a scene with a dense theory curve (an error to ask of one without)."""
         if self.curve is None:
             raise ValueError(f"scene {self.name!r} has no theory curve")
@@ -233,7 +259,7 @@ class Scene:
     @property
     def series_axes(self) -> tuple:
         """The varied axes other than the plotted one: each combination is one curve."""
-        return tuple(a for a in self.varied if a != self.plot.get("x"))
+        return tuple(a for a in self.varied if a != self.plot.x)
 
     def grid(self) -> list[dict]:
         """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`."""
@@ -263,7 +289,7 @@ class Scene:
     @property
     def quantity(self):
         """The plotted quantity (:class:`kinmix.scenes.quantity.Quantity`) that ``plot.quantity`` names."""
-        return registered.get(self.plot["quantity"])
+        return registered.get(self.plot.quantity)
 
     @property
     def writes_figure(self) -> bool:
@@ -272,7 +298,7 @@ class Scene:
 
     @property
     def simulates(self) -> bool:
-        return self.simulation is not None and bool(self.simulation["enabled"])
+        return self.simulation is not None and bool(self.simulation.enabled)
 
     def as_dict(self) -> dict:
         """The scene as loaded (after ``[quick]`` overrides): plain JSON types."""
@@ -286,9 +312,9 @@ class Scene:
             "chi": self.chi,
             "thermostat": self.thermostat,
             "mixture": {k: list(v) for k, v in self.mixture.items()},
-            "theory": {"names": list(self.theories), "curve": self.curve},
-            "simulation": self.simulation,
-            "plot": self.plot,
+            "theory": {"names": list(self.theories), "curve": None if self.curve is None else self.curve.as_dict()},
+            "simulation": None if self.simulation is None else self.simulation.as_dict(),
+            "plot": self.plot.as_dict(),
             "outputs": self.outputs,
             "quick": self.quick,
             "source": self.source,
@@ -729,9 +755,9 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         thermostat=thermostat,
         mixture={k: tuple(v) for k, v in mixture.items()},
         theories=theories,
-        curve=curve,
-        simulation=simulation,
-        plot=plot,
+        curve=None if curve is None else CurveTable.of(curve),
+        simulation=None if simulation is None else SimulationTable.of(simulation),
+        plot=PlotTable.of(plot),
         outputs=outputs,
         quick=bool(quick),
         source=source,
@@ -842,4 +868,16 @@ def load_builtin(name: str, *, quick: bool = False) -> Scene:
     return loads(data, quick=quick, source=f"kinmix:scenes/{name}.toml")
 
 
-__all__ = ["Scene", "load", "loads", "load_builtin", "builtin_names", "validate", "AXES", "DEFAULT_QUANTITY"]
+__all__ = [
+    "Scene",
+    "SimulationTable",
+    "PlotTable",
+    "CurveTable",
+    "load",
+    "loads",
+    "load_builtin",
+    "builtin_names",
+    "validate",
+    "AXES",
+    "DEFAULT_QUANTITY",
+]

@@ -40,7 +40,7 @@ from kinmix.errors import ParameterError
 from kinmix.esmc.config import RunConfig
 from kinmix.scenes.plan import PlannedPoint, PlannedRun, SimulatedPoint, StudyResult
 from kinmix.scenes.rows import BASIC, StudyFailed, TheoryValues, parameter_names, parameters
-from kinmix.scenes.scene import Scene
+from kinmix.scenes.scene import Scene, SimulationTable
 from kinmix.scenes.species import alpha_matrix, triples
 from kinmix.theory.mixture import Mixture
 
@@ -91,24 +91,25 @@ def _point_mixture(scene: Scene, params: dict) -> Mixture:
     )
 
 
-def _config(sim: dict, seed: int, shear_rates: list | None, replicas: int) -> RunConfig:
-
+def _config(sim: SimulationTable, seed: int, shear_rates: list | None, replicas: int) -> RunConfig:
+    """The run configuration of one point of a scene's ``[simulation]`` table (the keys it leaves out: the
+    configuration's defaults)."""
     config: dict = {
-        "particles": sim["particles"],
+        "particles": sim.particles,
         "replicas": int(replicas),
         "seed": seed,
-        "protocol": sim["protocol"],
-        "collisions_per_particle": float(sim["collisions_per_particle"]),
+        "protocol": sim.protocol,
+        "collisions_per_particle": float(sim.collisions_per_particle),
     }
     if shear_rates is not None:  # else designed (kinmix.esmc.design)
         config["shear_rates"] = [float(a) for a in shear_rates]
     for key in ("warmup", "time_step", "sample_every", "target_error", "max_time"):
-        if key in sim:
-            config[key] = float(sim[key])
-    if "target_quantity" in sim:
-        config["target_quantity"] = sim["target_quantity"]
-    if "weissenberg" in sim:
-        config["weissenberg"] = tuple(float(w) for w in sim["weissenberg"])
+        if getattr(sim, key) is not None:
+            config[key] = float(getattr(sim, key))
+    if sim.target_quantity is not None:
+        config["target_quantity"] = sim.target_quantity
+    if sim.weissenberg is not None:
+        config["weissenberg"] = tuple(float(w) for w in sim.weissenberg)
     return RunConfig(**config)
 
 
@@ -120,8 +121,8 @@ def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> 
     from kinmix.sweep.run import Point  # the sweep layer loads only when a scene simulates
 
     sim = scene.simulation_table
-    rates = [a0] if a0 is not None else sim.get("shear_rates")
-    seed = point_seed(sim["seed"], params, sim["protocol"], a0)
+    rates = [a0] if a0 is not None else sim.shear_rates
+    seed = point_seed(sim.seed, params, sim.protocol, a0)
     return Point(
         mixture=_point_mixture(scene, params),
         chi=scene.chi,
@@ -152,18 +153,14 @@ def estimated_store_bytes(scene: Scene) -> int:
     if scene.simulation is None:
         return 0
     sim = scene.simulation
-    samples = sim["collisions_per_particle"] / sim.get("sample_every", 0.5) + 2
+    samples = sim.collisions_per_particle / (0.5 if sim.sample_every is None else sim.sample_every) + 2
     per_task = samples * 20 * 8 + 4096  # a binary's 20 columns of float64
-    if "target_error" in sim:  # one task per point, which stores the result alone
+    if sim.target_error is not None:  # one task per point, which stores the result alone
         per_task = 65536.0
-    n_rates = (
-        1
-        if sim["protocol"] == "transient"
-        else len(sim.get("shear_rates") or sim.get("weissenberg") or L.DEFAULT_WEISSENBERG)
-    )
+    n_rates = 1 if sim.protocol == "transient" else len(sim.shear_rates or sim.weissenberg or L.DEFAULT_WEISSENBERG)
     runs: list[PlannedRun] = scene.quantity.plan(scene)  # before deduplication: generous
     n_points = len(runs)
-    replicas = max((r.replicas for r in runs), default=sim["replicas"])
+    replicas = max((r.replicas for r in runs), default=sim.replicas)
     return int(n_points * (n_rates * replicas * per_task + 16384))
 
 

@@ -89,10 +89,10 @@ class EtaCRatio(Quantity):
 
     def plan(self, scene: Scene) -> list[PlannedRun]:
         sim = scene.simulation_table
-        a0 = float(sim["shear_rates"][0]) if sim["protocol"] == "transient" else None
-        reference = sim.get("reference_replicas", sim["replicas"])
+        a0 = float(sim.shear_rates[0]) if sim.protocol == "transient" else None
+        reference = sim.replicas if sim.reference_replicas is None else sim.reference_replicas
         grid = [r.params for r in super().plan(scene)]
-        runs = [PlannedRun(p, "grid", a0, reference if is_elastic(p) else sim["replicas"]) for p in grid]
+        runs = [PlannedRun(p, "grid", a0, reference if is_elastic(p) else sim.replicas) for p in grid]
         return runs + [PlannedRun(elastic(p), "reference", a0, reference) for p in grid]
 
     def theory_values(self, values: TheoryValues) -> dict:
@@ -122,6 +122,6 @@ class EtaCRatio(Quantity):
         return not (row["alpha11"] == row["alpha22"] == row["alpha12"] == 1.0)
 
     def y_label(self, scene: Scene) -> str:
-        if scene.plot.get("x") == "phi":
+        if scene.plot.x == "phi":
             return r"$\eta_c^*(\alpha,\phi)/\eta_c^*(1,\phi)$"
         return self.label

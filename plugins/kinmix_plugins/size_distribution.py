@@ -82,7 +82,7 @@ class EtaVsSpecies(Quantity):
         runs = []
         for run in super().plan(scene):
             try:
-                counts_of(scene.simulation["particles"], [t[0] for t in triples(run.params)])  # type: ignore[index]
+                counts_of(scene.simulation_table.particles, [t[0] for t in triples(run.params)])
             except ParameterError:
                 continue
             runs.append(run)

@@ -17,6 +17,13 @@ from kinmix.plugin.quantity import (
     sample_tail,
 )
 
+#: collisions per particle per plotted point of the time series when [simulation] leaves bin_collisions out
+BIN_COLLISIONS = 5.0
+
+
+def _bin_collisions(sim) -> float:
+    return BIN_COLLISIONS if sim.bin_collisions is None else sim.bin_collisions
+
 
 class EtaRatioVsAstar2(Quantity):
     """The replica-averaged ``eta*(a*)`` of each transient run over the reference theory's ``eta_E*``.
@@ -64,11 +71,11 @@ class EtaRatioVsAstar2(Quantity):
     def plan(self, scene: Scene) -> list[PlannedRun]:
         sim = scene.simulation_table
         grid = [r.params for r in super().plan(scene)]
-        return [PlannedRun(p, "grid", float(a0), sim["replicas"]) for p in grid for a0 in sim["shear_rates"]]
+        return [PlannedRun(p, "grid", float(a0), sim.replicas) for p in grid for a0 in sim.shear_rates]
 
     def theory_rows(self, values: TheoryValues) -> list[dict]:
         rows = super().theory_rows(values)
-        reference = values.scene.plot["reference"]
+        reference = values.scene.plot.reference
         for p in values.params:
             rows.append(row(values.scene, p, "point", reference, "eta_ratio", 1.0, a0=None, astar2=0.0))
         return rows
@@ -80,11 +87,11 @@ class EtaRatioVsAstar2(Quantity):
 
         rows = super().esmc_point_rows(scene, point, points)
         planned = point.planned
-        eta_e = TheoryValues.at(scene, [planned.params]).value(scene.plot["reference"], "eta", 0)
+        eta_e = TheoryValues.at(scene, [planned.params]).value(scene.plot.reference, "eta", 0)
         tables = point.tables()
         converged = point.converged
         common = {"a0": planned.a0, "converged": converged}
-        for b in sample_series(tables, scene.dim, scene.simulation_table.get("bin_collisions", 5.0)):
+        for b in sample_series(tables, scene.dim, _bin_collisions(scene.simulation_table)):
             err = None if b["eta_err"] is None else b["eta_err"] / eta_e
             rows.append(
                 row(
@@ -125,7 +132,7 @@ def _draw(ax, result) -> None:
     from matplotlib.lines import Line2D  # matplotlib: only when the figure is drawn
 
     scene = result.scene
-    reference = scene.plot["reference"]
+    reference = scene.plot.reference
     ax.axhline(1.0, color="black", linestyle="-", linewidth=0.9, zorder=1)
     handles = [
         Line2D(
@@ -138,7 +145,7 @@ def _draw(ax, result) -> None:
         )
     ]
     sim = scene.simulation
-    a0s = list(sim["shear_rates"]) if sim else []
+    a0s = list(sim.shear_rates) if sim else []
     letters = "abcdefghij"
     xmax = max([a * a for a in a0s], default=0.16)
     unconverged = False
@@ -193,8 +200,8 @@ def _draw(ax, result) -> None:
                 label=f"({letters[i % len(letters)]}) $a_0^*$$\\,=\\,${api.number_text(a0)}",
             )
         )
-    if "xlim" not in scene.plot:
+    if scene.plot.xlim is None:
         ax.set_xlim(-0.02 * xmax, 1.04 * xmax)
-    if "ylim" not in scene.plot and a0s:
+    if scene.plot.ylim is None and a0s:
         ax.set_ylim(0.6, 1.1)
     api.legend(ax, scene, handles, unconverged=unconverged)

@@ -124,7 +124,7 @@ def test_a_scene_takes_what_run_config_takes(key, value):
         sim["target_error"] = 0.05
     doc = {**scene_doc(), "simulation": sim}
     loaded = scene.loads(_toml.dumps(doc))
-    settings = {k: v for k, v in loaded.simulation.items() if k in RUN and RUN[k].flag is not None}
+    settings = {k: v for k, v in loaded.simulation_table.as_dict().items() if k in RUN and RUN[k].flag is not None}
     RunConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in settings.items()})
 
 

@@ -190,6 +190,6 @@ def test_a_quantity_that_does_not_load_breaks_no_other_scene(broken_quantity, tm
     from kinmix.scenes import scene as scenes
 
     assert "broken" in registry.names("quantity")
-    assert scenes.load_builtin("fig2").plot["quantity"] == "eta_c_ratio"
+    assert scenes.load_builtin("fig2").plot.quantity == "eta_c_ratio"
     with pytest.raises(ParameterError, match="^plot.quantity: 'broken'.*a plugin that loads"):
         scenes.load(scene_file(tmp_path, plot={"quantity": "broken"}))

@@ -147,3 +147,20 @@ CASES += [(name, False) for name in sorted(VARIANTS)]
 @pytest.mark.parametrize(("name", "quick"), CASES)
 def test_scene_bytes_unchanged(name, quick):
     assert _digests(_scene(name, quick)) == PINNED[f"{name}{'-quick' if quick else ''}"]
+
+
+def test_the_tables_are_typed_from_their_declarations():
+    """[simulation] has one field per run setting declared with a scene key; [plot] and [theory.curve] one per key."""
+    from kinmix.parameters import RUN
+
+    assert scenes.SimulationTable.KEYS == tuple(p.key for p in RUN.values() if p.key is not None)
+    assert scenes.PlotTable.KEYS == scenes.PLOT_KEYS and scenes.CurveTable.KEYS == scenes.CURVE_KEYS
+    s = _scene("curve_log", False)
+    assert isinstance(s.simulation, scenes.SimulationTable) and isinstance(s.curve, scenes.CurveTable)
+    assert s.simulation.weissenberg == (0.1, 0.2) and s.simulation.target_error is None
+    assert s.curve.parameter == "mass_ratio" and s.plot.xscale == "log" and s.plot.xlim is None
+    assert scenes.SimulationTable.of(s.simulation.as_dict()) == s.simulation
+    with pytest.raises(AttributeError):
+        s.plot.x = "phi"  # type: ignore[misc]
+    with pytest.raises(ValueError, match="no key 'colour'"):
+        scenes.PlotTable.of({"quantity": "eta", "colour": "red"})

@@ -58,48 +58,48 @@ def test_shipped_scene_loads(name, quick):
 def test_the_lognormal_study_loads(quick):
     s = scenes.load_builtin("lognormal", quick=quick)
     assert s.mixture == {"n_species": (2, 3, 4, 5, 6, 8), "phi": (0.2,), "alpha": (0.9,)}
-    assert s.plot["quantity"] == "eta_vs_species" and s.theories == ("gdh", "sm")
+    assert s.plot.quantity == "eta_vs_species" and s.theories == ("gdh", "sm")
     assert s.simulates is not quick  # --quick: the theories only
     if not quick:
-        assert s.simulation["particles"] == 4000 and s.simulation["target_error"] == 0.01
+        assert s.simulation.particles == 4000 and s.simulation.target_error == 0.01
 
 
 def test_fig1_is_the_caption():
     s = scenes.load_builtin("fig1")
     assert s.mixture == {"x1": (0.5,), "mass_ratio": (4.0,), "diameter_ratio": (2.0,), "phi": (0.1,), "alpha": (0.8,)}
-    assert s.simulation["protocol"] == "transient"
-    assert s.simulation["shear_rates"] == [0.2, 0.3, 0.4]
-    assert s.plot["quantity"] == "eta_ratio_vs_astar2" and s.plot["reference"] == "gdh"
+    assert s.simulation.protocol == "transient"
+    assert s.simulation.shear_rates == (0.2, 0.3, 0.4)
+    assert s.plot.quantity == "eta_ratio_vs_astar2" and s.plot.reference == "gdh"
 
 
 def test_fig2_to_fig5_are_the_captions():
     f2, f3, f4, f5 = (scenes.load_builtin(n) for n in FIGURES[1:])
     assert (f2.mixture["diameter_ratio"], f2.mixture["phi"], f2.mixture["mass_ratio"]) == ((0.5,), (0.2,), (10.0, 2.0))
-    assert f2.plot["quantity"] == "eta_c_ratio" and f2.plot["x"] == "alpha" and f2.theories == ("gdh", "sm", "sonine")
+    assert f2.plot.quantity == "eta_c_ratio" and f2.plot.x == "alpha" and f2.theories == ("gdh", "sm", "sonine")
     assert (f3.mixture["diameter_ratio"], f3.mixture["mass_ratio"], f3.mixture["alpha"]) == (
         (2.0,),
         (10.0,),
         (0.5, 0.8),
     )
-    assert f3.plot["quantity"] == "eta_c_ratio" and f3.plot["x"] == "phi"
+    assert f3.plot.quantity == "eta_c_ratio" and f3.plot.x == "phi"
     assert (f4.mixture["mass_ratio"], f4.mixture["diameter_ratio"], f4.mixture["alpha"]) == (
         (4.0,),
         (1.0,),
         (0.9, 0.8, 0.7),
     )
-    assert f4.plot["quantity"] == "eta_c" and f4.theories == ("gdh", "sm", "sonine")
+    assert f4.plot.quantity == "eta_c" and f4.theories == ("gdh", "sm", "sonine")
     assert (f5.mixture["diameter_ratio"], f5.mixture["phi"], f5.mixture["alpha"]) == ((1.0,), (0.1,), (0.9, 0.8, 0.7))
-    assert f5.plot["quantity"] == "eta" and f5.plot["x"] == "mass_ratio" and f5.theories == ("gdh", "sonine")
+    assert f5.plot.quantity == "eta" and f5.plot.x == "mass_ratio" and f5.theories == ("gdh", "sonine")
     for s in (f2, f3, f4, f5):
         sim = s.simulation
-        assert sim["protocol"] == "steady" and len(sim["shear_rates"]) >= 2
-        n_esmc = len(s.mixture[s.plot["x"]])
+        assert sim.protocol == "steady" and len(sim.shear_rates) >= 2
+        n_esmc = len(s.mixture[s.plot.x])
         assert 4 <= n_esmc <= 6
 
 
 def test_quick_overrides_only_with_quick():
     full, quick = scenes.load_builtin("fig4"), scenes.load_builtin("fig4", quick=True)
-    assert quick.simulation["particles"] < full.simulation["particles"]
+    assert quick.simulation.particles < full.simulation.particles
     assert quick.mixture == full.mixture and quick.plot == full.plot
 
 
@@ -107,14 +107,14 @@ def test_default_settings_reach_the_papers_statistics_budget():
     """Default runs spend at least 5e7 collisions per point (relative errors below ~1%)."""
     for name in FIGURES[1:]:
         sim = scenes.load_builtin(name).simulation
-        per_point = sim["particles"] * sim["replicas"] * len(sim["shear_rates"]) * sim["collisions_per_particle"] / 2
+        per_point = sim.particles * sim.replicas * len(sim.shear_rates) * sim.collisions_per_particle / 2
         assert per_point >= 5e7, name
 
 
 # ---------------------------------------------------------- validation
 def test_minimal_scene_defaults():
     s = load_doc(minimal())
-    assert s.theories == ("gdh", "sm", "maxwellian", "sonine") and s.simulation is None and s.plot["x"] == "phi"
+    assert s.theories == ("gdh", "sm", "maxwellian", "sonine") and s.simulation is None and s.plot.x == "phi"
     assert s.chi == "grundke-henderson" and s.thermostat == "gaussian"
     assert [p["phi"] for p in s.grid()] == [0.1]
 
@@ -189,15 +189,15 @@ def test_a_scene_that_writes_no_figure_needs_no_plot_table():
     doc = minimal(outputs={"csv": True, "json": False, "png": False, "pdf": False})
     del doc["plot"]
     s = load_doc(doc)
-    assert s.plot["quantity"] == scenes.DEFAULT_QUANTITY == "eta" and "x" not in s.plot and not s.writes_figure
+    assert s.plot.quantity == scenes.DEFAULT_QUANTITY == "eta" and s.plot.x is None and not s.writes_figure
     doc["mixture"]["phi"] = [0.1, 0.2]
-    assert load_doc(doc).plot["x"] == "phi"  # the one varied parameter, as with a [plot] table
+    assert load_doc(doc).plot.x == "phi"  # the one varied parameter, as with a [plot] table
     doc["mixture"]["alpha"] = [0.8, 0.9]
-    assert "x" not in load_doc(doc).plot  # two varied parameters: no figure, so no x axis is needed
+    assert load_doc(doc).plot.x is None  # two varied parameters: no figure, so no x axis is needed
     doc["theory"] = {"curve": {"start": 0.05, "stop": 0.3}}
     assert error_of(doc).startswith("theory.curve.parameter: (missing)")
     doc["theory"]["curve"]["parameter"] = "phi"
-    assert load_doc(doc).curve["parameter"] == "phi"
+    assert load_doc(doc).curve.parameter == "phi"
 
 
 @pytest.mark.parametrize("figure", ["png", "pdf"])
@@ -232,7 +232,7 @@ def test_transient_series_needs_one_mixture_and_a_reference_theory():
     doc = minimal(**base)
     del doc["plot"]["x"]
     s = load_doc(doc)
-    assert s.plot["reference"] == "gdh"
+    assert s.plot.reference == "gdh"
     doc["mixture"]["phi"] = [0.1, 0.2]
     assert error_of(doc).startswith("mixture.phi:")
     doc = minimal(**base)

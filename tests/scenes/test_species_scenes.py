@@ -84,7 +84,7 @@ def test_a_grid_over_one_species_property():
     doc["mixture"]["phi"] = 0.1
     doc["plot"] = {"quantity": "eta"}
     scene = load(doc)
-    assert scene.varied == ("m_3",) and scene.plot["x"] == "m_3"
+    assert scene.varied == ("m_3",) and scene.plot.x == "m_3"
     etas = [r for r in study.theory_rows(scene) if r["source"] == "gdh" and r["quantity"] == "eta"]
     assert [r["m_3"] for r in etas] == [4.0, 8.0, 16.0]
     assert len({r["value"] for r in etas}) == 3
@@ -230,7 +230,7 @@ def test_a_grid_over_a_mole_fraction_keeps_the_others_proportions():
     species[0]["x"] = [0.2, 0.5, 0.8]
     doc = ternary(species, phi=0.1)
     scene = load(doc)
-    assert scene.varied == ("x_1",) and scene.plot["x"] == "x_1"
+    assert scene.varied == ("x_1",) and scene.plot.x == "x_1"
     for point, x1 in zip(scene.grid(), (0.2, 0.5, 0.8)):
         x = [point[f"x_{k}"] for k in (1, 2, 3)]
         assert x[0] == x1 and math.fsum(x) == pytest.approx(1, abs=1e-15)
@@ -318,7 +318,7 @@ def _curve_scene(prop, number, values, curve):
 def test_a_dense_curve_along_a_species_axis(prop, number, values, curve, xs):
     scene = load(_curve_scene(prop, number, values, curve))
     axis = f"{prop}_{number}"
-    assert scene.curve["parameter"] == axis == scene.plot["x"]
+    assert scene.curve.parameter == axis == scene.plot.x
     rows = [r for r in study.theory_rows(scene) if r["kind"] == "curve" and r["quantity"] == "eta"]
     assert [r[axis] for r in rows] == pytest.approx(xs, rel=1e-14)
     for r in rows:
