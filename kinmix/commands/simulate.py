@@ -150,7 +150,7 @@ def run(args) -> int:
         print(theory.mixture_line(mixture, sim.pair_correlation.name, sim.thermostat.spec()))
         lengths = ", ".join(f"{c:.0f}" for c in result.lengths)
         print(
-            f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.rates)} "
+            f"ESMC: {config.protocol}, a* = {', '.join(_common.fmt(a) for a in config.shear_rates)} "
             f"({lengths} collisions per particle), {config.particles} particles x {config.replicas} replicas, "
             f"{out['collisions']} collisions, {out['wall_time_s']:.1f} s"
         )

@@ -1,4 +1,5 @@
-"""Run settings of an ESMC simulation, validated on construction.
+"""Run settings of an ESMC simulation: as given (:class:`RunConfig`, validated on construction) and as run
+(:class:`ResolvedRun`, what :meth:`Simulator.resolve <kinmix.esmc.Simulator.resolve>` makes of one).
 
 Every length of run is given in collisions per particle (``2 x accepted
 collisions / N``), never in seconds, so a result does not depend on the machine.
@@ -68,9 +69,38 @@ def check_consistent(protocol, collisions_per_particle, warmup, target_error, ma
         raise ParameterError("warmup", warmup, f"< collisions_per_particle ({collisions_per_particle:g})")
 
 
+class _Sizes:
+    """What the particle count, the replicas and the shear rates of either configuration decide."""
+
+    particles: int
+    replicas: int
+
+    @property
+    def n_shear_rates(self) -> int:
+        raise NotImplementedError
+
+    def memory_bytes(self, dim: int) -> int:
+        """Memory of the run's velocity arrays: every (shear rate, replica) is held at once."""
+        return L.run_memory_bytes(self.particles, dim, self.n_shear_rates * self.replicas)
+
+    def check_fits_in_memory(self, dim: int) -> None:
+        """Refuse, before anything is allocated, a run whose arrays cannot fit in memory."""
+        L.check_fits_in_memory(
+            self.particles,
+            dim,
+            self.n_shear_rates * self.replicas,
+            f"{self.n_shear_rates} shear rate(s) x {self.replicas} replicas",
+        )
+
+    def species_counts(self, x1: float) -> tuple[int, int]:
+        """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach :data:`kinmix.limits.MIN_PER_SPECIES`."""
+        return L.species_counts(self.particles, x1)
+
+
 @attrs.frozen
-class RunConfig:
-    """How to run a simulation.
+class RunConfig(_Sizes):
+    """How to run a simulation, as given: what is left out is designed or defaulted by
+    :meth:`Simulator.resolve <kinmix.esmc.Simulator.resolve>`, which makes a :class:`ResolvedRun` of it.
 
     Parameters
     ----------
@@ -101,9 +131,9 @@ class RunConfig:
     weissenberg : tuple of float
         The design's Weissenberg numbers ``Wi = a* eta_k*`` (used when
         ``shear_rates`` is None).
-    collisions_per_particle : float or None
+    collisions_per_particle : float
         Length of each run (per replica and, for ``steady``, per shear rate, times its
-        ``lengths`` entry). ``None``: ``kinmix.limits.DEFAULT_COLLISIONS_PER_PARTICLE``;
+        ``lengths`` entry). Left out: ``kinmix.limits.DEFAULT_COLLISIONS_PER_PARTICLE``;
         with ``target_error``, the most the run may reach
         (``kinmix.limits.MAX_TARGET_COLLISIONS_PER_PARTICLE`` by default).
     target_error : float or None
@@ -135,8 +165,8 @@ class RunConfig:
     lengths: tuple | None = attrs.field(default=None, converter=_optional_tuple)
     fit_degree: int | None = attrs.field(default=None)
     weissenberg: tuple = attrs.field(default=RUN["weissenberg"].default, converter=tuple)
-    collisions_per_particle: float | None = attrs.field(default=None, validator=_declared)
-    warmup: float = attrs.field(default=None, validator=_declared)
+    collisions_per_particle: float = attrs.field(default=None, validator=_declared)  # None: filled in below
+    warmup: float = attrs.field(default=None, validator=_declared)  # None: filled in below
     time_step: float = attrs.field(default=RUN["time_step"].default, validator=_declared)
     sample_every: float = attrs.field(default=RUN["sample_every"].default, validator=_declared)
     workers: int = attrs.field(default=RUN["workers"].default, validator=_declared)
@@ -199,21 +229,44 @@ class RunConfig:
     def n_shear_rates(self) -> int:
         return len(self.weissenberg) if self.shear_rates is None else len(self.shear_rates)
 
-    @property
-    def rates(self) -> tuple:
-        """The shear rates of a resolved configuration (:meth:`kinmix.esmc.Simulator.resolve` designs them
-        when none are given); asking an unresolved one is an error."""
-        if self.shear_rates is None:
+
+@attrs.frozen
+class ResolvedRun(_Sizes):
+    """A run configuration as it runs: a :class:`RunConfig` with its shear rates, and the fit's degree,
+    given or designed (:meth:`Simulator.resolve <kinmix.esmc.Simulator.resolve>` makes it; nothing else
+    should).  Its fields are :class:`RunConfig`'s, in the same order (so the records of a run,
+    :class:`~kinmix.esmc.identity.RunIdentity`, read either alike), with none left open that resolving
+    fills: ``lengths`` ``None`` means equal lengths, ``target_error`` and ``max_time`` ``None`` a run of
+    fixed length.
+    """
+
+    particles: int
+    replicas: int
+    seed: int
+    protocol: str
+    shear_rates: tuple[float, ...]
+    lengths: tuple[float, ...] | None
+    fit_degree: int
+    weissenberg: tuple
+    collisions_per_particle: float
+    warmup: float
+    time_step: float
+    sample_every: float
+    workers: int
+    target_error: float | None
+    target_quantity: str
+    max_time: float | None
+
+    @classmethod
+    def of(cls, config: RunConfig) -> ResolvedRun:
+        """The run of a configuration whose shear rates are given (an error for one still to be designed)."""
+        if config.shear_rates is None or config.fit_degree is None:
             raise ValueError("the shear rates are not resolved yet: Simulator.resolve(config) designs them")
-        return self.shear_rates
+        return cls(**{f.name: getattr(config, f.name) for f in attrs.fields(RunConfig)})
 
     @property
-    def length(self) -> float:
-        """``collisions_per_particle`` of a resolved configuration (:meth:`kinmix.esmc.Simulator.resolve`
-        fills in the default); asking an unresolved one is an error."""
-        if self.collisions_per_particle is None:
-            raise ValueError("collisions_per_particle is not resolved yet: Simulator.resolve(config) sets it")
-        return self.collisions_per_particle
+    def n_shear_rates(self) -> int:
+        return len(self.shear_rates)
 
     @property
     def target(self) -> float:
@@ -225,23 +278,8 @@ class RunConfig:
     def run_lengths(self, collisions_per_particle: float | None = None) -> tuple:
         """Collisions per particle of each shear rate's replicas (``lengths`` times the mean length)."""
         cpp = self.collisions_per_particle if collisions_per_particle is None else collisions_per_particle
-        if cpp is None:
-            raise ValueError("collisions_per_particle is not resolved yet: Simulator.resolve(config) sets it")
         return tuple(cpp * f for f in (self.lengths or (1.0,) * self.n_shear_rates))
 
-    def memory_bytes(self, dim: int) -> int:
-        """Memory of the run's velocity arrays: every (shear rate, replica) is held at once."""
-        return L.run_memory_bytes(self.particles, dim, self.n_shear_rates * self.replicas)
 
-    def check_fits_in_memory(self, dim: int) -> None:
-        """Refuse, before anything is allocated, a run whose arrays cannot fit in memory."""
-        L.check_fits_in_memory(
-            self.particles,
-            dim,
-            self.n_shear_rates * self.replicas,
-            f"{self.n_shear_rates} shear rate(s) x {self.replicas} replicas",
-        )
-
-    def species_counts(self, x1: float) -> tuple[int, int]:
-        """``(N1, N2)`` with ``N1 = round(x1 N)``; both must reach :data:`kinmix.limits.MIN_PER_SPECIES`."""
-        return L.species_counts(self.particles, x1)
+#: what the simulator's entry points accept: a configuration as given, or one already resolved
+RunSettings = RunConfig | ResolvedRun

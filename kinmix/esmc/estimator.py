@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from kinmix import fields
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import RunSettings
 from kinmix.esmc.estimate import (
     Estimate,
     combine_replicas,
@@ -37,7 +37,7 @@ class Estimator:
 
     def estimate(
         self,
-        config: RunConfig,
+        config: RunSettings,
         replicas: list,
         wall_time_s: float = 0.0,
         keep_velocities: bool = False,
@@ -58,7 +58,7 @@ class Estimator:
         per_rate: list = []
         warnings: list[str] = []
         warmups: list = []
-        groups = [(a, [r for r in replicas if r.astar == a]) for a in config.rates]
+        groups = [(a, [r for r in replicas if r.astar == a]) for a in config.shear_rates]
         by_rate = _tables_by_rate(groups)
         names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.sim.n_species)
         collisional = resolve_collisional(collisional)
@@ -75,11 +75,11 @@ class Estimator:
                 if len(tables) < 2:
                     warnings.append("no error estimate: the transient protocol needs >= 2 replicas")
             per_rate.append((a, est))
-        if config.protocol == "steady" and len(config.rates) > 1:
+        if config.protocol == "steady" and len(config.shear_rates) > 1:
             estimates = {}
             for q in names:
                 estimates[q], bad_fit = extrapolate(
-                    config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree or 1
+                    config.shear_rates, [e[q] for _, e in per_rate], degree=config.fit_degree
                 )
                 if bad_fit and q in fields.VISCOSITIES:
                     warnings.append(f"{q} {bad_fit}: use smaller shear rates")

@@ -24,7 +24,7 @@ import json
 import attrs
 
 from kinmix import __version__
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import RunSettings
 from kinmix.theory.mixture import Mixture
 
 #: the RunConfig fields read as integers and as floats in a store record
@@ -44,8 +44,8 @@ class RunIdentity:
     chi, thermostat : str
         The registered names of the pair correlation (resolved: never ``None``)
         and the thermostat.
-    config : RunConfig
-        The run settings (``workers`` never counts).
+    config : RunConfig or ResolvedRun
+        The run settings as given (a store key) or resolved (a checkpoint); ``workers`` never counts.
     theories : tuple of str
         The theories reported beside the measurement.
     """
@@ -53,7 +53,7 @@ class RunIdentity:
     mixture: Mixture
     chi: str
     thermostat: str
-    config: RunConfig
+    config: RunSettings
     theories: tuple[str, ...] = ()
 
     def mixture_record(self) -> dict:

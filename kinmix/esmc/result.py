@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import attrs
 
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import ResolvedRun
 from kinmix.esmc.estimate import (
     DEFAULT_COLLISIONAL,
     Estimate,
@@ -32,7 +32,7 @@ class SimulationResult:
     """
 
     mixture: Mixture
-    config: RunConfig
+    config: ResolvedRun
     estimates: dict
     per_shear_rate: list
     samples: list
@@ -82,7 +82,7 @@ class SimulationResult:
         out["collisions"] = self.collisions
         out["wall_time_s"] = self.wall_time_s
         out["protocol"] = self.config.protocol
-        out["shear_rates"] = list(self.config.rates)
+        out["shear_rates"] = list(self.config.shear_rates)
         out["lengths"] = list(self.lengths)
         out["fit_degree"] = self.config.fit_degree
         out["eta_c_estimator"] = self.collisional_estimator

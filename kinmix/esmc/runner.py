@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from kinmix.errors import Interrupted, ParameterError
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import ResolvedRun, RunSettings
 from kinmix.esmc.replica import (
     COL,
     KernelParams,
@@ -50,7 +50,7 @@ class Runner:
     def __init__(self, sim: Simulator):
         self.sim = sim
 
-    def prepare(self, config: RunConfig, only=None) -> list[Replica]:
+    def prepare(self, config: RunSettings, only=None) -> list[Replica]:
         """Fresh replicas for every (shear rate, replica) pair, in that order.
 
         ``only=(shear_rate_index, replica_index)`` builds that one alone.  Replica
@@ -70,7 +70,7 @@ class Runner:
         weights = (float(step[1][0]), float(step[1][1])) if gaussian else (0.0, 0.0)
         step = None if gaussian else step
         scale = 1.0 if self.sim.thermostat.scale_free else math.sqrt(self.sim.reference_temperature())
-        jobs = [(a, r) for a in range(len(config.rates)) for r in range(config.replicas)]
+        jobs = [(a, r) for a in range(len(config.shear_rates)) for r in range(config.replicas)]
         if only is not None:
             jobs = [tuple(only)]
         temperatures = self.sim.initial_temperatures(config, counts)
@@ -85,10 +85,10 @@ class Runner:
                         1.0,
                         np.random.SeedSequence(config.seed, spawn_key=(r, a)),
                     ),
-                    shear_rate=config.rates[a] * nu_coef * scale,
+                    shear_rate=config.shear_rates[a] * nu_coef * scale,
                     weights=weights,
                     thermostat=step,
-                    astar=config.rates[a],
+                    astar=config.shear_rates[a],
                     index=r,
                 ),
                 temperatures,
@@ -96,7 +96,7 @@ class Runner:
             for a, r in jobs
         ]
 
-    def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
+    def run_replica(self, config: RunSettings, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
         """Run one replica to the end (a task of a sweep); the same stream as inside :meth:`run`.
 
         ``Simulator.estimate(config, outcomes)`` combines the outcomes of every
@@ -115,7 +115,7 @@ class Runner:
 
     def run(
         self,
-        config: RunConfig,
+        config: RunSettings,
         progress=None,
         keep_velocities: bool = False,
         checkpoint=None,
@@ -151,7 +151,7 @@ class Runner:
         meta = self.sim.metadata(config)
         if resume is not None:
             replicas = ckpt.load(resume, meta, replicas)
-        rate_index = {a: k for k, a in enumerate(config.rates)}
+        rate_index = {a: k for k, a in enumerate(config.shear_rates)}
         state = {"last_save": time.monotonic()}
 
         def advance_to(goals, total):
@@ -191,7 +191,7 @@ class Runner:
             config, replicas, wall_time_s=time.perf_counter() - start, keep_velocities=keep_velocities, target=target
         )
 
-    def _run_to_target(self, config: RunConfig, replicas: list, advance_to) -> "TargetOutcome":
+    def _run_to_target(self, config: ResolvedRun, replicas: list, advance_to) -> "TargetOutcome":
         """Rounds of growing length until ``config.target_error`` is reached (see :func:`next_length`).
 
         In the pilot the shortest shear rate runs ``TARGET_PILOT_COLLISIONS``: about the
@@ -225,7 +225,7 @@ class Runner:
                 )
             lengths.append(nxt)
 
-    def _relative_error(self, config: RunConfig, replicas: list, mean_length: float) -> tuple:
+    def _relative_error(self, config: ResolvedRun, replicas: list, mean_length: float) -> tuple:
         """``(relative error, warm-up fraction)`` of the target quantity from the samples up to ``mean_length``.
 
         The error is None without an estimate and inf for an unconverged one; the
@@ -257,17 +257,17 @@ def _start(rep: Replica, temperatures) -> Replica:
     return rep
 
 
-def _segment_length(config: RunConfig) -> float:
+def _segment_length(config: ResolvedRun) -> float:
     return SEGMENT_SAMPLES * config.sample_every
 
 
-def _advance_segment(rep: Replica, config: RunConfig, goal: float) -> None:
+def _advance_segment(rep: Replica, config: ResolvedRun, goal: float) -> None:
     seg = _segment_length(config)
     target = min(goal, (math.floor(rep.collisions_per_particle / seg) + 1) * seg)
     rep.advance(target, config.time_step, config.sample_every)
 
 
-def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fraction: float) -> float | None:
+def next_length(config: ResolvedRun, length: float, rel_err: float | None, warm_fraction: float) -> float | None:
     """The next round's mean length per shear rate, or None at the ``collisions_per_particle`` cap.
 
     The error of a time average falls like ``1/sqrt(production)``; the production is
@@ -277,7 +277,7 @@ def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fr
     kept within [:data:`ROUND_GROWTH_MIN`, :data:`ROUND_GROWTH_MAX`] times ``L``;
     without a trustworthy error yet (too short, or flagged), it doubles.
     """
-    cap = config.length
+    cap = config.collisions_per_particle
     if length >= cap:
         return None
     if rel_err is None or not math.isfinite(rel_err):
@@ -290,7 +290,7 @@ def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fr
     return float(min(cap, math.ceil(want / seg) * seg))
 
 
-def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
+def _truncated(config: ResolvedRun, replicas: list, mean_length: float) -> list:
     """Each replica's samples up to its shear rate's goal at ``mean_length`` (as outcomes)."""
     out = []
     for r, goal in zip(replicas, _goals_per_replica(config, replicas, mean_length)):
@@ -302,6 +302,6 @@ def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
     return out
 
 
-def _goals_per_replica(config: RunConfig, replicas: list, mean_length: float) -> list:
-    goals = dict(zip(config.rates, config.run_lengths(mean_length)))
+def _goals_per_replica(config: ResolvedRun, replicas: list, mean_length: float) -> list:
+    goals = dict(zip(config.shear_rates, config.run_lengths(mean_length)))
     return [goals[r.astar] for r in replicas]

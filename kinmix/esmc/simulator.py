@@ -25,7 +25,7 @@ import numpy as np
 from kinmix import fields, registry
 from kinmix import limits as L
 from kinmix.errors import ParameterError, PluginError
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import ResolvedRun, RunConfig, RunSettings
 from kinmix.esmc.design import design
 from kinmix.esmc.estimator import Estimator
 from kinmix.esmc.identity import RunIdentity
@@ -134,7 +134,7 @@ class Simulator:
     def n_species(self) -> int:
         return len(self.mixture.x)
 
-    def species_counts(self, config: RunConfig) -> tuple:
+    def species_counts(self, config: RunSettings) -> tuple:
         """The particles of each species, ``N_i`` from the mole fractions ``x_i``.
 
         A binary: ``config.species_counts(x1)``. More species: ``N_i = round(x_i N)``
@@ -147,7 +147,7 @@ class Simulator:
 
         return counts_of(config.particles, x)
 
-    def initial_temperatures(self, config: RunConfig, counts) -> tuple:
+    def initial_temperatures(self, config: RunSettings, counts) -> tuple:
         """The species temperatures a replica starts from (simulation units, ``sum_i N_i T_i/N = 1``).
 
         Steady binary: the homogeneous state's ratio ``T1/T2`` (eq. 3.5.0), which the
@@ -217,23 +217,28 @@ class Simulator:
             )
         return design(eta_k, config.weissenberg)
 
-    def resolve(self, config: RunConfig) -> RunConfig:
-        """``config`` with its shear rates, their lengths and the fit's degree filled in.
+    def resolve(self, config: RunSettings) -> ResolvedRun:
+        """The :class:`~kinmix.esmc.config.ResolvedRun` of ``config``: its shear rates, their lengths and
+        the fit's degree filled in.
 
         A steady config without shear rates gets :meth:`design`'s; anything already
-        given is kept. Idempotent.
+        given is kept. Idempotent (a resolved run is returned as it is).
         """
-        if not config.designed:
+        if isinstance(config, ResolvedRun):
             return config
+        if not config.designed:
+            return ResolvedRun.of(config)
         d = self.design(config)
-        return attrs.evolve(
-            config,
-            shear_rates=d.shear_rates,
-            lengths=d.lengths,
-            fit_degree=config.fit_degree if config.fit_degree is not None else d.degree,
+        return ResolvedRun.of(
+            attrs.evolve(
+                config,
+                shear_rates=d.shear_rates,
+                lengths=d.lengths,
+                fit_degree=config.fit_degree if config.fit_degree is not None else d.degree,
+            )
         )
 
-    def metadata(self, config: RunConfig) -> dict:
+    def metadata(self, config: RunSettings) -> dict:
         """What identifies a run's replicas, a checkpoint's metadata (everything but ``workers`` and ``max_time``).
 
         :meth:`RunIdentity.checkpoint_record <kinmix.esmc.identity.RunIdentity.checkpoint_record>`
@@ -247,12 +252,12 @@ class Simulator:
             theories=tuple(t.name for t in self.theories),
         ).checkpoint_record()
 
-    def prepare(self, config: RunConfig, only=None) -> list[Replica]:
+    def prepare(self, config: RunSettings, only=None) -> list[Replica]:
         """Fresh replicas for every (shear rate, replica) pair, in that order (:meth:`Runner.prepare
         <kinmix.esmc.runner.Runner.prepare>`)."""
         return self.runner.prepare(config, only)
 
-    def run_replica(self, config: RunConfig, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
+    def run_replica(self, config: RunSettings, shear_rate_index: int, replica_index: int) -> ReplicaOutcome:
         """Run one replica to the end (a task of a sweep); the same stream as inside :meth:`run`.
 
         ``Simulator.estimate(config, outcomes)`` combines the outcomes of every
@@ -260,13 +265,13 @@ class Simulator:
         """
         return self.runner.run_replica(config, shear_rate_index, replica_index)
 
-    def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
+    def run(self, config: RunSettings, progress=None, keep_velocities: bool = False, checkpoint=None,
             checkpoint_interval: float = 30.0, resume=None, should_stop=None) -> SimulationResult:  # fmt: skip
         """Run every replica (and, for ``steady``, every shear rate); estimate with errors
         (:meth:`Runner.run <kinmix.esmc.runner.Runner.run>`: its parameters)."""
         return self.runner.run(config, progress, keep_velocities, checkpoint, checkpoint_interval, resume, should_stop)
 
-    def estimate(self, config: RunConfig, replicas: list, wall_time_s: float = 0.0, keep_velocities: bool = False,
+    def estimate(self, config: RunSettings, replicas: list, wall_time_s: float = 0.0, keep_velocities: bool = False,
                  target=None, theories: bool = True, collisional: str | None = None) -> SimulationResult:  # fmt: skip
         """Navier-Stokes estimates from finished replicas or their :class:`ReplicaOutcome`
         (:meth:`Estimator.estimate <kinmix.esmc.estimator.Estimator.estimate>`: its parameters)."""

@@ -32,7 +32,7 @@ import attrs
 
 from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
-from kinmix.esmc.config import RunConfig
+from kinmix.esmc.config import ResolvedRun, RunConfig
 from kinmix.esmc.identity import RunIdentity
 from kinmix.outputs import json_ready
 from kinmix.sweep.store import STORE_FORMAT, Store, StoredResult
@@ -209,8 +209,8 @@ class Point:
         return hash(json.dumps(self.as_dict(), sort_keys=True))
 
 
-def build(point: Point) -> tuple[Simulator, RunConfig]:
-    """``(Simulator, resolved RunConfig)`` of a point, validated."""
+def build(point: Point) -> tuple[Simulator, ResolvedRun]:
+    """``(Simulator, ResolvedRun)`` of a point, validated."""
     from kinmix.esmc import Simulator  # numba: only a task that runs needs the simulator
 
     sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
@@ -237,7 +237,7 @@ class _PointProgress:
     identity: RunIdentity
     key: str  # identity.key, computed once
     sim: Simulator
-    config: RunConfig
+    config: ResolvedRun
     tasks: list
     outputs: dict = attrs.Factory(dict)  # task -> TaskOutput
     result: StoredResult | None = None

@@ -23,7 +23,8 @@ import numpy as np
 from kinmix.outputs import json_ready
 
 if TYPE_CHECKING:
-    from kinmix.esmc import RunConfig, Simulator
+    from kinmix.esmc import Simulator
+    from kinmix.esmc.config import ResolvedRun
     from kinmix.esmc.replica import ReplicaOutcome  # numba: read back only when a stored outcome is loaded
 
 
@@ -42,7 +43,7 @@ class ReplicaTask:
     def label(self) -> str:
         return f"a{self.rate_index}_r{self.replica}"
 
-    def run(self, sim: Simulator, config: RunConfig, started: float) -> ReplicaDone:
+    def run(self, sim: Simulator, config: ResolvedRun, started: float) -> ReplicaDone:
         """Run the replica; the wall time counts from ``started`` (``time.perf_counter()``)."""
         outcome = sim.run_replica(config, self.rate_index, self.replica)
         return ReplicaDone(task=self, outcome=outcome, wall_time_s=time.perf_counter() - started)
@@ -67,7 +68,7 @@ class WholeRunTask:
     def label(self) -> str:
         return "run"
 
-    def run(self, sim: Simulator, config: RunConfig, started: float) -> WholeRunDone:
+    def run(self, sim: Simulator, config: ResolvedRun, started: float) -> WholeRunDone:
         """Run the whole point; the wall time counts from ``started`` (``time.perf_counter()``)."""
         record = json_ready(sim.run(config).as_dict())
         return WholeRunDone(task=self, record=record, wall_time_s=time.perf_counter() - started)
@@ -91,9 +92,8 @@ class ReplicaDone:
     def as_arrays(self) -> dict:
         return {**self.outcome.as_arrays(), "wall_time_s": np.array(self.wall_time_s)}
 
-    def describes(self, config: RunConfig) -> bool:
+    def describes(self, config: ResolvedRun) -> bool:
         """Whether the outcome is the task's replica at the task's shear rate of ``config`` (resolved)."""
-        assert config.shear_rates is not None
         return (
             self.outcome.index == self.task.replica and self.outcome.astar == config.shear_rates[self.task.rate_index]
         )
@@ -113,18 +113,17 @@ class WholeRunDone:
             "wall_time_s": np.array(self.wall_time_s),
         }
 
-    def describes(self, config: RunConfig) -> bool:
+    def describes(self, config: ResolvedRun) -> bool:
         return True
 
 
 TaskOutput = Union[ReplicaDone, WholeRunDone]
 
 
-def tasks_of(config: RunConfig) -> list[Task]:
+def tasks_of(config: ResolvedRun) -> list[Task]:
     """The tasks of a point with the resolved ``config``, in the order their outputs are combined."""
     if config.target_error is not None:
         return [WholeRunTask()]
-    assert config.shear_rates is not None
     return [ReplicaTask(rate_index, r) for rate_index in range(len(config.shear_rates)) for r in range(config.replicas)]
 
 

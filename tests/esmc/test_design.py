@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import attrs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -12,6 +13,7 @@ from hypothesis import strategies as st
 from kinmix import Mixture, evaluate
 from kinmix.errors import ParameterError
 from kinmix.esmc import RunConfig, Simulator
+from kinmix.esmc.config import ResolvedRun
 from kinmix.esmc.design import MAX_DESIGN_SHEAR_RATE, MIN_LENGTH_FRACTION, design, lagrange_at_zero, optimal_lengths
 from kinmix.esmc.estimate import Estimate, extrapolate
 from kinmix.limits import DEFAULT_WEISSENBERG
@@ -99,7 +101,9 @@ def test_resolve_designs_steady_runs_from_gdh_and_keeps_given_rates():
     assert resolved.fit_degree == 2 and resolved.lengths == design(eta_k).lengths
     assert sim.resolve(resolved) == resolved  # idempotent
     given = RunConfig(shear_rates=(0.05, 0.1))
-    assert sim.resolve(given) == given and given.fit_degree == 1 and given.lengths is None
+    kept = sim.resolve(given)
+    assert attrs.asdict(kept) == attrs.asdict(given) and given.fit_degree == 1 and given.lengths is None
+    assert isinstance(resolved, ResolvedRun) and isinstance(kept, ResolvedRun)
     assert RunConfig(protocol="transient").shear_rates == (0.2,)
 
 
@@ -154,3 +158,12 @@ def test_designed_errors_are_calibrated_seed_to_seed():
     assert 0.8 <= z.std(ddof=1) <= 1.25, z.std(ddof=1)
     sem = v.std(ddof=1) / math.sqrt(len(v))
     assert abs(v.mean() - 0.934) <= 3 * math.hypot(sem, 0.003), (v.mean(), sem)
+
+
+def test_a_resolved_run_has_the_fields_of_a_config_in_its_order():
+    """The records of a run (store key, checkpoint) read a RunConfig and its ResolvedRun alike."""
+    assert [f.name for f in attrs.fields(ResolvedRun)] == [f.name for f in attrs.fields(RunConfig)]
+    with pytest.raises(ValueError, match="not resolved"):
+        ResolvedRun.of(RunConfig())
+    run = ResolvedRun.of(RunConfig(protocol="transient", collisions_per_particle=10))
+    assert run.shear_rates == (0.2,) and run.fit_degree == 1 and run.run_lengths() == (10.0,)
