@@ -8,7 +8,10 @@
 * An existing output is not overwritten unless asked (:func:`check_overwrite`,
   :func:`write_output`).
 * One CSV writer (:func:`csv_text`) serves scenes, convergence studies and
-  stability maps.
+  stability maps; one JSON rule (:func:`json_ready`) every JSON a user reads:
+  non-finite numbers are ``null`` (empty cells in CSV).  kinmix's own records
+  (the sweep store, checkpoints, store keys) are the one exception
+  (:func:`record_text`): they keep NaN as written.
 * :func:`preflight` makes sure, before any simulation time is spent, that the
   output folder (and the simulation store) can be created and written and has
   room for the run.
@@ -123,30 +126,54 @@ def read_arrays(path) -> dict:
         return {k: data[k] for k in data.files}
 
 
-def json_ready(value, *, null_non_finite: bool = False):
-    """numpy scalars and arrays (also inside dicts, lists and tuples) as Python numbers and lists.
+def plain(value):
+    """numpy scalars and arrays (also inside dicts, lists and tuples) as Python numbers and lists, every value
+    as it is (NaN stays NaN); dict keys as strings, tuples as lists."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    return value
 
-    ``null_non_finite``: NaN and infinities become ``None``, the rule of every file a user reads
-    (:func:`json_bytes`); the sweep store's own records keep them, so that they read back as written.
-    """
+
+def json_ready(value):
+    """:func:`plain`, with every non-finite number (NaN, infinities) as ``None``: the one rule of every JSON a
+    user reads (files and standard output).  Why a value is missing is said where it is made (a result's
+    ``warnings`` and ``converged``), not by the number."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
-        if not null_non_finite:
-            return value
     elif isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, (list, tuple)):
-        return [json_ready(v, null_non_finite=null_non_finite) for v in value]
+        return [json_ready(v) for v in value]
     if isinstance(value, dict):
-        return {str(k): json_ready(v, null_non_finite=null_non_finite) for k, v in value.items()}
-    if null_non_finite and isinstance(value, float) and not math.isfinite(value):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
 
 
-def json_bytes(payload) -> bytes:
-    """``payload`` as indented JSON (NaN and infinities stored as ``null``)."""
-    return (json.dumps(json_ready(payload, null_non_finite=True), indent=1, allow_nan=False) + "\n").encode()
+def json_text(payload, indent: int = 1) -> str:
+    """``payload`` as indented JSON by the user rule (:func:`json_ready`: non-finite numbers are ``null``)."""
+    return json.dumps(json_ready(payload), indent=indent, allow_nan=False)
+
+
+def json_bytes(payload, indent: int = 1) -> bytes:
+    """:func:`json_text` and a newline, as UTF-8 bytes."""
+    return (json_text(payload, indent) + "\n").encode()
+
+
+def record_text(record, *, indent: int | None = None, sort_keys: bool = False, separators=None) -> str:
+    """The one exception to :func:`json_ready`: a record of kinmix's own formats, the sweep store's
+    ``point.json``/``result.json`` and a stored whole run, a checkpoint's metadata, the text a store key hashes
+    (:attr:`kinmix.esmc.identity.RunIdentity.key`).  These are read back only by kinmix, so their numbers are
+    kept as they are (:func:`plain`): a NaN is written as JSON's ``NaN`` and reads back as NaN, and the keys and
+    checkpoints stay bitwise what they have been."""
+    return json.dumps(plain(record), indent=indent, sort_keys=sort_keys, separators=separators)
 
 
 def _cell(value) -> str:
@@ -289,6 +316,10 @@ __all__ = [
     "csv_text",
     "csv_bytes",
     "json_bytes",
+    "json_ready",
+    "json_text",
+    "plain",
+    "record_text",
     "figure_bytes",
     "planned",
     "check_overwrite",

@@ -7,11 +7,10 @@ fsync, rename), and an existing file is never replaced unless asked
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from kinmix.analysis.convergence import COLUMNS
-from kinmix.outputs import csv_text, figure_bytes, write_output
+from kinmix.outputs import csv_text, figure_bytes, json_bytes, write_output
 from kinmix.plot.convergence import plot_convergence
 
 
@@ -55,7 +54,7 @@ def write_summary(path, mixture, rows, analysis, settings: dict, force: bool = F
         "total_cpu_time_s": sum(r["cpu_time_s"] for r in rows),
         **(extra or {}),
     }
-    return write_output(path, json.dumps(payload, indent=2, allow_nan=False) + "\n", force=force)
+    return write_output(path, json_bytes(payload, indent=2), force=force)
 
 
 __all__ = ["write_table", "write_plot", "write_summary", "run_flags"]

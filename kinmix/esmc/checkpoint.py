@@ -26,7 +26,7 @@ from kinmix.errors import ParameterError
 from kinmix.esmc import kernel as K
 from kinmix.esmc import schema
 from kinmix.esmc.replica import Replica, ReplicaOutcome, column_index, columns, outcome
-from kinmix.outputs import write_arrays
+from kinmix.outputs import record_text, write_arrays
 
 #: the layout written; formats 1 (counters instead of each replica's outcome arrays) and 2 are still read.
 #: Format 3's binary sample tables have 20 columns (``pk_xy_1, pk_xy_2`` appended); those of 1 and 2
@@ -58,7 +58,7 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
         arrays[_prefix(k) + "steps"] = np.array(rep.steps)
     names = schema.columns_of_width(replicas[0].ncols) if replicas else columns(2)
     meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(names))
-    arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
+    arrays["metadata"] = np.frombuffer(record_text(meta, sort_keys=True).encode(), dtype=np.uint8)
     write_arrays(path, arrays)
 
 

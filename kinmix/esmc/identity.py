@@ -19,12 +19,12 @@ Importing this module imports no numba.
 from __future__ import annotations
 
 import hashlib
-import json
 
 import attrs
 
 from kinmix import __version__
 from kinmix.esmc.config import RunSettings
+from kinmix.outputs import record_text
 from kinmix.theory.mixture import Mixture
 
 #: the RunConfig fields read as integers and as floats in a store record
@@ -90,7 +90,7 @@ class RunIdentity:
     @property
     def key(self) -> str:
         """The first 16 hex digits of the sha256 of :meth:`store_record` as sorted, compact JSON."""
-        text = json.dumps(self.store_record(), sort_keys=True, separators=(",", ":"))
+        text = record_text(self.store_record(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def checkpoint_record(self) -> dict:

@@ -20,7 +20,6 @@ Importing this module imports no numba; running a task does.
 
 from __future__ import annotations
 
-import json
 import numbers
 import time
 from collections import deque
@@ -34,7 +33,7 @@ from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
 from kinmix.esmc.config import ResolvedRun, RunConfig
 from kinmix.esmc.identity import RunIdentity
-from kinmix.outputs import json_ready
+from kinmix.outputs import plain, record_text
 from kinmix.sweep.store import STORE_FORMAT, Store, StoredResult
 from kinmix.sweep.tasks import ReplicaDone, Task, TaskOutput, WholeRunDone, tasks_of
 from kinmix.theory.mixture import Mixture
@@ -60,7 +59,7 @@ def _to_mixture(value) -> Mixture:
         return value
     if not isinstance(value, dict):
         raise ParameterError("mixture", value, "a Mixture or a dict of its keyword arguments")
-    value = json_ready(value)
+    value = plain(value)
     if "species" in value:
         return _species_mixture(value)
     unknown = sorted(k for k in value if k not in MIXTURE_FIELDS)
@@ -104,7 +103,7 @@ def _to_config(value) -> RunConfig:
         return value if value.workers == 1 else attrs.evolve(value, workers=1)
     if not isinstance(value, dict):
         raise ParameterError("config", value, "a RunConfig or a dict of its keyword arguments")
-    settings = {str(k): json_ready(v) for k, v in value.items() if k != "workers"}
+    settings = {str(k): plain(v) for k, v in value.items() if k != "workers"}
     try:
         return RunConfig(**settings)
     except TypeError:
@@ -182,7 +181,7 @@ class Point:
         mixture = self.identity.mixture_record()
         if "species" in mixture:
             mixture = {k: mixture[k] for k in SPECIES_FIELDS}
-        config = json_ready(attrs.asdict(self.config))
+        config = plain(attrs.asdict(self.config))
         del config["workers"]
         return {
             "mixture": mixture,
@@ -206,7 +205,7 @@ class Point:
         return isinstance(other, Point) and self.as_dict() == other.as_dict()
 
     def __hash__(self) -> int:
-        return hash(json.dumps(self.as_dict(), sort_keys=True))
+        return hash(record_text(self.as_dict(), sort_keys=True))
 
 
 def build(point: Point) -> tuple[Simulator, ResolvedRun]:
@@ -274,7 +273,7 @@ class _PointProgress:
             record = dict(ordered[0].record)
         else:
             outcomes = [o.outcome for o in ordered if isinstance(o, ReplicaDone)]
-            record = json_ready(self.sim.estimate(self.config, outcomes, wall_time_s=wall).as_dict())
+            record = plain(self.sim.estimate(self.config, outcomes, wall_time_s=wall).as_dict())
         record["wall_time_s"] = wall
         return record
 

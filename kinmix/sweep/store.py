@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import attrs
 
 from kinmix.errors import ParameterError
-from kinmix.outputs import atomic_write_bytes, read_arrays, write_arrays
+from kinmix.outputs import atomic_write_bytes, read_arrays, record_text, write_arrays
 
 if TYPE_CHECKING:
     from kinmix.sweep.tasks import Task, TaskOutput
@@ -39,7 +39,7 @@ _REPLICA_GLOB = "a*_r*.npz"
 
 
 def _write_json(path: Path, obj) -> str:
-    text = json.dumps(obj, indent=1)
+    text = record_text(obj, indent=1)
     atomic_write_bytes(path, (text + "\n").encode())
     return text
 

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Union
 import attrs
 import numpy as np
 
-from kinmix.outputs import json_ready
+from kinmix.outputs import plain, record_text
 
 if TYPE_CHECKING:
     from kinmix.esmc import Simulator
@@ -70,7 +70,7 @@ class WholeRunTask:
 
     def run(self, sim: Simulator, config: ResolvedRun, started: float) -> WholeRunDone:
         """Run the whole point; the wall time counts from ``started`` (``time.perf_counter()``)."""
-        record = json_ready(sim.run(config).as_dict())
+        record = plain(sim.run(config).as_dict())
         return WholeRunDone(task=self, record=record, wall_time_s=time.perf_counter() - started)
 
     def from_arrays(self, arrays) -> WholeRunDone:
@@ -109,7 +109,7 @@ class WholeRunDone:
 
     def as_arrays(self) -> dict:
         return {
-            "result": np.frombuffer(json.dumps(self.record).encode(), dtype=np.uint8),
+            "result": np.frombuffer(record_text(self.record).encode(), dtype=np.uint8),
             "wall_time_s": np.array(self.wall_time_s),
         }
 
