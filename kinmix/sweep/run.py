@@ -32,7 +32,7 @@ import attrs
 from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
 from kinmix.esmc.config import ResolvedRun, RunConfig
-from kinmix.esmc.identity import RunIdentity
+from kinmix.esmc.identity import DEFINITION, RunIdentity
 from kinmix.outputs import plain, record_text
 from kinmix.sweep.store import STORE_FORMAT, Store, StoredResult
 from kinmix.sweep.tasks import ReplicaDone, Task, TaskOutput, WholeRunDone, tasks_of
@@ -178,18 +178,11 @@ class Point:
 
     def as_dict(self) -> dict:
         """The definition in plain JSON types; :meth:`from_dict` rebuilds it."""
-        mixture = self.identity.mixture_record()
-        if "species" in mixture:
-            mixture = {k: mixture[k] for k in SPECIES_FIELDS}
-        config = plain(attrs.asdict(self.config))
-        del config["workers"]
-        return {
-            "mixture": mixture,
-            "chi": self.chi,
-            "thermostat": self.thermostat,
-            "config": config,
-            "theories": list(self.theories),
-        }
+        record = self.identity.record(DEFINITION)
+        if "species" in record["mixture"]:
+            record["mixture"] = {k: record["mixture"][k] for k in SPECIES_FIELDS}
+        record["chi"] = self.chi  # as given (None: the dimension's default)
+        return record
 
     @classmethod
     def from_dict(cls, definition: dict) -> Point:
