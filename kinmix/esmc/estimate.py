@@ -44,8 +44,9 @@ from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
 QUANTITIES = fields.SCALARS + ("pressure_k", "pressure_c")
-#: the observables whose relaxation sets the warm-up (the slowest of them wins)
-FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
+#: the observables whose relaxation sets the warm-up (the slowest of them wins): the scalars but ``eta``,
+#: which is ``eta_k + eta_c``
+FOLLOWED = tuple(q for q in fields.SCALARS if q != "eta")
 #: the warm-up spans at least this many statistical inefficiencies of the slowest observable
 #: (about 6 exponential relaxation times: the initial deviation decays to 0.25 %)
 WARMUP_G = 3.0

@@ -152,3 +152,5 @@ def test_a_theory_result_has_the_declared_fields_and_the_species_ones_have_a_spe
         assert np.ndim(getattr(result, name)) == 0, name
     for name in fields.PER_SPECIES:
         assert np.shape(getattr(result, name)) == (2,), name
+    # its record (kinmix theory --json) spells them in its own documented order (docs/cli.md), each once
+    assert sorted(result.as_dict()) == sorted(["theory", *fields.ALL])
