@@ -133,11 +133,12 @@ def get(kind: str, name_or_instance):
     if not isinstance(name_or_instance, str):
         return name_or_instance
     if kind == "thermostat":
-        from kinmix.thermostat_spec import is_spec, parse
+        from kinmix.thermostat_spec import is_spec, name_of, parse
 
         if is_spec(name_or_instance):  # a thermostat with its parameters, NAME(KEY=VALUE;...)
-            name, values = parse(name_or_instance)
-            return get_class(kind, name)().configured(**values)
+            cls = get_class(kind, name_of(name_or_instance))
+            _, values = parse(name_or_instance, cls.declarations())
+            return cls().configured(**values)
     return get_class(kind, name_or_instance)()
 
 

@@ -36,7 +36,7 @@ from kinmix import limits as L
 from kinmix import registry
 from kinmix.errors import ParameterError
 from kinmix.esmc.config import check_consistent, check_weissenberg
-from kinmix.parameters import MIXTURE, RUN, SPECIES, THERMOSTAT, scene_field, spelled
+from kinmix.parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
 from kinmix.scenes import keys, registered
 from kinmix.scenes import species as scene_species
 from kinmix.scenes.draft import Draft
@@ -518,23 +518,26 @@ def _check_plugins(doc, dim):
 
 def _thermostat(value) -> str:
     """A scene's ``thermostat``: a registered name, or a table ``{ name = "bath", friction = 0.5, ... }``
-    with the thermostat's parameters (:data:`kinmix.parameters.THERMOSTAT`); as its spec string
+    with the parameters the thermostat declares (:meth:`~kinmix.theory.interfaces.Thermostat.declarations`);
+    as its spec string
     (``bath(friction=0.5;bath_temperature=1)``, :mod:`kinmix.thermostat_spec`)."""
     if not isinstance(value, dict):
         return _plugin_name("thermostat", value, "thermostat")
     name = _plugin_name("thermostat.name", value.get("name"), "thermostat")
+    thermostat = registry.get("thermostat", name)
+    declared = thermostat.declarations()
     values = {}
     for key, given in value.items():
         if key == "name":
             continue
-        if key not in THERMOSTAT:
-            keys.fail(f"thermostat.{key}", given, "a key of: name, " + ", ".join(THERMOSTAT))
+        if key not in declared:
+            keys.fail(f"thermostat.{key}", given, "a key of: name" + "".join(f", {k}" for k in declared))
         items = given if isinstance(given, list) else [given]
-        values[key] = tuple(THERMOSTAT[key].check(v, f"thermostat.{key}") for v in items)
+        values[key] = tuple(declared[key].check(v, f"thermostat.{key}") for v in items)
         if not isinstance(given, list):
             values[key] = values[key][0]
     try:
-        return registry.get("thermostat", name).configured(**values).spec()
+        return thermostat.configured(**values).spec()
     except ParameterError as exc:
         raise ParameterError(f"thermostat.{exc.field}", exc.value, exc.allowed) from None
 

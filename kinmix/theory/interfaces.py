@@ -15,6 +15,7 @@ pair correlation, as a plugin or its registered name.
 from __future__ import annotations
 
 import abc
+import copy
 import warnings
 from typing import ClassVar
 
@@ -22,6 +23,7 @@ import attrs
 import numpy as np
 
 from kinmix.errors import ParameterError, PhysicsWarning
+from kinmix.parameters import THERMOSTAT, Parameter
 from kinmix.registry import PlotStyle, Plugin
 
 
@@ -77,8 +79,9 @@ class Thermostat(Plugin):
       (eqs. 3.17-3.18; ``D_i = lambda zeta`` for the Gaussian family);
     * simulation, :meth:`simulation_step`: the compiled velocity update the ESMC kernel calls in each
       time step (:mod:`kinmix.esmc.thermostat_step`);
-    * parameters, :attr:`parameters`: the names of its declarations in
-      :data:`kinmix.parameters.THERMOSTAT`, set through :meth:`configured`.
+    * parameters, :attr:`parameters`: its declarations (:class:`kinmix.parameters.Parameter`: range,
+      default, unit, help, scene key), its own or, by name, the shared ones of
+      :data:`kinmix.parameters.THERMOSTAT`; set through :meth:`configured`, read with :meth:`value`.
 
     The Gaussian family (eq. 5.0), a force ``(1/2) m xi V`` that scales every peculiar
     velocity by the same factor, needs only :meth:`zeta_weight` and :meth:`energy_weights`.
@@ -86,14 +89,17 @@ class Thermostat(Plugin):
 
     #: the Gaussian family: the thermostat fixes no temperature scale (``energy_input`` unused)
     scale_free: ClassVar[bool] = True
-    #: names of its parameters (:data:`kinmix.parameters.THERMOSTAT`)
-    parameters: ClassVar[tuple[str, ...]] = ()
+    #: its parameters: its own declarations (``Parameter(name=..., ...)``), or the names of the shared ones
+    #: in :data:`kinmix.parameters.THERMOSTAT` (``"friction"``, ``"bath_temperature"``)
+    parameters: ClassVar[tuple[str | Parameter, ...]] = ()
     #: the theories whose first order includes it (``None``: every theory)
     theories: ClassVar[tuple[str, ...] | None] = None
     #: ``False``: theory only, the simulator refuses it
     simulates: ClassVar[bool] = True
     #: the thermostat's unit of temperature in simulation units (a bath's ``T_b``; 1 for the scale-free)
     temperature_scale: float = 1.0
+    #: the values :meth:`configured` set (by the base's copy; a thermostat may keep its own instead)
+    _parameter_values: dict = {}  # noqa: RUF012 - replaced, never mutated: configured sets a new dict on a copy
 
     def __new__(cls, *args, **kwargs):
         # what the abstract methods would say, for the two ways of declaring each order
@@ -136,9 +142,30 @@ class Thermostat(Plugin):
         for the scale-free); ``None``: the Gaussian family's rescaling with :meth:`energy_weights`."""
         return None
 
+    @classmethod
+    def declarations(cls) -> dict[str, Parameter]:
+        """Its parameters' declarations by name (:attr:`parameters`, a name looked up in
+        :data:`kinmix.parameters.THERMOSTAT`); a plugin's bad declaration is a ``TypeError`` naming it."""
+        out: dict[str, Parameter] = {}
+        for p in cls.parameters:
+            declared = THERMOSTAT.get(p) if isinstance(p, str) else p
+            if not isinstance(declared, Parameter) or declared.value_type not in ("real", "integer"):
+                raise TypeError(
+                    f"thermostat {cls.name!r}: parameter {p!r} is neither a numeric Parameter nor one of "
+                    + ", ".join(THERMOSTAT)
+                )
+            out[declared.name] = declared
+        return out
+
     def parameter_values(self) -> dict:
-        """The values of its :attr:`parameters`, by name (none for a thermostat without parameters)."""
-        return {}
+        """The values of its :attr:`parameters`, by name (none for a thermostat without parameters): the
+        ones :meth:`configured` set, the declared defaults for the others."""
+        given = self._parameter_values
+        return {name: given.get(name, p.default) for name, p in self.declarations().items()}
+
+    def value(self, name: str):
+        """The value of the parameter ``name`` (:meth:`parameter_values`)."""
+        return self.parameter_values()[name]
 
     def spec(self) -> str:
         """What identifies the configured thermostat in run identities, checkpoints and outputs:
@@ -158,18 +185,36 @@ class Thermostat(Plugin):
         return f"{self.name}(" + ";".join(f"{k}={shown(v)}" for k, v in values.items()) + ")"
 
     def configured(self, **values) -> Thermostat:
-        """This thermostat with its parameters set (the names of :attr:`parameters`); a name it
-        has not is a :class:`~kinmix.errors.ParameterError` on that field."""
+        """This thermostat with its parameters set (the names of :attr:`parameters`, each value checked
+        against its declaration; a list where the declaration takes one value per species); a name it has
+        not, or a value out of range, is a :class:`~kinmix.errors.ParameterError` on that field.
+
+        The base keeps the values on a copy (read with :meth:`value`); a thermostat that keeps its own
+        (the bath) overrides this, calling it first for the checks."""
+        declared = self.declarations()
+        checked = {}
         for field, value in values.items():
-            if field not in self.parameters:
-                has = ", ".join(self.parameters) if self.parameters else "none"
-                shown = value
-                if isinstance(value, (tuple, list)):
-                    shown = value[0] if len(value) == 1 else ",".join(f"{v:g}" for v in value)
-                raise ParameterError(
-                    field, shown, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
-                )
-        return self
+            if field not in declared:
+                raise self.undeclared(field, value)
+            many = isinstance(value, (tuple, list))
+            if many and declared[field].cli_list is None and len(value) != 1:
+                raise ParameterError(field, ",".join(f"{v:g}" for v in value), "one number")
+            items = tuple(declared[field].check(v, field) for v in (value if many else (value,)))
+            checked[field] = items if declared[field].cli_list is not None else items[0]
+        out = copy.copy(self)
+        out._parameter_values = {**self._parameter_values, **checked}
+        return out
+
+    def undeclared(self, field: str, value) -> ParameterError:
+        """The error of a parameter ``field`` that this thermostat does not declare."""
+        names = list(self.declarations())
+        has = ", ".join(names) if names else "none"
+        shown = value
+        if isinstance(value, (tuple, list)):
+            shown = value[0] if len(value) == 1 else ",".join(f"{v:g}" for v in value)
+        return ParameterError(
+            field, shown, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
+        )
 
 
 def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:

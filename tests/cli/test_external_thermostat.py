@@ -4,8 +4,10 @@ A throwaway distribution (written into ``tmp_path`` as ``pip install`` would lea
 it: a module and a ``*.dist-info`` with ``entry_points.txt``) provides white noise
 without drag: ``dT_i/dt = q`` for every species (``q = Q nu(1)``), no first-order
 term of its own, and the compiled step ``V -> V + sqrt(q h / m_i) xi`` at both ends
-of each time step (``h = dt/2``).  The theory must balance it species by species,
-``zeta_i T_i = q``, and ``kinmix simulate`` must run it.
+of each time step (``h = dt/2``).  ``Q`` is a parameter the thermostat declares itself
+(``heating``, a ``kinmix.plugin.Parameter``), set with the spec string
+``--thermostat 'white-noise(heating=0.1)'`` or in a scene.  The theory must balance it
+species by species, ``zeta_i T_i = q``, and ``kinmix simulate`` must run it.
 """
 
 import json
@@ -27,11 +29,22 @@ import math
 import numpy as np
 from numba import cfunc
 
-from kinmix.plugin import Thermostat, collision_frequency
+from kinmix.plugin import Parameter, Thermostat, collision_frequency
 from kinmix.plugin.compiled import STATUS_OK, STEP_SIGNATURE, xo_double
 
-#: the heating rate dT_i/dt in units of nu(1) (temperature unit 1)
-Q = 0.05
+#: the heating rate dT_i/dt in units of nu(1) (temperature unit 1), declared like every kinmix parameter
+HEATING = Parameter(
+    name="heating",
+    value_type="real",
+    help="heating rate dT_i/dt of the white noise",
+    unit="nu(1), eq. (5.1.2) at T = 1",
+    low=0.0,
+    low_open=True,
+    high=10.0,
+    default=0.05,
+    key="heating",
+    table="thermostat",
+)
 
 
 @cfunc(STEP_SIGNATURE, cache=False)
@@ -77,9 +90,10 @@ class WhiteNoise(Thermostat):
     reference = "none"
     scale_free = False
     theories = ("gdh", "maxwellian")
+    parameters = (HEATING,)
 
     def energy_input(self, mixture, temperatures):
-        q = Q * collision_frequency(mixture, 1.0)
+        q = self.value("heating") * collision_frequency(mixture, 1.0)
         gain = np.broadcast_to(q, np.shape(temperatures))
         return gain, np.zeros(np.shape(temperatures))
 
@@ -87,7 +101,7 @@ class WhiteNoise(Thermostat):
         return np.zeros((state.mixture.n_species,) + np.shape(state.zeta))
 
     def simulation_step(self, mixture, protocol):
-        return kick, [Q * float(collision_frequency(mixture, 1.0))]
+        return kick, [self.value("heating") * float(collision_frequency(mixture, 1.0))]
 '''
 
 ENTRY_POINTS = """
@@ -108,37 +122,56 @@ def noise(tmp_path, monkeypatch):
     sys.modules.pop("noise_thermostat", None)
 
 
-def test_the_white_noise_thermostat_is_balanced_species_by_species(noise):
+@pytest.mark.parametrize("heating", [None, 0.2])
+def test_the_white_noise_thermostat_is_balanced_species_by_species(noise, heating):
     assert "white-noise" in registry.names("thermostat")
-    status, out, err = invoke("theory", *MIXTURE, "--thermostat", "white-noise", "--json")
+    spec = "white-noise" if heating is None else f"white-noise(heating={heating})"
+    status, out, err = invoke("theory", *MIXTURE, "--thermostat", spec, "--json")
     assert status == 0, err
     payload = json.loads(out)
-    assert payload["thermostat"] == "white-noise"
+    q = 0.05 if heating is None else heating  # the declared default, or the value given
+    assert payload["thermostat"] == f"white-noise(heating={q})"
     assert {r["theory"] for r in payload["results"]} == {"gdh", "maxwellian"}
     mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
-    state = zeroth_order(mix, thermostat="white-noise")
+    state = zeroth_order(mix, thermostat=spec)
     T = np.asarray(state.temperatures) * state.thermostat_temperature
     np.testing.assert_allclose(
-        partial_cooling_rates(mix, state.chi, T) * T, 0.05 * collision_frequency(mix, 1.0), rtol=1e-10
+        partial_cooling_rates(mix, state.chi, T) * T, q * collision_frequency(mix, 1.0), rtol=1e-10
     )
     gdh = next(r for r in payload["results"] if r["theory"] == "gdh")
     assert gdh["temperature_ratio"] == pytest.approx(float(state.temperature_ratio), rel=1e-12)
+    # the value reaches the zeroth order: the bath temperature of the state follows q
+    if heating is not None:
+        default = zeroth_order(mix, thermostat="white-noise")
+        assert state.thermostat_temperature != pytest.approx(default.thermostat_temperature, rel=1e-6)
 
 
-def test_the_white_noise_thermostat_is_refused_a_parameter_it_has_not(noise):
-    status, _, err = invoke("theory", *MIXTURE, "--thermostat", "white-noise", "--friction", "1")
-    assert status == 2 and err.startswith("kinmix: error: friction:") and len(err.strip().splitlines()) == 1
+@pytest.mark.parametrize(
+    "argv, starts",
+    [
+        (["--thermostat", "white-noise", "--friction", "1"], "friction:"),
+        (["--thermostat", "white-noise(friction=1)"], "friction:"),
+        (["--thermostat", "white-noise(heating=-1)"], "heating: -1.0 is not allowed; must be in (0, 10]"),
+        (["--thermostat", "white-noise(heating=0.1,0.2)"], "heating:"),
+        (["--thermostat", "gaussian(heating=1)"], "heating: '1' is not allowed; must be not given: thermostat "),
+        (["--thermostat", "bath(heating=1)"], "heating:"),
+    ],
+)
+def test_the_white_noise_thermostat_is_refused_a_parameter_it_has_not(noise, argv, starts):
+    status, _, err = invoke("theory", *MIXTURE, *argv)
+    assert status == 2 and err.startswith("kinmix: error: " + starts), err
+    assert len(err.strip().splitlines()) == 1
 
 
 def test_the_white_noise_thermostat_simulates(noise):
     status, out, err = invoke(
-        "simulate", *MIXTURE, "--thermostat", "white-noise", "--particles", "600", "--replicas", "2",
+        "simulate", *MIXTURE, "--thermostat", "white-noise(heating=0.1)", "--particles", "600", "--replicas", "2",
         "--shear-rate", "0.05", "--shear-rate", "0.1", "--collisions-per-particle", "60", "--workers", "1",
         "--quiet", "--json",
     )  # fmt: skip
     assert status in (0, 3), err  # 3: ran, but too short to pass every convergence check
     payload = json.loads(out)
-    assert payload["thermostat"] == "white-noise"
+    assert payload["thermostat"] == "white-noise(heating=0.1)"
     theory = payload["theory"]["gdh"]
     assert np.isfinite(payload["temperature_ratio"]) and np.isfinite(payload["eta"])
     # the sheared steady state's T1/T2 is the homogeneous theory's to within the run's own error and the

@@ -49,7 +49,7 @@ def test_a_configured_thermostat_is_one_string_and_back():
     [
         ("bath(friction=-1)", "friction"),
         ("bath(bath_temperature=0)", "bath_temperature"),
-        ("bath(noise=1)", "thermostat"),
+        ("bath(noise=1)", "noise"),
         ("bath(friction)", "thermostat"),
         ("gaussian(friction=1)", "friction"),
     ],
