@@ -103,12 +103,15 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
         for k, rep in enumerate(templates):
             p = _prefix(k)
             state = K.ReplicaState(*(np.ascontiguousarray(data[p + name]) for name in _ARRAYS))
+            injection = None  # a checkpoint written before the thermostat's energy input was recorded has none
             if saved["format"] == 1:
                 accepted, steps = data[p + "counters"]
                 table = data[p + "samples"]
             else:
                 done = ReplicaOutcome.from_arrays(data, prefix=p)
                 accepted, steps, table = done.accepted, data[p + "steps"], done.samples
+                if done.injection is not None and len(done.injection) == len(table):
+                    injection = [row.copy() for row in done.injection]
             width = _saved_width(saved, table, rep.params.n_species, path)
             samples = [row.copy() for row in table]
             col = column_index(rep.params.n_species)
@@ -129,6 +132,7 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                     candidates=cand,
                     exceedances=exceed,
                     ncols=width,
+                    injection=injection,
                 )
             )
     return out

@@ -105,6 +105,13 @@ def table_quantities(table: np.ndarray) -> tuple:
     return quantities(table_species(table), has_species_stresses(table))
 
 
+def injection_quantities(n_species: int) -> tuple:
+    """The thermostat's energy input estimated where the replicas recorded it: ``injected`` (every species)
+    and ``injected_1 .. injected_s``, per unit time and reduced as ``zeta`` (:func:`kinmix.esmc.schema.
+    injection_columns`): in a steady state ``injected = zeta - (2/d) a*^2 eta*`` (the energy balance)."""
+    return ("injected",) + tuple(f"injected_{i + 1}" for i in range(n_species))
+
+
 def followed(n_species: int) -> tuple:
     """The observables whose relaxation sets the warm-up and whose convergence is checked.
 
@@ -287,17 +294,31 @@ def _halves(series: list, value: float):
 
 
 def steady(
-    tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None, collisional: str | None = None
+    tables: list,
+    dim: int,
+    min_warmup: float = 0.0,
+    astar: float | None = None,
+    collisional: str | None = None,
+    injection: list | None = None,
 ) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables.
 
-    ``collisional``: the estimator of ``P^c_xy`` (:func:`sample_observables`).
+    ``collisional``: the estimator of ``P^c_xy`` (:func:`sample_observables`). ``injection``: each
+    replica's thermostat energy input per species (a row per sample, :func:`kinmix.esmc.schema.
+    injection_columns`), estimated as :func:`injection_quantities` (time averages, like ``zeta``).
     """
     label = "" if astar is None else f" at a* = {astar:g}"
     tables = common_columns(tables)
     n_species = table_species(tables[0])
     watched = followed(n_species)
     full = [sample_observables(table, dim, collisional) for table in tables]
+    names = table_quantities(tables[0])
+    if injection is not None:
+        names = names + injection_quantities(n_species)
+        for o, inj in zip(full, injection):
+            o["injected"] = inj.sum(axis=1)
+            for i in range(n_species):
+                o[f"injected_{i + 1}"] = inj[:, i]
     t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup, watched)
     obs = [{k: v[t0:] for k, v in o.items()} for o in full]
     weights = [table[t0:, COL["duration"]] for table in tables]
@@ -311,7 +332,7 @@ def steady(
         )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
-    for q in table_quantities(tables[0]):
+    for q in names:
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue

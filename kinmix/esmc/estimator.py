@@ -13,6 +13,7 @@ from kinmix.esmc.estimate import (
     Estimate,
     combine_replicas,
     extrapolate,
+    injection_quantities,
     quantities,
     resolve_collisional,
     steady,
@@ -61,11 +62,22 @@ class Estimator:
         groups = [(a, [r for r in replicas if r.astar == a]) for a in config.rates]
         by_rate = _tables_by_rate(groups)
         names = table_quantities(by_rate[0][0]) if by_rate and by_rate[0] else quantities(self.sim.n_species)
+        injection = _injection_by_rate(groups, by_rate) if config.protocol == "steady" else None
+        injected_names = injection_quantities(self.sim.n_species) if injection is not None else ()
+        injected_per_rate: list = []
         collisional = resolve_collisional(collisional)
-        for (a, _), tables in zip(groups, by_rate):
+        for k, ((a, _), tables) in enumerate(zip(groups, by_rate)):
             if config.protocol == "steady":
-                analysis = steady(tables, dim, config.warmup or 0.0, a if len(groups) > 1 else None, collisional)
-                est = analysis.estimates
+                analysis = steady(
+                    tables,
+                    dim,
+                    config.warmup or 0.0,
+                    a if len(groups) > 1 else None,
+                    collisional,
+                    injection=None if injection is None else injection[k],
+                )
+                est = dict(analysis.estimates)
+                injected_per_rate.append((a, {q: est.pop(q) for q in injected_names}))
                 warnings.extend(analysis.warnings)
                 warmups.append(analysis.warmup)
             else:
@@ -85,6 +97,14 @@ class Estimator:
                     warnings.append(f"{q} {bad_fit}: use smaller shear rates")
         else:
             estimates = dict(per_rate[0][1])
+        injected: dict = {}
+        if injected_per_rate and len(config.rates) > 1:
+            for q in injected_names:
+                injected[q], _ = extrapolate(
+                    config.shear_rates, [e[q] for _, e in injected_per_rate], degree=config.fit_degree or 1
+                )
+        elif injected_per_rate:
+            injected = dict(injected_per_rate[0][1])
         if target is not None and not target.met:
             warnings.append(
                 f"target error not met: {target.quantity} to {100 * target.target_error:g} %, reached "
@@ -111,7 +131,21 @@ class Estimator:
             warmup=tuple(warmups),
             target=target,
             collisional_estimator=collisional,
+            injection=injected,
+            injection_per_shear_rate=injected_per_rate,
         )
+
+
+def _injection_by_rate(groups: list, by_rate: list) -> list | None:
+    """Each shear rate's thermostat energy input tables (aligned with its sample tables), or ``None`` unless
+    every replica recorded it for every sample (:meth:`~kinmix.esmc.replica.Replica.injection_table`)."""
+    out = []
+    for (_, reps), tables in zip(groups, by_rate):
+        found = [r.injection_table() if hasattr(r, "injection_table") else None for r in reps]
+        if any(f is None or len(f) != len(t) for f, t in zip(found, tables)):
+            return None
+        out.append(found)
+    return out
 
 
 def _tables_by_rate(groups: list) -> list:

@@ -137,8 +137,13 @@ def _slot_pc_rb(s):
 
 
 @njit(inline="always")
-def _acc_size(s):
+def _slot_injected(s):
     return ACC_HEAD + 10 * s + 3 * s * s + 1
+
+
+@njit(inline="always")
+def _acc_size(s):
+    return ACC_HEAD + 10 * s + 3 * s * s + 1 + s
 
 
 class AccSlots(NamedTuple):
@@ -150,6 +155,7 @@ class AccSlots(NamedTuple):
     candidates: int  #: s^2 slots: candidates per ordered pair
     exceedances: int  #: s^2 slots: majorant exceedances per ordered pair
     pc_rb: int  #: 1 slot: the Rao-Blackwellised ``P^c_xy`` (:mod:`kinmix.esmc.rao_blackwell`), reduced as ``ACC_PC``
+    injected: int  #: s slots: the thermostat's energy input to species i, sum dE_i / ((d/2) N T_c nu(T_c))
     size: int  #: the length of the accumulator array
 
 
@@ -163,6 +169,7 @@ def acc_slots(s: int) -> AccSlots:
         _slot_candidates(s),
         _slot_exceedances(s),
         _slot_pc_rb(s),
+        _slot_injected(s),
         _acc_size(s),
     )
 
@@ -874,7 +881,7 @@ def _stream_mean_into(P, delta, weight, out):
 
 
 @compiled(nogil=True)
-def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs):
+def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs, injected):
     """Step 7: add one step's reduced observables to ``acc`` (see the ``ACC_*`` slots).
 
     Kinetic tensors are the step's time averages ``Pbar`` (both half-streams), each
@@ -883,7 +890,9 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, t
     are reduced by its temperature ``T_c = (T_pre + T_post)/2`` (just before and after
     it): with the streaming split symmetrically around the collisions, the step is then
     accurate to second order in ``dt`` (docs/simulation.md, "Time step"). ``trs``
-    (float64, (s,)) is scratch for the species' traces.
+    (float64, (s,)) is scratch for the species' traces; ``injected`` (float64, (s,)) the
+    kinetic energy the thermostat's two stages put into each species in the step, reduced
+    as the loss is (``zeta*``).
     """
     ns = Pbar.shape[0]
     d = Pbar.shape[1]
@@ -917,6 +926,9 @@ def _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, t
         nu = nu_coef * math.sqrt(t_c)
         acc[ACC_ZETA] += loss / ((d / 2.0) * NTc * nu)
         acc[ACC_ASTAR] += dt * a / nu
+        inj0 = _slot_injected(ns)
+        for s in range(ns):
+            acc[inj0 + s] += injected[s] / ((d / 2.0) * NTc * nu)
     acc[ACC_LOSS] += loss
     acc[ACC_INT_T] += dt * T
     acc[ACC_TIME] += dt
@@ -968,6 +980,7 @@ def _run_steps(
     pc = np.zeros(10, dtype=np.float64)  # sum J sigma s s^T (9), the Rao-Blackwellised xy (1)
     Ts = np.empty(ns, dtype=np.float64)
     trs = np.empty(ns, dtype=np.float64)
+    injected = np.empty(ns, dtype=np.float64)  # each species' kinetic energy change by the thermostat, per step
     kbuf = np.empty(BLOCK, dtype=np.int64)
     lbuf = np.empty(BLOCK, dtype=np.int64)
     ubuf = np.empty(BLOCK, dtype=np.float64)
@@ -980,7 +993,9 @@ def _run_steps(
     Pbar = np.zeros((ns, d, d), dtype=np.float64)
     half = 0.5 * a * dt
     for step in range(nsteps):
-        # 0. the thermostat's first stage (kinmix.esmc.thermostat_step)
+        # 0. the thermostat's first stage (kinmix.esmc.thermostat_step); the species' energies around it
+        # (read only: the chain is the same with or without them)
+        _species_energies_into(moments, frame[0], frame[1], P, injected, -1.0, True)
         status = thermostat_step(0, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
         if status != STATUS_OK:
             return status, step
@@ -994,6 +1009,7 @@ def _run_steps(
             for p in range(d):
                 tr += P[s, p, p]
             tr_all += tr
+            injected[s] += 0.5 * tr
         e_start = 0.5 * tr_all
         if not (np.isfinite(e_start) and e_start > 0.0):
             return STATUS_BAD_ENERGY, step
@@ -1097,11 +1113,13 @@ def _run_steps(
         energy[0] = e_start
         energy[1] = e_after
         energy[2] = loss
+        _species_energies_into(moments, c, b, P, injected, -1.0, False)
         status = thermostat_step(1, v, frame, moments, masses, counts, rng, dt, thermostat_params, energy)
         if status != STATUS_OK:
             return status, step
         c = frame[0]
         b = frame[1]
+        _species_energies_into(moments, c, b, P, injected, 1.0, False)
         # 6. fold / exact moments
         if abs(b) > 0.5 or c < 0.5 or c > 2.0:
             _fold_into(v, frame, masses, counts, True)
@@ -1113,8 +1131,24 @@ def _run_steps(
             since_exact = 0
         # 7. reduced accumulators: kinetic tensors averaged over the step's streaming,
         # the collisional ones and the rates at the temperature of the collision stage
-        _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs)
+        _accumulate(acc, Pbar, pc, loss, t_pre, t_post, dt, a, nu_coef, counts, n, trs, injected)
     return STATUS_OK, nsteps
+
+
+@njit(inline="always")
+def _species_energies_into(moments, c, b, P, out, sign, reset):
+    """``out[s] (=|+=) sign * E_s``, the kinetic energy ``tr(P_s)/2`` of each species in the physical frame
+    (the physical moments into ``P``): what the thermostat's stages changed, measured around them."""
+    d = moments.shape[1]
+    _phys_moments_into(moments, c, b, P)
+    for s in range(P.shape[0]):
+        tr = 0.0
+        for p in range(d):
+            tr += P[s, p, p]
+        if reset:
+            out[s] = sign * 0.5 * tr
+        else:
+            out[s] += sign * 0.5 * tr
 
 
 @compiled(nogil=True)
@@ -1164,6 +1198,12 @@ def _row_into(row, acc, cpp, T, ns):
     for s in range(ns):
         row[16 + ns + s] = acc[pks0 + 9 * s + 1] / time
     row[16 + 2 * ns] = acc[_slot_pc_rb(ns)] / time
+    # the thermostat's energy input per species, where the caller's rows are wide enough for it: outside the
+    # sample table (kinmix.esmc.schema.INJECTION_COLUMNS), whose columns stay what they were
+    if row.shape[0] >= 17 + 3 * ns:
+        inj0 = _slot_injected(ns)
+        for s in range(ns):
+            row[17 + 2 * ns + s] = acc[inj0 + s] / time
 
 
 @njit(inline="always")
@@ -1416,7 +1456,9 @@ def run_samples(
     ``max(1, ceil(want / (nu dt)))`` steps (``nu = sum_ij x_i nu_ij``, ``want = min(
     sample_every, target_cpp - cpp)``); then one row of ``sample_columns(s)`` (time
     averages over the sample, ``T`` at its end) is written into ``rows`` (float64,
-    (R, len(sample_columns(s)))), while ``cpp = 2 accepted / N < target_cpp``.
+    (R, len(sample_columns(s)))), while ``cpp = 2 accepted / N < target_cpp``; rows ``s``
+    wider also get the thermostat's energy input per species after those columns
+    (:func:`kinmix.esmc.schema.injection_columns`).
 
     ``counters`` float64 ``[accepted, steps, candidates, exceedances]``, the replica's
     running totals, are updated in place. After each row the exceedance limit is
@@ -1434,9 +1476,11 @@ def run_samples(
     step_fn, step_params = _thermostat(thermostat, w_loss, w_heat)
     d = v.shape[1]
     counts = _counts_array(counts)
-    if rows.shape[1] != len(sample_columns(len(counts))):
+    width = len(sample_columns(len(counts)))
+    if rows.shape[1] not in (width, width + len(counts)):
         raise ValueError(
-            f"rows have {rows.shape[1]} columns, {len(sample_columns(len(counts)))} for {len(counts)} species"
+            f"rows have {rows.shape[1]} columns, {width} for {len(counts)} species "
+            f"(or {width + len(counts)} with the thermostat's energy input)"
         )
     masses = _writable(masses)  # a thermostat's step takes it as a writable array
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)

@@ -268,6 +268,8 @@ def reference_run_steps(
             if not (math.isfinite(e_target) and e_target > 0.0):
                 return _k.STATUS_BAD_TARGET, step
             lam = math.sqrt(e_target / e_after)
+            # the energy the rescaling puts into each species, (lambda^2 - 1) E_s
+            injected = [(lam * lam - 1.0) * 0.5 * masses[s] * float(np.sum(V[r] ** 2)) for s, r in enumerate(rows)]
             V *= lam
             tracker[0] = tracker[0] * lam
             # 6. centre-of-mass recentering on the kernel's fold schedule
@@ -297,6 +299,8 @@ def reference_run_steps(
                 nu = nu_coef * math.sqrt(t_c)
                 acc[_k.ACC_ZETA] += loss / ((d / 2.0) * n * t_c * nu)
                 acc[_k.ACC_ASTAR] += dt * a / nu
+                for s in range(ns):
+                    acc[slots.injected + s] += injected[s] / ((d / 2.0) * n * t_c * nu)
             acc[_k.ACC_LOSS] += loss
             acc[_k.ACC_INT_T] += dt * T
             acc[_k.ACC_TIME] += dt

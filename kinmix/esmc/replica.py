@@ -16,7 +16,7 @@ import numpy as np
 
 from kinmix.errors import ParameterError, SimulationError
 from kinmix.esmc import kernel as K
-from kinmix.esmc.schema import SampleSchema
+from kinmix.esmc.schema import SampleSchema, injection_columns
 
 #: the columns of a binary's sample table
 COLUMNS = K.SAMPLE_COLUMNS
@@ -164,6 +164,9 @@ class Replica:
     #: the width of the recorded rows: ``len(columns(s))``, or the 18 of an old binary
     #: table resumed from a checkpoint, which goes on in its own layout
     ncols: int = attrs.Factory(lambda self: len(columns(self.params.n_species)), takes_self=True)
+    #: the thermostat's energy input per species, one row per sample (:data:`~kinmix.esmc.schema.INJECTION`),
+    #: kept beside the sample table; ``None``: not recorded (a replica resumed from a checkpoint without it)
+    injection: list | None = attrs.Factory(list)
 
     @property
     def collisions_per_particle(self) -> float:
@@ -191,7 +194,9 @@ class Replica:
             else:
                 left = (target_cpp - self.collisions_per_particle) / sample_every
                 capacity = int(min(MAX_BATCH, math.ceil(left) + 1))
-            rows = np.empty((capacity, len(columns(p.n_species))))
+            # the sample columns, then the thermostat's energy input per species (kept apart, in injection)
+            width = len(columns(p.n_species))
+            rows = np.empty((capacity, width + p.n_species))
             reason, status, step, nrows = K.run_samples(
                 s.v,
                 s.frame,
@@ -223,10 +228,15 @@ class Replica:
             self.candidates = float(counters[2])
             self.exceedances = float(counters[3])
             self.samples.extend(rows[:nrows, : self.ncols].copy())
+            if self.injection is not None:
+                self.injection.extend(rows[:nrows, width:].copy())
             if reason == K.SAMPLES_STEP_FAILED:
                 raise SimulationError(f"replica {self.index}: {K.STATUS_NAMES[status]} at step {self.steps + step}")
             if reason == K.SAMPLES_NON_FINITE:
-                bad = [columns(p.n_species)[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
+                # the sample columns that are not finite (else the thermostat's energy input)
+                names = columns(p.n_species) + injection_columns(p.n_species)
+                bad = [names[i] for i in np.flatnonzero(~np.isfinite(rows[nrows]))]
+                bad = [b for b in bad if b in names[:width]] or bad
                 raise SimulationError(f"replica {self.index}: non-finite {', '.join(bad)} at step {self.steps}")
             if reason == K.SAMPLES_EXCEEDED:
                 raise SimulationError(
@@ -240,6 +250,12 @@ class Replica:
     def sample_table(self) -> np.ndarray:
         return np.array(self.samples).reshape(-1, self.ncols)
 
+    def injection_table(self) -> np.ndarray | None:
+        """The thermostat's energy input per species, a row per sample (``None`` where not recorded)."""
+        if self.injection is None:
+            return None
+        return np.array(self.injection).reshape(-1, self.params.n_species)
+
 
 @attrs.frozen(eq=False)
 class ReplicaOutcome:
@@ -249,22 +265,31 @@ class ReplicaOutcome:
     index: int
     accepted: float
     samples: np.ndarray
+    #: the thermostat's energy input per species, a row per sample (``None``: not recorded)
+    injection: np.ndarray | None = None
 
     def sample_table(self) -> np.ndarray:
         return self.samples
 
+    def injection_table(self) -> np.ndarray | None:
+        return self.injection
+
     def as_arrays(self, prefix: str = "") -> dict:
-        """The outcome as named arrays (one ``.npz``): ``astar, index, accepted, samples``, each after ``prefix``.
+        """The outcome as named arrays (one ``.npz``): ``astar, index, accepted, samples`` (and ``injection``
+        where recorded), each after ``prefix``.
 
         The one stored form of a finished replica: a sweep store's task files
         (``prefix=""``) and a checkpoint's replicas (``prefix="r<k>_"``) alike.
         """
-        return {
+        out = {
             prefix + "astar": np.array(self.astar),
             prefix + "index": np.array(self.index),
             prefix + "accepted": np.array(self.accepted),
             prefix + "samples": self.samples,
         }
+        if self.injection is not None:
+            out[prefix + "injection"] = self.injection
+        return out
 
     @classmethod
     def from_arrays(cls, arrays, prefix: str = "") -> "ReplicaOutcome":
@@ -274,11 +299,16 @@ class ReplicaOutcome:
             index=int(arrays[prefix + "index"]),
             accepted=float(arrays[prefix + "accepted"]),
             samples=np.asarray(arrays[prefix + "samples"], dtype=float),
+            injection=np.asarray(arrays[prefix + "injection"], dtype=float) if prefix + "injection" in arrays else None,
         )
 
 
 def outcome(replica: Replica) -> ReplicaOutcome:
     """The picklable result of a finished replica."""
     return ReplicaOutcome(
-        astar=replica.astar, index=replica.index, accepted=replica.accepted, samples=replica.sample_table()
+        astar=replica.astar,
+        index=replica.index,
+        accepted=replica.accepted,
+        samples=replica.sample_table(),
+        injection=replica.injection_table(),
     )

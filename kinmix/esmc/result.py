@@ -51,6 +51,12 @@ class SimulationResult:
     #: the estimator of ``P^c_xy`` behind ``eta_c`` and ``eta``
     #: (:data:`~kinmix.esmc.estimate.COLLISIONAL_ESTIMATORS`)
     collisional_estimator: str = DEFAULT_COLLISIONAL
+    #: the thermostat's energy input (:func:`~kinmix.esmc.estimate.injection_quantities`: ``injected`` and
+    #: ``injected_i``, per unit time, reduced as ``zeta``), extrapolated as ``estimates`` are; empty unless
+    #: every replica of a steady run recorded it
+    injection: dict = attrs.Factory(dict)
+    #: the same at each steady shear rate, ``[(a*, {quantity: Estimate})]``
+    injection_per_shear_rate: list = attrs.Factory(list)
 
     @property
     def lengths(self) -> tuple:
@@ -79,6 +85,13 @@ class SimulationResult:
             out[q] = e.value
             out[q + "_err"] = e.err
         out.update(self._species_lists())
+        for q, e in self.injection.items():
+            out[q] = e.value
+            out[q + "_err"] = e.err
+        if self.injection:
+            species = [q for q in self.injection if q.startswith("injected_")]
+            out["injected_species"] = [self.injection[q].value for q in species]
+            out["injected_species_err"] = [self.injection[q].err for q in species]
         out["collisions"] = self.collisions
         out["wall_time_s"] = self.wall_time_s
         out["protocol"] = self.config.protocol
@@ -86,10 +99,13 @@ class SimulationResult:
         out["lengths"] = list(self.lengths)
         out["fit_degree"] = self.config.fit_degree
         out["eta_c_estimator"] = self.collisional_estimator
-        out["per_shear_rate"] = [
-            {"astar": a, **{q: e.value for q, e in est.items()}, **{q + "_err": e.err for q, e in est.items()}}
-            for a, est in self.per_shear_rate
-        ]
+        injected = dict(self.injection_per_shear_rate)
+        out["per_shear_rate"] = []
+        for a, est in self.per_shear_rate:
+            est = {**est, **injected.get(a, {})}
+            out["per_shear_rate"].append(
+                {"astar": a, **{q: e.value for q, e in est.items()}, **{q + "_err": e.err for q, e in est.items()}}
+            )
         out["theory"] = self.theories
         out["warmup"] = [list(w) for w in self.warmup]
         if self.target is not None:

@@ -298,7 +298,16 @@ def _truncated(config: RunConfig, replicas: list, mean_length: float) -> list:
         # up to the sample that reached the goal (a run ends a fraction of a step past it)
         end = int(np.searchsorted(table[:, COL["cpp"]], goal * (1 - 1e-12), side="left")) + 1
         accepted = float(table[:end, column_index(table_species(table))["accepted"]].sum())
-        out.append(ReplicaOutcome(astar=r.astar, index=r.index, accepted=accepted, samples=table[:end]))
+        injection = r.injection_table()
+        out.append(
+            ReplicaOutcome(
+                astar=r.astar,
+                index=r.index,
+                accepted=accepted,
+                samples=table[:end],
+                injection=None if injection is None else injection[:end],
+            )
+        )
     return out
 
 

@@ -82,6 +82,19 @@ def columns_of_width(ncols: int) -> tuple:
     return sample_columns(s) if ncols % 2 else columns_without_rb(s)
 
 
+def injection_columns(s: int) -> tuple:
+    """The columns of the thermostat's energy input, kept beside the sample table (one row per sample):
+    ``injected_1 .. injected_s``, the kinetic energy the thermostat put into species ``i`` per unit time,
+    reduced as ``zeta`` is, by ``(d/2) N T nu(T)`` (``nu`` of eq. 5.1.2, ``N`` every particle), so that in a
+    steady state ``sum_i injected_i = zeta* - heating*`` with the viscous heating ``-(2/d) a* P*_xy``.
+
+    Not columns of the sample table, whose layout (and the Gaussian thermostat's tables, bit for bit) it
+    leaves as it was: the kernel writes them after the sample columns where its rows are wide enough, the
+    replicas keep them apart (``Replica.injection_table``, ``ReplicaOutcome.injection``).
+    """
+    return tuple(f"injected_{i + 1}" for i in range(int(s)))
+
+
 @attrs.frozen
 class SampleSchema:
     """The columns of one sample table, and what they tell about it."""
@@ -129,6 +142,7 @@ class SampleSchema:
 
 __all__ = [
     "LEGACY_BINARY_COLUMNS",
+    "injection_columns",
     "SampleSchema",
     "columns_of_width",
     "columns_without_rb",

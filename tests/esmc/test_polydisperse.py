@@ -291,7 +291,8 @@ def test_sample_columns():
     # the pair blocks of the accumulators do not overlap
     slots = K.acc_slots(4)
     assert slots.pk_species - slots.ts == 4 and slots.accepted - slots.pk_species == 36
-    assert slots.pc_rb - slots.exceedances == 16 and slots.size - slots.pc_rb == 1
+    assert slots.pc_rb - slots.exceedances == 16 and slots.injected - slots.pc_rb == 1
+    assert slots.size - slots.injected == 4
     assert np.array_equal(pair_matrix((1, 2, 3), 2), [[1, 2], [2, 3]])
 
 

@@ -276,8 +276,23 @@ def test_a_checkpoint_keeps_replicas_as_outcomes_and_an_old_one_still_resumes(tm
     np.savez(tmp_path / "old.npz", **old)
     for path in (ckpt, tmp_path / "old.npz"):
         resumed = Simulator(mix).run(cfg, resume=path).as_dict()
-        assert same_json({**resumed, "wall_time_s": 0}, {**whole, "wall_time_s": 0}), path.name
+        if path == ckpt:
+            assert same_json({**resumed, "wall_time_s": 0}, {**whole, "wall_time_s": 0}), path.name
+        else:  # written before the thermostat's energy input was kept: resumed without it, the rest the same
+            assert "injected" not in resumed
+            assert same_json({**resumed, "wall_time_s": 0}, {**_without_injection(whole), "wall_time_s": 0})
     assert checkpoint.read_metadata(ckpt)["format"] == checkpoint.FORMAT
+
+
+def _without_injection(record: dict) -> dict:
+    """A result record less the thermostat's energy input (``injected``), which a checkpoint or store written
+    before it was recorded does not hold."""
+    new = {k for k in record if k.startswith("injected")}
+    out = {k: v for k, v in record.items() if k not in new}
+    out["per_shear_rate"] = [
+        {k: v for k, v in r.items() if not k.startswith("injected")} for r in record["per_shear_rate"]
+    ]
+    return out
 
 
 def _without_species_stresses(record: dict) -> dict:
@@ -361,7 +376,8 @@ def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
         assert all(t.shape[1] == 18 for _, tables in result.samples for t in tables)
         resumed = result.as_dict()
         assert "eta_k_1" not in resumed and "eta_k_species" not in resumed
-        assert same_json(_without_species_stresses(resumed), _without_species_stresses(whole)), fmt
+        assert "injected" not in resumed  # nor the thermostat's energy input
+        assert same_json(_without_species_stresses(resumed), _without_species_stresses(_without_injection(whole))), fmt
         saved = checkpoint.read_metadata(again)
         assert saved["format"] == checkpoint.FORMAT == 3 and tuple(saved["columns"]) == LEGACY_BINARY_COLUMNS
         assert same_json(
