@@ -84,6 +84,7 @@ nav:
       - Fig. 3: figures/fig3.md
       - Fig. 4: figures/fig4.md
       - Fig. 5: figures/fig5.md
+      - "Thermostats: eta*(alpha), Gaussian and bath": figures/bath.md
   - Architecture: architecture.md
   - API reference:
       - kinmix: api/index.md

@@ -2,7 +2,8 @@
 
 ``fig1`` ... ``fig5`` are the scenes in ``kinmix/scenes/`` (see
 ``docs/figures/``), beside ``lognormal``, the example study of
-``docs/polydisperse.md``; the options are those of ``kinmix run``.
+``docs/polydisperse.md``, and ``bath``, eta*(alpha) for the Gaussian thermostat and the
+stochastic bath (``docs/figures/bath.md``); the options are those of ``kinmix run``.
 """
 
 from __future__ import annotations
@@ -10,10 +11,10 @@ from __future__ import annotations
 from kinmix.commands import run as run_command
 
 NAME = "reproduce"
-HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal): CSV, JSON, PNG and PDF"
+HELP = "reproduce a figure of the paper (fig1 ... fig5) or a shipped study (lognormal, bath): CSV, JSON, PNG and PDF"
 
 #: the shipped scenes (kinmix/scenes/<name>.toml)
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "lognormal")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "lognormal", "bath")
 
 
 def add_arguments(parser) -> None:

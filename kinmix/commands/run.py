@@ -156,6 +156,8 @@ def _summary(result) -> str:
         return ""
     scene = result.scene
     axes = list(scene.varied) or ["phi"]
+    if scene.thermostats:  # one series per thermostat: say which
+        axes = ["thermostat"] + axes
     if "a0" in rows[0]:  # a quantity with one run per initial shear rate
         axes = ["a0"]
     theories = [t for t in scene.theories if any(t in r["theories"] for r in rows)]

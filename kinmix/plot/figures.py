@@ -22,9 +22,11 @@ import io
 import math
 from typing import Any
 
+from kinmix import registry
 from kinmix.registry import theory_style  # each theory's label, colour and dash, as its plugin declares them
 from kinmix.scenes.labels import axis_label
 from kinmix.scenes.rows import series_key
+from kinmix.scenes.scene import THERMOSTAT_AXIS
 
 SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 SERIES_DASHES: tuple[Any, ...] = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
@@ -63,7 +65,11 @@ def y_label(scene) -> str:
 
 
 def series_label(scene, key: tuple) -> str:
-    return ", ".join(f"{axis_label(a)}$\\,=\\,${number_text(v)}" for a, v in zip(scene.series_axes, key))
+    """The legend's text of one series: each series axis and its value (a thermostat by its own legend)."""
+    return ", ".join(
+        registry.get("thermostat", v).legend() if a == THERMOSTAT_AXIS else f"{axis_label(a)}$\\,=\\,${number_text(v)}"
+        for a, v in zip(scene.series_axes, key)
+    )
 
 
 def _series_of(scene, row) -> tuple:

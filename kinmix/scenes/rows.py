@@ -32,7 +32,7 @@ import numpy as np
 
 from kinmix import fields
 from kinmix.errors import KinmixError, ParameterError
-from kinmix.scenes.scene import ALPHAS, Scene
+from kinmix.scenes.scene import ALPHAS, THERMOSTAT_AXIS, Scene
 from kinmix.scenes.species import ORDER_AXIS, alpha_matrix, triples
 from kinmix.theory.evaluation import evaluate
 from kinmix.theory.mixture import Mixture
@@ -64,17 +64,21 @@ VALUE_COLUMNS = ("kind", "source", "quantity", "value", "err", "converged")
 
 
 def columns(scene: Scene) -> tuple:
-    """The CSV's columns of the scene's rows (:data:`COLUMNS` for a binary of ratios)."""
+    """The CSV's columns of the scene's rows (:data:`COLUMNS` for a binary of ratios; with a ``thermostat``
+    column before ``kind`` where the scene lists several thermostats)."""
     if scene.species is None:
-        return COLUMNS
+        if not scene.thermostats:
+            return COLUMNS
+        return COLUMNS[: -len(VALUE_COLUMNS)] + (THERMOSTAT_AXIS,) + VALUE_COLUMNS
     return ("dim",) + parameter_names(scene) + VALUE_COLUMNS
 
 
 def parameter_names(scene: Scene) -> tuple:
-    """The parameter columns that tell the scene's grid points apart."""
+    """The parameter columns that tell the scene's grid points apart (the thermostat's last, where listed)."""
+    own = (THERMOSTAT_AXIS,) if scene.thermostats else ()
     if scene.species is None:
-        return PARAMETERS
-    return scene.species.columns() + ("phi", "alpha")
+        return PARAMETERS + own
+    return scene.species.columns() + ("phi", "alpha") + own
 
 
 class StudyFailed(KinmixError):
@@ -82,11 +86,14 @@ class StudyFailed(KinmixError):
 
 
 def parameters(point: dict) -> dict:
-    """A grid point (``{axis: value}``) as the row's parameter columns (``alpha`` expanded)."""
+    """A grid point (``{axis: value}``) as the row's parameter columns (``alpha`` expanded; the thermostat's
+    spec kept where the scene lists several, so a single thermostat's points, seeds and keys are as before)."""
+    own = {THERMOSTAT_AXIS: point[THERMOSTAT_AXIS]} if THERMOSTAT_AXIS in point else {}
     if ORDER_AXIS in point:  # a species scene's point holds its columns already
-        return {k: (int(v) if k == ORDER_AXIS else float(v)) for k, v in point.items()}
+        numbers = {k: (int(v) if k == ORDER_AXIS else float(v)) for k, v in point.items() if k != THERMOSTAT_AXIS}
+        return {**numbers, **own}
     ratios = Scene.ratios(point)
-    return {k: float(ratios[k]) for k in PARAMETERS}
+    return {**{k: float(ratios[k]) for k in PARAMETERS}, **own}
 
 
 def elastic(params: dict) -> dict:
@@ -122,6 +129,8 @@ def row(scene: Scene, params: dict, kind: str, source: str, quantity: str, value
         "err": None if err is None else float(err),
         "converged": None,
     }
+    if THERMOSTAT_AXIS in params:
+        out[THERMOSTAT_AXIS] = params[THERMOSTAT_AXIS]
     out.update(extra)
     return out
 
@@ -217,18 +226,17 @@ class TheoryValues:
         """Evaluate every theory of ``scene`` at the parameter sets ``params``."""
         if not params or not scene.theories:
             return cls(scene, list(params), {})
-        if scene.species is None:
-            groups = {2: list(range(len(params)))}
-        else:  # one vectorised call per number of species
-            groups = {}
-            for i, p in enumerate(params):
-                groups.setdefault(int(p[ORDER_AXIS]), []).append(i)
+        # one vectorised call per thermostat and number of species
+        groups: dict[tuple, list[int]] = {}
+        for i, p in enumerate(params):
+            order = 2 if scene.species is None else int(p[ORDER_AXIS])
+            groups.setdefault((scene.thermostat_of(p), order), []).append(i)
         values = {name: {q: np.full(len(params), np.nan) for q in BASIC} for name in scene.theories}
-        for indices in groups.values():
+        for (thermostat, _), indices in groups.items():
             chosen = [params[i] for i in indices]
             mixture = _mixture(scene, chosen) if scene.species is None else species_mixture(scene, chosen)
             try:
-                results = evaluate(mixture, theories=list(scene.theories), chi=scene.chi, thermostat=scene.thermostat)
+                results = evaluate(mixture, theories=list(scene.theories), chi=scene.chi, thermostat=thermostat)
             except ParameterError:
                 raise
             except (ArithmeticError, FloatingPointError, np.linalg.LinAlgError) as exc:

@@ -33,7 +33,7 @@ from typing import Any
 import attrs
 
 from kinmix import limits as L
-from kinmix import registry
+from kinmix import registry, thermostat_spec
 from kinmix.errors import ParameterError
 from kinmix.esmc.config import check_consistent, check_weissenberg
 from kinmix.parameters import MIXTURE, RUN, SPECIES, scene_field, spelled
@@ -57,6 +57,11 @@ NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
 #: mixture parameters that may be given as a number or a list (grid axes), in grid order
 AXES = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
 ALPHAS = ("alpha11", "alpha22", "alpha12")
+
+#: the grid axis of a scene whose ``thermostat`` is a list: one series per thermostat (its spec string)
+THERMOSTAT_AXIS = "thermostat"
+#: the most thermostats a scene may list
+MAX_THERMOSTATS = 10
 
 #: the quantity of a scene without a [plot] table (one that writes no figure)
 DEFAULT_QUANTITY = "eta"
@@ -203,6 +208,9 @@ class Scene:
     sha256: str
     document: dict
     species: SceneSpecies | None = None
+    #: the thermostats of a scene whose ``thermostat`` is a list (spec strings, a grid axis); ``()``: one
+    #: thermostat, ``thermostat``, and no axis (``thermostat`` is then the first of the list)
+    thermostats: tuple[str, ...] = ()
 
     # ------------------------------------------------------------- sections
     @property
@@ -232,16 +240,25 @@ class Scene:
 
     @property
     def series_axes(self) -> tuple:
-        """The varied axes other than the plotted one: each combination is one curve."""
-        return tuple(a for a in self.varied if a != self.plot.get("x"))
+        """The varied axes other than the plotted one: each combination is one curve (the thermostat
+        first, for a scene that lists several)."""
+        first = (THERMOSTAT_AXIS,) if len(self.thermostats) > 1 else ()
+        return first + tuple(a for a in self.varied if a != self.plot.get("x"))
 
     def grid(self) -> list[dict]:
-        """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`."""
+        """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`; a scene that lists
+        thermostats has each point once per thermostat (outermost), its spec under :data:`THERMOSTAT_AXIS`."""
         axes = self.axes
         points = [dict(zip(axes, combo)) for combo in itertools.product(*(self.mixture[a] for a in axes))]
         if self.species is not None:
-            return [self.species.expand(p) for p in points]
+            points = [self.species.expand(p) for p in points]
+        if self.thermostats:
+            return [{THERMOSTAT_AXIS: t, **p} for t in self.thermostats for p in points]
         return points
+
+    def thermostat_of(self, point: dict) -> str:
+        """The thermostat (spec string) of a grid point or of its parameter columns."""
+        return point.get(THERMOSTAT_AXIS, self.thermostat)
 
     def along(self, point: dict, axis: str, value: float) -> dict:
         """The grid point ``point`` (of :meth:`grid`) moved to ``value`` along ``axis``: a dense curve's point.
@@ -250,7 +267,8 @@ class Scene:
         """
         if self.species is None or axis in ("phi", "alpha"):
             return {**point, axis: value}
-        return self.species.expand({axis: value, "phi": point["phi"], "alpha": point["alpha"]})
+        moved = self.species.expand({axis: value, "phi": point["phi"], "alpha": point["alpha"]})
+        return {THERMOSTAT_AXIS: point[THERMOSTAT_AXIS], **moved} if THERMOSTAT_AXIS in point else moved
 
     @staticmethod
     def ratios(point: dict) -> dict:
@@ -284,7 +302,7 @@ class Scene:
             "description": self.description,
             "dim": self.dim,
             "chi": self.chi,
-            "thermostat": self.thermostat,
+            "thermostat": list(self.thermostats) if self.thermostats else self.thermostat,
             "mixture": {k: list(v) for k, v in self.mixture.items()},
             "theory": {"names": list(self.theories), "curve": self.curve},
             "simulation": self.simulation,
@@ -509,21 +527,41 @@ def _validate_quick(table, doc: dict) -> dict:
     return table
 
 
-def _check_plugins(doc, dim):
-
+def _check_plugins(doc, dim) -> tuple[str, tuple[str, ...]]:
+    """The pair correlation's name and the thermostats (spec strings; one unless ``thermostat`` is a list)."""
     chi = _plugin_name("chi", doc["chi"], "chi") if "chi" in doc else registry.default_chi(dim)
-    thermostat = _thermostat(doc["thermostat"]) if "thermostat" in doc else "gaussian"
-    return chi, thermostat
+    if "thermostat" not in doc:
+        return chi, (registry.DEFAULT_THERMOSTAT,)
+    value = doc["thermostat"]
+    if not isinstance(value, list):
+        return chi, (_thermostat("thermostat", value),)
+    if not 1 <= len(value) <= MAX_THERMOSTATS:
+        keys.fail("thermostat", value, f"a list of 1 to {MAX_THERMOSTATS} thermostats")
+    thermostats = tuple(_thermostat(f"thermostat[{i}]", v) for i, v in enumerate(value))
+    for i, spec in enumerate(thermostats):
+        if spec in thermostats[:i]:
+            keys.fail(f"thermostat[{i}]", spec, "a thermostat not listed before (each once)")
+    return chi, thermostats
 
 
-def _thermostat(value) -> str:
-    """A scene's ``thermostat``: a registered name, or a table ``{ name = "bath", friction = 0.5, ... }``
-    with the parameters the thermostat declares (:meth:`~kinmix.theory.interfaces.Thermostat.declarations`);
-    as its spec string
-    (``bath(friction=0.5;bath_temperature=1)``, :mod:`kinmix.thermostat_spec`)."""
+def _thermostat(path: str, value) -> str:
+    """One thermostat of a scene: a registered name, a spec string ``NAME(KEY=VALUE;...)``, or a table
+    ``{ name = "bath", friction = 0.5, ... }`` with the parameters the thermostat declares
+    (:meth:`~kinmix.theory.interfaces.Thermostat.declarations`); as its spec string
+    (``bath(friction=0.5;bath_temperature=1)``, :mod:`kinmix.thermostat_spec`; a plain name stays a name).
+    A problem is a ParameterError on ``path`` (``thermostat``, ``thermostat[1]``) or on its key
+    (``thermostat[1].friction``)."""
+    if isinstance(value, str) and thermostat_spec.is_spec(value):
+        _plugin_name(path, thermostat_spec.name_of(value), "thermostat")
+        try:
+            return registry.get("thermostat", value).spec()
+        except ParameterError as exc:  # the spec's form (thermostat), or one of its parameters
+            if exc.field == "thermostat":
+                raise ParameterError(path, value, exc.allowed) from None
+            raise ParameterError(f"{path}.{exc.field}", exc.value, exc.allowed) from None
     if not isinstance(value, dict):
-        return _plugin_name("thermostat", value, "thermostat")
-    name = _plugin_name("thermostat.name", value.get("name"), "thermostat")
+        return _plugin_name(path, value, "thermostat")
+    name = _plugin_name(f"{path}.name", value.get("name"), "thermostat")
     thermostat = registry.get("thermostat", name)
     declared = thermostat.declarations()
     values = {}
@@ -531,15 +569,15 @@ def _thermostat(value) -> str:
         if key == "name":
             continue
         if key not in declared:
-            keys.fail(f"thermostat.{key}", given, "a key of: name" + "".join(f", {k}" for k in declared))
+            keys.fail(f"{path}.{key}", given, "a key of: name" + "".join(f", {k}" for k in declared))
         items = given if isinstance(given, list) else [given]
-        values[key] = tuple(declared[key].check(v, f"thermostat.{key}") for v in items)
+        values[key] = tuple(declared[key].check(v, f"{path}.{key}") for v in items)
         if not isinstance(given, list):
             values[key] = values[key][0]
     try:
         return thermostat.configured(**values).spec()
     except ParameterError as exc:
-        raise ParameterError(f"thermostat.{exc.field}", exc.value, exc.allowed) from None
+        raise ParameterError(f"{path}.{exc.field}", exc.value, exc.allowed) from None
 
 
 def _claimed(attribute: str) -> dict:
@@ -653,7 +691,8 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             scene_species.check_point(species, point, k if len(values) > 1 else None)
         if species.axis is not None:
             mixture = {species.axis: list(species.axis_values()), **mixture}
-    chi, thermostat = _check_plugins(effective, dim)
+    chi, thermostats = _check_plugins(effective, dim)
+    thermostat = thermostats[0]
     chi_plugin = registry.get("chi", chi)
     if dim not in chi_plugin.dims:
         keys.fail("chi", chi, f"a pair correlation for d={dim}")
@@ -663,16 +702,16 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             chi_plugin.check_phi(phi, dim)
 
     theory = _validate_theory("theory", effective.get("theory", {}))
-    includes = registry.get("thermostat", thermostat).theories  # the theories whose first order has it
-    defaults = [t for t in registry.default_theories(dim) if includes is None or t in includes]
+    # the theories whose first order has each thermostat (None: every theory)
+    included = [(t, registry.get("thermostat", t).theories) for t in thermostats]
+    defaults = [t for t in registry.default_theories(dim) if all(inc is None or t in inc for _, inc in included)]
     theories = tuple(theory["names"] if "names" in theory else defaults)
     for i, t in enumerate(theories):
         if dim not in registry.get_class("theory", t).dims:
             keys.fail(f"theory.names[{i}]", t, f"a theory that exists for d={dim}")
-        if includes is not None and t not in includes:
-            keys.fail(
-                f"theory.names[{i}]", t, f"a theory that includes thermostat {thermostat!r}: {', '.join(includes)}"
-            )
+        for spec, includes in included:
+            if includes is not None and t not in includes:
+                keys.fail(f"theory.names[{i}]", t, f"a theory that includes thermostat {spec!r}: {', '.join(includes)}")
     plot = _validate_plot("plot", effective.get("plot", {"quantity": DEFAULT_QUANTITY}))
     simulation = None
     if "simulation" in effective:
@@ -741,6 +780,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         sha256=sha256,
         document=doc,
         species=species,
+        thermostats=thermostats if isinstance(effective.get("thermostat"), list) else (),
     )
 
 
@@ -845,4 +885,14 @@ def load_builtin(name: str, *, quick: bool = False) -> Scene:
     return loads(data, quick=quick, source=f"kinmix:scenes/{name}.toml")
 
 
-__all__ = ["Scene", "load", "loads", "load_builtin", "builtin_names", "validate", "AXES", "DEFAULT_QUANTITY"]
+__all__ = [
+    "Scene",
+    "load",
+    "loads",
+    "load_builtin",
+    "builtin_names",
+    "validate",
+    "AXES",
+    "DEFAULT_QUANTITY",
+    "THERMOSTAT_AXIS",
+]

@@ -39,7 +39,7 @@ from kinmix import limits as L
 from kinmix.errors import ParameterError
 from kinmix.esmc.config import RunConfig
 from kinmix.scenes.plan import PlannedPoint, PlannedRun, SimulatedPoint, StudyResult
-from kinmix.scenes.rows import BASIC, StudyFailed, TheoryValues, parameter_names, parameters
+from kinmix.scenes.rows import BASIC, PARAMETERS, StudyFailed, TheoryValues, parameter_names, parameters
 from kinmix.scenes.scene import Scene
 from kinmix.scenes.species import alpha_matrix, triples
 from kinmix.theory.mixture import Mixture
@@ -125,7 +125,7 @@ def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> 
     return Point(
         mixture=_point_mixture(scene, params),
         chi=scene.chi,
-        thermostat=scene.thermostat,
+        thermostat=scene.thermostat_of(params),
         config=_config(sim, seed, rates, replicas),
         theories=(),
     )
@@ -202,7 +202,7 @@ def _simulated(scene: Scene, planned: list, results: dict, store) -> tuple[list,
                 "mixture": pp.point.as_dict()["mixture"],
                 "config": pp.point.as_dict()["config"],
                 "chi": scene.chi,
-                "thermostat": scene.thermostat,
+                "thermostat": pp.point.thermostat,
                 "collisions": res.get("collisions"),
                 "wall_time_s": res.get("wall_time_s"),
                 "converged": _converged(res),
@@ -278,6 +278,7 @@ def comparison(result: StudyResult) -> list[dict]:
     names = parameter_names(scene)
     shown = (
         ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
+        + names[len(PARAMETERS) :]  # the thermostat, where the scene lists several
         if scene.species is None
         else names
     )

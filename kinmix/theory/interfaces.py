@@ -184,6 +184,19 @@ class Thermostat(Plugin):
 
         return f"{self.name}(" + ";".join(f"{k}={shown(v)}" for k, v in values.items()) + ")"
 
+    def legend(self) -> str:
+        """How a figure's legend names the configured thermostat (matplotlib mathtext): its label (or name),
+        with its parameter values after it (``bath (friction = 0.5, bath_temperature = 1)``)."""
+        values = self.parameter_values()
+        base = self.label or self.name
+        if not values:
+            return base
+
+        def shown(v):
+            return ", ".join(f"{x:g}" for x in v) if isinstance(v, (tuple, list)) else f"{v:g}"
+
+        return f"{base} (" + ", ".join(f"{k} = {shown(v)}" for k, v in values.items()) + ")"
+
     def configured(self, **values) -> Thermostat:
         """This thermostat with its parameters set (the names of :attr:`parameters`, each value checked
         against its declaration; a list where the declaration takes one value per species); a name it has

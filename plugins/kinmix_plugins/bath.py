@@ -58,6 +58,12 @@ class Bath(Thermostat):
     def parameter_values(self) -> dict:
         return {"friction": self.friction, "bath_temperature": self.bath_temperature}
 
+    def legend(self) -> str:
+        """``bath, gamma* = 0.5`` (the bath temperature sets the scale only, so it is left out)."""
+        if len(self.friction) == 1:
+            return f"bath, $\\gamma^* = {self.friction[0]:g}$"
+        return "bath, $\\gamma_i^* = " + ", ".join(f"{g:g}" for g in self.friction) + "$"
+
     def configured(self, **values) -> Bath:
         super().configured(**values)
         merged = {**self.parameter_values(), **values}

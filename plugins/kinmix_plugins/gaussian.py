@@ -15,6 +15,9 @@ class Gaussian(Thermostat):
     description = "Gaussian thermostat xi = zeta, compensates collisional cooling (eq. 5.0)"
     reference = "V. Garzo and J. M. Montanero, Physica A 313, 336 (2002); paper Sec. V"
 
+    def legend(self):
+        return "Gaussian thermostat"
+
     def zeta_weight(self):
         return 1.0
 

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from kinmix import Mixture, registry
+from kinmix.errors import ParameterError
 from kinmix.theory import zeroth_order
 from kinmix.theory.cooling import partial_cooling_rates
 from kinmix.theory.units import collision_frequency
@@ -161,6 +162,34 @@ def test_the_white_noise_thermostat_is_refused_a_parameter_it_has_not(noise, arg
     status, _, err = invoke("theory", *MIXTURE, *argv)
     assert status == 2 and err.startswith("kinmix: error: " + starts), err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_scene_takes_the_white_noise_thermostat_with_its_own_parameter(noise):
+    from kinmix.scenes.scene import loads
+
+    text = """
+name = "noise"
+thermostat = [{ name = "white-noise", heating = 0.2 }, "white-noise(heating=0.1)", "gaussian"]
+[mixture]
+x1 = 0.5
+mass_ratio = 4
+diameter_ratio = 2
+phi = 0.1
+alpha = 0.8
+[theory]
+names = ["gdh"]
+[plot]
+quantity = "eta"
+x = "alpha"
+"""
+    s = loads(text)
+    assert s.thermostats == ("white-noise(heating=0.2)", "white-noise(heating=0.1)", "gaussian")
+    with pytest.raises(ParameterError) as info:
+        loads(text.replace("heating = 0.2", "heating = 20.0"))
+    assert info.value.field == "thermostat[0].heating"
+    with pytest.raises(ParameterError) as info:
+        loads(text.replace("heating = 0.2", "friction = 0.2"))
+    assert info.value.field == "thermostat[0].friction"
 
 
 def test_the_white_noise_thermostat_simulates(noise):

@@ -10,8 +10,9 @@ from kinmix.scenes import scene as scenes
 from . import _toml
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5"]
-#: every shipped scene: the paper's figures and the example study of docs/polydisperse.md
-SHIPPED = sorted(FIGURES + ["lognormal"])
+#: every shipped scene: the paper's figures, the example study of docs/polydisperse.md and the thermostats'
+#: figure of docs/figures/bath.md
+SHIPPED = sorted(FIGURES + ["lognormal", "bath"])
 
 
 def minimal(**changes):
