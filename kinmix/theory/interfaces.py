@@ -22,7 +22,7 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from kinmix.errors import ParameterError, PhysicsWarning
+from kinmix.errors import ParameterError, PhysicsWarning, PluginError
 from kinmix.parameters import THERMOSTAT, Parameter
 from kinmix.registry import PlotStyle, Plugin
 
@@ -145,12 +145,13 @@ class Thermostat(Plugin):
     @classmethod
     def declarations(cls) -> dict[str, Parameter]:
         """Its parameters' declarations by name (:attr:`parameters`, a name looked up in
-        :data:`kinmix.parameters.THERMOSTAT`); a plugin's bad declaration is a ``TypeError`` naming it."""
+        :data:`kinmix.parameters.THERMOSTAT`); a plugin's bad declaration is a
+        :class:`~kinmix.errors.PluginError` naming it."""
         out: dict[str, Parameter] = {}
         for p in cls.parameters:
             declared = THERMOSTAT.get(p) if isinstance(p, str) else p
             if not isinstance(declared, Parameter) or declared.value_type not in ("real", "integer"):
-                raise TypeError(
+                raise PluginError(
                     f"thermostat {cls.name!r}: parameter {p!r} is neither a numeric Parameter nor one of "
                     + ", ".join(THERMOSTAT)
                 )

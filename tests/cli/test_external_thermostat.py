@@ -207,3 +207,14 @@ def test_the_white_noise_thermostat_simulates(noise):
     # shift of order a*^2 that shear makes (a* <= 0.1: below 1 %)
     value, err = payload["temperature_ratio"], payload["temperature_ratio_err"]
     assert abs(value - theory["temperature_ratio"]) <= 4 * err + 0.01 * theory["temperature_ratio"]
+
+
+def test_a_thermostat_whose_parameter_is_not_a_declaration_is_one_line_naming_it(noise):
+    from kinmix.errors import PluginError
+
+    cls = registry.get_class("thermostat", "white-noise")
+    broken = type("Broken", (cls,), {"name": "broken-noise", "parameters": ("heating",)})
+    with pytest.raises(PluginError) as info:
+        broken.declarations()
+    assert "'broken-noise'" in str(info.value) and "'heating'" in str(info.value)
+    assert "\n" not in str(info.value)
