@@ -118,6 +118,15 @@ PINNED = {
         "1e5e90e039dda5cfe588ae2a7138473877a2c242e7e785b84824eb5eead3d2be",
         "3e7bab1ed7e96aa7bc26df67aad44413baa49097755649503e2a64d7eb4e741e",
     ),
+    # the bath scene, recorded on the scene code before the tables became typed
+    "bath": (
+        "8392ff990098e61d89617e1cdffeee30f4c644f162b8e32b2ef1912884314739",
+        "e7cc8b38a813104c0ebd62b0414b7929b0e21c8e4799c05f69a47baae9207e51",
+    ),
+    "bath-quick": (
+        "97598697ca0f67753bbf44672bc2ac7bb9d22c4584519df1e9bd6166fa0bbb3f",
+        "80dfb43200b5efb1290016d77308b7ab16c2056691214fb4ffac7a89044e27bb",
+    ),
     "transient_binned": (
         "1c70d0fadb929e3469ccdb44bbdf00f998dcafa0a3b1854f73c0875cdd0f11cd",
         "fba60c15767774a844b89cfce161cadb333d333737aef27f53c2e050a0b9fd42",
