@@ -182,6 +182,23 @@ def _usable(kind: str) -> list:
     return found
 
 
+def theory_parameters() -> dict[str, tuple]:
+    """``{name: (declaration, theories)}``: every parameter the loadable theories declare
+    (``KineticTheory.parameters``), the first declaration of each name, and the theories that declare
+    it; what ``kinmix theory``'s options and a scene's ``[theory]`` keys are made from.  A theory that
+    does not load is left out silently here (the listings warn about it)."""
+    found: dict[str, tuple] = {}
+    for name in names("theory"):
+        try:
+            cls = get_class("theory", name)
+        except ParameterError:
+            continue
+        for p in getattr(cls, "parameters", ()):
+            declaration, owners = found.get(p.name, (p, ()))
+            found[p.name] = (declaration, owners + (name,))
+    return found
+
+
 def default_theories(dim: int) -> list[str]:
     """Every registered theory that supports ``dim``, by ``rank`` then name (built-ins: gdh, sm, maxwellian).
 

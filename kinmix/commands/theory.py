@@ -62,7 +62,52 @@ def add_arguments(parser) -> None:
         help=f"driving of the homogeneous state (default: {DEFAULT_THERMOSTAT})",
     )
     add_options(models, THERMOSTAT_OPTIONS, defaults={name: None for name in THERMOSTAT_OPTIONS})
+    add_theory_options(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+
+
+#: the attribute of the parsed arguments that holds a theory parameter's text
+THEORY_DEST = "theory_parameter_{}"
+
+
+def add_theory_options(parser) -> None:
+    """An option for each parameter the registered theories declare (``KineticTheory.parameters``,
+    :func:`kinmix.registry.theory_parameters`), e.g. ``--order``; kept as text until the theories are known."""
+    declared = registry.theory_parameters()
+    if not declared:
+        return
+    group = parser.add_argument_group("theory parameters (each for the theories that declare it)")
+    for name, (p, owners) in declared.items():
+        if p.flag is None:
+            continue
+        text = f"{p.help}; {p.allowed()} (default {p.shown_default().replace('`', '')}; theories: {', '.join(owners)})"
+        group.add_argument(
+            p.flag, dest=THEORY_DEST.format(name), metavar=p.metavar, type=str, help=text.replace("%", "%%")
+        )
+
+
+def configured_theories(args, names):
+    """The theories ``names``, each with the theory options given that it declares; an option that no
+    theory of ``names`` declares is a ``ParameterError`` naming it."""
+    declared = registry.theory_parameters()
+    given = {name: getattr(args, THEORY_DEST.format(name), None) for name in declared}
+    given = {name: text for name, text in given.items() if text is not None}
+    theories = [_common.plugin("theory", name) for name in names]
+    for name, text in given.items():
+        p, owners = declared[name]
+        field = p.flag.lstrip("-") if p.flag else name
+        if not any(name in {q.name for q in t.parameters} for t in theories):
+            raise ParameterError(field, text, f"given with a theory that has it ({', '.join(owners)})")
+    out = []
+    for theory in theories:
+        own = {p.name: p for p in theory.parameters}
+        values = {}
+        for name, text in given.items():
+            if name in own:
+                p = own[name]
+                values[name] = p.parse(text, p.flag.lstrip("-") if p.flag else name)
+        out.append(theory.configured(**values))
+    return out
 
 
 def restitution(args) -> dict:
@@ -177,7 +222,7 @@ def compute(args):
     mixture = build_mixture(args)
     thermostat = configured_thermostat(args)
     names = _common.unique(args.theories or theories_for(thermostat, default_theories(mixture.dim)))
-    theories = [_common.plugin("theory", name) for name in names]
+    theories = configured_theories(args, names)
     chi_name = args.chi if args.chi is not None else registry.default_chi(mixture.dim)
     pair_correlation = _common.plugin("chi", chi_name)
     try:

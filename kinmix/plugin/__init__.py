@@ -12,7 +12,7 @@ A plugin -- built in (``kinmix_plugins``) or a third party's -- imports kinmix t
 """
 
 from kinmix.errors import ParameterError, PhysicsWarning, PluginError, PointsWarning
-from kinmix.parameters import THERMOSTAT
+from kinmix.parameters import THERMOSTAT, Parameter
 from kinmix.registry import REFERENCE_THEORY, PlotStyle, Plugin, theory_style
 from kinmix.theory.cooling import HomogeneousState, flat_species
 from kinmix.theory.elementwise import power, root
@@ -35,6 +35,7 @@ __all__ = [
     "KineticTheory",
     "Mixture",
     "PairCorrelation",
+    "Parameter",
     "ParameterError",
     "PhysicsWarning",
     "PlotStyle",

@@ -228,7 +228,7 @@ class TheoryValues:
             chosen = [params[i] for i in indices]
             mixture = _mixture(scene, chosen) if scene.species is None else species_mixture(scene, chosen)
             try:
-                results = evaluate(mixture, theories=list(scene.theories), chi=scene.chi, thermostat=scene.thermostat)
+                results = evaluate(mixture, theories=scene.theory_plugins(), chi=scene.chi, thermostat=scene.thermostat)
             except ParameterError:
                 raise
             except (ArithmeticError, FloatingPointError, np.linalg.LinAlgError) as exc:

@@ -203,6 +203,8 @@ class Scene:
     sha256: str
     document: dict
     species: SceneSpecies | None = None
+    #: the values of the theories' declared parameters given in [theory] (``order = 3``), by name
+    theory_parameters: dict = attrs.field(factory=dict)
 
     # ------------------------------------------------------------- sections
     @property
@@ -260,6 +262,15 @@ class Scene:
             out[name] = point[name] if name in point else point["alpha"]
         return out
 
+    def theory_plugins(self) -> list:
+        """The scene's theories as plugins, each with the [theory] parameters it declares."""
+        out = []
+        for name in self.theories:
+            theory = registry.get("theory", name)
+            own = {p.name for p in theory.parameters}
+            out.append(theory.configured(**{k: v for k, v in self.theory_parameters.items() if k in own}))
+        return out
+
     @property
     def quantity(self):
         """The plotted quantity (:class:`kinmix.scenes.quantity.Quantity`) that ``plot.quantity`` names."""
@@ -286,7 +297,7 @@ class Scene:
             "chi": self.chi,
             "thermostat": self.thermostat,
             "mixture": {k: list(v) for k, v in self.mixture.items()},
-            "theory": {"names": list(self.theories), "curve": self.curve},
+            "theory": {"names": list(self.theories), "curve": self.curve, **self.theory_parameters},
             "simulation": self.simulation,
             "plot": self.plot,
             "outputs": self.outputs,
@@ -348,9 +359,22 @@ def _validate_curve(path, table, partial=False) -> dict:
     return out
 
 
+def _theory_parameters() -> dict:
+    """The [theory] keys the registered theories declare: ``{key: (declaration, theories)}``."""
+    return {
+        p.key: (p, owners)
+        for p, owners in registry.theory_parameters().values()
+        if p.key is not None and p.table == "theory" and p.key not in THEORY_KEYS
+    }
+
+
 def _validate_theory(path, table, partial=False) -> dict:
-    keys.table(path, table, THEORY_KEYS)
+    declared = _theory_parameters()
+    keys.table(path, table, THEORY_KEYS + tuple(declared))
     out: dict[str, Any] = {}
+    for key, (p, _) in declared.items():
+        if key in table:
+            out.setdefault("parameters", {})[p.name] = p.check(table[key], keys.join(path, key))
     if "names" in table:
         names = table["names"]
         if not isinstance(names, list):
@@ -670,6 +694,11 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
             keys.fail(
                 f"theory.names[{i}]", t, f"a theory that includes thermostat {thermostat!r}: {', '.join(includes)}"
             )
+    theory_parameters = theory.get("parameters", {})
+    for name, value in theory_parameters.items():
+        p, owners = registry.theory_parameters()[name]
+        if not any(name in {q.name for q in registry.get_class("theory", t).parameters} for t in theories):
+            keys.fail(f"theory.{p.key}", value, f"given with a theory that has it ({', '.join(owners)})")
     plot = _validate_plot("plot", effective.get("plot", {"quantity": DEFAULT_QUANTITY}))
     simulation = None
     if "simulation" in effective:
@@ -738,6 +767,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         sha256=sha256,
         document=doc,
         species=species,
+        theory_parameters=theory_parameters,
     )
 
 

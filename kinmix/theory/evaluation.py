@@ -174,6 +174,9 @@ def checked_evaluate(plugin, state, *, require_finite: bool = False):
             result = attrs.evolve(result, temperatures=state.temperatures)
     else:
         raise PluginError(f"theory plugin {name!r}: evaluate returned {type(returned).__name__}, not a ShearViscosity")
+    values = getattr(plugin, "parameter_values", None)
+    if callable(values) and values():
+        result = attrs.evolve(result, parameters=dict(values()))
     for field in RESULT_FIELDS:
         want = species + shape if field in SPECIES_FIELDS else shape
         got = tuple(np.shape(getattr(result, field)))

@@ -22,6 +22,7 @@ import attrs
 import numpy as np
 
 from kinmix.errors import ParameterError, PhysicsWarning
+from kinmix.parameters import Parameter
 from kinmix.registry import PlotStyle, Plugin
 
 
@@ -269,6 +270,9 @@ class TheoryResult:
     #: partial temperatures ``T_i/T``, shape ``(s, ...)``; ``None`` (a plugin's own result):
     #: :func:`kinmix.theory.evaluation.checked_evaluate` fills in the state's
     temperatures: object = attrs.field(default=None, validator=lambda i, a, v: _optional_species(i, a, v))
+    #: the values of the theory's declared parameters it was evaluated with (``{"order": 5}``;
+    #: :attr:`KineticTheory.parameters`), empty for a theory without any
+    parameters: dict = attrs.field(factory=dict)
 
     def as_dict(self) -> dict:
         def plain(v):
@@ -284,6 +288,7 @@ class TheoryResult:
             "temperatures": None if self.temperatures is None else plain(self.temperatures),
             "temperature_ratio": plain(self.temperature_ratio),
             "zeta": plain(self.zeta),
+            "parameters": dict(self.parameters),
         }
 
 
@@ -298,6 +303,30 @@ class KineticTheory(Plugin):
 
     #: how figures draw it; ``None``: a colour and dash derived from the name
     style: ClassVar[PlotStyle | None] = None
+    #: its parameters, each declared once (range, default, help, the option of ``kinmix theory`` and the
+    #: key of a scene's ``[theory]`` table); an instance holds each value as the attribute of its name,
+    #: and the class takes each as a keyword argument of that name
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
+
+    def parameter_values(self) -> dict:
+        """The values of its :attr:`parameters`, by name (empty for a theory without parameters)."""
+        return {p.name: getattr(self, p.name) for p in self.parameters}
+
+    def configured(self, **values) -> KineticTheory:
+        """This theory with the parameters ``values`` set: each checked against its declaration, a name
+        it has not a :class:`~kinmix.errors.ParameterError` on that field; a new instance of its class
+        (the values not given kept), or itself when nothing is given."""
+        declared = {p.name: p for p in self.parameters}
+        for field, value in values.items():
+            if field not in declared:
+                has = ", ".join(declared) if declared else "none"
+                raise ParameterError(
+                    field, value, f"not given: theory {self.name!r} has no such parameter (its parameters: {has})"
+                )
+        if not values:
+            return self
+        checked = {field: declared[field].check(value) for field, value in values.items()}
+        return type(self)(**{**self.parameter_values(), **checked})
 
     @abc.abstractmethod
     def evaluate(self, state) -> ShearViscosity | TheoryResult:

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-from kinmix.plugin import Diagnostic, KineticTheory, ParameterError, PlotStyle, PointsWarning, ShearViscosity
+from kinmix.plugin import Diagnostic, KineticTheory, Parameter, PlotStyle, PointsWarning, ShearViscosity
 
 from . import gdh, sonine_hcs
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
@@ -30,6 +30,19 @@ DEFAULT_ORDER = 5
 #: highest order accepted: tables up to TABLE_ORDER = 6 ship, orders 7 and 8 are built on first use
 #: (minutes; the quadrature grows as order^5 and the samples as order)
 MAX_ORDER = 8
+#: the declared parameter ``order`` (the option ``--order`` of ``kinmix theory``, the key ``theory.order``)
+ORDER = Parameter(
+    name="order",
+    value_type="integer",
+    help="Sonine terms per species in each first-order distribution of the sonine theory (1: GDH)",
+    low=1,
+    high=MAX_ORDER,
+    default=DEFAULT_ORDER,
+    flag="--order",
+    metavar="N",
+    key="order",
+    table="theory",
+)
 #: mixtures evaluated at once (the tables' weights are ``(2 D + 1)(2 N + 1)`` numbers per pair and mixture)
 BLOCK = 2048
 #: relative change of eta* from order N - 1 to N above which the expansion counts as not converged
@@ -145,11 +158,11 @@ class Sonine(KineticTheory):
     rank = 3
     dims = (2, 3)
     style = PlotStyle(color="tab:purple", dash="-.")
+    parameters = (ORDER,)
 
     def __init__(self, order: int = DEFAULT_ORDER, integrals=None):
-        if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= MAX_ORDER:
-            raise ParameterError("order", order, f"an integer in [1, {MAX_ORDER}]")
-        self.order = order
+        #: Sonine terms per species (:data:`ORDER`)
+        self.order: int = ORDER.check(order)
         #: ``integrals(c, kappa, order, d)``: the reduced collision integrals (default: the tables)
         self.integrals = integrals or tabulated_integrals
 

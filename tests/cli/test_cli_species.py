@@ -52,7 +52,7 @@ def test_a_ternary_equals_the_library():
     expected = evaluate(mixture, theories=THEORIES)
     assert [r["theory"] for r in payload["results"]] == THEORIES
     for row, result in zip(payload["results"], expected):
-        assert set(row) == {"theory", "eta", "eta_k", "eta_c", "eta_k_species", "temperatures", "zeta"}
+        assert set(row) == {"theory", "eta", "eta_k", "eta_c", "eta_k_species", "temperatures", "zeta", "parameters"}
         assert len(row["eta_k_species"]) == len(row["temperatures"]) == 3
         assert_close(row, result)
     assert payload["mixture"]["species"] == [{"x": x, "m": m, "sigma": s} for x, m, s in TERNARY]

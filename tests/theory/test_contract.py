@@ -145,7 +145,8 @@ def test_a_theory_result_has_the_declared_fields_and_the_species_ones_have_a_spe
 
     from kinmix import Mixture, evaluate, fields
 
-    assert {f.name for f in attrs.fields(TheoryResult)} == {"theory", *fields.ALL}
+    # the numbers of fields.ALL, the theory's name and the values of its declared parameters
+    assert {f.name for f in attrs.fields(TheoryResult)} == {"theory", "parameters", *fields.ALL}
     mix = Mixture.from_ratios(x1=0.3, mass_ratio=3.0, diameter_ratio=0.7, phi=0.2, alpha=0.8)
     (result,) = evaluate(mix, ["gdh"])
     for name in fields.SCALARS:

@@ -1,0 +1,161 @@
+"""A theory's declared parameters (``KineticTheory.parameters``): the sonine theory's ``order`` from the
+library, the command line (``kinmix theory --order``) and a scene (``[theory] order``), its bad values as one
+line naming the field, and the order used in the results."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import pytest
+
+from kinmix import Mixture, ParameterError, evaluate, registry
+from kinmix.scenes.rows import TheoryValues
+from kinmix.scenes.rows import parameters as grid_parameters
+from kinmix.scenes.scene import loads
+from kinmix_plugins import sonine
+from support import invoke
+
+BASE = ["theory", "--x1", "0.5", "--mass-ratio", "4", "--diameter-ratio", "2", "--phi", "0.1", "--alpha", "0.8"]
+MIXTURE = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.8)
+
+
+def quiet(mixture, theories):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return evaluate(mixture, theories)
+
+
+def one_error_line(status, out, err):
+    assert status == 2, err
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("kinmix: error: "), err
+    return lines[0]
+
+
+# ------------------------------------------------------------------ the declaration and the library
+def test_order_is_one_declaration_with_the_plugins_range_and_default():
+    (p,) = sonine.Sonine.parameters
+    assert (p.name, p.low, p.high, p.default) == ("order", 1, sonine.MAX_ORDER, sonine.DEFAULT_ORDER)
+    assert (p.flag, p.key, p.table) == ("--order", "order", "theory")
+    declared, owners = registry.theory_parameters()["order"]
+    assert declared is p and owners == ("sonine",)
+    assert sonine.Sonine().parameter_values() == {"order": sonine.DEFAULT_ORDER}
+
+
+def test_configured_sets_the_order_and_keeps_the_class():
+    base = registry.get("theory", "sonine")
+    third = base.configured(order=3)
+    assert type(third) is sonine.Sonine and third.order == 3 and base.order == sonine.DEFAULT_ORDER
+    assert base.configured() is base
+    (a,) = quiet(MIXTURE, [third])
+    (b,) = quiet(MIXTURE, [sonine.Sonine(3)])
+    assert float(a.eta) == float(b.eta)
+    assert a.parameters == {"order": 3} and a.as_dict()["parameters"] == {"order": 3}
+    (gdh,) = evaluate(MIXTURE, ["gdh"])
+    assert gdh.parameters == {}
+
+
+@pytest.mark.parametrize("value", [0, 99, 2.5, True, "3", None])
+def test_a_bad_order_is_a_parameter_error_on_order(value):
+    with pytest.raises(ParameterError) as err:
+        registry.get("theory", "sonine").configured(order=value)
+    assert err.value.field == "order"
+    assert err.value.allowed == f"an integer in [1, {sonine.MAX_ORDER}]"
+
+
+def test_a_theory_without_the_parameter_refuses_it():
+    with pytest.raises(ParameterError) as err:
+        registry.get("theory", "gdh").configured(order=3)
+    assert err.value.field == "order"
+    assert "theory 'gdh' has no such parameter (its parameters: none)" in str(err.value)
+
+
+# ------------------------------------------------------------------ the command line
+def test_the_order_option_sets_the_sonine_order_and_the_json_says_so():
+    status, out, err = invoke(*BASE, "--theory", "gdh", "--theory", "sonine", "--order", "2", "--json")
+    assert status == 0, err
+    rows = json.loads(out)["results"]
+    assert [(r["theory"], r["parameters"]) for r in rows] == [("gdh", {}), ("sonine", {"order": 2})]
+    (expected,) = quiet(MIXTURE, [sonine.Sonine(2)])
+    assert rows[1]["eta"] == float(expected.eta)
+    assert rows[0]["eta"] == float(evaluate(MIXTURE, ["gdh"])[0].eta)  # gdh untouched
+
+
+def test_without_the_option_the_default_order_is_used_and_shown():
+    status, out, err = invoke(*BASE, "--theory", "sonine", "--json")
+    assert status == 0, err
+    (row,) = json.loads(out)["results"]
+    assert row["parameters"] == {"order": sonine.DEFAULT_ORDER}
+
+
+def test_the_default_theories_take_the_order_where_declared():
+    status, out, err = invoke(*BASE, "--order", "1", "--json")
+    assert status == 0, err
+    rows = {r["theory"]: r for r in json.loads(out)["results"]}
+    assert rows["sonine"]["parameters"] == {"order": 1}
+    assert rows["sonine"]["eta"] == pytest.approx(rows["gdh"]["eta"], rel=1e-12)  # order 1 is GDH
+
+
+@pytest.mark.parametrize("text", ["0", "99", "2.5", "x", "nan", ""])
+def test_a_bad_order_option_is_one_line_exit_2(text):
+    line = one_error_line(*invoke(*BASE, "--theory", "sonine", "--order", text))
+    assert line == f"kinmix: error: order: {text!r} is not allowed; must be an integer in [1, {sonine.MAX_ORDER}]"
+
+
+def test_the_order_given_to_gdh_is_one_line_exit_2():
+    line = one_error_line(*invoke(*BASE, "--theory", "gdh", "--order", "3"))
+    assert line == "kinmix: error: order: '3' is not allowed; must be given with a theory that has it (sonine)"
+
+
+def test_the_help_lists_the_declared_option():
+    status, out, _ = invoke("theory", "--help")
+    assert status == 0
+    assert "--order N" in out and "theories: sonine" in out
+
+
+# ------------------------------------------------------------------ a scene
+SCENE = """name = "orders"
+[mixture]
+x1 = 0.5
+mass_ratio = 4
+diameter_ratio = 2
+phi = 0.1
+alpha = [0.7, 0.9]
+[theory]
+names = ["gdh", "sonine"]
+{order}
+[plot]
+quantity = "eta"
+x = "alpha"
+"""
+
+
+def test_a_scene_sets_the_order_of_its_theories():
+    scene = loads(SCENE.format(order="order = 2"))
+    assert scene.theory_parameters == {"order": 2}
+    assert scene.as_dict()["theory"]["order"] == 2
+    assert [t.parameter_values() for t in scene.theory_plugins()] == [{}, {"order": 2}]
+    values = TheoryValues.at(scene, [grid_parameters(p) for p in scene.grid()])
+    for i, alpha in enumerate((0.7, 0.9)):
+        mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=alpha)
+        (expected,) = quiet(mix, [sonine.Sonine(2)])
+        assert values.value("sonine", "eta", i) == pytest.approx(float(expected.eta), rel=1e-13)
+    default = loads(SCENE.format(order=""))
+    assert default.theory_parameters == {}
+    assert [t.parameter_values() for t in default.theory_plugins()] == [{}, {"order": sonine.DEFAULT_ORDER}]
+
+
+@pytest.mark.parametrize("value", ["0", "9", "2.5", '"3"', "true"])
+def test_a_bad_scene_order_names_its_key(value):
+    with pytest.raises(ParameterError) as err:
+        loads(SCENE.format(order=f"order = {value}"))
+    assert err.value.field == "theory.order"
+
+
+def test_a_scene_order_without_a_theory_that_has_it_is_refused():
+    with pytest.raises(ParameterError) as err:
+        loads(SCENE.format(order="order = 3").replace('["gdh", "sonine"]', '["gdh"]'))
+    assert err.value.field == "theory.order"
+    assert "given with a theory that has it (sonine)" in str(err.value)
