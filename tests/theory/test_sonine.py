@@ -20,6 +20,9 @@ from kinmix_plugins import sonine_integrals as si
 from support import random_species_mixtures
 
 REFERENCE = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference.json").read_text())
+#: the same for hard disks (benchmarks/exact_enskog/make_reference_d2.py: an independent route, which
+#: reproduces the d = 3 reference to 4e-15 with the same code)
+REFERENCE_D2 = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference_d2.json").read_text())
 
 
 def quiet(mixture, theories, **kw):
@@ -113,6 +116,34 @@ def test_elastic_orders_equal_the_exact_enskog_reference(entry):
         for field in ("eta", "eta_k", "eta_c"):
             assert float(getattr(r, field)) == pytest.approx(ref[field], rel=1e-10), (N, field)
         assert np.asarray(r.eta_k_species).tolist() == pytest.approx(ref["eta_k_species"], rel=1e-10)
+
+
+@pytest.mark.parametrize("entry", REFERENCE_D2["mixtures"], ids=lambda e: e["name"])
+def test_elastic_disks_equal_the_exact_enskog_reference_order_by_order(entry):
+    mix = Mixture.from_ratios(
+        x1=entry["x1"],
+        mass_ratio=entry["mass_ratio"],
+        diameter_ratio=entry["diameter_ratio"],
+        phi=entry["phi"],
+        alpha=1.0,
+        dim=2,
+    )
+    assert entry["dim"] == 2 and entry["sonine_order"] >= si.TABLE_ORDER
+    for N in range(1, si.TABLE_ORDER + 1):
+        (r,) = quiet(mix, [sonine.Sonine(N)], chi="jenkins-mancini")
+        ref = entry["orders"][str(N)]
+        for field in ("eta", "eta_k", "eta_c"):
+            assert float(getattr(r, field)) == pytest.approx(ref[field], rel=1e-10), (N, field)
+        assert np.asarray(r.eta_k_species).tolist() == pytest.approx(ref["eta_k_species"], rel=1e-10)
+
+
+def test_the_disk_reference_route_reproduces_the_sphere_reference():
+    """The route that made the d = 2 reference, run at d = 3, agrees with the d = 3 one (pykingas'
+    brackets in exact arithmetic), as its checks record; and N = 1 is GDH there."""
+    assert REFERENCE_D2["checks"]["d3_max_rel_diff_vs_enskog_reference_json"] < 1e-13
+    assert REFERENCE_D2["checks"]["d3_orders_checked"] >= 4
+    for entry in REFERENCE_D2["mixtures"]:
+        assert max(abs(v) for v in entry["checks"]["N1_rel_diff_gdh"].values()) < 1e-13
 
 
 def dilute_factors(d, orders):
