@@ -190,6 +190,34 @@ def test_identical_species_are_the_one_component_gas_order_by_order(d, thermosta
         assert mixture_eta_k == pytest.approx(one_component(n, 2.5, 0.8, 1.0, chi, 0.6, lam, zeta, N, d), rel=1e-12)
 
 
+def dilute_one_component(alpha, d, thermostat, order):
+    """``eta/eta_0`` of two identical species at phi -> 0 (eta_0: the elastic first Sonine value; in
+    kinmix's units eta_0* = (d + 2) Gamma(d/2) pi^(1 - d/2)/4: 5/8 for spheres, 1 for disks)."""
+    mix = Mixture.from_species([(0.3, 1.7, 0.9), (0.7, 1.7, 0.9)], phi=1e-10, alpha=np.full((2, 2), alpha), dim=d)
+    (r,) = quiet(mix, [sonine.Sonine(order)], thermostat=thermostat)
+    return float(r.eta) / ((d + 2) * math.gamma(d / 2) * math.pi ** (1 - d / 2) / 4), float(r.zeta)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("thermostat", ["free-cooling", "gaussian"])
+def test_identical_dilute_species_give_the_published_first_sonine_viscosity(d, thermostat):
+    """The standard first Sonine shear viscosity of the dilute IHS gas (Brey, Dufty, Kim and Santos,
+    PRE 58, 4638 (1998); d dimensions: Garzo and Dufty, PRE 59, 5895 (1999); the modified one of Garzo,
+    Santos and Montanero, Physica A 376, 94 (2007) has the same structure) with a Maxwellian zeroth
+    order, a_2 = 0: eta/eta_0 = 1/(nu_eta* - lambda zeta*), nu_eta* = 3/(4d) (1 - alpha + 2d/3)(1 + alpha),
+    zeta* = (d + 2)/(4d) (1 - alpha^2), in units of nu_0 = n T/eta_0; lambda = 1/2 in free cooling (their
+    HCS), 1 for the Gaussian thermostat (eq. 3.17).  Order 1 of the plugin, two identical species."""
+    lam = 0.5 if thermostat == "free-cooling" else 1.0
+    for alpha in (0.2, 0.5, 0.8, 0.95, 1.0):
+        nu = 3 / (4 * d) * (1 - alpha + 2 * d / 3) * (1 + alpha)
+        zeta = (d + 2) / (4 * d) * (1 - alpha**2)
+        eta, reduced_zeta = dilute_one_component(alpha, d, thermostat, 1)
+        assert eta == pytest.approx(1 / (nu - lam * zeta), rel=1e-8), alpha  # phi = 1e-10, not 0
+        # kinmix's zeta* = zeta/nu with nu = sqrt(pi) n sigma^(d-1) sqrt(2T/m_12) = nu_0 eta_0*
+        eta0 = (d + 2) * math.gamma(d / 2) * math.pi ** (1 - d / 2) / 4
+        assert reduced_zeta == pytest.approx(zeta / eta0, rel=1e-8, abs=1e-15), alpha
+
+
 def physical(mixture, order=4):
     """``(eta_k_species, eta_c)`` in physical units (the reduced ones depend on which species are 1 and 2)."""
     with warnings.catch_warnings():
