@@ -9,21 +9,25 @@ The second and fourth moments of eq. (3.9) with ``(m_i V^2/2T_i)^k``, ``k = 1, 2
 
 (``P_ij = chi_ij sigma_ij^(d-1) n_i n_j pi^(-d) B_ij^(-1/2)`` and the bracket of
 :mod:`kinmix_plugins.sonine_integrals`), linearised in the ``a``'s: ``k = 1`` gives the partial
-cooling rates ``zeta_i(a)``, ``k = 2`` the ``s x s`` linear system for the ``a_i``.  The temperatures
-stay those of the Maxwellian closure (3.5.0): for ``s >= 2`` a consistent first order would also
-shift the ``T_i`` by ``O(a)`` (equal ``zeta_i(a)``), which the shared zeroth order does not do, so the
-mixtures' ``a_2,i`` are this closure's estimate; each species' equation uses its own ``zeta_i(a)``.  For one species it
-is the classic first-order result (van Noije and Ernst, Granular Matter 1, 57 (1998)), tested.
-The viscosity of :mod:`kinmix_plugins.sonine` does not use them (its zeroth order is Maxwellian);
-they measure how far that zeroth order is from the homogeneous state's.
+cooling rates ``zeta_i(a)``, ``k = 2`` the ``s x s`` linear system for the ``a_i``.  :func:`cumulants`
+takes the temperatures of the Maxwellian closure (3.5.0); :func:`non_gaussian_state` makes the first
+order consistent: the ``T_i`` at which the ``zeta_i(a)`` are equal, with the ``a_2,i`` there.  For one
+species both are the classic first-order result (van Noije and Ernst, Granular Matter 1, 57 (1998):
+``a_2`` and ``zeta (1 + 3 a_2/16)``), tested.  The viscosity of :mod:`kinmix_plugins.sonine` does not use
+them (its zeroth order is Maxwellian); they measure how far that zeroth order is from the homogeneous
+state's (``benchmarks/sonine_non_gaussian.py``).
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import warnings
 
+import attrs
 import numpy as np
+
+from kinmix.plugin import PointsWarning
 
 from .sonine_integrals import harmonics, rule
 
@@ -113,19 +117,24 @@ def scalar_integrals(c, kappa, d):
     return np.einsum("hK,pK,hpab->Kab", basis, powers, coef).reshape(c.shape + (2, 3))
 
 
-def cumulants(state):
-    """``(a_2, zeta_M)``: the fourth cumulants ``a_2,i`` (shape ``(s,) + shape``) of the homogeneous state to
-    first order, and the Maxwellian partial cooling rates ``zeta_i`` (eq. 3.7 by this route, a check)."""
-    mix = state.mixture
-    d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
+def _flat_inputs(mixture, chi, temperatures):
+    """``(n, m, sigma, T)`` of shape ``(s, K)`` and ``chi, alpha`` of shape ``(s, s, K)``, ``K`` the mixtures."""
+    shape = tuple(mixture.shape)
     size = int(np.prod(shape))
 
     def flat(a, lead):
         a = np.asarray(a, float)
         return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (size,))
 
-    n, m, sig, T = (flat(v, 1) for v in (mix.densities, mix.masses, mix.diameters, state.temperatures))
-    chi, alpha = flat(state.chi, 2), flat(mix.alpha_ij, 2)
+    n, m, sig, T = (flat(v, 1) for v in (mixture.densities, mixture.masses, mixture.diameters, temperatures))
+    return n, m, sig, T, flat(chi, 2), flat(mixture.alpha_ij, 2)
+
+
+def moments(n, m, sig, T, chi, alpha, d):
+    """``(a_2, zeta_M, Z)`` at temperatures ``T`` (arrays ``(s, K)``, ``(s, s, K)``): the fourth cumulants
+    to first order, the Maxwellian partial cooling rates ``zeta_i`` and ``Z_ik`` of
+    ``zeta_i(a) = zeta_i + sum_k Z_ik a_k`` (the second moment of eq. 3.9, linear in the ``a``'s)."""
+    s, size = n.shape
     mi, mj, Ti, Tj = m[:, None], m[None, :], T[:, None], T[None, :]
     a_i, a_j = mi / (2 * Ti), mj / (2 * Tj)
     c = np.sqrt(a_i / (a_i + a_j))
@@ -150,4 +159,128 @@ def cumulants(state):
         A[:, i, :] += (P[i] * I[i, :, :, 1, 2]).T
         rhs[:, i] = -2 * n[i] * x4 * zeta0[i] - np.einsum("jK,jK->K", P[i], I[i, :, :, 1, 0])
     a2 = np.linalg.solve(A, rhs[..., None])[..., 0].T
+    return a2, zeta0, Z
+
+
+def cumulants(state):
+    """``(a_2, zeta_M)``: the fourth cumulants ``a_2,i`` (shape ``(s,) + shape``) of the homogeneous state to
+    first order, and the Maxwellian partial cooling rates ``zeta_i`` (eq. 3.7 by this route, a check)."""
+    mix = state.mixture
+    s, shape = mix.n_species, tuple(mix.shape)
+    n, m, sig, T, chi, alpha = _flat_inputs(mix, state.chi, state.temperatures)
+    a2, zeta0, _ = moments(n, m, sig, T, chi, alpha, mix.dim)
     return a2.reshape((s,) + shape), zeta0.reshape((s,) + shape)
+
+
+#: the largest |a_2,i| for which :func:`non_gaussian_state` gives its numbers without a warning
+A2_LIMIT = 0.5
+
+
+@attrs.frozen
+class NonGaussianState:
+    """The homogeneous state to first order in the fourth cumulants (Gaussian family of thermostats).
+
+    ``temperatures`` ``T_i/T`` (``sum_i x_i T_i = 1``) at which the partial cooling rates with the
+    cumulants, ``zeta_i(a) = zeta_i + sum_k Z_ik a_k``, are equal (eq. 3.5.0 with the ``a``'s), the
+    ``a_2`` there and the common ``zeta`` (physical units at ``T = 1``), each of shape ``(s,) + shape``
+    (``zeta``: ``shape``); ``residual``: the largest ``|zeta_i(a) - zeta_s(a)|`` left, relative to
+    ``sum_i x_i |zeta_i(a)|``.
+    """
+
+    temperatures: np.ndarray
+    a2: np.ndarray
+    zeta: np.ndarray
+    residual: np.ndarray
+
+    @property
+    def temperature_ratio(self):
+        """``T1/T2``."""
+        return self.temperatures[0] / self.temperatures[1]
+
+
+def non_gaussian_state(state, tol: float = 1e-13, max_iter: int = 40) -> NonGaussianState:
+    """The temperatures, cumulants and cooling rate of the homogeneous state with the ``a_2,i`` in the
+    cooling rates, from the Maxwellian ``state`` by a damped Newton iteration on ``u_i = ln(T_i/T_s)`` (the
+    Jacobian by differences): the first Sonine (in the ``a``'s) zeroth order of mixtures (Garzo and Dufty,
+    PRE 60, 5706 (1999)).  For one species it is the Maxwellian temperature with ``zeta (1 + 3 a_2/16)``."""
+    mix = state.mixture
+    d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
+    n, m, sig, T, chi, alpha = _flat_inputs(mix, state.chi, state.temperatures)
+    x = n / n.sum(axis=0)
+
+    def temps(u):  # u: (s - 1, K) -> T (s, K) with sum x T = 1
+        e = np.exp(np.concatenate([u, np.zeros((1, u.shape[1]))]))
+        return e / np.sum(x * e, axis=0)
+
+    def residual(u):
+        Ts = temps(u)
+        a2, zeta0, Z = moments(n, m, sig, Ts, chi, alpha, d)
+        zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
+        mean = np.sum(x * np.abs(zeta), axis=0)
+        r = np.divide(zeta[:-1] - zeta[-1], mean, out=np.zeros_like(zeta[:-1]), where=inelastic)
+        return r, Ts, a2, zeta
+
+    inelastic = ~np.all(alpha == 1, axis=(0, 1))  # elastic collisions: the Maxwellian state is exact
+
+    def size(r):
+        with np.errstate(invalid="ignore"):
+            return np.where(np.all(np.isfinite(r), axis=0), np.max(np.abs(r), axis=0), np.inf)
+
+    u = np.log(T[:-1] / T[-1])
+    r = residual(u)[0]
+    for _ in range(max_iter):
+        if np.all(size(r) <= tol):
+            break
+        h = 1e-6
+        J = np.empty((u.shape[1], s - 1, s - 1))
+        for k in range(s - 1):
+            du = np.zeros_like(u)
+            du[k] = h
+            J[:, :, k] = ((residual(u + du)[0] - residual(u - du)[0]) / (2 * h)).T
+        J[~inelastic] = np.eye(s - 1)
+        with np.errstate(invalid="ignore"):
+            step = np.linalg.solve(J, np.nan_to_num(r).T[..., None])[..., 0].T
+        # damped: halve the step where it does not shrink the residual (or leaves a zeta_i(a) <= 0)
+        damping = np.ones(u.shape[1])
+        for _ in range(30):
+            trial = u - damping * step
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r_trial = residual(trial)[0]
+            worse = ~(size(r_trial) < size(r)) & (size(r) > tol)
+            if not np.any(worse):
+                break
+            damping = np.where(worse, damping / 2, damping)
+        u = np.where(size(r) > tol, u - damping * step, u)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r = residual(u)[0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r, Ts, a2, zeta = residual(u)
+    left = size(r)
+    failed = ~(left <= 1e-10)
+    if np.any(failed):
+        warnings.warn(
+            PointsWarning(
+                "no homogeneous state with the fourth cumulants (to first order in them) found at {count} "
+                "point(s): the linearised a_2 system gives no equal positive cooling rates there; NaN",
+                int(np.count_nonzero(failed)),
+            ),
+            stacklevel=2,
+        )
+        Ts, a2 = np.where(failed, np.nan, Ts), np.where(failed, np.nan, a2)
+        zeta = np.where(failed, np.nan, zeta)
+    large = int(np.count_nonzero(np.max(np.abs(np.nan_to_num(a2)), axis=0) > A2_LIMIT))
+    if large:
+        warnings.warn(
+            PointsWarning(
+                f"|a_2,i| above {A2_LIMIT:g} at {{count}} point(s): beyond the first order in the cumulants "
+                "that these temperatures assume",
+                large,
+            ),
+            stacklevel=2,
+        )
+    return NonGaussianState(
+        temperatures=Ts.reshape((s,) + shape),
+        a2=a2.reshape((s,) + shape),
+        zeta=np.sum(x * zeta, axis=0).reshape(shape),
+        residual=left.reshape(shape),
+    )

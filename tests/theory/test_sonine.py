@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinmix import Mixture, ParameterError, evaluate, zeroth_order
+from kinmix import Mixture, ParameterError, PointsWarning, evaluate, zeroth_order
 from kinmix.theory.cooling import partial_cooling_rates
 from kinmix_plugins import gdh, sonine
 from kinmix_plugins import sonine_hcs as sonhcs
@@ -338,6 +338,70 @@ def test_one_species_a2_is_van_noije_ernst(d):
         exact = 16 * (1 - alpha) * (1 - 2 * alpha**2) / denominator
         assert a2.tolist() == pytest.approx([exact, exact], rel=1e-12, abs=1e-14)
         assert zeta.tolist() == pytest.approx([float(state.zeta)] * 2, rel=1e-12, abs=1e-14)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_one_species_non_gaussian_cooling_rate_is_the_published_one(d):
+    """To first order in a2 the cooling rate of the one-component HCS is zeta_M (1 + 3 a2/16) (van Noije
+    and Ernst 1998; Brey, Dufty, Kim and Santos 1998): the second-moment row of the cumulant system, and
+    the temperatures of two identical species stay equal."""
+    for alpha in (0.2, 0.5, 0.8, 0.95):
+        mix = Mixture.from_species([(0.3, 2.5, 0.8), (0.7, 2.5, 0.8)], phi=0.2, alpha=np.full((2, 2), alpha), dim=d)
+        state = zeroth_order(mix)
+        ng = sonhcs.non_gaussian_state(state)
+        a2 = 16 * (1 - alpha) * (1 - 2 * alpha**2) / (9 + 24 * d - alpha * (41 - 8 * d) + 30 * alpha**2 * (1 - alpha))
+        assert ng.temperatures.tolist() == pytest.approx([1.0, 1.0], rel=1e-13)
+        assert ng.a2.tolist() == pytest.approx([a2, a2], rel=1e-12)
+        assert float(ng.zeta) == pytest.approx(float(state.zeta) * (1 + 3 * a2 / 16), rel=1e-12)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_non_gaussian_temperatures_equalise_the_cooling_rates(d):
+    """On random mixtures of 2 and 3 species the T_i of non_gaussian_state make every zeta_i(a) equal
+    (recomputed here from the moments at those T_i), keep sum x_i T_i = 1, and give the Maxwellian state
+    back at alpha = 1 (a2 = 0, zeta = 0)."""
+    for s in (2, 3):
+        mix = random_species_mixtures(8, s, seed=60 + s + d, dim=d, alpha=(0.3, 1.0), phi=(1e-3, 0.3))
+        state = zeroth_order(mix)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # one of the ternaries has |a2| > 0.5 (warned): still a solution
+            ng = sonhcs.non_gaussian_state(state)
+        n, m, sig, T, chi, alpha = sonhcs._flat_inputs(mix, state.chi, ng.temperatures)
+        a2, zeta0, Z = sonhcs.moments(n, m, sig, T, chi, alpha, d)
+        zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
+        assert np.max(np.abs(zeta / zeta.mean(axis=0) - 1)) < 1e-12
+        assert np.allclose(a2, ng.a2, rtol=1e-12, atol=1e-14)
+        assert np.allclose(np.sum(mix.x * ng.temperatures, axis=0), 1.0, rtol=1e-13)
+    elastic = Mixture.from_species([(0.3, 3.0, 1.4), (0.7, 1.0, 1.0)], phi=0.2, alpha=np.ones((2, 2)), dim=d)
+    ng = sonhcs.non_gaussian_state(zeroth_order(elastic))
+    assert ng.temperatures.tolist() == pytest.approx([1.0, 1.0], rel=1e-13)
+    assert np.max(np.abs(ng.a2)) < 1e-13 and abs(float(ng.zeta)) < 1e-13
+
+
+def test_a_non_gaussian_state_far_from_gaussian_says_so():
+    """A light species among heavy ones at strong inelasticity: |a_2| ~ 3, a warning and no silent number."""
+    mix = random_species_mixtures(8, 3, seed=65, dim=2, alpha=(0.3, 1.0), phi=(1e-3, 0.3))
+    with pytest.warns(PointsWarning, match=r"above 0.5 at 1 point"):
+        ng = sonhcs.non_gaussian_state(zeroth_order(mix))
+    assert np.all(np.isfinite(ng.temperatures)) and np.max(np.abs(ng.a2[:, 7])) > 0.5
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_non_gaussian_state_moves_with_its_species_and_splits(d):
+    species = [(0.2, 3.0, 1.4), (0.5, 0.7, 0.6), (0.3, 1.5, 1.0)]
+    alpha = np.array([[0.7, 0.8, 0.6], [0.8, 0.9, 0.75], [0.6, 0.75, 0.85]])
+    order = [2, 0, 1]
+    a = sonhcs.non_gaussian_state(zeroth_order(Mixture.from_species(species, phi=0.2, alpha=alpha, dim=d)))
+    relabelled = Mixture.from_species([species[k] for k in order], phi=0.2, alpha=alpha[np.ix_(order, order)], dim=d)
+    b = sonhcs.non_gaussian_state(zeroth_order(relabelled))
+    assert b.temperatures.tolist() == pytest.approx(a.temperatures[order].tolist(), rel=1e-10)
+    assert b.a2.tolist() == pytest.approx(a.a2[order].tolist(), rel=1e-9)
+    doubled = alpha[np.ix_([0, 0, 1, 2], [0, 0, 1, 2])]
+    split = Mixture.from_species([(0.05, 3.0, 1.4), (0.15, 3.0, 1.4)] + species[1:], phi=0.2, alpha=doubled, dim=d)
+    c = sonhcs.non_gaussian_state(zeroth_order(split))
+    t = a.temperatures
+    assert c.temperatures.tolist() == pytest.approx([t[0], t[0], t[1], t[2]], rel=1e-10)
+    assert float(c.zeta) == pytest.approx(float(a.zeta), rel=1e-10)
 
 
 @pytest.mark.parametrize("d", [2, 3])
