@@ -122,6 +122,7 @@ class Runner:
         checkpoint_interval: float = 30.0,
         resume=None,
         should_stop=None,
+        on_segment=None,
     ) -> SimulationResult:
         """Run every replica (and, for ``steady``, every shear rate); estimate with errors.
 
@@ -141,6 +142,10 @@ class Runner:
         should_stop : callable, optional
             Polled after each segment; when true, the checkpoint is written and
             :class:`~kinmix.errors.Interrupted` raised.
+        on_segment : callable, optional
+            ``on_segment(replica)`` after each segment of each replica (in its worker thread), with the
+            replica between two segments: an observer outside the Markov chain, which must not change
+            the replica (:mod:`kinmix.esmc.cumulants` reads its velocities there).
         """
         from kinmix.esmc import checkpoint as ckpt
 
@@ -165,7 +170,11 @@ class Runner:
                         )
                     if not pending:
                         return True
-                    list(pool.map(lambda rep: _advance_segment(rep, config, goals[rate_index[rep.astar]]), pending))
+                    list(
+                        pool.map(
+                            lambda rep: _advance_segment(rep, config, goals[rate_index[rep.astar]], on_segment), pending
+                        )
+                    )
                     if checkpoint is not None and time.monotonic() - state["last_save"] >= checkpoint_interval:
                         ckpt.save(checkpoint, meta, replicas)
                         state["last_save"] = time.monotonic()
@@ -261,10 +270,12 @@ def _segment_length(config: RunConfig) -> float:
     return SEGMENT_SAMPLES * config.sample_every
 
 
-def _advance_segment(rep: Replica, config: RunConfig, goal: float) -> None:
+def _advance_segment(rep: Replica, config: RunConfig, goal: float, on_segment=None) -> None:
     seg = _segment_length(config)
     target = min(goal, (math.floor(rep.collisions_per_particle / seg) + 1) * seg)
     rep.advance(target, config.time_step, config.sample_every)
+    if on_segment is not None:
+        on_segment(rep)
 
 
 def next_length(config: RunConfig, length: float, rel_err: float | None, warm_fraction: float) -> float | None:

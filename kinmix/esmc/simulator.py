@@ -261,10 +261,13 @@ class Simulator:
         return self.runner.run_replica(config, shear_rate_index, replica_index)
 
     def run(self, config: RunConfig, progress=None, keep_velocities: bool = False, checkpoint=None,
-            checkpoint_interval: float = 30.0, resume=None, should_stop=None) -> SimulationResult:  # fmt: skip
+            checkpoint_interval: float = 30.0, resume=None, should_stop=None,
+            on_segment=None) -> SimulationResult:  # fmt: skip
         """Run every replica (and, for ``steady``, every shear rate); estimate with errors
         (:meth:`Runner.run <kinmix.esmc.runner.Runner.run>`: its parameters)."""
-        return self.runner.run(config, progress, keep_velocities, checkpoint, checkpoint_interval, resume, should_stop)
+        return self.runner.run(
+            config, progress, keep_velocities, checkpoint, checkpoint_interval, resume, should_stop, on_segment
+        )
 
     def estimate(self, config: RunConfig, replicas: list, wall_time_s: float = 0.0, keep_velocities: bool = False,
                  target=None, theories: bool = True, collisional: str | None = None) -> SimulationResult:  # fmt: skip
