@@ -5,7 +5,9 @@ The first-order distribution of each species is expanded as
     f_i^(1) = -a f_i,M m_i V_x V_y sum_{p < N} c_ip S_p(m_i V^2 / 2 T_i),   S_p = L_p^(d/2+1),
 
 and the Enskog equation for it is projected on ``m_i V_x V_y S_q`` (q < N).  ``N = 1`` is GDH's
-eqs. (3.16)-(3.21); the zeroth order is the Maxwellian of each species at its temperature, as in GDH.
+eqs. (3.16)-(3.21); the zeroth order is the Maxwellian of each species at its temperature, as in GDH
+(``zeroth_order = 0``), or at the temperatures and cooling rate of the state with the fourth cumulants
+to first order (``zeroth_order = 1``, :func:`kinmix_plugins.sonine_hcs.non_gaussian_state`).
 The collisional viscosity is eq. (3.15), which is exact in ``N``: the collisional transfer of
 ``f^(1)`` is a second moment of it, so only ``eta_i^k`` enters.
 """
@@ -16,9 +18,20 @@ import functools
 import math
 import warnings
 
+import attrs
 import numpy as np
 
-from kinmix.plugin import Diagnostic, KineticTheory, Parameter, PlotStyle, PointsWarning, ShearViscosity
+from kinmix.plugin import (
+    Diagnostic,
+    KineticTheory,
+    Parameter,
+    ParameterError,
+    PlotStyle,
+    PointsWarning,
+    ShearViscosity,
+    TheoryResult,
+    collision_frequency,
+)
 
 from . import gdh, sonine_hcs
 from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
@@ -41,6 +54,21 @@ ORDER = Parameter(
     flag="--order",
     metavar="N",
     key="order",
+    table="theory",
+)
+#: the declared parameter ``zeroth_order`` (``--zeroth-order``, ``theory.zeroth_order``)
+ZEROTH_ORDER = Parameter(
+    name="zeroth_order",
+    value_type="integer",
+    help="the sonine theory's zeroth order in the fourth cumulants a_2,i: 0 the shared Maxwellian state, "
+    "1 the temperatures and cooling rate with the a_2,i to first order (the viscosity's collision integrals "
+    "keep Maxwellians)",
+    low=0,
+    high=1,
+    default=0,
+    flag="--zeroth-order",
+    metavar="K",
+    key="zeroth_order",
     table="theory",
 )
 #: mixtures evaluated at once (the tables' weights are ``(2 D + 1)(2 N + 1)`` numbers per pair and mixture)
@@ -158,11 +186,14 @@ class Sonine(KineticTheory):
     rank = 3
     dims = (2, 3)
     style = PlotStyle(color="tab:purple", dash="-.")
-    parameters = (ORDER,)
+    parameters = (ORDER, ZEROTH_ORDER)
 
-    def __init__(self, order: int = DEFAULT_ORDER, integrals=None):
+    def __init__(self, order: int = DEFAULT_ORDER, zeroth_order: int = 0, integrals=None):
         #: Sonine terms per species (:data:`ORDER`)
         self.order: int = ORDER.check(order)
+        #: 0: the shared Maxwellian zeroth order; 1: its temperatures and cooling rate with the cumulants
+        #: (:data:`ZEROTH_ORDER`, :func:`kinmix_plugins.sonine_hcs.non_gaussian_state`)
+        self.zeroth_order: int = ZEROTH_ORDER.check(zeroth_order)
         #: ``integrals(c, kappa, order, d)``: the reduced collision integrals (default: the tables)
         self.integrals = integrals or tabulated_integrals
 
@@ -194,6 +225,32 @@ class Sonine(KineticTheory):
         return out.reshape((len(orders), s) + shape)
 
     def evaluate(self, state):
+        if self.zeroth_order == 0:
+            return self._evaluate(state)
+        if not state.thermostat.scale_free:
+            allowed = f"0 with thermostat {state.thermostat.name!r} (1: the Gaussian family)"
+            raise ParameterError("zeroth_order", self.zeroth_order, allowed)
+        moved = sonine_hcs.non_gaussian_state(state)
+        shifted = attrs.evolve(
+            state, temperatures=moved.temperatures, temperature_ratio=moved.temperature_ratio, zeta=moved.zeta
+        )
+        parts = self._evaluate(shifted)
+        mix = state.mixture
+        reduced = collision_frequency(mix) / mix.number_density  # nu/(n T) at T = 1, eq. (5.1.1)
+        eta_k_species = np.asarray(parts.eta_k_species)
+        eta_k = eta_k_species.sum(axis=0)
+        return TheoryResult(
+            theory=self.name,
+            eta=reduced * (eta_k + parts.eta_c),
+            eta_k=reduced * eta_k,
+            eta_c=reduced * parts.eta_c,
+            eta_k_species=reduced * eta_k_species,
+            temperature_ratio=moved.temperature_ratio,
+            zeta=moved.zeta / collision_frequency(mix),
+            temperatures=moved.temperatures,
+        )
+
+    def _evaluate(self, state):
         orders = (self.order - 1, self.order) if self.order > 1 else (1,)
         eta = self._solve_all(state, orders)
         eta_i = eta[-1]

@@ -255,6 +255,9 @@ def non_gaussian_state(state, tol: float = 1e-13, max_iter: int = 40) -> NonGaus
             r = residual(u)[0]
     with np.errstate(invalid="ignore", divide="ignore"):
         r, Ts, a2, zeta = residual(u)
+    # elastic collisions: the Maxwellian state exactly (a2 = 0, not the rounding of the linear solve)
+    a2 = np.where(inelastic, a2, 0.0)
+    zeta = np.where(inelastic, zeta, np.broadcast_to(np.asarray(state.zeta, float), shape).reshape(-1))
     left = size(r)
     failed = ~(left <= 1e-10)
     if np.any(failed):

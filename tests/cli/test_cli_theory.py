@@ -69,7 +69,7 @@ def test_json_equals_evaluate_d3():
     assert payload["thermostat"] == "gaussian"
     expected = [r.as_dict() for r in evaluate(mixture, theories=["gdh", "sm", "maxwellian", "sonine"])]
     # each theory's declared parameters, as used
-    assert [row["parameters"] for row in payload["results"]] == [{}, {}, {}, {"order": 5}]
+    assert [row["parameters"] for row in payload["results"]] == [{}, {}, {}, {"order": 5, "zeroth_order": 0}]
     assert payload["results"] == expected
     for row in payload["results"]:
         assert set(row) == {
@@ -92,7 +92,7 @@ def test_json_defaults_d2_use_disk_models():
     payload = json.loads(out)
     assert payload["chi"] == "jenkins-mancini"
     assert [r["theory"] for r in payload["results"]] == ["gdh", "maxwellian", "sonine"]
-    assert [r["parameters"] for r in payload["results"]] == [{}, {}, {"order": 5}]
+    assert [r["parameters"] for r in payload["results"]] == [{}, {}, {"order": 5, "zeroth_order": 0}]
     mixture = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=0.9, dim=2)
     assert payload["results"] == [r.as_dict() for r in evaluate(mixture, theories=["gdh", "maxwellian", "sonine"])]
 

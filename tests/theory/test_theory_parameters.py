@@ -36,12 +36,15 @@ def one_error_line(status, out, err):
 
 # ------------------------------------------------------------------ the declaration and the library
 def test_order_is_one_declaration_with_the_plugins_range_and_default():
-    (p,) = sonine.Sonine.parameters
+    p, zeroth = sonine.Sonine.parameters
+    assert (zeroth.name, zeroth.low, zeroth.high, zeroth.default) == ("zeroth_order", 0, 1, 0)
+    assert (zeroth.flag, zeroth.key, zeroth.table) == ("--zeroth-order", "zeroth_order", "theory")
     assert (p.name, p.low, p.high, p.default) == ("order", 1, sonine.MAX_ORDER, sonine.DEFAULT_ORDER)
     assert (p.flag, p.key, p.table) == ("--order", "order", "theory")
     declared, owners = registry.theory_parameters()["order"]
+    assert registry.theory_parameters()["zeroth_order"][0] is zeroth
     assert declared is p and owners == ("sonine",)
-    assert sonine.Sonine().parameter_values() == {"order": sonine.DEFAULT_ORDER}
+    assert sonine.Sonine().parameter_values() == {"order": sonine.DEFAULT_ORDER, "zeroth_order": 0}
 
 
 def test_configured_sets_the_order_and_keeps_the_class():
@@ -52,7 +55,7 @@ def test_configured_sets_the_order_and_keeps_the_class():
     (a,) = quiet(MIXTURE, [third])
     (b,) = quiet(MIXTURE, [sonine.Sonine(3)])
     assert float(a.eta) == float(b.eta)
-    assert a.parameters == {"order": 3} and a.as_dict()["parameters"] == {"order": 3}
+    assert a.parameters == {"order": 3, "zeroth_order": 0} and a.as_dict()["parameters"] == a.parameters
     (gdh,) = evaluate(MIXTURE, ["gdh"])
     assert gdh.parameters == {}
 
@@ -77,7 +80,7 @@ def test_the_order_option_sets_the_sonine_order_and_the_json_says_so():
     status, out, err = invoke(*BASE, "--theory", "gdh", "--theory", "sonine", "--order", "2", "--json")
     assert status == 0, err
     rows = json.loads(out)["results"]
-    assert [(r["theory"], r["parameters"]) for r in rows] == [("gdh", {}), ("sonine", {"order": 2})]
+    assert [(r["theory"], r["parameters"]) for r in rows] == [("gdh", {}), ("sonine", {"order": 2, "zeroth_order": 0})]
     (expected,) = quiet(MIXTURE, [sonine.Sonine(2)])
     assert rows[1]["eta"] == float(expected.eta)
     assert rows[0]["eta"] == float(evaluate(MIXTURE, ["gdh"])[0].eta)  # gdh untouched
@@ -87,14 +90,14 @@ def test_without_the_option_the_default_order_is_used_and_shown():
     status, out, err = invoke(*BASE, "--theory", "sonine", "--json")
     assert status == 0, err
     (row,) = json.loads(out)["results"]
-    assert row["parameters"] == {"order": sonine.DEFAULT_ORDER}
+    assert row["parameters"] == {"order": sonine.DEFAULT_ORDER, "zeroth_order": 0}
 
 
 def test_the_default_theories_take_the_order_where_declared():
     status, out, err = invoke(*BASE, "--order", "1", "--json")
     assert status == 0, err
     rows = {r["theory"]: r for r in json.loads(out)["results"]}
-    assert rows["sonine"]["parameters"] == {"order": 1}
+    assert rows["sonine"]["parameters"] == {"order": 1, "zeroth_order": 0}
     assert rows["sonine"]["eta"] == pytest.approx(rows["gdh"]["eta"], rel=1e-12)  # order 1 is GDH
 
 
@@ -136,7 +139,7 @@ def test_a_scene_sets_the_order_of_its_theories():
     scene = loads(SCENE.format(order="order = 2"))
     assert scene.theory_parameters == {"order": 2}
     assert scene.as_dict()["theory"]["order"] == 2
-    assert [t.parameter_values() for t in scene.theory_plugins()] == [{}, {"order": 2}]
+    assert [t.parameter_values() for t in scene.theory_plugins()] == [{}, {"order": 2, "zeroth_order": 0}]
     values = TheoryValues.at(scene, [grid_parameters(p) for p in scene.grid()])
     for i, alpha in enumerate((0.7, 0.9)):
         mix = Mixture.from_ratios(x1=0.5, mass_ratio=4, diameter_ratio=2, phi=0.1, alpha=alpha)
@@ -144,7 +147,8 @@ def test_a_scene_sets_the_order_of_its_theories():
         assert values.value("sonine", "eta", i) == pytest.approx(float(expected.eta), rel=1e-13)
     default = loads(SCENE.format(order=""))
     assert default.theory_parameters == {}
-    assert [t.parameter_values() for t in default.theory_plugins()] == [{}, {"order": sonine.DEFAULT_ORDER}]
+    defaults = {"order": sonine.DEFAULT_ORDER, "zeroth_order": 0}
+    assert [t.parameter_values() for t in default.theory_plugins()] == [{}, defaults]
 
 
 @pytest.mark.parametrize("value", ["0", "9", "2.5", '"3"', "true"])
@@ -159,3 +163,57 @@ def test_a_scene_order_without_a_theory_that_has_it_is_refused():
         loads(SCENE.format(order="order = 3").replace('["gdh", "sonine"]', '["gdh"]'))
     assert err.value.field == "theory.order"
     assert "given with a theory that has it (sonine)" in str(err.value)
+
+
+# ------------------------------------------------------------------ the zeroth order with the cumulants
+def test_zeroth_order_one_takes_the_cumulants_state():
+    """zeroth_order = 1: the result's T1/T2, T_i and zeta* are those of sonine_hcs.non_gaussian_state, and
+    eta is the order-N viscosity evaluated at that state; alpha = 1 gives zeroth_order = 0's result."""
+    import attrs
+
+    from kinmix import zeroth_order
+    from kinmix.theory.evaluation import checked_evaluate
+    from kinmix_plugins import sonine_hcs
+
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=0.5)
+    plain, moved = quiet(mix, [sonine.Sonine(4), sonine.Sonine(4, zeroth_order=1)])
+    assert moved.parameters == {"order": 4, "zeroth_order": 1}
+    state = zeroth_order(mix)
+    ng = sonine_hcs.non_gaussian_state(state)
+    assert float(moved.temperature_ratio) == pytest.approx(float(ng.temperature_ratio), rel=1e-14)
+    assert float(moved.temperature_ratio) / float(plain.temperature_ratio) - 1 == pytest.approx(0.0237, abs=5e-4)
+    assert float(moved.zeta) == pytest.approx(float(ng.zeta / state.nu), rel=1e-14)
+    shifted = attrs.evolve(state, temperatures=ng.temperatures, temperature_ratio=ng.temperature_ratio, zeta=ng.zeta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        direct = checked_evaluate(sonine.Sonine(4), shifted)
+    for field in ("eta", "eta_k", "eta_c"):
+        assert float(getattr(moved, field)) == pytest.approx(float(getattr(direct, field)), rel=1e-13)
+    elastic = Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=1.0)
+    a, b = quiet(elastic, [sonine.Sonine(3), sonine.Sonine(3, zeroth_order=1)])
+    assert float(b.eta) == pytest.approx(float(a.eta), rel=1e-13)
+    assert float(b.temperature_ratio) == pytest.approx(1.0, rel=1e-13)
+
+
+def test_the_zeroth_order_option_and_its_bad_values():
+    status, out, err = invoke(*BASE, "--theory", "sonine", "--zeroth-order", "1", "--order", "3", "--json")
+    assert status == 0, err
+    (row,) = json.loads(out)["results"]
+    assert row["parameters"] == {"order": 3, "zeroth_order": 1}
+    (expected,) = quiet(MIXTURE, [sonine.Sonine(3, zeroth_order=1)])
+    assert row["eta"] == float(expected.eta) and row["temperature_ratio"] == float(expected.temperature_ratio)
+    for text in ("2", "-1", "0.5"):
+        line = one_error_line(*invoke(*BASE, "--theory", "sonine", "--zeroth-order", text))
+        assert line == f"kinmix: error: zeroth-order: {text!r} is not allowed; must be an integer in [0, 1]"
+    line = one_error_line(*invoke(*BASE, "--theory", "gdh", "--zeroth-order", "1"))
+    assert "must be given with a theory that has it (sonine)" in line
+
+
+def test_a_scene_takes_the_zeroth_order_too():
+    scene = loads(SCENE.format(order="order = 3\nzeroth_order = 1"))
+    assert scene.theory_parameters == {"order": 3, "zeroth_order": 1}
+    (_, theory) = scene.theory_plugins()
+    assert (theory.order, theory.zeroth_order) == (3, 1)
+    with pytest.raises(ParameterError) as err:
+        loads(SCENE.format(order="zeroth_order = 2"))
+    assert err.value.field == "theory.zeroth_order"
