@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinmix import Mixture, ParameterError, evaluate, zeroth_order
+from kinmix import Mixture, ParameterError, PointsWarning, evaluate, zeroth_order
 from kinmix.theory.cooling import partial_cooling_rates
 from kinmix_plugins import gdh, sonine
 from kinmix_plugins import sonine_hcs as sonhcs
@@ -20,6 +20,9 @@ from kinmix_plugins import sonine_integrals as si
 from support import random_species_mixtures
 
 REFERENCE = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference.json").read_text())
+#: the same for hard disks (benchmarks/exact_enskog/make_reference_d2.py: an independent route, which
+#: reproduces the d = 3 reference to 4e-15 with the same code)
+REFERENCE_D2 = json.loads((Path(__file__).parents[1] / "data" / "enskog_reference_d2.json").read_text())
 
 
 def quiet(mixture, theories, **kw):
@@ -115,6 +118,34 @@ def test_elastic_orders_equal_the_exact_enskog_reference(entry):
         assert np.asarray(r.eta_k_species).tolist() == pytest.approx(ref["eta_k_species"], rel=1e-10)
 
 
+@pytest.mark.parametrize("entry", REFERENCE_D2["mixtures"], ids=lambda e: e["name"])
+def test_elastic_disks_equal_the_exact_enskog_reference_order_by_order(entry):
+    mix = Mixture.from_ratios(
+        x1=entry["x1"],
+        mass_ratio=entry["mass_ratio"],
+        diameter_ratio=entry["diameter_ratio"],
+        phi=entry["phi"],
+        alpha=1.0,
+        dim=2,
+    )
+    assert entry["dim"] == 2 and entry["sonine_order"] >= si.TABLE_ORDER
+    for N in range(1, si.TABLE_ORDER + 1):
+        (r,) = quiet(mix, [sonine.Sonine(N)], chi="jenkins-mancini")
+        ref = entry["orders"][str(N)]
+        for field in ("eta", "eta_k", "eta_c"):
+            assert float(getattr(r, field)) == pytest.approx(ref[field], rel=1e-10), (N, field)
+        assert np.asarray(r.eta_k_species).tolist() == pytest.approx(ref["eta_k_species"], rel=1e-10)
+
+
+def test_the_disk_reference_route_reproduces_the_sphere_reference():
+    """The route that made the d = 2 reference, run at d = 3, agrees with the d = 3 one (pykingas'
+    brackets in exact arithmetic), as its checks record; and N = 1 is GDH there."""
+    assert REFERENCE_D2["checks"]["d3_max_rel_diff_vs_enskog_reference_json"] < 1e-13
+    assert REFERENCE_D2["checks"]["d3_orders_checked"] >= 4
+    for entry in REFERENCE_D2["mixtures"]:
+        assert max(abs(v) for v in entry["checks"]["N1_rel_diff_gdh"].values()) < 1e-13
+
+
 def dilute_factors(d, orders):
     """``f_N = eta_N / eta_1`` of the dilute elastic one-component gas (two identical species)."""
     mix = Mixture.from_ratios(x1=0.4, mass_ratio=1.0, diameter_ratio=1.0, phi=1e-9, alpha=1.0, dim=d)
@@ -157,6 +188,34 @@ def test_identical_species_are_the_one_component_gas_order_by_order(d, thermosta
     for N in range(1, 5):
         mixture_eta_k = float(np.sum(sonine.Sonine(N)._solve_all(state, (N,))[0]))
         assert mixture_eta_k == pytest.approx(one_component(n, 2.5, 0.8, 1.0, chi, 0.6, lam, zeta, N, d), rel=1e-12)
+
+
+def dilute_one_component(alpha, d, thermostat, order):
+    """``eta/eta_0`` of two identical species at phi -> 0 (eta_0: the elastic first Sonine value; in
+    kinmix's units eta_0* = (d + 2) Gamma(d/2) pi^(1 - d/2)/4: 5/8 for spheres, 1 for disks)."""
+    mix = Mixture.from_species([(0.3, 1.7, 0.9), (0.7, 1.7, 0.9)], phi=1e-10, alpha=np.full((2, 2), alpha), dim=d)
+    (r,) = quiet(mix, [sonine.Sonine(order)], thermostat=thermostat)
+    return float(r.eta) / ((d + 2) * math.gamma(d / 2) * math.pi ** (1 - d / 2) / 4), float(r.zeta)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("thermostat", ["free-cooling", "gaussian"])
+def test_identical_dilute_species_give_the_published_first_sonine_viscosity(d, thermostat):
+    """The standard first Sonine shear viscosity of the dilute IHS gas (Brey, Dufty, Kim and Santos,
+    PRE 58, 4638 (1998); d dimensions: Garzo and Dufty, PRE 59, 5895 (1999); the modified one of Garzo,
+    Santos and Montanero, Physica A 376, 94 (2007) has the same structure) with a Maxwellian zeroth
+    order, a_2 = 0: eta/eta_0 = 1/(nu_eta* - lambda zeta*), nu_eta* = 3/(4d) (1 - alpha + 2d/3)(1 + alpha),
+    zeta* = (d + 2)/(4d) (1 - alpha^2), in units of nu_0 = n T/eta_0; lambda = 1/2 in free cooling (their
+    HCS), 1 for the Gaussian thermostat (eq. 3.17).  Order 1 of the plugin, two identical species."""
+    lam = 0.5 if thermostat == "free-cooling" else 1.0
+    for alpha in (0.2, 0.5, 0.8, 0.95, 1.0):
+        nu = 3 / (4 * d) * (1 - alpha + 2 * d / 3) * (1 + alpha)
+        zeta = (d + 2) / (4 * d) * (1 - alpha**2)
+        eta, reduced_zeta = dilute_one_component(alpha, d, thermostat, 1)
+        assert eta == pytest.approx(1 / (nu - lam * zeta), rel=1e-8), alpha  # phi = 1e-10, not 0
+        # kinmix's zeta* = zeta/nu with nu = sqrt(pi) n sigma^(d-1) sqrt(2T/m_12) = nu_0 eta_0*
+        eta0 = (d + 2) * math.gamma(d / 2) * math.pi ** (1 - d / 2) / 4
+        assert reduced_zeta == pytest.approx(zeta / eta0, rel=1e-8, abs=1e-15), alpha
 
 
 def physical(mixture, order=4):
@@ -279,6 +338,70 @@ def test_one_species_a2_is_van_noije_ernst(d):
         exact = 16 * (1 - alpha) * (1 - 2 * alpha**2) / denominator
         assert a2.tolist() == pytest.approx([exact, exact], rel=1e-12, abs=1e-14)
         assert zeta.tolist() == pytest.approx([float(state.zeta)] * 2, rel=1e-12, abs=1e-14)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_one_species_non_gaussian_cooling_rate_is_the_published_one(d):
+    """To first order in a2 the cooling rate of the one-component HCS is zeta_M (1 + 3 a2/16) (van Noije
+    and Ernst 1998; Brey, Dufty, Kim and Santos 1998): the second-moment row of the cumulant system, and
+    the temperatures of two identical species stay equal."""
+    for alpha in (0.2, 0.5, 0.8, 0.95):
+        mix = Mixture.from_species([(0.3, 2.5, 0.8), (0.7, 2.5, 0.8)], phi=0.2, alpha=np.full((2, 2), alpha), dim=d)
+        state = zeroth_order(mix)
+        ng = sonhcs.non_gaussian_state(state)
+        a2 = 16 * (1 - alpha) * (1 - 2 * alpha**2) / (9 + 24 * d - alpha * (41 - 8 * d) + 30 * alpha**2 * (1 - alpha))
+        assert ng.temperatures.tolist() == pytest.approx([1.0, 1.0], rel=1e-13)
+        assert ng.a2.tolist() == pytest.approx([a2, a2], rel=1e-12)
+        assert float(ng.zeta) == pytest.approx(float(state.zeta) * (1 + 3 * a2 / 16), rel=1e-12)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_non_gaussian_temperatures_equalise_the_cooling_rates(d):
+    """On random mixtures of 2 and 3 species the T_i of non_gaussian_state make every zeta_i(a) equal
+    (recomputed here from the moments at those T_i), keep sum x_i T_i = 1, and give the Maxwellian state
+    back at alpha = 1 (a2 = 0, zeta = 0)."""
+    for s in (2, 3):
+        mix = random_species_mixtures(8, s, seed=60 + s + d, dim=d, alpha=(0.3, 1.0), phi=(1e-3, 0.3))
+        state = zeroth_order(mix)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # one of the ternaries has |a2| > 0.5 (warned): still a solution
+            ng = sonhcs.non_gaussian_state(state)
+        n, m, sig, T, chi, alpha = sonhcs._flat_inputs(mix, state.chi, ng.temperatures)
+        a2, zeta0, Z = sonhcs.moments(n, m, sig, T, chi, alpha, d)
+        zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
+        assert np.max(np.abs(zeta / zeta.mean(axis=0) - 1)) < 1e-12
+        assert np.allclose(a2, ng.a2, rtol=1e-12, atol=1e-14)
+        assert np.allclose(np.sum(mix.x * ng.temperatures, axis=0), 1.0, rtol=1e-13)
+    elastic = Mixture.from_species([(0.3, 3.0, 1.4), (0.7, 1.0, 1.0)], phi=0.2, alpha=np.ones((2, 2)), dim=d)
+    ng = sonhcs.non_gaussian_state(zeroth_order(elastic))
+    assert ng.temperatures.tolist() == pytest.approx([1.0, 1.0], rel=1e-13)
+    assert np.max(np.abs(ng.a2)) < 1e-13 and abs(float(ng.zeta)) < 1e-13
+
+
+def test_a_non_gaussian_state_far_from_gaussian_says_so():
+    """A light species among heavy ones at strong inelasticity: |a_2| ~ 3, a warning and no silent number."""
+    mix = random_species_mixtures(8, 3, seed=65, dim=2, alpha=(0.3, 1.0), phi=(1e-3, 0.3))
+    with pytest.warns(PointsWarning, match=r"above 0.5 at 1 point"):
+        ng = sonhcs.non_gaussian_state(zeroth_order(mix))
+    assert np.all(np.isfinite(ng.temperatures)) and np.max(np.abs(ng.a2[:, 7])) > 0.5
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_non_gaussian_state_moves_with_its_species_and_splits(d):
+    species = [(0.2, 3.0, 1.4), (0.5, 0.7, 0.6), (0.3, 1.5, 1.0)]
+    alpha = np.array([[0.7, 0.8, 0.6], [0.8, 0.9, 0.75], [0.6, 0.75, 0.85]])
+    order = [2, 0, 1]
+    a = sonhcs.non_gaussian_state(zeroth_order(Mixture.from_species(species, phi=0.2, alpha=alpha, dim=d)))
+    relabelled = Mixture.from_species([species[k] for k in order], phi=0.2, alpha=alpha[np.ix_(order, order)], dim=d)
+    b = sonhcs.non_gaussian_state(zeroth_order(relabelled))
+    assert b.temperatures.tolist() == pytest.approx(a.temperatures[order].tolist(), rel=1e-10)
+    assert b.a2.tolist() == pytest.approx(a.a2[order].tolist(), rel=1e-9)
+    doubled = alpha[np.ix_([0, 0, 1, 2], [0, 0, 1, 2])]
+    split = Mixture.from_species([(0.05, 3.0, 1.4), (0.15, 3.0, 1.4)] + species[1:], phi=0.2, alpha=doubled, dim=d)
+    c = sonhcs.non_gaussian_state(zeroth_order(split))
+    t = a.temperatures
+    assert c.temperatures.tolist() == pytest.approx([t[0], t[0], t[1], t[2]], rel=1e-10)
+    assert float(c.zeta) == pytest.approx(float(a.zeta), rel=1e-10)
 
 
 @pytest.mark.parametrize("d", [2, 3])
