@@ -133,11 +133,12 @@ def get(kind: str, name_or_instance):
     if not isinstance(name_or_instance, str):
         return name_or_instance
     if kind == "thermostat":
-        from kinmix.thermostat_spec import is_spec, parse
+        from kinmix.thermostat_spec import is_spec, name_of, parse
 
         if is_spec(name_or_instance):  # a thermostat with its parameters, NAME(KEY=VALUE;...)
-            name, values = parse(name_or_instance)
-            return get_class(kind, name)().configured(**values)
+            cls = get_class(kind, name_of(name_or_instance))
+            _, values = parse(name_or_instance, cls.declarations())
+            return cls().configured(**values)
     return get_class(kind, name_or_instance)()
 
 
@@ -179,6 +180,23 @@ def _usable(kind: str) -> list:
             found.append(get_class(kind, name))
         except ParameterError as exc:
             warnings.warn(f"plugin {name!r} in {GROUPS[kind]} is unusable: {exc.allowed}", stacklevel=3)
+    return found
+
+
+def theory_parameters() -> dict[str, tuple]:
+    """``{name: (declaration, theories)}``: every parameter the loadable theories declare
+    (``KineticTheory.parameters``), the first declaration of each name, and the theories that declare
+    it; what ``kinmix theory``'s options and a scene's ``[theory]`` keys are made from.  A theory that
+    does not load is left out silently here (the listings warn about it)."""
+    found: dict[str, tuple] = {}
+    for name in names("theory"):
+        try:
+            cls = get_class("theory", name)
+        except ParameterError:
+            continue
+        for p in getattr(cls, "parameters", ()):
+            declaration, owners = found.get(p.name, (p, ()))
+            found[p.name] = (declaration, owners + (name,))
     return found
 
 

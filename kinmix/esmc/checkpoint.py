@@ -26,7 +26,7 @@ from kinmix.errors import ParameterError
 from kinmix.esmc import kernel as K
 from kinmix.esmc import schema
 from kinmix.esmc.replica import Replica, ReplicaOutcome, column_index, columns, outcome
-from kinmix.outputs import write_arrays
+from kinmix.outputs import record_text, write_arrays
 
 #: the layout written; formats 1 (counters instead of each replica's outcome arrays) and 2 are still read.
 #: Format 3's binary sample tables have 20 columns (``pk_xy_1, pk_xy_2`` appended); those of 1 and 2
@@ -58,7 +58,7 @@ def save(path, metadata: dict, replicas: list[Replica]) -> None:
         arrays[_prefix(k) + "steps"] = np.array(rep.steps)
     names = schema.columns_of_width(replicas[0].ncols) if replicas else columns(2)
     meta = dict(metadata, format=FORMAT, replicas_saved=len(replicas), columns=list(names))
-    arrays["metadata"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
+    arrays["metadata"] = np.frombuffer(record_text(meta, sort_keys=True).encode(), dtype=np.uint8)
     write_arrays(path, arrays)
 
 
@@ -103,12 +103,15 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
         for k, rep in enumerate(templates):
             p = _prefix(k)
             state = K.ReplicaState(*(np.ascontiguousarray(data[p + name]) for name in _ARRAYS))
+            injection = None  # a checkpoint written before the thermostat's energy input was recorded has none
             if saved["format"] == 1:
                 accepted, steps = data[p + "counters"]
                 table = data[p + "samples"]
             else:
                 done = ReplicaOutcome.from_arrays(data, prefix=p)
                 accepted, steps, table = done.accepted, data[p + "steps"], done.samples
+                if done.injection is not None and len(done.injection) == len(table):
+                    injection = [row.copy() for row in done.injection]
             width = _saved_width(saved, table, rep.params.n_species, path)
             samples = [row.copy() for row in table]
             col = column_index(rep.params.n_species)
@@ -130,6 +133,7 @@ def load(path, wanted_metadata: dict, templates: list[Replica]) -> list[Replica]
                     candidates=cand,
                     exceedances=exceed,
                     ncols=width,
+                    injection=injection,
                 )
             )
     return out

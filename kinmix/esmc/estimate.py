@@ -44,8 +44,9 @@ from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
 QUANTITIES = fields.SCALARS + ("pressure_k", "pressure_c")
-#: the observables whose relaxation sets the warm-up (the slowest of them wins)
-FOLLOWED = ("eta_k", "eta_c", "temperature_ratio", "zeta")
+#: the observables whose relaxation sets the warm-up (the slowest of them wins): the scalars but ``eta``,
+#: which is ``eta_k + eta_c``
+FOLLOWED = tuple(q for q in fields.SCALARS if q != "eta")
 #: the warm-up spans at least this many statistical inefficiencies of the slowest observable
 #: (about 6 exponential relaxation times: the initial deviation decays to 0.25 %)
 WARMUP_G = 3.0
@@ -103,6 +104,13 @@ def quantities(n_species: int, kinetic: bool = True) -> tuple:
 def table_quantities(table: np.ndarray) -> tuple:
     """The quantities a sample table gives: :func:`quantities` of its species (``eta_k_i`` if it has their stresses)."""
     return quantities(table_species(table), has_species_stresses(table))
+
+
+def injection_quantities(n_species: int) -> tuple:
+    """The thermostat's energy input estimated where the replicas recorded it: ``injected`` (every species)
+    and ``injected_1 .. injected_s``, per unit time and reduced as ``zeta`` (:func:`kinmix.esmc.schema.
+    injection_columns`): in a steady state ``injected = zeta - (2/d) a*^2 eta*`` (the energy balance)."""
+    return ("injected",) + tuple(f"injected_{i + 1}" for i in range(n_species))
 
 
 def followed(n_species: int) -> tuple:
@@ -287,17 +295,31 @@ def _halves(series: list, value: float):
 
 
 def steady(
-    tables: list, dim: int, min_warmup: float = 0.0, astar: float | None = None, collisional: str | None = None
+    tables: list,
+    dim: int,
+    min_warmup: float = 0.0,
+    astar: float | None = None,
+    collisional: str | None = None,
+    injection: list | None = None,
 ) -> SteadyRate:
     """Estimates at one steady shear rate from the replicas' sample tables.
 
-    ``collisional``: the estimator of ``P^c_xy`` (:func:`sample_observables`).
+    ``collisional``: the estimator of ``P^c_xy`` (:func:`sample_observables`). ``injection``: each
+    replica's thermostat energy input per species (a row per sample, :func:`kinmix.esmc.schema.
+    injection_columns`), estimated as :func:`injection_quantities` (time averages, like ``zeta``).
     """
     label = "" if astar is None else f" at a* = {astar:g}"
     tables = common_columns(tables)
     n_species = table_species(tables[0])
     watched = followed(n_species)
     full = [sample_observables(table, dim, collisional) for table in tables]
+    names = table_quantities(tables[0])
+    if injection is not None:
+        names = names + injection_quantities(n_species)
+        for o, inj in zip(full, injection):
+            o["injected"] = inj.sum(axis=1)
+            for i in range(n_species):
+                o[f"injected_{i + 1}"] = inj[:, i]
     t0 = _equilibration(full, [table[:, COL["cpp"]] for table in tables], min_warmup, watched)
     obs = [{k: v[t0:] for k, v in o.items()} for o in full]
     weights = [table[t0:, COL["duration"]] for table in tables]
@@ -311,7 +333,7 @@ def steady(
         )
     estimates, short, drift, disagree = {}, [], [], []
     mean_a = [_weighted_mean(o["astar"], w) if len(w) else 0.0 for o, w in zip(obs, weights)]
-    for q in table_quantities(tables[0]):
+    for q in names:
         if q.startswith("eta") and min(mean_a) <= 0:
             estimates[q] = Estimate(None, None)
             continue

@@ -22,9 +22,11 @@ import io
 import math
 from typing import Any
 
+from kinmix import registry
 from kinmix.registry import theory_style  # each theory's label, colour and dash, as its plugin declares them
 from kinmix.scenes.labels import axis_label
 from kinmix.scenes.rows import series_key
+from kinmix.scenes.scene import THERMOSTAT_AXIS
 
 SERIES_COLORS = ("black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 SERIES_DASHES: tuple[Any, ...] = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
@@ -63,7 +65,11 @@ def y_label(scene) -> str:
 
 
 def series_label(scene, key: tuple) -> str:
-    return ", ".join(f"{axis_label(a)}$\\,=\\,${number_text(v)}" for a, v in zip(scene.series_axes, key))
+    """The legend's text of one series: each series axis and its value (a thermostat by its own legend)."""
+    return ", ".join(
+        registry.get("thermostat", v).legend() if a == THERMOSTAT_AXIS else f"{axis_label(a)}$\\,=\\,${number_text(v)}"
+        for a, v in zip(scene.series_axes, key)
+    )
 
 
 def _series_of(scene, row) -> tuple:
@@ -80,11 +86,11 @@ def _series_keys(scene) -> list:
 
 
 def _x_of(scene, row):
-    return row[scene.plot["x"]]
+    return row[scene.plot.x]
 
 
 def _styles(scene):
-    style = scene.plot.get("style", "auto")
+    style = scene.plot.style
     if style == "auto":
         style = "series_dash" if len(scene.theories) == 1 else "theory_dash"
     return style
@@ -111,18 +117,18 @@ def draw(result):
 
 def _finish_axes(ax, scene):
     plot = scene.plot
-    ax.set_xscale(plot.get("xscale", "linear"))
-    ax.set_yscale(plot.get("yscale", "linear"))
-    if "xlim" in plot:
-        ax.set_xlim(*plot["xlim"])
-    if "ylim" in plot:
-        ax.set_ylim(*plot["ylim"])
-    if plot.get("xscale") == "log":
+    ax.set_xscale(plot.xscale)
+    ax.set_yscale(plot.yscale)
+    if plot.xlim is not None:
+        ax.set_xlim(*plot.xlim)
+    if plot.ylim is not None:
+        ax.set_ylim(*plot.ylim)
+    if plot.xscale == "log":
         from matplotlib.ticker import FuncFormatter  # matplotlib, as above
 
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    ax.set_xlabel(plot.get("xlabel") or scene.quantity.x_label(scene))
-    ax.set_ylabel(plot.get("ylabel") or y_label(scene))
+    ax.set_xlabel(plot.xlabel or scene.quantity.x_label(scene))
+    ax.set_ylabel(plot.ylabel or y_label(scene))
     ax.minorticks_on()
     ax.tick_params(which="both", direction="in", top=True, right=True)
 
@@ -156,7 +162,7 @@ def _note_handle(color="gray"):
 
 
 def legend(ax, scene, handles, title=None, unconverged=False):
-    loc = scene.plot.get("legend", "best")
+    loc = scene.plot.legend
     if unconverged:
         if loc != "none":
             handles = list(handles) + [_note_handle()]
@@ -195,7 +201,7 @@ def draw_grid(ax, result, quantity):
     name = quantity.name
     style = _styles(scene)
     keys = _series_keys(scene)
-    markers = scene.plot.get("markers") or DEFAULT_MARKERS
+    markers = scene.plot.markers or DEFAULT_MARKERS
 
     def series_style(i):
         return {

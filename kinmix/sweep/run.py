@@ -20,7 +20,6 @@ Importing this module imports no numba; running a task does.
 
 from __future__ import annotations
 
-import json
 import numbers
 import time
 from collections import deque
@@ -32,9 +31,9 @@ import attrs
 
 from kinmix import registry
 from kinmix.errors import Interrupted, ParameterError, SimulationError, UnknownPluginError
-from kinmix.esmc.config import RunConfig
-from kinmix.esmc.identity import RunIdentity, drop_default_settings
-from kinmix.outputs import json_ready
+from kinmix.esmc.config import ResolvedRun, RunConfig
+from kinmix.esmc.identity import DEFINITION, RunIdentity
+from kinmix.outputs import plain, record_text
 from kinmix.sweep.store import STORE_FORMAT, Store, StoredResult
 from kinmix.sweep.tasks import ReplicaDone, Task, TaskOutput, WholeRunDone, tasks_of
 from kinmix.theory.mixture import Mixture
@@ -60,7 +59,7 @@ def _to_mixture(value) -> Mixture:
         return value
     if not isinstance(value, dict):
         raise ParameterError("mixture", value, "a Mixture or a dict of its keyword arguments")
-    value = json_ready(value)
+    value = plain(value)
     if "species" in value:
         return _species_mixture(value)
     unknown = sorted(k for k in value if k not in MIXTURE_FIELDS)
@@ -104,7 +103,7 @@ def _to_config(value) -> RunConfig:
         return value if value.workers == 1 else attrs.evolve(value, workers=1)
     if not isinstance(value, dict):
         raise ParameterError("config", value, "a RunConfig or a dict of its keyword arguments")
-    settings = {str(k): json_ready(v) for k, v in value.items() if k != "workers"}
+    settings = {str(k): plain(v) for k, v in value.items() if k != "workers"}
     try:
         return RunConfig(**settings)
     except TypeError:
@@ -179,19 +178,11 @@ class Point:
 
     def as_dict(self) -> dict:
         """The definition in plain JSON types; :meth:`from_dict` rebuilds it."""
-        mixture = self.identity.mixture_record()
-        if "species" in mixture:
-            mixture = {k: mixture[k] for k in SPECIES_FIELDS}
-        config = json_ready(attrs.asdict(self.config))
-        del config["workers"]
-        drop_default_settings(config)
-        return {
-            "mixture": mixture,
-            "chi": self.chi,
-            "thermostat": self.thermostat,
-            "config": config,
-            "theories": list(self.theories),
-        }
+        record = self.identity.record(DEFINITION)
+        if "species" in record["mixture"]:
+            record["mixture"] = {k: record["mixture"][k] for k in SPECIES_FIELDS}
+        record["chi"] = self.chi  # as given (None: the dimension's default)
+        return record
 
     @classmethod
     def from_dict(cls, definition: dict) -> Point:
@@ -207,11 +198,11 @@ class Point:
         return isinstance(other, Point) and self.as_dict() == other.as_dict()
 
     def __hash__(self) -> int:
-        return hash(json.dumps(self.as_dict(), sort_keys=True))
+        return hash(record_text(self.as_dict(), sort_keys=True))
 
 
-def build(point: Point) -> tuple[Simulator, RunConfig]:
-    """``(Simulator, resolved RunConfig)`` of a point, validated."""
+def build(point: Point) -> tuple[Simulator, ResolvedRun]:
+    """``(Simulator, ResolvedRun)`` of a point, validated."""
     from kinmix.esmc import Simulator  # numba: only a task that runs needs the simulator
 
     sim = Simulator(point.mixture, chi=point.chi, thermostat=point.thermostat, theories=point.theories)
@@ -238,7 +229,7 @@ class _PointProgress:
     identity: RunIdentity
     key: str  # identity.key, computed once
     sim: Simulator
-    config: RunConfig
+    config: ResolvedRun
     tasks: list
     outputs: dict = attrs.Factory(dict)  # task -> TaskOutput
     result: StoredResult | None = None
@@ -275,7 +266,7 @@ class _PointProgress:
             record = dict(ordered[0].record)
         else:
             outcomes = [o.outcome for o in ordered if isinstance(o, ReplicaDone)]
-            record = json_ready(self.sim.estimate(self.config, outcomes, wall_time_s=wall).as_dict())
+            record = plain(self.sim.estimate(self.config, outcomes, wall_time_s=wall).as_dict())
         record["wall_time_s"] = wall
         return record
 
