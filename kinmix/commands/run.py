@@ -226,7 +226,7 @@ def execute(scene, args) -> int:
     out_dir = Path(args.out) if args.out is not None else default_out(scene.name)
     simulate = scene.simulates and not args.theory_only
     store = out_dir / ".store" if simulate else None
-    formats = [k for k in outputs.SUFFIXES if scene.outputs.get(k)]
+    formats = [k for k in outputs.SUFFIXES if k in scene.outputs.written]
     paths = outputs.planned(out_dir, scene.name, formats)
 
     # everything that can fail on the outputs fails here, before any simulation time is spent

@@ -1,7 +1,7 @@
 """The public API of a plotted quantity (entry-point group ``kinmix.quantities``).
 
 A :class:`Quantity` checks a scene's draft (:class:`Draft`, :func:`refuse`), plans the ESMC runs it needs
-(:class:`PlannedRun`, answered by :class:`SimulatedPoint`), tabulates its rows (:func:`row`,
+(:class:`PlannedRun` at a :class:`GridPoint`, answered by :class:`SimulatedPoint`), tabulates its rows (:func:`row`,
 :class:`TheoryValues`) and may draw its own figure with the figure helpers below (matplotlib is imported only
 when a figure is drawn).  :func:`sample_series` and :func:`sample_tail` read a transient run's sample tables
 (they load the simulator, and numba with it).
@@ -20,6 +20,7 @@ from kinmix.plot.figures import (
 from kinmix.scenes.draft import Draft, refuse
 from kinmix.scenes.keys import MISSING
 from kinmix.scenes.plan import PlannedRun, SimulatedPoint, StudyResult
+from kinmix.scenes.point import GridPoint, SpeciesPoint
 from kinmix.scenes.quantity import Quantity
 from kinmix.scenes.rows import StudyFailed, TheoryValues, check_finite, elastic, is_elastic, ratio, row
 from kinmix.scenes.scene import ALPHAS, Scene
@@ -49,10 +50,12 @@ __all__ = [
     "SERIES_COLORS",
     "SERIES_DASHES",
     "Draft",
+    "GridPoint",
     "PlannedRun",
     "Quantity",
     "Scene",
     "SimulatedPoint",
+    "SpeciesPoint",
     "SizeDistribution",
     "StudyFailed",
     "StudyResult",

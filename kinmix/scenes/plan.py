@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import attrs
 
+from kinmix.scenes.point import GridPoint, grid_point
 from kinmix.scenes.rows import StudyFailed, columns
 from kinmix.scenes.scene import Scene
 
@@ -18,9 +19,13 @@ if TYPE_CHECKING:
 
 @attrs.frozen
 class PlannedRun:
-    """An ESMC run a quantity needs: at which parameters, what for, from which shear rate, how many replicas."""
+    """An ESMC run a quantity needs: at which parameters, what for, from which shear rate, how many replicas.
 
-    params: dict  # the row's parameter columns
+    ``params`` is the row's parameter set (:func:`kinmix.scenes.rows.parameters` of a grid point); a dict of
+    the same keys is made a :class:`~kinmix.scenes.point.GridPoint`.
+    """
+
+    params: GridPoint = attrs.field(converter=grid_point)  # the row's parameter columns
     role: str  # "grid" (a grid point of the scene) or what else the run is for, e.g. "reference"
     a0: float | None  # the initial shear rate of a transient run; None: the scene's shear rates
     replicas: int
@@ -49,7 +54,7 @@ class PlannedPoint:
     """A simulated point of the scene: the sweep's point and what it stands for."""
 
     point: Point
-    params: dict  # the row's parameter columns
+    params: GridPoint = attrs.field(converter=grid_point)  # the row's parameter columns
     role: str  # "grid", or what the quantity needs it for (e.g. "reference": the elastic run of eta_c_ratio)
     a0: float | None  # the initial shear rate (transient series)
     seed: int

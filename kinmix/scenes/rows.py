@@ -26,14 +26,16 @@ others empty).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import attrs
 import numpy as np
 
 from kinmix import fields
 from kinmix.errors import KinmixError, ParameterError
-from kinmix.scenes.scene import ALPHAS, THERMOSTAT_AXIS, Scene
-from kinmix.scenes.species import ORDER_AXIS, alpha_matrix, triples
+from kinmix.scenes.point import ALPHAS, PARAMETERS, THERMOSTAT_AXIS, GridPoint
+from kinmix.scenes.scene import Scene
+from kinmix.scenes.species import alpha_matrix
 from kinmix.theory.evaluation import evaluate
 from kinmix.theory.mixture import Mixture
 
@@ -57,8 +59,6 @@ COLUMNS = (
 )
 #: the fields of a theory's result (and of an ESMC result) reported at every grid point
 BASIC = fields.SCALARS
-#: a grid point's parameter columns
-PARAMETERS = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha11", "alpha22", "alpha12")
 #: the columns after a row's parameters
 VALUE_COLUMNS = ("kind", "source", "quantity", "value", "err", "converged")
 
@@ -85,43 +85,42 @@ class StudyFailed(KinmixError):
     """The scene was valid but it gave no valid result (exit status 1)."""
 
 
-def parameters(point: dict) -> dict:
-    """A grid point (``{axis: value}``) as the row's parameter columns (``alpha`` expanded; the thermostat's
-    spec kept where the scene lists several, so a single thermostat's points, seeds and keys are as before)."""
-    own = {THERMOSTAT_AXIS: point[THERMOSTAT_AXIS]} if THERMOSTAT_AXIS in point else {}
-    if ORDER_AXIS in point:  # a species scene's point holds its columns already
-        numbers = {k: (int(v) if k == ORDER_AXIS else float(v)) for k, v in point.items() if k != THERMOSTAT_AXIS}
-        return {**numbers, **own}
-    ratios = Scene.ratios(point)
-    return {**{k: float(ratios[k]) for k in PARAMETERS}, **own}
+def parameters(point: Mapping) -> GridPoint:
+    """A grid point as the row's parameter columns (:meth:`~kinmix.scenes.point.GridPoint.columns`: ``alpha``
+    expanded; the thermostat's spec kept where the scene lists several, so a single thermostat's points, seeds
+    and keys are as before)."""
+    return GridPoint.of(point).columns()
 
 
-def elastic(params: dict) -> dict:
+def elastic(params: Mapping) -> GridPoint:
     """The same parameters with every coefficient of restitution 1."""
-    return {**params, **{a: 1.0 for a in ALPHAS}}
+    return GridPoint.of(params).elastic()
 
 
-def is_elastic(params: dict) -> bool:
-    return all(params[a] == 1.0 for a in ALPHAS)
+def is_elastic(params: Mapping) -> bool:
+    """Whether every coefficient of restitution ``alpha_ij`` of the parameters is 1."""
+    return GridPoint.of(params).is_elastic()
 
 
-def row(scene: Scene, params: dict, kind: str, source: str, quantity: str, value, err=None, **extra) -> dict:
-    """One row: the parameter columns of ``params``, then ``kind, source, quantity, value, err``.
+def row(scene: Scene, params: Mapping, kind: str, source: str, quantity: str, value, err=None, **extra) -> dict:
+    """One row: the parameter columns of ``params`` (a :class:`~kinmix.scenes.point.GridPoint` of
+    :func:`parameters`, or its dict), then ``kind, source, quantity, value, err``.
 
     ``extra`` adds or replaces columns (``converged``, a quantity's own columns).
     """
+    point = GridPoint.of(params)
     if scene.species is not None:
-        out = {"dim": scene.dim, **{k: params.get(k) for k in parameter_names(scene)}}
+        out = {"dim": scene.dim, **{k: point.value(k) if k in point.order else None for k in parameter_names(scene)}}
         out.update(kind=kind, source=source, quantity=quantity, value=None if value is None else float(value))
         out.update(err=None if err is None else float(err), converged=None)
         out.update(extra)
         return out
-    alphas = [params[a] for a in ALPHAS]
+    alphas = [point.number(a) for a in ALPHAS]
     out = {
         "dim": scene.dim,
-        **{k: params[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")},
+        **{k: point.number(k) for k in ("x1", "mass_ratio", "diameter_ratio", "phi")},
         "alpha": alphas[0] if alphas.count(alphas[0]) == 3 else None,
-        **{a: params[a] for a in ALPHAS},
+        **dict(zip(ALPHAS, alphas)),
         "kind": kind,
         "source": source,
         "quantity": quantity,
@@ -129,8 +128,8 @@ def row(scene: Scene, params: dict, kind: str, source: str, quantity: str, value
         "err": None if err is None else float(err),
         "converged": None,
     }
-    if THERMOSTAT_AXIS in params:
-        out[THERMOSTAT_AXIS] = params[THERMOSTAT_AXIS]
+    if point.thermostat is not None:
+        out[THERMOSTAT_AXIS] = point.thermostat
     out.update(extra)
     return out
 
@@ -160,12 +159,12 @@ def curve_values(scene: Scene) -> np.ndarray:
     return np.linspace(c.start, c.stop, c.points)
 
 
-def series_key(scene: Scene, point: dict) -> tuple:
+def series_key(scene: Scene, point: GridPoint) -> tuple:
     """The values of the series axes at a grid point: one curve per distinct key."""
-    return tuple(point[a] for a in scene.series_axes)
+    return tuple(point.value(a) for a in scene.series_axes)
 
 
-def curve_parameters(scene: Scene) -> list[dict]:
+def curve_parameters(scene: Scene) -> list[GridPoint]:
     """The parameter sets of the dense curves: one curve per series key, along the curve's parameter."""
     axis = scene.curve_table.parameter
     seen, params = set(), []
@@ -183,21 +182,22 @@ def species_mixture(scene: Scene, params_list: list):
     """The :class:`~kinmix.Mixture` (an array over ``params_list``, all of one number of species) of a species
     scene's parameter sets."""
     assert scene.species is not None, "a scene of [[species]] or [size_distribution]"
-    table = np.array([triples(p) for p in params_list], dtype=float)  # (n, s, 3)
+    points = [GridPoint.of(p) for p in params_list]
+    table = np.array([p.triples() for p in points], dtype=float)  # (n, s, 3)
     s = table.shape[1]
     pairs = scene.species.pairs
-    alpha = np.array([alpha_matrix(s, p["alpha"], pairs) for p in params_list])
+    alpha = np.array([alpha_matrix(s, p.number("alpha"), pairs) for p in points])
     return Mixture.from_species(
         [tuple(table[:, i, k] for k in range(3)) for i in range(s)],
-        phi=np.array([p["phi"] for p in params_list], dtype=float),
+        phi=np.array([p.number("phi") for p in points], dtype=float),
         alpha=np.moveaxis(alpha, 0, -1),
         dim=scene.dim,
     )
 
 
-def _mixture(scene: Scene, params_list: list):
+def _mixture(scene: Scene, params_list: list[GridPoint]):
 
-    cols = {k: np.array([p[k] for p in params_list], dtype=float) for k in PARAMETERS}
+    cols = {k: np.array([p.number(k) for p in params_list], dtype=float) for k in PARAMETERS}
     return Mixture.from_ratios(
         dim=scene.dim,
         x1=cols["x1"],
@@ -214,23 +214,25 @@ def _mixture(scene: Scene, params_list: list):
 class TheoryValues:
     """The scene's theories evaluated at ``params`` (one vectorised call per set of parameter sets).
 
-    ``values[theory][field]`` is an array over ``params`` for every field of :data:`BASIC`.
+    ``values[theory][field]`` is an array over ``params`` (:class:`~kinmix.scenes.point.GridPoint`) for every
+    field of :data:`BASIC`.
     """
 
     scene: Scene
-    params: list
+    params: list[GridPoint]
     values: dict
 
     @classmethod
     def at(cls, scene: Scene, params: list) -> TheoryValues:
-        """Evaluate every theory of ``scene`` at the parameter sets ``params``."""
+        """Evaluate every theory of ``scene`` at the parameter sets ``params`` (points of :func:`parameters`, or
+        their dicts)."""
+        params = [GridPoint.of(p) for p in params]
         if not params or not scene.theories:
             return cls(scene, list(params), {})
         # one vectorised call per thermostat and number of species
         groups: dict[tuple, list[int]] = {}
         for i, p in enumerate(params):
-            order = 2 if scene.species is None else int(p[ORDER_AXIS])
-            groups.setdefault((scene.thermostat_of(p), order), []).append(i)
+            groups.setdefault((scene.thermostat_of(p), p.n_species), []).append(i)
         values = {name: {q: np.full(len(params), np.nan) for q in BASIC} for name in scene.theories}
         for (thermostat, _), indices in groups.items():
             chosen = [params[i] for i in indices]

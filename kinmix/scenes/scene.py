@@ -26,6 +26,7 @@ import itertools
 import math
 import re
 import tomllib
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,7 @@ from kinmix.scenes import keys, registered
 from kinmix.scenes import species as scene_species
 from kinmix.scenes.draft import Draft
 from kinmix.scenes.keys import MISSING
+from kinmix.scenes.point import ALPHAS, AXES, THERMOSTAT_AXIS, GridPoint
 from kinmix.scenes.section import Section, section
 from kinmix.scenes.species import (
     ORDER_AXIS,
@@ -55,12 +57,6 @@ from kinmix.scenes.species import (
 #: a scene name becomes file names: letters, digits, '_' and '-' only
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]{1,64}")
 
-#: mixture parameters that may be given as a number or a list (grid axes), in grid order
-AXES = ("x1", "mass_ratio", "diameter_ratio", "phi", "alpha", "alpha11", "alpha22", "alpha12")
-ALPHAS = ("alpha11", "alpha22", "alpha12")
-
-#: the grid axis of a scene whose ``thermostat`` is a list: one series per thermostat (its spec string)
-THERMOSTAT_AXIS = "thermostat"
 #: the most thermostats a scene may list
 MAX_THERMOSTATS = 10
 
@@ -158,6 +154,17 @@ class CurveTable(Section):
     the dense curve runs along, from ``start`` to ``stop`` in ``points`` points spaced by ``scale``."""
 
 
+@section(OUTPUTS)
+class OutputsTable(Section):
+    """The validated ``[outputs]`` table (:data:`OUTPUTS`), every key set: whether the scene writes its rows as
+    ``csv``, its result as ``json`` and its figure as ``png`` and ``pdf`` (each ``true`` unless given)."""
+
+    @property
+    def written(self) -> tuple[str, ...]:
+        """The formats the scene writes, in the order of :data:`OUTPUTS`."""
+        return tuple(k for k in OUTPUTS if getattr(self, k))
+
+
 def _plugin_name(path, value, kind) -> str:
 
     name = keys.text(path, value, max_len=100)
@@ -210,7 +217,7 @@ class Scene:
     (``alpha`` expanded into ``alpha11, alpha22, alpha12`` where those are not
     given); ``simulation`` (:class:`SimulationTable`) is ``None`` when the scene
     does not simulate, ``curve`` (:class:`CurveTable`) when it has no dense
-    theory curve; ``plot`` is a :class:`PlotTable`.  A
+    theory curve; ``plot`` is a :class:`PlotTable`, ``outputs`` an :class:`OutputsTable`.  A
     scene with ``[[species]]`` or ``[size_distribution]`` has them in
     ``species`` (:class:`~kinmix.scenes.species.SceneSpecies`), and ``mixture``
     holds its axes: the varied species property (``m_3``) or ``n_species``, then
@@ -228,7 +235,7 @@ class Scene:
     curve: CurveTable | None
     simulation: SimulationTable | None
     plot: PlotTable
-    outputs: dict
+    outputs: OutputsTable
     quick: bool
     source: str
     sha256: str
@@ -273,38 +280,38 @@ class Scene:
         first = (THERMOSTAT_AXIS,) if len(self.thermostats) > 1 else ()
         return first + tuple(a for a in self.varied if a != self.plot.x)
 
-    def grid(self) -> list[dict]:
-        """Every grid point as ``{axis: value}`` (all axes), in the order of :data:`AXES`; a scene that lists
-        thermostats has each point once per thermostat (outermost), its spec under :data:`THERMOSTAT_AXIS`."""
+    def grid(self) -> list[GridPoint]:
+        """Every grid point (:class:`~kinmix.scenes.point.GridPoint`; its keys all axes, in the order of
+        :data:`AXES`, a species scene's its species columns, ``phi`` and ``alpha``); a scene that lists
+        thermostats has each point once per thermostat (outermost), its spec under :data:`THERMOSTAT_AXIS`
+        (the first key)."""
         axes = self.axes
         points = [dict(zip(axes, combo)) for combo in itertools.product(*(self.mixture[a] for a in axes))]
         if self.species is not None:
             points = [self.species.expand(p) for p in points]
         if self.thermostats:
-            return [{THERMOSTAT_AXIS: t, **p} for t in self.thermostats for p in points]
-        return points
+            points = [{THERMOSTAT_AXIS: t, **p} for t in self.thermostats for p in points]
+        return [GridPoint.of(p) for p in points]
 
-    def thermostat_of(self, point: dict) -> str:
+    def thermostat_of(self, point: Mapping) -> str:
         """The thermostat (spec string) of a grid point or of its parameter columns."""
-        return point.get(THERMOSTAT_AXIS, self.thermostat)
+        thermostat = GridPoint.of(point).thermostat
+        return self.thermostat if thermostat is None else thermostat
 
-    def along(self, point: dict, axis: str, value: float) -> dict:
+    def along(self, point: GridPoint, axis: str, value: float) -> GridPoint:
         """The grid point ``point`` (of :meth:`grid`) moved to ``value`` along ``axis``: a dense curve's point.
 
         Along a species axis the species are made again at that value (along ``x_k`` the others rescaled).
         """
         if self.species is None or axis in ("phi", "alpha"):
-            return {**point, axis: value}
-        moved = self.species.expand({axis: value, "phi": point["phi"], "alpha": point["alpha"]})
-        return {THERMOSTAT_AXIS: point[THERMOSTAT_AXIS], **moved} if THERMOSTAT_AXIS in point else moved
+            return point.moved(axis, value)
+        moved = self.species.expand({axis: value, "phi": point.phi, "alpha": point.alpha})
+        return GridPoint.of(moved if point.thermostat is None else {THERMOSTAT_AXIS: point.thermostat, **moved})
 
     @staticmethod
-    def ratios(point: dict) -> dict:
+    def ratios(point: Mapping) -> dict:
         """``Mixture.from_ratios`` keyword arguments of a grid point (``alpha`` expanded)."""
-        out = {k: point[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")}
-        for name in ALPHAS:
-            out[name] = point[name] if name in point else point["alpha"]
-        return out
+        return GridPoint.of(point).ratios()
 
     def theory_plugins(self) -> list:
         """The scene's theories as plugins, each with the [theory] parameters it declares."""
@@ -323,7 +330,7 @@ class Scene:
     @property
     def writes_figure(self) -> bool:
         """Whether the scene writes a figure (png or pdf)."""
-        return bool(self.outputs.get("png") or self.outputs.get("pdf"))
+        return "png" in self.outputs.written or "pdf" in self.outputs.written
 
     @property
     def simulates(self) -> bool:
@@ -348,7 +355,7 @@ class Scene:
             },
             "simulation": None if self.simulation is None else self.simulation.as_dict(),
             "plot": self.plot.as_dict(),
-            "outputs": self.outputs,
+            "outputs": self.outputs.as_dict(),
             "quick": self.quick,
             "source": self.source,
             "sha256": self.sha256,
@@ -833,7 +840,7 @@ def validate(doc: dict, *, quick: bool = False, source: str = "<scene>", sha256:
         curve=None if curve is None else CurveTable.of(curve),
         simulation=None if simulation is None else SimulationTable.of(simulation),
         plot=PlotTable.of(plot),
-        outputs=outputs,
+        outputs=OutputsTable.of(outputs),
         quick=bool(quick),
         source=source,
         sha256=sha256,
@@ -950,6 +957,9 @@ __all__ = [
     "SimulationTable",
     "PlotTable",
     "CurveTable",
+    "OutputsTable",
+    "GridPoint",
+    "ALPHAS",
     "load",
     "loads",
     "load_builtin",

@@ -35,12 +35,12 @@ PROPERTIES = ("x", "m", "sigma")
 #: the grid axis of a size distribution: its order, the number of species
 ORDER_AXIS = "n_species"
 #: a species property's axis and column: ``m_3`` is the mass of species 3
-_COLUMN = re.compile(r"(x|m|sigma)_([1-9][0-9]?)")
+COLUMN = re.compile(r"(x|m|sigma)_([1-9][0-9]?)")
 
 
 def is_species_axis(name: str) -> bool:
     """Whether ``name`` is an axis a species scene may vary (``m_3``, ``sigma_1``, ``n_species``)."""
-    return name == ORDER_AXIS or _COLUMN.fullmatch(name) is not None
+    return name == ORDER_AXIS or COLUMN.fullmatch(name) is not None
 
 
 def columns(n_species: int) -> tuple[str, ...]:
@@ -110,14 +110,14 @@ class SpeciesList:
     def axis_values(self) -> tuple:
         if self.axis is None:
             return ()
-        prop, number = _COLUMN.fullmatch(self.axis).groups()  # type: ignore[union-attr]
+        prop, number = COLUMN.fullmatch(self.axis).groups()  # type: ignore[union-attr]
         return self.entries[int(number) - 1][prop]
 
     def species(self, axis_value) -> list[tuple[float, float, float]]:
         """``[(x, m, sigma), ...]`` at one value of the axis (along ``x_k`` the others rescaled)."""
         table = [{p: float(entry[p][0]) for p in PROPERTIES} for entry in self.entries]
         if self.axis is not None:
-            prop, number = _COLUMN.fullmatch(self.axis).groups()  # type: ignore[union-attr]
+            prop, number = COLUMN.fullmatch(self.axis).groups()  # type: ignore[union-attr]
             table[int(number) - 1][prop] = float(axis_value)
             if prop == "x":
                 _rescale_others(table, int(number) - 1)

@@ -39,9 +39,10 @@ from kinmix import limits as L
 from kinmix.errors import ParameterError
 from kinmix.esmc.config import RunConfig
 from kinmix.scenes.plan import PlannedPoint, PlannedRun, SimulatedPoint, StudyResult
+from kinmix.scenes.point import GridPoint
 from kinmix.scenes.rows import BASIC, PARAMETERS, StudyFailed, TheoryValues, parameter_names, parameters
 from kinmix.scenes.scene import Scene, SimulationTable
-from kinmix.scenes.species import alpha_matrix, triples
+from kinmix.scenes.species import alpha_matrix
 from kinmix.theory.mixture import Mixture
 
 if TYPE_CHECKING:
@@ -61,32 +62,32 @@ def theory_rows(scene: Scene) -> list:
 
 
 # -------------------------------------------------------------- simulation
-def point_seed(base: int, params: dict, protocol: str, a0=None) -> int:
+def point_seed(base: int, params: GridPoint, protocol: str, a0=None) -> int:
     """A seed for one simulated point: the scene's seed and the point's parameters, hashed.
 
     Adding or removing grid points does not change the seeds (nor the store
     keys) of the others, and different points draw independent streams.
     """
-    text = json.dumps({"seed": int(base), "params": params, "protocol": protocol, "a0": a0}, sort_keys=True)
+    text = json.dumps({"seed": int(base), "params": params.as_dict(), "protocol": protocol, "a0": a0}, sort_keys=True)
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "big")
 
 
-def _point_mixture(scene: Scene, params: dict) -> Mixture:
+def _point_mixture(scene: Scene, params: GridPoint) -> Mixture:
 
     if scene.species is not None:
-        species = triples(params)
-        alpha = alpha_matrix(len(species), params["alpha"], scene.species.pairs)
-        return Mixture.from_species(species, phi=params["phi"], alpha=alpha, dim=scene.dim)
+        species = params.triples()
+        alpha = alpha_matrix(len(species), params.number("alpha"), scene.species.pairs)
+        return Mixture.from_species(species, phi=params.number("phi"), alpha=alpha, dim=scene.dim)
     return Mixture(
-        x1=params["x1"],
-        m1=params["mass_ratio"],
+        x1=params.number("x1"),
+        m1=params.number("mass_ratio"),
         m2=1.0,
-        sigma1=params["diameter_ratio"],
+        sigma1=params.number("diameter_ratio"),
         sigma2=1.0,
-        phi=params["phi"],
-        alpha11=params["alpha11"],
-        alpha22=params["alpha22"],
-        alpha12=params["alpha12"],
+        phi=params.number("phi"),
+        alpha11=params.number("alpha11"),
+        alpha22=params.number("alpha22"),
+        alpha12=params.number("alpha12"),
         dim=scene.dim,
     )
 
@@ -113,7 +114,7 @@ def _config(sim: SimulationTable, seed: int, shear_rates: list | None, replicas:
     return RunConfig(**config)
 
 
-def sweep_point(scene: Scene, params: dict, a0: float | None, replicas: int) -> Point:
+def sweep_point(scene: Scene, params: GridPoint, a0: float | None, replicas: int) -> Point:
     """The sweep point simulating the grid point ``params`` (transient: from ``a0``) with ``replicas`` replicas.
 
     Its seed is :func:`point_seed` of the scene's seed and the point.
@@ -193,7 +194,7 @@ def _simulated(scene: Scene, planned: list, results: dict, store) -> tuple[list,
             {
                 "key": pp.point.key,
                 "role": pp.role,
-                "parameters": pp.params,
+                "parameters": pp.params.as_dict(),
                 "a0": pp.a0,
                 "seed": pp.seed,
                 "mixture": pp.point.as_dict()["mixture"],

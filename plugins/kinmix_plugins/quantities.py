@@ -9,6 +9,7 @@ from kinmix.plugin.quantity import (
     ALPHAS,
     MISSING,
     Draft,
+    GridPoint,
     PlannedRun,
     Quantity,
     Scene,
@@ -16,8 +17,6 @@ from kinmix.plugin.quantity import (
     StudyFailed,
     TheoryValues,
     check_finite,
-    elastic,
-    is_elastic,
     ratio,
     refuse,
     row,
@@ -64,8 +63,8 @@ class Zeta(Quantity):
     label = r"$\zeta^*$"
 
 
-def _key(params: dict, a0) -> tuple:
-    return json.dumps(params, sort_keys=True), a0
+def _key(params: GridPoint, a0) -> tuple:
+    return json.dumps(params.as_dict(), sort_keys=True), a0
 
 
 class EtaCRatio(Quantity):
@@ -92,8 +91,8 @@ class EtaCRatio(Quantity):
         a0 = float(sim.shear_rates[0]) if sim.protocol == "transient" else None
         reference = sim.replicas if sim.reference_replicas is None else sim.reference_replicas
         grid = [r.params for r in super().plan(scene)]
-        runs = [PlannedRun(p, "grid", a0, reference if is_elastic(p) else sim.replicas) for p in grid]
-        return runs + [PlannedRun(elastic(p), "reference", a0, reference) for p in grid]
+        runs = [PlannedRun(p, "grid", a0, reference if p.is_elastic() else sim.replicas) for p in grid]
+        return runs + [PlannedRun(p.elastic(), "reference", a0, reference) for p in grid]
 
     def theory_values(self, values: TheoryValues) -> dict:
         ref = values.elastic()
@@ -102,7 +101,7 @@ class EtaCRatio(Quantity):
     def esmc_point_rows(self, scene: Scene, point: SimulatedPoint, points: list[SimulatedPoint]) -> list[dict]:
         rows = super().esmc_point_rows(scene, point, points)
         planned = point.planned
-        wanted = _key(elastic(planned.params), planned.a0)
+        wanted = _key(planned.params.elastic(), planned.a0)
         ref = next((p for p in points if _key(p.planned.params, p.planned.a0) == wanted), None)
         if ref is None:
             raise StudyFailed(f"no elastic reference run for point {planned.point.key}")

@@ -10,6 +10,7 @@ from kinmix.plugin.quantity import (
     MISSING,
     ORDER_AXIS,
     Draft,
+    GridPoint,
     PlannedRun,
     Quantity,
     Scene,
@@ -19,19 +20,19 @@ from kinmix.plugin.quantity import (
     counts_of,
     refuse,
     row,
-    triples,
 )
 
 
-def distribution_unit(params: dict, distribution: SizeDistribution, dim: int) -> float:
+def distribution_unit(params: GridPoint, distribution: SizeDistribution, dim: int) -> float:
     """``nu_dist / nu``: eta* in the units of the distribution over eta* in those of species 1 and 2.
 
     eta* = nu eta / (n T) with nu = sqrt(pi) n sigma_12^(d-1) sqrt(2 T / m_12) (eq. 5.1.2) names the pair
     (1, 2) of the list, which a quadrature moves with its order; the distribution's unit takes the
     pair of two particles of the mean diameter <sigma> and its mass density <sigma>^d instead.
     """
-    sigma12 = (params["sigma_1"] + params["sigma_2"]) / 2
-    m12 = params["m_1"] * params["m_2"] / (params["m_1"] + params["m_2"])
+    (_, m1, sigma1), (_, m2, sigma2) = GridPoint.of(params).triples()[:2]
+    sigma12 = (sigma1 + sigma2) / 2
+    m12 = m1 * m2 / (m1 + m2)
     mean_mass = distribution.density * distribution.mean**dim
     return (distribution.mean / sigma12) ** (dim - 1) * math.sqrt(m12 / (mean_mass / 2))
 
@@ -82,7 +83,7 @@ class EtaVsSpecies(Quantity):
         runs = []
         for run in super().plan(scene):
             try:
-                counts_of(scene.simulation_table.particles, [t[0] for t in triples(run.params)])
+                counts_of(scene.simulation_table.particles, [t[0] for t in run.params.triples()])
             except ParameterError:
                 continue
             runs.append(run)

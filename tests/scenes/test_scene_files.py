@@ -51,7 +51,7 @@ def test_shipped_scene_loads(name, quick):
     s = scenes.load_builtin(name, quick=quick)
     assert s.name == name and s.dim == 3 and s.quick == quick
     assert s.mixture["x1"] == (0.5,)
-    assert s.simulates and s.outputs == {"csv": True, "json": True, "png": True, "pdf": True}
+    assert s.simulates and s.outputs.as_dict() == {"csv": True, "json": True, "png": True, "pdf": True}
     assert s.as_dict()["mixture"]["x1"] == [0.5]
 
 
