@@ -225,3 +225,12 @@ def test_a_planned_run_given_a_dict_holds_its_point():
     assert isinstance(run.params, GridPoint) and run.params.as_dict() == params
     assert run.params.elastic().as_dict() == {**params, **{a: 1.0 for a in ALPHAS}}
     assert run.params.elastic().is_elastic() and not run.params.is_elastic()
+
+
+def test_a_point_moves_along_an_axis_it_holds_only():
+    p = scenes.load_builtin("bath").grid()[0]
+    moved = p.moved("alpha", 0.75)
+    assert moved.alpha == 0.75 and moved.order == p.order and moved.as_dict() == {**p.as_dict(), "alpha": 0.75}
+    for axis in ("alpha11", "thermostat", "m_3"):
+        with pytest.raises(ValueError, match="holds no axis"):
+            p.moved(axis, 0.5)

@@ -201,6 +201,17 @@ def test_a_scene_that_writes_no_figure_needs_no_plot_table():
     assert load_doc(doc).curve.parameter == "phi"
 
 
+def test_outputs_is_a_typed_table_of_the_declared_formats():
+    s = load_doc(minimal(outputs={"pdf": False, "json": False}))
+    assert isinstance(s.outputs, scenes.OutputsTable) and scenes.OutputsTable.KEYS == scenes.OUTPUTS
+    assert (s.outputs.csv, s.outputs.json, s.outputs.png, s.outputs.pdf) == (True, False, True, False)
+    assert s.outputs.written == ("csv", "png") and s.writes_figure
+    # the keys given, in declaration order, then those filled in: as the validated table held them
+    assert list(s.outputs.as_dict().items()) == [("json", False), ("pdf", False), ("csv", True), ("png", True)]
+    assert s.as_dict()["outputs"] == s.outputs.as_dict()
+    assert not load_doc(minimal(outputs={"png": False, "pdf": False})).writes_figure
+
+
 @pytest.mark.parametrize("figure", ["png", "pdf"])
 def test_a_scene_that_writes_a_figure_needs_a_plot_table(figure):
     doc = minimal(outputs={"csv": True, "png": figure == "png", "pdf": figure == "pdf"})
