@@ -294,8 +294,8 @@ class Scene:
         return [GridPoint.of(p) for p in points]
 
     def thermostat_of(self, point: Mapping) -> str:
-        """The thermostat (spec string) of a grid point or of its parameter columns."""
-        thermostat = GridPoint.of(point).thermostat
+        """The thermostat (spec string) of a grid point or of its parameter columns (or of a row, a dict)."""
+        thermostat = point.thermostat if isinstance(point, GridPoint) else point.get(THERMOSTAT_AXIS)
         return self.thermostat if thermostat is None else thermostat
 
     def along(self, point: GridPoint, axis: str, value: float) -> GridPoint:
@@ -310,8 +310,13 @@ class Scene:
 
     @staticmethod
     def ratios(point: Mapping) -> dict:
-        """``Mixture.from_ratios`` keyword arguments of a grid point (``alpha`` expanded)."""
-        return GridPoint.of(point).ratios()
+        """``Mixture.from_ratios`` keyword arguments of a grid point (``alpha`` expanded; of a dict with its
+        keys, such as a row, too)."""
+        if isinstance(point, GridPoint):
+            return point.ratios()
+        out = {k: point[k] for k in ("x1", "mass_ratio", "diameter_ratio", "phi")}
+        out.update({name: point[name] if name in point else point["alpha"] for name in ALPHAS})
+        return out
 
     def theory_plugins(self) -> list:
         """The scene's theories as plugins, each with the [theory] parameters it declares."""
