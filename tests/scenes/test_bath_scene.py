@@ -130,7 +130,7 @@ def test_the_shipped_bath_scene_draws_one_series_per_thermostat():
         "alpha": (0.6, 0.7, 0.8, 0.9, 1.0),
     }
     grid = s.grid()
-    assert len(grid) == 15 and [p[THERMOSTAT_AXIS] for p in grid[::5]] == list(s.thermostats)
+    assert len(grid) == 15 and [p.thermostat for p in grid[::5]] == list(s.thermostats)
     quick = load_builtin("bath", quick=True)
     assert quick.mixture["alpha"] == (0.6, 1.0)
     assert (quick.simulation.particles, quick.simulation.replicas) == (1000, 4)

@@ -117,7 +117,7 @@ def test_minimal_scene_defaults():
     s = load_doc(minimal())
     assert s.theories == ("gdh", "sm", "maxwellian", "sonine") and s.simulation is None and s.plot.x == "phi"
     assert s.chi == "grundke-henderson" and s.thermostat == "gaussian"
-    assert [p["phi"] for p in s.grid()] == [0.1]
+    assert [p.phi for p in s.grid()] == [0.1]
 
 
 def test_grid_is_the_product_of_the_lists():

@@ -66,9 +66,9 @@ def test_the_species_are_the_nodes_by_number_with_mass_sigma_to_the_d():
     (point,) = scene.grid()
     z, w = np.polynomial.hermite_e.hermegauss(3)
     mu, s = scene.species.source.log_parameters()
-    np.testing.assert_allclose([point[f"sigma_{k}"] for k in (1, 2, 3)], np.exp(mu + s * z), rtol=1e-15)
-    np.testing.assert_allclose([point[f"x_{k}"] for k in (1, 2, 3)], w / w.sum(), rtol=1e-15)
-    assert point["m_2"] == pytest.approx(2.0 * point["sigma_2"] ** 3, rel=1e-15)
+    np.testing.assert_allclose([s.sigma for s in point.species], np.exp(mu + s * z), rtol=1e-15)
+    np.testing.assert_allclose([s.x for s in point.species], w / w.sum(), rtol=1e-15)
+    assert point.species[1].m == pytest.approx(2.0 * point.species[1].sigma ** 3, rel=1e-15)
 
 
 def test_the_rows_are_the_theories_in_the_units_of_the_mean():
@@ -76,7 +76,7 @@ def test_the_rows_are_the_theories_in_the_units_of_the_mean():
     rows = study.theory_rows(scene)
     (row,) = [r for r in rows if r["n_species"] == 4 and r["source"] == "gdh" and r["quantity"] == "eta_vs_species"]
     params = scene.grid()[2]
-    species = [(params[f"x_{k}"], params[f"m_{k}"], params[f"sigma_{k}"]) for k in range(1, 5)]
+    species = params.triples()
     (gdh,) = evaluate(Mixture.from_species(species, phi=0.2, alpha=0.9), theories=["gdh"])
     assert row["value"] == pytest.approx(float(gdh.eta) * distribution_unit(params, scene.species.source, 3), rel=1e-12)
     assert row["sigma_5"] is None  # a point of four species leaves the fifth's columns empty
@@ -140,7 +140,7 @@ def test_esmc_runs_the_orders_whose_species_have_enough_particles():
     doc = distribution(order=[2, 3, 4, 5])
     doc["simulation"] = {"particles": 4000, "replicas": 2, "collisions_per_particle": 20}
     planned = study.plan(load(doc))
-    assert [p.params["n_species"] for p in planned] == [2, 3, 4]  # order 5: 1.1 % of 4000 is 45
+    assert [p.params.n_species for p in planned] == [2, 3, 4]  # order 5: 1.1 % of 4000 is 45
     assert planned[2].point.mixture.n_species == 4
     doc["simulation"]["particles"] = 300  # order 2 has 150 each, but it is not in the grid
     doc["size_distribution"]["order"] = [3, 4]

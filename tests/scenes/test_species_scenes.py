@@ -232,10 +232,10 @@ def test_a_grid_over_a_mole_fraction_keeps_the_others_proportions():
     scene = load(doc)
     assert scene.varied == ("x_1",) and scene.plot.x == "x_1"
     for point, x1 in zip(scene.grid(), (0.2, 0.5, 0.8)):
-        x = [point[f"x_{k}"] for k in (1, 2, 3)]
+        x = [s.x for s in point.species]
         assert x[0] == x1 and math.fsum(x) == pytest.approx(1, abs=1e-15)
         assert x[1] / x[2] == pytest.approx(0.3 / 0.2, rel=1e-14)
-    assert [scene.grid()[0][f"x_{k}"] for k in (2, 3)] == pytest.approx([0.48, 0.32], rel=1e-14)
+    assert [s.x for s in scene.grid()[0].species[1:]] == pytest.approx([0.48, 0.32], rel=1e-14)
     rows = [r for r in study.theory_rows(scene) if r["source"] == "gdh" and r["quantity"] == "eta"]
     (gdh,) = evaluate(Mixture.from_species([(0.8, 1, 1), (0.12, 2, 1.5), (0.08, 8, 2)], phi=0.1, alpha=0.9), ["gdh"])
     assert rows[2]["value"] == pytest.approx(float(gdh.eta), rel=1e-12)
@@ -249,7 +249,7 @@ def test_along_x_k_the_given_others_are_proportions():
     species = [{"x": [0.25, 0.5], "m": 1.0, "sigma": 1.0}, {"x": 0.9, "m": 2.0, "sigma": 1.0}]
     species.append({"x": 0.3, "m": 4.0, "sigma": 1.0})  # 0.9 : 0.3, though they do not sum to 1 - x_1
     point = load(ternary(species, phi=0.1)).grid()[0]
-    assert [point[f"x_{k}"] for k in (1, 2, 3)] == pytest.approx([0.25, 0.5625, 0.1875], rel=1e-14)
+    assert [s.x for s in point.species] == pytest.approx([0.25, 0.5625, 0.1875], rel=1e-14)
 
 
 @pytest.mark.parametrize(
@@ -294,7 +294,7 @@ def test_binary_ratios_still_grid_over_x1():
     doc = {"name": "b", "mixture": {"x1": [0.2, 0.5], "mass_ratio": 2, "diameter_ratio": 1, "phi": 0.1, "alpha": 0.9}}
     doc["outputs"] = {"png": False, "pdf": False}
     scene = load(doc)
-    assert scene.varied == ("x1",) and [p["x1"] for p in scene.grid()] == [0.2, 0.5]
+    assert scene.varied == ("x1",) and [p.x1 for p in scene.grid()] == [0.2, 0.5]
 
 
 # --------------------------------------------- dense curves along species
