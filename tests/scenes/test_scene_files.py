@@ -51,7 +51,7 @@ def test_shipped_scene_loads(name, quick):
     s = scenes.load_builtin(name, quick=quick)
     assert s.name == name and s.dim == 3 and s.quick == quick
     assert s.mixture["x1"] == (0.5,)
-    assert s.simulates and s.outputs == {"csv": True, "json": True, "png": True, "pdf": True}
+    assert s.simulates and s.outputs.as_dict() == {"csv": True, "json": True, "png": True, "pdf": True}
     assert s.as_dict()["mixture"]["x1"] == [0.5]
 
 
@@ -117,7 +117,7 @@ def test_minimal_scene_defaults():
     s = load_doc(minimal())
     assert s.theories == ("gdh", "sm", "maxwellian", "sonine") and s.simulation is None and s.plot.x == "phi"
     assert s.chi == "grundke-henderson" and s.thermostat == "gaussian"
-    assert [p["phi"] for p in s.grid()] == [0.1]
+    assert [p.phi for p in s.grid()] == [0.1]
 
 
 def test_grid_is_the_product_of_the_lists():
@@ -199,6 +199,17 @@ def test_a_scene_that_writes_no_figure_needs_no_plot_table():
     assert error_of(doc).startswith("theory.curve.parameter: (missing)")
     doc["theory"]["curve"]["parameter"] = "phi"
     assert load_doc(doc).curve.parameter == "phi"
+
+
+def test_outputs_is_a_typed_table_of_the_declared_formats():
+    s = load_doc(minimal(outputs={"pdf": False, "json": False}))
+    assert isinstance(s.outputs, scenes.OutputsTable) and scenes.OutputsTable.KEYS == scenes.OUTPUTS
+    assert (s.outputs.csv, s.outputs.json, s.outputs.png, s.outputs.pdf) == (True, False, True, False)
+    assert s.outputs.written == ("csv", "png") and s.writes_figure
+    # the keys given, in declaration order, then those filled in: as the validated table held them
+    assert list(s.outputs.as_dict().items()) == [("json", False), ("pdf", False), ("csv", True), ("png", True)]
+    assert s.as_dict()["outputs"] == s.outputs.as_dict()
+    assert not load_doc(minimal(outputs={"png": False, "pdf": False})).writes_figure
 
 
 @pytest.mark.parametrize("figure", ["png", "pdf"])
