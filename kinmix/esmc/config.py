@@ -155,6 +155,10 @@ class RunConfig(_Sizes):
         Collisions per particle between two recorded samples.
     workers : int
         Replicas run concurrently (threads; results do not depend on it).
+    majorant : str
+        The kernel's collision majorant (``kinmix.limits.MAJORANTS``): ``"pair"`` (the
+        default, the chain of every pinned result) or ``"classes"`` (speed classes,
+        docs/kernel.md). A run at the default has the key and checkpoint it always had.
     """
 
     particles: int = attrs.field(default=RUN["particles"].default, validator=_declared)
@@ -173,6 +177,7 @@ class RunConfig(_Sizes):
     target_error: float | None = attrs.field(default=None, validator=_declared)
     target_quantity: str = attrs.field(default=RUN["target_quantity"].default, validator=_declared)
     max_time: float | None = attrs.field(default=None, validator=_declared)
+    majorant: str = attrs.field(default=RUN["majorant"].default, validator=_declared)
 
     def __attrs_post_init__(self):
         def put(name, value):
@@ -256,6 +261,7 @@ class ResolvedRun(_Sizes):
     target_error: float | None
     target_quantity: str
     max_time: float | None
+    majorant: str
 
     @classmethod
     def of(cls, config: RunConfig) -> ResolvedRun:

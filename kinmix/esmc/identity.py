@@ -29,6 +29,7 @@ import hashlib
 import attrs
 
 from kinmix import __version__
+from kinmix import limits as L
 from kinmix.esmc.config import RunSettings
 from kinmix.outputs import plain, record_text
 from kinmix.theory.mixture import Mixture
@@ -37,6 +38,16 @@ from kinmix.theory.mixture import Mixture
 _INT_SETTINGS = ("particles", "replicas", "seed")
 _FLOAT_SETTINGS = ("collisions_per_particle", "warmup", "time_step", "sample_every")
 _TUPLE_SETTINGS = ("shear_rates", "lengths", "weissenberg")
+#: settings added after results were stored: left out of a record at their default, so that the
+#: keys and checkpoints of the runs that leave them there are those they always had
+_OPTIONAL_SETTINGS = {"majorant": L.DEFAULT_MAJORANT}
+
+
+def drop_default_settings(settings: dict) -> None:
+    """Remove from a record's ``settings`` (in place) the optional ones left at their default."""
+    for name, default in _OPTIONAL_SETTINGS.items():
+        if settings.get(name) == default:
+            settings.pop(name)
 
 
 @attrs.frozen
@@ -119,6 +130,7 @@ class RunIdentity:
         settings = attrs.asdict(self.config)
         for name in view.dropped:
             settings.pop(name)
+        drop_default_settings(settings)
         if view.normalised:
             for name in _TUPLE_SETTINGS:
                 if settings[name] is not None:

@@ -90,6 +90,7 @@ class Runner:
                     thermostat=step,
                     astar=config.shear_rates[a],
                     index=r,
+                    majorant=config.majorant,
                 ),
                 temperatures,
             )
