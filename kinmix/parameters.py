@@ -648,8 +648,8 @@ _RUN = (
         name="majorant",
         value_type="choice",
         help="the collision majorant of the ESMC kernel: pair, one bound per species pair (the chain of every "
-        "pinned result); classes, a bound per pair of speed classes, about half the candidates per collision "
-        "(docs/kernel.md, \"Speed-class majorant\")",
+        "pinned result); classes, a bound per pair of speed classes: about half the candidates per collision, "
+        "but today 2-5x slower per collision (docs/kernel.md, \"Speed-class majorant\")",
         choices=L.MAJORANTS,
         default=L.DEFAULT_MAJORANT,
         flag="--majorant",
