@@ -23,6 +23,7 @@ from typing import ClassVar, NamedTuple
 import attrs
 
 from kinmix.errors import ParameterError, UnknownPluginError
+from kinmix.thermostat_spec import is_spec, name_of, parse
 
 #: the pair correlation of each dimension when none is named
 DEFAULT_CHI = {3: "grundke-henderson", 2: "jenkins-mancini"}
@@ -133,8 +134,6 @@ def get(kind: str, name_or_instance):
     if not isinstance(name_or_instance, str):
         return name_or_instance
     if kind == "thermostat":
-        from kinmix.thermostat_spec import is_spec, name_of, parse
-
         if is_spec(name_or_instance):  # a thermostat with its parameters, NAME(KEY=VALUE;...)
             cls = get_class(kind, name_of(name_or_instance))
             _, values = parse(name_or_instance, cls.declarations())

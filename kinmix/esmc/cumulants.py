@@ -43,7 +43,7 @@ class Snapshots:
     _lock: threading.Lock = attrs.Factory(threading.Lock)
 
     def __call__(self, replica) -> None:
-        from kinmix.esmc import kernel as K
+        from kinmix.esmc import kernel as K  # numba loads with the first run, not on import
 
         p = replica.params
         sums = species_sums(K.physical_velocities(replica.state.v, replica.state.frame), p.starts, p.counts)

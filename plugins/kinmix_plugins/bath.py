@@ -98,7 +98,7 @@ class Bath(Thermostat):
             raise ParameterError(
                 "protocol", protocol, "steady for thermostat 'bath' (at a fixed shear rate it reaches a steady state)"
             )
-        from .bath_step import ornstein_uhlenbeck_step
+        from .bath_step import ornstein_uhlenbeck_step  # numba: only a simulation compiles the step
 
         # simulation units: nu(T_b) = nu(1) sqrt(T_b)
         gamma = self.reduced_friction(mixture) * collision_frequency(mixture, self.bath_temperature)
