@@ -6,8 +6,11 @@ The first-order distribution of each species is expanded as
 
 and the Enskog equation for it is projected on ``m_i V_x V_y S_q`` (q < N).  ``N = 1`` is GDH's
 eqs. (3.16)-(3.21); the zeroth order is the Maxwellian of each species at its temperature, as in GDH
-(``zeroth_order = 0``), or at the temperatures and cooling rate of the state with the fourth cumulants
-to first order (``zeroth_order = 1``, :func:`kinmix_plugins.sonine_hcs.non_gaussian_state`).
+(``zeroth_order = 0``), or ``f_i,M [1 + a_2,i S(x_i^2)]`` to first order in the fourth cumulants
+(``zeroth_order = 1``): the temperatures, cooling rate and ``a_2,i`` of
+:func:`kinmix_plugins.sonine_hcs.non_gaussian_state`, with the ``a_2,i`` in every place the zeroth order
+enters the first-order equations (the partners of the linearised operator, the kinetic and collisional
+sources, the ``f^(0) f^(0)`` part of ``eta_c``; :func:`cumulant_integrals`, :func:`collisional_viscosity`).
 The collisional viscosity is eq. (3.15), which is exact in ``N``: the collisional transfer of
 ``f^(1)`` is a second moment of it, so only ``eta_i^k`` enters.
 """
@@ -34,7 +37,15 @@ from kinmix.plugin import (
 )
 
 from . import gdh, sonine_hcs
-from .sonine_integrals import evaluate_tables, pair_integrals, sonine_index, sonine_norms, tables
+from .sonine_integrals import (
+    evaluate_tables,
+    evaluate_tables_complex,
+    pair_integrals,
+    sonine_index,
+    sonine_norms,
+    tables,
+    weighted_pair_integrals,
+)
 
 #: Sonine terms per species by default: from here successive orders differ by < 1e-4 at alpha >= 0.9
 #: and in most of the figure mixtures at alpha = 0.7 (docs/theory.md, "Convergence in the order");
@@ -61,8 +72,8 @@ ZEROTH_ORDER = Parameter(
     name="zeroth_order",
     value_type="integer",
     help="the sonine theory's zeroth order in the fourth cumulants a_2,i: 0 the shared Maxwellian state, "
-    "1 the temperatures and cooling rate with the a_2,i to first order (the viscosity's collision integrals "
-    "keep Maxwellians)",
+    "1 the distributions f_i,M (1 + a_2,i S_2) to first order in the a_2,i: their temperatures and cooling rate, "
+    "and the a_2,i in the viscosity's collision integrals, sources and collisional transfer",
     low=0,
     high=1,
     default=0,
@@ -107,14 +118,16 @@ def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
     return c, mu_ji * (1 + alpha_ij) / s, a_i * a_j / (a_i + a_j), a_j
 
 
-def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integrals=None):
+def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integrals=None, a2=None):
     """The projected equations ``M c = R`` of ``K`` mixtures (``s`` species), unknowns ``c[i * order + p]``.
 
     Species arrays ``(s, K)``, pair arrays ``(s, s, K)``, ``zeta_shift = lambda zeta`` and ``zeta``
     ``(K,)``; returns ``M`` ``(K, s order, s order)`` and ``R`` ``(K, s order)``:
     ``M_{iq,jp} = delta_ij [-lambda zeta N_i - (zeta/2) E_i] - (collision integrals)``,
     ``R_iq = N_i,q0/T_i - (collisional transfer)`` (docs/theory.md).  ``integrals(c, kappa, order, d)``
-    gives the reduced integrals at arrays ``(c, kappa)`` (default: the tables).
+    gives the reduced integrals at arrays ``(c, kappa)`` (default: the tables).  ``a2`` ``(s, K)``: the
+    fourth cumulants of the zeroth order ``f_i,M [1 + a_2,i S(x_i^2)]``, to first order in them
+    (:func:`weighted_integrals`; ``None``: Maxwellians).
     """
     if integrals is None:
         integrals = tabulated_integrals
@@ -128,6 +141,16 @@ def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integr
     sij = (sigma[:, None] + sigma[None, :]) / 2
     c, kappa, B, a_j = pair_parameters(mi, mj, Ti, Tj, mj / (mi + mj), alpha)
     self_, cross, source = (v.reshape((s, s, K) + v.shape[1:]) for v in integrals(c.ravel(), kappa.ravel(), order, d))
+    if a2 is not None:
+        full = (s, s, K)
+        p_mi, p_mj, p_Ti, p_Tj, p_alpha = (np.broadcast_to(v, full).ravel() for v in (mi, mj, Ti, Tj, alpha))
+        self_a, cross_a, source_i, source_j = (
+            v.reshape(full + v.shape[1:]) for v in cumulant_integrals(p_mi, p_mj, p_Ti, p_Tj, p_alpha, order, d)
+        )
+        ai, aj = a2[:, None, :, None], a2[None, :, :, None]
+        self_ = self_ + aj[..., None] * self_a
+        cross = cross + ai[..., None] * cross_a
+        source = source + ai * source_i + aj * source_j
     pref = chi * sij ** (d - 1) * n[:, None] * n[None, :] * math.pi ** (-d) / np.sqrt(B)
     self_w, cross_w = pref * 4 * Ti**2, pref * 4 * Ti * Tj
     source_w = pref * sij * 4 * Ti * np.sqrt(a_j)
@@ -138,6 +161,10 @@ def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integr
         M[:, blk, blk] -= (zeta_shift * Ni)[:, None, None] * np.diag(norms) + drift
         M[:, blk, blk] -= np.einsum("jK,jKqp->Kqp", self_w[i], self_[i])
         R[:, i * order] += Ni * norms[0] / T[i]
+        if a2 is not None:  # <x^4 S_q L_2^(d/2)(x^2)> = h_2 delta_q2 - h_1 delta_q1 (L_2^(d/2) = S_2 - S_1)
+            for q, sign in ((1, -1.0), (2, 1.0)):
+                if q < order:
+                    R[:, i * order + q] += sign * Ni * norms[q] * a2[i] / T[i]
         R[:, blk] -= np.einsum("jK,jKq->Kq", source_w[i], source[i])
         for j in range(s):
             M[:, blk, j * order : (j + 1) * order] -= cross_w[i, j][:, None, None] * cross[i, j]
@@ -147,6 +174,75 @@ def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integr
 def tabulated_integrals(c, kappa, order, d):
     """The reduced integrals at arrays ``(c, kappa)`` from the tables (:func:`sonine_integrals.tables`)."""
     return evaluate_tables(tables(order, d), c, kappa, order)
+
+
+def quadrature_cumulant_integrals(c, kappa, order, d):
+    """The first-order corrections in the ``a_2,i`` (:func:`sonine_integrals.weighted_pair_integrals`) at
+    arrays ``(c, kappa)``: ``(self_a, cross_a, source_i, source_j)``, by the direct quadrature one pair at
+    a time (the slow reference of :func:`cumulant_integrals`)."""
+    parts = [weighted_pair_integrals(float(ck), float(kk), order, d) for ck, kk in zip(np.ravel(c), np.ravel(kappa))]
+    return tuple(np.stack([p[k] for p in parts]) for k in range(4))
+
+
+#: points and radius of the contour of :func:`cumulant_integrals` in the temperature parameter ``t``
+CONTOUR_POINTS, CONTOUR_RADIUS = 24, 0.25
+
+
+def rescaled_sonine(order, d, lam):
+    """``C[q, q']`` with ``S_q(lam u) = sum_q' C[q, q'] S_q'(u)`` (``S_q = L_q^(d/2+1)``, the multiplication
+    theorem ``L_n^a(lam u) = sum_k binom(n + a, n - k) lam^k (1 - lam)^(n - k) L_k^a(u)``), for an array ``lam``:
+    shape ``lam.shape + (order, order)``."""
+    a = sonine_index(d)
+    lam = np.asarray(lam)
+    C = np.zeros(lam.shape + (order, order), dtype=lam.dtype)
+    for q in range(order):
+        for k in range(q + 1):
+            binom = math.exp(math.lgamma(q + a + 1) - math.lgamma(q - k + 1) - math.lgamma(k + a + 1))
+            C[..., q, k] = binom * lam**k * (1 - lam) ** (q - k)
+    return C
+
+
+def cumulant_integrals(m_i, m_j, T_i, T_j, alpha, order, d):
+    """The reduced integrals of :func:`sonine_integrals.weighted_pair_integrals` for pair arrays (1-d) from
+    the Maxwellian tables, without a new quadrature.
+
+    ``S(x^2) f_M(T) = [t^2] f_M(T (1 - t))`` (the generating function of ``L_n^(d/2-1)``), so each weighted
+    integral is the ``t^2`` coefficient of a Maxwellian one with one temperature scaled by ``1 - t``:
+    ``T_j`` for ``self_a`` and ``source_j`` (``-dF/dV`` commutes with it), ``T_i`` for ``cross_a`` and
+    ``source_i``, where the test function ``psi_q`` stays at ``T_i``: in the variables of ``T_i (1 - t)`` it
+    is ``sum_q' C[q, q'](1 - t) psi_q'`` (:func:`rescaled_sonine`).  The coefficient is the contour integral
+    over ``|t| = CONTOUR_RADIUS`` (the functions are analytic for ``|t| < 1``; trapezoid rule on
+    :data:`CONTOUR_POINTS` points, aliasing ``~ CONTOUR_RADIUS^24 ~ 4e-15`` relative), each point a complex
+    evaluation of the tables (:func:`sonine_integrals.evaluate_tables_complex`).
+    """
+    tabs = tables(order, d)
+    P = m_i.size
+    theta = 2 * math.pi * np.arange(CONTOUR_POINTS) / CONTOUR_POINTS
+    ts = CONTOUR_RADIUS * np.exp(1j * theta)
+    mu_ji = m_j / (m_i + m_j)
+    out = [np.zeros((P, order, order), complex), np.zeros((P, order, order), complex)]
+    out += [np.zeros((P, order), complex), np.zeros((P, order), complex)]
+    a_i0, a_j0 = m_i / (2 * T_i), m_j / (2 * T_j)
+    B0 = a_i0 * a_j0 / (a_i0 + a_j0)
+
+    def reduced(a_i, a_j, parts):
+        c = np.sqrt(a_i / (a_i + a_j))
+        s = np.sqrt(a_j / (a_i + a_j))
+        self_, cross, source = evaluate_tables_complex(tabs, c, s, mu_ji * (1 + alpha) / s, order, parts)
+        return self_, cross, source, np.sqrt(B0 / (a_i * a_j / (a_i + a_j)))  # sqrt(B0/B)
+
+    for t, th in zip(ts, theta):
+        phase = np.exp(-2j * th) / (CONTOUR_POINTS * CONTOUR_RADIUS**2)
+        # partner j at T_j (1 - t)
+        self_, _, source, root = reduced(a_i0.astype(complex), a_j0 / (1 - t), (0, 2))
+        out[0] += phase * root[:, None, None] * self_
+        out[3] += phase * (root * np.sqrt(1 / (1 - t)))[:, None] * source
+        # species i at T_i (1 - t), psi_q kept at T_i
+        _, cross, source, root = reduced(a_i0 / (1 - t), a_j0.astype(complex), (1, 2))
+        C = rescaled_sonine(order, d, np.array(1 - t))
+        out[1] += phase * (1 - t) * root[:, None, None] * np.einsum("qr,Prp->Pqp", C, cross)
+        out[2] += phase * (1 - t) * root[:, None] * np.einsum("qr,Pr->Pq", C, source)
+    return tuple(o.real for o in out)
 
 
 def quadrature_integrals(c, kappa, order, d):
@@ -191,14 +287,15 @@ class Sonine(KineticTheory):
     def __init__(self, order: int = DEFAULT_ORDER, zeroth_order: int = 0, integrals=None):
         #: Sonine terms per species (:data:`ORDER`)
         self.order: int = ORDER.check(order)
-        #: 0: the shared Maxwellian zeroth order; 1: its temperatures and cooling rate with the cumulants
+        #: 0: the shared Maxwellian zeroth order; 1: the one with the fourth cumulants to first order
         #: (:data:`ZEROTH_ORDER`, :func:`kinmix_plugins.sonine_hcs.non_gaussian_state`)
         self.zeroth_order: int = ZEROTH_ORDER.check(zeroth_order)
         #: ``integrals(c, kappa, order, d)``: the reduced collision integrals (default: the tables)
         self.integrals = integrals or tabulated_integrals
 
-    def _solve_all(self, state, orders):
-        """``eta_i^k`` at each of ``orders`` (shape ``(len(orders), s) + shape``)."""
+    def _solve_all(self, state, orders, a2=None):
+        """``eta_i^k`` at each of ``orders`` (shape ``(len(orders), s) + shape``); ``a2`` (shape ``(s,) + shape``):
+        the zeroth order's fourth cumulants (``None``: Maxwellians)."""
         mix = state.mixture
         d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
         size = int(np.prod(shape))
@@ -211,6 +308,7 @@ class Sonine(KineticTheory):
         )
         chi, alpha = flat(np.asarray(state.chi, float), 2), flat(np.asarray(mix.alpha_ij, float), 2)
         zeta = flat(np.asarray(state.zeta, float), 0)
+        cumulants = None if a2 is None else flat(np.asarray(a2, float), 1)
         lam = state.thermostat.zeta_weight()
         top = max(orders)
         out = np.empty((len(orders), s, size))
@@ -218,7 +316,7 @@ class Sonine(KineticTheory):
             b = slice(start, start + BLOCK)
             M, R = linear_system(
                 n[:, b], m[:, b], sig[:, b], T[:, b], chi[..., b], alpha[..., b], lam * zeta[b], zeta[b], top, d,
-                self.integrals,
+                self.integrals, None if cumulants is None else cumulants[:, b],
             )  # fmt: skip
             for o, N in enumerate(orders):
                 out[o, :, b] = kinetic_viscosities(*truncated(M, R, s, top, N), n[:, b], T[:, b], N, d)
@@ -230,11 +328,8 @@ class Sonine(KineticTheory):
         if not state.thermostat.scale_free:
             allowed = f"0 with thermostat {state.thermostat.name!r} (1: the Gaussian family)"
             raise ParameterError("zeroth_order", self.zeroth_order, allowed)
-        moved = sonine_hcs.non_gaussian_state(state)
-        shifted = attrs.evolve(
-            state, temperatures=moved.temperatures, temperature_ratio=moved.temperature_ratio, zeta=moved.zeta
-        )
-        parts = self._evaluate(shifted)
+        shifted, moved = cumulant_state(state)
+        parts = self._evaluate(shifted, moved.a2)
         mix = state.mixture
         reduced = collision_frequency(mix) / mix.number_density  # nu/(n T) at T = 1, eq. (5.1.1)
         eta_k_species = np.asarray(parts.eta_k_species)
@@ -250,14 +345,14 @@ class Sonine(KineticTheory):
             temperatures=moved.temperatures,
         )
 
-    def _evaluate(self, state):
+    def _evaluate(self, state, a2=None):
         orders = (self.order - 1, self.order) if self.order > 1 else (1,)
-        eta = self._solve_all(state, orders)
+        eta = self._solve_all(state, orders, a2)
         eta_i = eta[-1]
-        eta_c = gdh.eta_c_gdh(state, eta_i)
+        eta_c = collisional_viscosity(state, eta_i, a2)
         total = eta_i.sum(axis=0) + eta_c
         if self.order > 1:
-            previous = eta[0].sum(axis=0) + gdh.eta_c_gdh(state, eta[0])
+            previous = eta[0].sum(axis=0) + collisional_viscosity(state, eta[0], a2)
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = np.abs(total / previous - 1)
             _warn_unconverged(change, self.order)
@@ -277,6 +372,44 @@ class Sonine(KineticTheory):
         with np.errstate(divide="ignore", invalid="ignore"):
             change = np.abs(totals[1] / totals[0] - 1)
         return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"), non_gaussian)
+
+
+def cumulant_state(state):
+    """``(shifted, moved)``: ``state`` at the temperatures and cooling rate of the homogeneous state with the
+    fourth cumulants (``moved``, :func:`kinmix_plugins.sonine_hcs.non_gaussian_state`; Gaussian family)."""
+    moved = sonine_hcs.non_gaussian_state(state)
+    shifted = attrs.evolve(
+        state, temperatures=moved.temperatures, temperature_ratio=moved.temperature_ratio, zeta=moved.zeta
+    )
+    return shifted, moved
+
+
+def collisional_viscosity(state, eta_k_species, a2=None):
+    """``eta_c`` of eq. (3.15) with the zeroth order ``f_i,M [1 + a_2,i S(x_i^2)]`` to first order in the
+    ``a_2,i`` (``None``: GDH's :func:`kinmix_plugins.gdh.eta_c_gdh`).
+
+    The ``eta_j^k`` term keeps its form (it takes the second moment of ``f_i^(0)``, which the cumulants
+    leave alone).  The ``f^(0) f^(0)`` term is the mean relative speed ``<|g|>`` of the pair; with
+    ``x_i = c G + s g``, ``<S(x_i^2) |g|> = s^4 <L_2^(d/2-1)(g^2) |g|> = -(s^4/8) <|g|>`` (Mehler), so the
+    term of the pair ``(i, j)`` gains the factor ``1 - (s_ij^4 a_2,i + c_ij^4 a_2,j)/8`` with
+    ``c_ij^2 = (m_i/T_i)/(m_i/T_i + m_j/T_j)`` (one species: ``1 - a_2/16``).
+    """
+    eta_c = gdh.eta_c_gdh(state, eta_k_species)
+    if a2 is None:
+        return eta_c
+    mix = state.mixture
+    n, m, T = mix.densities, mix.masses, state.temperatures
+    s = mix.n_species
+    terms = gdh.eta_c_terms(
+        np.zeros((1, s) + np.shape(eta_k_species)[1:]),
+        n[:, None], n[None, :], m[:, None], m[None, :], T[:, None], T[None, :],
+        mix.sigma_ij, state.chi, mix.mu_ij, mix.alpha_ij, mix.dim,
+    )  # fmt: skip
+    wi, wj = m[:, None] / T[:, None], m[None, :] / T[None, :]
+    c2 = wi / (wi + wj)
+    a2 = np.asarray(a2, float)
+    factor = -((1 - c2) ** 2 * a2[:, None] + c2**2 * a2[None, :]) / 8
+    return eta_c + gdh.eta_c_prefactor(mix.dim) * (factor * terms).sum(axis=(0, 1))
 
 
 def _warn_unconverged(change, order):

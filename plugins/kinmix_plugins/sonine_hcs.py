@@ -13,9 +13,10 @@ cooling rates ``zeta_i(a)``, ``k = 2`` the ``s x s`` linear system for the ``a_i
 takes the temperatures of the Maxwellian closure (3.5.0); :func:`non_gaussian_state` makes the first
 order consistent: the ``T_i`` at which the ``zeta_i(a)`` are equal, with the ``a_2,i`` there.  For one
 species both are the classic first-order result (van Noije and Ernst, Granular Matter 1, 57 (1998):
-``a_2`` and ``zeta (1 + 3 a_2/16)``), tested.  The viscosity of :mod:`kinmix_plugins.sonine` does not use
-them (its zeroth order is Maxwellian); they measure how far that zeroth order is from the homogeneous
-state's (``benchmarks/sonine_non_gaussian.py``).
+``a_2`` and ``zeta (1 + 3 a_2/16)``), tested.  The viscosity of :mod:`kinmix_plugins.sonine` uses
+them with ``zeroth_order = 1`` (temperatures, cooling rate and the ``a_2,i`` in its collision integrals);
+with its default ``zeroth_order = 0`` they measure how far the Maxwellian zeroth order is from the
+homogeneous state's (``benchmarks/sonine_non_gaussian.py``).
 """
 
 from __future__ import annotations
@@ -29,12 +30,7 @@ import numpy as np
 
 from kinmix.plugin import PointsWarning
 
-from .sonine_integrals import harmonics, rule
-
-
-def scalar_sonine(u, d):
-    """``S(u) = L_2^(d/2-1)(u) = u^2/2 - (d + 2) u/2 + d (d + 2)/8``."""
-    return u * u / 2 - (d + 2) * u / 2 + d * (d + 2) / 8
+from .sonine_integrals import harmonics, rule, scalar_sonine
 
 
 @functools.lru_cache(maxsize=None)

@@ -147,6 +147,54 @@ def pair_integrals(c: float, kappa: float, order: int, d: int):
     return self_, cross, source
 
 
+def scalar_sonine(u, d):
+    """``S(u) = L_2^(d/2-1)(u) = u^2/2 - (d + 2) u/2 + d (d + 2)/8``: the fourth-cumulant polynomial of the
+    zeroth order ``f_i,M [1 + a_2,i S(x_i^2)]``."""
+    return u * u / 2 - (d + 2) * u / 2 + d * (d + 2) / 8
+
+
+def shifted_sonine(u, d):
+    """``S(u) - S'(u) = L_2^(d/2)(u)``: ``-V_x^(-1) dF/dV_x`` of ``F = f_M (1 + a S)`` is
+    ``2 a_i f_M [1 + a (S - S')]``, the weight of a shear-shifted non-Gaussian partner."""
+    return u * u / 2 - (d + 4) * u / 2 + (d + 2) * (d + 4) / 8
+
+
+def weighted_pair_integrals(c: float, kappa: float, order: int, d: int):
+    """The first-order corrections in the fourth cumulants of one ordered pair ``(i, j)`` at ``(c, kappa)``.
+
+    Returns ``(self_a, cross_a, source_i, source_j)``, the integrals of :func:`pair_integrals` with one more
+    factor in the integrand: ``S(x_j^2)`` (``self_a``: the partner ``f_j^(0)`` of ``J[f_i^(1), f_j^(0)]``),
+    ``S(x_i^2)`` (``cross_a``: ``f_i^(0)`` of ``J[f_i^(0), f_j^(1)]``; ``source_i``), and
+    ``S(x_j^2) - S'(x_j^2)`` (``source_j``: the shifted partner).  The integrands have degree
+    ``4 order + 4``, for which the rule is exact.
+    """
+    s = math.sqrt(max(1.0 - c * c, 0.0))
+    w, G, g = rule(d, 4 * order + 4)
+    self_a = np.zeros((order, order))
+    cross_a = np.zeros((order, order))
+    source_i = np.zeros(order)
+    source_j = np.zeros(order)
+    for start in range(0, w.size, CHUNK):
+        sl = slice(start, start + CHUNK)
+        wk, Gk, gk = w[sl], G[sl], g[sl]
+        xi = c * Gk + s * gk
+        xj = s * Gk - c * gk
+        xp = xi.copy()
+        xp[:, -1] -= kappa * gk[:, -1]
+        xi2, xj2, xp2 = (np.einsum("pk,pk->p", v, v) for v in (xi, xj, xp))
+        Si, Sj, Sp = sonine_values(xi2, order, d), sonine_values(xj2, order, d), sonine_values(xp2, order, d)
+        wi, wj = wk * scalar_sonine(xi2, d), wk * scalar_sonine(xj2, d)
+        for y, y2, Sy, weight, out in ((xi, xi2, Si, wj, self_a), (xj, xj2, Sj, wi, cross_a)):
+            after = weight * _traceless_contraction(xp, y, xp2, y2, d)
+            before = weight * _traceless_contraction(xi, y, xi2, y2, d)
+            out += (Sp * after) @ Sy.T - (Si * before) @ Sy.T
+        after = xp[:, -1] * np.einsum("pk,pk->p", xp, xj) - xj[:, -1] * xp2 / d
+        before = xi[:, -1] * np.einsum("pk,pk->p", xi, xj) - xj[:, -1] * xi2 / d
+        for weight, acc in ((wi, source_i), (wk * shifted_sonine(xj2, d), source_j)):
+            acc += Sp @ (weight * after) - Si @ (weight * before)
+    return self_a, cross_a, source_i, source_j
+
+
 # ------------------------------------------------------------------ the integrals as functions of (c, kappa)
 def _pmul(a, b):
     """Product of polynomials in ``kappa`` stored along axis ``-2`` (coefficients) over points (axis ``-1``)."""
@@ -250,6 +298,55 @@ def harmonics(phi, D):
     out[1::2] = np.cos(n * phi)
     out[2::2] = np.sin(n * phi)
     return out
+
+
+def harmonics_cs(c, s, D):
+    """:func:`harmonics` as the polynomials in ``(c, s) = (cos phi, sin phi)`` they are, for complex ``c``, ``s``
+    (the analytic continuation): ``cos n phi = (z^n + w^n)/2``, ``sin n phi = (z^n - w^n)/(2i)``, ``z = c + i s``,
+    ``w = c - i s``."""
+    z, w = c + 1j * s, c - 1j * s
+    out = np.empty((2 * D + 1,) + np.shape(c), dtype=complex)
+    out[0] = 1.0
+    zn, wn = np.ones_like(z), np.ones_like(w)
+    for n in range(1, D + 1):
+        zn, wn = zn * z, wn * w
+        out[2 * n - 1] = (zn + wn) / 2
+        out[2 * n] = (zn - wn) / 2j
+    return out
+
+
+def evaluate_tables_complex(tables, c, s, kappa, order, parts=(0, 1, 2)):
+    """:func:`evaluate_tables` at complex ``(c, s, kappa)`` (1-d arrays): the integrals continued analytically
+    (they are polynomials in ``c``, ``s`` and ``kappa``); only the ``parts`` asked for (``None`` elsewhere)."""
+    D = (tables[0].shape[0] - 1) // 2
+    K = 2 * order + 1
+    basis = harmonics_cs(c, s, D).T  # (P, H)
+    real, imag = np.ascontiguousarray(basis.real), np.ascontiguousarray(basis.imag)
+    powers = kappa[:, None] ** np.arange(K)[None]  # (P, K)
+    out: list = []
+    for part in range(3):
+        if part not in parts:
+            out.append(None)
+            continue
+        tail = (order,) if part == 2 else (order, order)
+        block = _table_block(tables, part, order)  # (H, K X): real products (complex @ real is no BLAS call)
+        Y = (real @ block + 1j * (imag @ block)).reshape(c.size, K, -1)
+        out.append(np.einsum("Pk,PkX->PX", powers, Y).reshape((c.size,) + tail))
+    return tuple(out)
+
+
+_BLOCKS: dict = {}
+
+
+def _table_block(tables, part, order):
+    """The coefficients of ``tables[part]`` up to ``order`` as a contiguous ``(H, K order^k)`` matrix (kept)."""
+    key = (id(tables[part]), order)
+    if key not in _BLOCKS:
+        t = tables[part]
+        K = 2 * order + 1
+        sub = t[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in t.shape[2:])]
+        _BLOCKS[key] = (np.ascontiguousarray(sub.reshape(t.shape[0], -1)), t)
+    return _BLOCKS[key][0]
 
 
 def evaluate_tables(tables, c, kappa, order):

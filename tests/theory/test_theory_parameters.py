@@ -168,7 +168,8 @@ def test_a_scene_order_without_a_theory_that_has_it_is_refused():
 # ------------------------------------------------------------------ the zeroth order with the cumulants
 def test_zeroth_order_one_takes_the_cumulants_state():
     """zeroth_order = 1: the result's T1/T2, T_i and zeta* are those of sonine_hcs.non_gaussian_state, and
-    eta is the order-N viscosity evaluated at that state; alpha = 1 gives zeroth_order = 0's result."""
+    eta is the order-N viscosity evaluated at that state with its a_2,i in the zeroth-order distributions;
+    alpha = 1 gives zeroth_order = 0's result."""
     import attrs
 
     from kinmix import zeroth_order
@@ -186,9 +187,15 @@ def test_zeroth_order_one_takes_the_cumulants_state():
     shifted = attrs.evolve(state, temperatures=ng.temperatures, temperature_ratio=ng.temperature_ratio, zeta=ng.zeta)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        direct = checked_evaluate(sonine.Sonine(4), shifted)
-    for field in ("eta", "eta_k", "eta_c"):
-        assert float(getattr(moved, field)) == pytest.approx(float(getattr(direct, field)), rel=1e-13)
+        direct = checked_evaluate(sonine.Sonine(4), shifted)  # the Maxwellians at the moved temperatures
+        physical = sonine.Sonine(4)._evaluate(shifted, ng.a2)
+        maxwellian = sonine.Sonine(4)._evaluate(shifted)
+    with_a2 = {"eta_k": float(sum(physical.eta_k_species)), "eta_c": float(physical.eta_c)}
+    without = {"eta_k": float(sum(maxwellian.eta_k_species)), "eta_c": float(maxwellian.eta_c)}
+    for field in ("eta_k", "eta_c"):
+        ratio = float(getattr(moved, field)) / float(getattr(direct, field))
+        assert ratio == pytest.approx(with_a2[field] / without[field], rel=1e-13)
+    assert abs(float(moved.eta) / float(direct.eta) - 1) > 1e-4  # the a_2,i in the integrals do count
     elastic = Mixture.from_ratios(x1=0.5, mass_ratio=10, diameter_ratio=0.5, phi=0.2, alpha=1.0)
     a, b = quiet(elastic, [sonine.Sonine(3), sonine.Sonine(3, zeroth_order=1)])
     assert float(b.eta) == pytest.approx(float(a.eta), rel=1e-13)
