@@ -10,6 +10,7 @@ Usage::
 
     python benchmarks/bench_sonine.py                 # n = 2000, d = 3, 5 repeats
     python benchmarks/bench_sonine.py --dim 2 --order 6
+    python benchmarks/bench_sonine.py --zeroth-order 1 --n 500    # adds zeroth_order = 1 (the a_2,i)
 
 Target: one binary in well under a millisecond at the default order.
 """
@@ -45,14 +46,16 @@ def binaries(n, dim, seed):
     )
 
 
-def timed(fields, theory, repeat):
-    runs = []
+def timed(fields, theory, repeat, cpu=False):
+    """Median wall time of ``evaluate`` (``cpu``: also the median process CPU time)."""
+    runs, cpus = [], []
     for _ in range(repeat):
         mix = Mixture.from_ratios(**fields)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         evaluate(mix, [theory])
         runs.append(time.perf_counter() - t0)
-    return statistics.median(runs)
+        cpus.append(time.process_time() - c0)
+    return (statistics.median(runs), statistics.median(cpus)) if cpu else statistics.median(runs)
 
 
 def main(argv=None):
@@ -61,6 +64,7 @@ def main(argv=None):
     ap.add_argument("--dim", type=int, default=3)
     ap.add_argument("--order", type=int, default=DEFAULT_ORDER)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--zeroth-order", type=int, default=0, help="1: also time Sonine(order, zeroth_order=1)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     tables(args.order, args.dim)
@@ -68,18 +72,22 @@ def main(argv=None):
     fields = binaries(args.n, args.dim, 1)
     scalar = {k: (v[0] if k != "dim" else v) for k, v in fields.items()}
     theories = {"gdh": "gdh", f"sonine (order {args.order})": Sonine(args.order)}
-    print(f"{'theory':<20} {'array: us/mixture':>18} {'scalar call: us':>16}")
+    if args.zeroth_order:
+        theories[f"sonine (order {args.order}, K=1)"] = Sonine(args.order, args.zeroth_order)
+    print(f"{'theory':<26} {'array: us/mixture':>18} {'scalar call: us':>16} {'array: CPU us/mixture':>22}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         evaluate(Mixture.from_ratios(**scalar), [Sonine(args.order)])  # warm-up
         rows = {}
         for name, theory in theories.items():
-            per = timed(fields, theory, args.repeat) / args.n * 1e6
+            per, cpu = (v / args.n * 1e6 for v in timed(fields, theory, args.repeat, cpu=True))
             one = timed(scalar, theory, args.repeat * 4) * 1e6
             rows[name] = (per, one)
-            print(f"{name:<20} {per:>18.1f} {one:>16.1f}")
-    (g_per, g_one), (s_per, s_one) = rows.values()
+            print(f"{name:<26} {per:>18.1f} {one:>16.1f} {cpu:>22.1f}")
+    (g_per, g_one), (s_per, s_one), *more = rows.values()
     print(f"ratio sonine/gdh: array {s_per / g_per:.1f}x, scalar call {s_one / g_one:.1f}x")
+    for k_per, k_one in more:
+        print(f"ratio zeroth_order 1/0: array {k_per / s_per:.1f}x, scalar call {k_one / s_one:.1f}x")
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ PRE 58, 4638 (1998); Garzo and Dufty, PRE 59, 5895 (1999), d dimensions):
     zeta* = (d + 2)/(4d) (1 - alpha^2)(1 + 3 a_2/16),
 
 with van Noije and Ernst's a_2 (which kinmix_plugins.sonine_hcs reproduces).  N = 1 is that formula
-at a_2 = 0 (tested); the columns show how the higher Sonine terms of f^(1) compare with what a_2 does
-at first Sonine.  Prints a markdown table.
+at a_2 = 0, and with zeroth_order = 1 (the a_2 in the zeroth order) the formula with a_2 (both tested);
+the columns show how the higher Sonine terms of f^(1) compare with what a_2 does, at first Sonine and
+at order --nmax.  Prints a markdown table.
 
 Usage::
 
@@ -41,11 +42,11 @@ def first_sonine(alpha, d, a2):
     return 1 / (nu - zeta / 2)
 
 
-def plugin(alpha, d, order):
+def plugin(alpha, d, order, zeroth=0):
     mix = Mixture.from_species([(0.5, 1.0, 1.0), (0.5, 1.0, 1.0)], phi=1e-12, alpha=np.full((2, 2), alpha), dim=d)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        (r,) = evaluate(mix, [Sonine(order)], thermostat="free-cooling")
+        (r,) = evaluate(mix, [Sonine(order, zeroth)], thermostat="free-cooling")
     return float(r.eta) / ((d + 2) * math.gamma(d / 2) * math.pi ** (1 - d / 2) / 4)
 
 
@@ -55,17 +56,23 @@ def main(argv=None):
     ap.add_argument("--nmax", type=int, default=6)
     args = ap.parse_args(argv)
     d, top = args.dim, args.nmax
-    head = f"| alpha | a2 (vNE) | 1st Sonine, a2 = 0 | 1st Sonine with a2 | N = 2 | N = {top} | N = {top} vs with a2 |"
+    head = (
+        f"| alpha | a2 (vNE) | 1st Sonine, a2 = 0 | 1st Sonine with a2 | N = 2 | N = {top} | N = {top} vs with a2 "
+        f"| N = 2 with a2 | N = {top} with a2 | N = {top}: a2 effect |"
+    )
     print(head)
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for alpha in ALPHAS:
         a2 = a2_van_noije_ernst(alpha, d)
         with_a2 = first_sonine(alpha, d, a2)
         values = [plugin(alpha, d, N) for N in (1, 2, top)]
+        cumulant = [plugin(alpha, d, N, 1) for N in (1, 2, top)]
         assert abs(values[0] / first_sonine(alpha, d, 0.0) - 1) < 1e-8
+        assert abs(cumulant[0] / with_a2 - 1) < 1e-8
         print(
             f"| {alpha:g} | {a2:.5f} | {values[0]:.5f} | {with_a2:.5f} | {values[1]:.5f} | {values[2]:.5f} "
-            f"| {values[2] / with_a2 - 1:+.2%} |"
+            f"| {values[2] / with_a2 - 1:+.2%} | {cumulant[1]:.5f} | {cumulant[2]:.5f} "
+            f"| {cumulant[2] / values[2] - 1:+.2%} |"
         )
 
 

@@ -11,7 +11,9 @@ GDH is off by more than 2 sigma.
 
 Usage::
 
-    python benchmarks/sonine_vs_esmc.py [--order 5]
+    python benchmarks/sonine_vs_esmc.py [--order 5] [--zeroth-order 0]
+
+``--zeroth-order 1`` evaluates the Sonine theory with the fourth cumulants in its zeroth order.
 """
 
 from __future__ import annotations
@@ -69,8 +71,9 @@ def quantity(name, fields, theory):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--order", type=int, default=DEFAULT_ORDER)
+    ap.add_argument("--zeroth-order", type=int, default=0)
     args = ap.parse_args(argv)
-    N = args.order
+    N, K = args.order, args.zeroth_order
     print(
         f"| fig | point | quantity | ESMC | GDH | Sonine N={N} | GDH - ESMC | Sonine - ESMC | share removed "
         f"| Sonine N={N - 1} -> {N} |"
@@ -81,8 +84,8 @@ def main(argv=None):
         for fields, mean, err, gdh_page, point in esmc_rows(name):
             gdh = quantity(name, fields, "gdh")
             assert abs(gdh / gdh_page - 1) < 1e-3, (name, point, gdh, gdh_page)  # the page's GDH column
-            top = quantity(name, fields, Sonine(N))
-            below = quantity(name, fields, Sonine(N - 1)) if N > 1 else top  # order 1 has no order below
+            top = quantity(name, fields, Sonine(N, K))
+            below = quantity(name, fields, Sonine(N - 1, K)) if N > 1 else top  # order 1 has no order below
             dg, ds = gdh - mean, top - mean
             pulls["gdh"].append(dg / err)
             pulls["sonine"].append(ds / err)

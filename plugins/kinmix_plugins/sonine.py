@@ -39,7 +39,6 @@ from kinmix.plugin import (
 from . import gdh, sonine_hcs
 from .sonine_integrals import (
     evaluate_tables,
-    evaluate_tables_complex,
     pair_integrals,
     sonine_index,
     sonine_norms,
@@ -184,22 +183,73 @@ def quadrature_cumulant_integrals(c, kappa, order, d):
     return tuple(np.stack([p[k] for p in parts]) for k in range(4))
 
 
-#: points and radius of the contour of :func:`cumulant_integrals` in the temperature parameter ``t``
-CONTOUR_POINTS, CONTOUR_RADIUS = 24, 0.25
+#: pairs contracted with the tables at once in :func:`cumulant_integrals` (memory: ~ 3 x 600 x this doubles)
+SERIES_CHUNK = 2048
 
 
-def rescaled_sonine(order, d, lam):
+def _mul(a, b):
+    """Product of two series in ``t`` truncated after ``t^2`` (coefficients along axis 0)."""
+    return np.stack([a[0] * b[0], a[0] * b[1] + a[1] * b[0], a[0] * b[2] + a[1] * b[1] + a[2] * b[0]])
+
+
+def _inv(a):
+    i0 = 1 / a[0]
+    i1 = -i0 * a[1] / a[0]
+    return np.stack([i0, i1, -(i1 * a[1] + i0 * a[2]) / a[0]])
+
+
+def _sqrt(a):
+    r0 = np.sqrt(a[0])
+    r1 = a[1] / (2 * r0)
+    return np.stack([r0, r1, (a[2] - r1 * r1) / (2 * r0)])
+
+
+def rescaled_sonine(order, d):
     """``C[q, q']`` with ``S_q(lam u) = sum_q' C[q, q'] S_q'(u)`` (``S_q = L_q^(d/2+1)``, the multiplication
-    theorem ``L_n^a(lam u) = sum_k binom(n + a, n - k) lam^k (1 - lam)^(n - k) L_k^a(u)``), for an array ``lam``:
-    shape ``lam.shape + (order, order)``."""
+    theorem ``L_n^a(lam u) = sum_k binom(n + a, n - k) lam^k (1 - lam)^(n - k) L_k^a(u)``) at ``lam = 1 - t``,
+    as a series in ``t`` to ``t^2``: shape ``(3, order, order)``."""
     a = sonine_index(d)
-    lam = np.asarray(lam)
-    C = np.zeros(lam.shape + (order, order), dtype=lam.dtype)
+    C = np.zeros((3, order, order))
     for q in range(order):
         for k in range(q + 1):
             binom = math.exp(math.lgamma(q + a + 1) - math.lgamma(q - k + 1) - math.lgamma(k + a + 1))
-            C[..., q, k] = binom * lam**k * (1 - lam) ** (q - k)
+            power = (1.0, -k, k * (k - 1) / 2)  # (1 - t)^k
+            for m in range(3 - (q - k)):  # times t^(q - k)
+                C[m + q - k, q, k] += binom * power[m]
     return C
+
+
+def _series_weights(c, s, kappa, D, K):
+    """The harmonics and powers of :func:`sonine_integrals.evaluate_tables` at series ``c(t), s(t), kappa(t)``
+    (each ``(3, P)``): ``(3, H, P)`` and ``(3, K, P)``.  ``cos n phi + i sin n phi = (c + i s)^n`` holds
+    coefficient by coefficient for real series, so the harmonics are the parts of powers of one complex series."""
+    one = np.zeros_like(c)
+    one[0] = 1.0
+    z = c + 1j * s
+    basis, zn = [one], one.astype(complex)
+    for _ in range(D):
+        zn = _mul(zn, z)
+        basis += [zn.real, zn.imag]
+    powers = [one]
+    for _ in range(K - 1):
+        powers.append(_mul(powers[-1], kappa))
+    return np.stack(basis, axis=1), np.stack(powers, axis=1)
+
+
+def _tabulated_series(table, weights, order):
+    """A tabulated integral (one part of :func:`sonine_integrals.build_tables`) at the series ``weights`` of
+    :func:`_series_weights`, as a series ``(3, P, X)``."""
+    B, Pk = weights
+    H, K, P = B.shape[1], Pk.shape[1], B.shape[2]
+    sub = table[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in table.shape[2:])]
+    block = sub.reshape(H * K, -1)
+    out = np.empty((3, P, block.shape[1]))
+    for lo in range(0, P, SERIES_CHUNK):
+        sl = slice(lo, lo + SERIES_CHUNK)
+        for m in range(3):
+            W = sum(B[a][:, None, sl] * Pk[m - a][None, :, sl] for a in range(m + 1))  # (H, K, P)
+            out[m, sl] = W.reshape(H * K, -1).T @ block
+    return out
 
 
 def cumulant_integrals(m_i, m_j, T_i, T_j, alpha, order, d):
@@ -210,39 +260,44 @@ def cumulant_integrals(m_i, m_j, T_i, T_j, alpha, order, d):
     integral is the ``t^2`` coefficient of a Maxwellian one with one temperature scaled by ``1 - t``:
     ``T_j`` for ``self_a`` and ``source_j`` (``-dF/dV`` commutes with it), ``T_i`` for ``cross_a`` and
     ``source_i``, where the test function ``psi_q`` stays at ``T_i``: in the variables of ``T_i (1 - t)`` it
-    is ``sum_q' C[q, q'](1 - t) psi_q'`` (:func:`rescaled_sonine`).  The coefficient is the contour integral
-    over ``|t| = CONTOUR_RADIUS`` (the functions are analytic for ``|t| < 1``; trapezoid rule on
-    :data:`CONTOUR_POINTS` points, aliasing ``~ CONTOUR_RADIUS^24 ~ 4e-15`` relative), each point a complex
-    evaluation of the tables (:func:`sonine_integrals.evaluate_tables_complex`).
+    is ``sum_q' C[q, q'](1 - t) psi_q'`` (:func:`rescaled_sonine`).  The tabulated integrals are polynomials
+    in ``(c, s, kappa)``, so the coefficient follows exactly from series arithmetic in ``t`` to ``t^2``.
     """
     tabs = tables(order, d)
-    P = m_i.size
-    theta = 2 * math.pi * np.arange(CONTOUR_POINTS) / CONTOUR_POINTS
-    ts = CONTOUR_RADIUS * np.exp(1j * theta)
-    mu_ji = m_j / (m_i + m_j)
-    out = [np.zeros((P, order, order), complex), np.zeros((P, order, order), complex)]
-    out += [np.zeros((P, order), complex), np.zeros((P, order), complex)]
+    mu = m_j / (m_i + m_j) * (1 + alpha)
     a_i0, a_j0 = m_i / (2 * T_i), m_j / (2 * T_j)
+    zero = np.zeros_like(a_i0)
     B0 = a_i0 * a_j0 / (a_i0 + a_j0)
+    scaled = (1.0, 1.0, 1.0)  # 1/(1 - t)
 
-    def reduced(a_i, a_j, parts):
-        c = np.sqrt(a_i / (a_i + a_j))
-        s = np.sqrt(a_j / (a_i + a_j))
-        self_, cross, source = evaluate_tables_complex(tabs, c, s, mu_ji * (1 + alpha) / s, order, parts)
-        return self_, cross, source, np.sqrt(B0 / (a_i * a_j / (a_i + a_j)))  # sqrt(B0/B)
+    def variables(a_i, a_j):
+        total = _inv(a_i + a_j)
+        c, s = _sqrt(_mul(a_i, total)), _sqrt(_mul(a_j, total))
+        root = _sqrt(B0 * _inv(_mul(_mul(a_i, a_j), total)))  # sqrt(B0/B)
+        D, K = (tabs[0].shape[0] - 1) // 2, 2 * order + 1
+        return _series_weights(c, s, mu * _inv(s), D, K), root
 
-    for t, th in zip(ts, theta):
-        phase = np.exp(-2j * th) / (CONTOUR_POINTS * CONTOUR_RADIUS**2)
-        # partner j at T_j (1 - t)
-        self_, _, source, root = reduced(a_i0.astype(complex), a_j0 / (1 - t), (0, 2))
-        out[0] += phase * root[:, None, None] * self_
-        out[3] += phase * (root * np.sqrt(1 / (1 - t)))[:, None] * source
-        # species i at T_i (1 - t), psi_q kept at T_i
-        _, cross, source, root = reduced(a_i0 / (1 - t), a_j0.astype(complex), (1, 2))
-        C = rescaled_sonine(order, d, np.array(1 - t))
-        out[1] += phase * (1 - t) * root[:, None, None] * np.einsum("qr,Prp->Pqp", C, cross)
-        out[2] += phase * (1 - t) * root[:, None] * np.einsum("qr,Pr->Pq", C, source)
-    return tuple(o.real for o in out)
+    fixed_i, fixed_j = np.stack([a_i0, zero, zero]), np.stack([a_j0, zero, zero])
+    # partner j at T_j (1 - t)
+    weights, root = variables(fixed_i, np.stack([a_j0 * k for k in scaled]))
+    self_ = _tabulated_series(tabs[0], weights, order)
+    source = _tabulated_series(tabs[2], weights, order)
+    half = np.array([1.0, 0.5, 0.375])[:, None] * np.ones_like(a_i0)  # (1 - t)^(-1/2)
+    self_a = _mul(root[:, :, None], self_)[2]
+    source_j = _mul(_mul(root, half)[:, :, None], source)[2]
+    # species i at T_i (1 - t), psi_q kept at T_i
+    weights, root = variables(np.stack([a_i0 * k for k in scaled]), fixed_j)
+    cross = _tabulated_series(tabs[1], weights, order).reshape(3, -1, order, order)
+    source = _tabulated_series(tabs[2], weights, order)
+    weight = _mul(root, np.array([1.0, -1.0, 0.0])[:, None] * np.ones_like(a_i0))  # (1 - t) sqrt(B0/B)
+    C = rescaled_sonine(order, d)
+    rotated_cross = np.stack(
+        [sum(np.einsum("qr,Prp->Pqp", C[a], cross[m - a]) for a in range(m + 1)) for m in range(3)]
+    )
+    rotated_source = np.stack([sum(source[m - a] @ C[a].T for a in range(m + 1)) for m in range(3)])
+    cross_a = _mul(weight[:, :, None, None], rotated_cross)[2]
+    source_i = _mul(weight[:, :, None], rotated_source)[2]
+    return self_a.reshape(-1, order, order), cross_a, source_i, source_j
 
 
 def quadrature_integrals(c, kappa, order, d):

@@ -204,16 +204,17 @@ def non_gaussian_state(state, tol: float = 1e-13, max_iter: int = 40) -> NonGaus
     n, m, sig, T, chi, alpha = _flat_inputs(mix, state.chi, state.temperatures)
     x = n / n.sum(axis=0)
 
-    def temps(u):  # u: (s - 1, K) -> T (s, K) with sum x T = 1
+    def temps(u, idx):  # u: (s - 1, K) -> T (s, K) with sum x T = 1, at the mixtures idx
         e = np.exp(np.concatenate([u, np.zeros((1, u.shape[1]))]))
-        return e / np.sum(x * e, axis=0)
+        return e / np.sum(x[:, idx] * e, axis=0)
 
-    def residual(u):
-        Ts = temps(u)
-        a2, zeta0, Z = moments(n, m, sig, Ts, chi, alpha, d)
+    def residual(u, idx=slice(None)):
+        """At the mixtures ``idx`` (each mixture's residual is its own: the iteration runs on those left)."""
+        Ts = temps(u, idx)
+        a2, zeta0, Z = moments(n[:, idx], m[:, idx], sig[:, idx], Ts, chi[..., idx], alpha[..., idx], d)
         zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
-        mean = np.sum(x * np.abs(zeta), axis=0)
-        r = np.divide(zeta[:-1] - zeta[-1], mean, out=np.zeros_like(zeta[:-1]), where=inelastic)
+        mean = np.sum(x[:, idx] * np.abs(zeta), axis=0)
+        r = np.divide(zeta[:-1] - zeta[-1], mean, out=np.zeros_like(zeta[:-1]), where=inelastic[idx])
         return r, Ts, a2, zeta
 
     inelastic = ~np.all(alpha == 1, axis=(0, 1))  # elastic collisions: the Maxwellian state is exact
@@ -225,30 +226,35 @@ def non_gaussian_state(state, tol: float = 1e-13, max_iter: int = 40) -> NonGaus
     u = np.log(T[:-1] / T[-1])
     r = residual(u)[0]
     for _ in range(max_iter):
-        if np.all(size(r) <= tol):
+        active = np.flatnonzero(~(size(r) <= tol))
+        if active.size == 0:
             break
+        ua, ra = u[:, active], r[:, active]
         h = 1e-6
-        J = np.empty((u.shape[1], s - 1, s - 1))
+        J = np.empty((active.size, s - 1, s - 1))
         for k in range(s - 1):
-            du = np.zeros_like(u)
+            du = np.zeros_like(ua)
             du[k] = h
-            J[:, :, k] = ((residual(u + du)[0] - residual(u - du)[0]) / (2 * h)).T
-        J[~inelastic] = np.eye(s - 1)
-        with np.errstate(invalid="ignore"):
-            step = np.linalg.solve(J, np.nan_to_num(r).T[..., None])[..., 0].T
-        # damped: halve the step where it does not shrink the residual (or leaves a zeta_i(a) <= 0)
-        damping = np.ones(u.shape[1])
-        for _ in range(30):
-            trial = u - damping * step
             with np.errstate(invalid="ignore", divide="ignore"):
-                r_trial = residual(trial)[0]
-            worse = ~(size(r_trial) < size(r)) & (size(r) > tol)
+                J[:, :, k] = ((residual(ua + du, active)[0] - residual(ua - du, active)[0]) / (2 * h)).T
+        J[~inelastic[active]] = np.eye(s - 1)
+        with np.errstate(invalid="ignore"):
+            step = np.linalg.solve(J, np.nan_to_num(ra).T[..., None])[..., 0].T
+        # damped: halve the step where it does not shrink the residual (or leaves a zeta_i(a) <= 0)
+        damping = np.ones(active.size)
+        before, todo = size(ra), np.arange(active.size)
+        for _ in range(30):
+            trial = ua[:, todo] - damping[todo] * step[:, todo]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r_trial = residual(trial, active[todo])[0]
+            worse = ~(size(r_trial) < before[todo])
             if not np.any(worse):
                 break
-            damping = np.where(worse, damping / 2, damping)
-        u = np.where(size(r) > tol, u - damping * step, u)
+            todo = todo[worse]
+            damping[todo] /= 2
+        u[:, active] = ua - damping * step
         with np.errstate(invalid="ignore", divide="ignore"):
-            r = residual(u)[0]
+            r[:, active] = residual(u[:, active], active)[0]
     with np.errstate(invalid="ignore", divide="ignore"):
         r, Ts, a2, zeta = residual(u)
     # elastic collisions: the Maxwellian state exactly (a2 = 0, not the rounding of the linear solve)

@@ -300,55 +300,6 @@ def harmonics(phi, D):
     return out
 
 
-def harmonics_cs(c, s, D):
-    """:func:`harmonics` as the polynomials in ``(c, s) = (cos phi, sin phi)`` they are, for complex ``c``, ``s``
-    (the analytic continuation): ``cos n phi = (z^n + w^n)/2``, ``sin n phi = (z^n - w^n)/(2i)``, ``z = c + i s``,
-    ``w = c - i s``."""
-    z, w = c + 1j * s, c - 1j * s
-    out = np.empty((2 * D + 1,) + np.shape(c), dtype=complex)
-    out[0] = 1.0
-    zn, wn = np.ones_like(z), np.ones_like(w)
-    for n in range(1, D + 1):
-        zn, wn = zn * z, wn * w
-        out[2 * n - 1] = (zn + wn) / 2
-        out[2 * n] = (zn - wn) / 2j
-    return out
-
-
-def evaluate_tables_complex(tables, c, s, kappa, order, parts=(0, 1, 2)):
-    """:func:`evaluate_tables` at complex ``(c, s, kappa)`` (1-d arrays): the integrals continued analytically
-    (they are polynomials in ``c``, ``s`` and ``kappa``); only the ``parts`` asked for (``None`` elsewhere)."""
-    D = (tables[0].shape[0] - 1) // 2
-    K = 2 * order + 1
-    basis = harmonics_cs(c, s, D).T  # (P, H)
-    real, imag = np.ascontiguousarray(basis.real), np.ascontiguousarray(basis.imag)
-    powers = kappa[:, None] ** np.arange(K)[None]  # (P, K)
-    out: list = []
-    for part in range(3):
-        if part not in parts:
-            out.append(None)
-            continue
-        tail = (order,) if part == 2 else (order, order)
-        block = _table_block(tables, part, order)  # (H, K X): real products (complex @ real is no BLAS call)
-        Y = (real @ block + 1j * (imag @ block)).reshape(c.size, K, -1)
-        out.append(np.einsum("Pk,PkX->PX", powers, Y).reshape((c.size,) + tail))
-    return tuple(out)
-
-
-_BLOCKS: dict = {}
-
-
-def _table_block(tables, part, order):
-    """The coefficients of ``tables[part]`` up to ``order`` as a contiguous ``(H, K order^k)`` matrix (kept)."""
-    key = (id(tables[part]), order)
-    if key not in _BLOCKS:
-        t = tables[part]
-        K = 2 * order + 1
-        sub = t[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in t.shape[2:])]
-        _BLOCKS[key] = (np.ascontiguousarray(sub.reshape(t.shape[0], -1)), t)
-    return _BLOCKS[key][0]
-
-
 def evaluate_tables(tables, c, kappa, order):
     """The integrals of :func:`pair_integrals` at arrays ``c``, ``kappa`` (shape ``S``) from
     :func:`build_tables` (of any order ``>= order``): ``(self_, cross, source)`` of shapes

@@ -184,8 +184,8 @@ def test_elastic_collisions_give_zero_cumulants_and_the_elastic_values(d):
 
 
 @pytest.mark.parametrize("d", [2, 3])
-def test_the_contour_route_equals_the_direct_quadrature(d):
-    """The weighted integrals from the Maxwellian tables (t^2 coefficients on a contour) against the
+def test_the_series_route_equals_the_direct_quadrature(d):
+    """The weighted integrals from the Maxwellian tables (t^2 coefficients by series arithmetic) against the
     direct quadrature of degree 4 N + 4, on unequal masses and temperatures (and one equal pair)."""
     order = 4
     mi, mj = np.array([1.3, 0.4, 1.0, 20.0]), np.array([0.6, 5.0, 1.0, 1.0])
