@@ -416,14 +416,20 @@ class Sonine(KineticTheory):
 
     def diagnostics(self, state):
         """The relative change of ``eta`` from order ``N - 1`` to ``N`` (above :data:`CONVERGENCE_TOL`
-        :meth:`evaluate` warns), and the largest ``|a_2,i|`` of the homogeneous state
-        (:func:`kinmix_plugins.sonine_hcs.cumulants`): how far the Maxwellian zeroth order is from it."""
-        a2, _ = sonine_hcs.cumulants(state)
+        :meth:`evaluate` warns; with ``zeroth_order = 1`` that of its own zeroth order), and the largest
+        ``|a_2,i|`` of the homogeneous state (:func:`kinmix_plugins.sonine_hcs.cumulants`; with
+        ``zeroth_order = 1`` those it uses): how far the Maxwellian zeroth order is from it."""
+        cumulants = None
+        if self.zeroth_order == 1 and state.thermostat.scale_free:
+            state, moved = cumulant_state(state)
+            a2 = cumulants = moved.a2
+        else:
+            a2, _ = sonine_hcs.cumulants(state)
         non_gaussian = Diagnostic("max_abs_a2", np.max(np.abs(a2), axis=0), "max |a2_i|", worst="high")
         if self.order == 1:
             return (non_gaussian,)
-        eta = self._solve_all(state, (self.order - 1, self.order))
-        totals = [e.sum(axis=0) + gdh.eta_c_gdh(state, e) for e in eta]
+        eta = self._solve_all(state, (self.order - 1, self.order), cumulants)
+        totals = [e.sum(axis=0) + collisional_viscosity(state, e, cumulants) for e in eta]
         with np.errstate(divide="ignore", invalid="ignore"):
             change = np.abs(totals[1] / totals[0] - 1)
         return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"), non_gaussian)

@@ -197,3 +197,17 @@ def test_the_series_route_equals_the_direct_quadrature(d):
     slow = sonine.quadrature_cumulant_integrals(c, mj / (mi + mj) * (1 + alpha) / s, order, d)
     for f, r in zip(fast, slow):
         np.testing.assert_allclose(f, r, rtol=0, atol=1e-10 * np.max(np.abs(r)))
+
+
+def test_the_diagnostics_follow_the_zeroth_order():
+    """With zeroth_order = 1 the order-to-order change is that of its own viscosity (the one evaluate warns
+    about) and max |a2| that of the cumulants it uses."""
+    mix = Mixture.from_ratios(x1=0.5, mass_ratio=2, diameter_ratio=0.5, phi=0.2, alpha=0.5)
+    state = zeroth_order(mix)
+    change, a2max = sonine.Sonine(5, zeroth_order=1).diagnostics(state)
+    (r4,), (r5,) = (quiet(mix, [sonine.Sonine(N, zeroth_order=1)]) for N in (4, 5))
+    assert float(change.values) == pytest.approx(abs(float(r5.eta) / float(r4.eta) - 1), rel=1e-10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a2 = sonhcs.non_gaussian_state(state).a2
+    assert float(a2max.values) == pytest.approx(float(np.max(np.abs(a2))), rel=1e-12)
