@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
+import weakref
 
 import attrs
 import numpy as np
@@ -347,6 +348,12 @@ class Sonine(KineticTheory):
         self.zeroth_order: int = ZEROTH_ORDER.check(zeroth_order)
         #: ``integrals(c, kappa, order, d)``: the reduced collision integrals (default: the tables)
         self.integrals = integrals or tabulated_integrals
+        #: what :meth:`diagnostics` needs of the last :meth:`evaluate` (:meth:`_keep`)
+        self._kept: tuple | None = None
+
+    def __getstate__(self):
+        """Pickled without what the last :meth:`evaluate` kept (a weak reference to its state)."""
+        return {**self.__dict__, "_kept": None}
 
     def _solve_all(self, state, orders, a2=None):
         """``eta_i^k`` at each of ``orders`` (shape ``(len(orders), s) + shape``); ``a2`` (shape ``(s,) + shape``):
@@ -379,12 +386,15 @@ class Sonine(KineticTheory):
 
     def evaluate(self, state):
         if self.zeroth_order == 0:
-            return self._evaluate(state)
+            parts, change = self._solve(state)
+            self._keep(state, change, None)
+            return parts
         if not state.thermostat.scale_free:
             allowed = f"0 with thermostat {state.thermostat.name!r} (1: the Gaussian family)"
             raise ParameterError("zeroth_order", self.zeroth_order, allowed)
         shifted, moved = cumulant_state(state)
-        parts = self._evaluate(shifted, moved.a2)
+        parts, change = self._solve(shifted, moved.a2)
+        self._keep(state, change, moved.a2)
         mix = state.mixture
         reduced = collision_frequency(mix) / mix.number_density  # nu/(n T) at T = 1, eq. (5.1.1)
         eta_k_species = np.asarray(parts.eta_k_species)
@@ -401,38 +411,87 @@ class Sonine(KineticTheory):
         )
 
     def _evaluate(self, state, a2=None):
+        """The viscosity at ``order`` (a :class:`ShearViscosity`; ``a2``: the zeroth order's fourth cumulants)."""
+        return self._solve(state, a2)[0]
+
+    def _solve(self, state, a2=None, warn=True):
+        """``(ShearViscosity, change)``: the viscosity at ``order`` and the relative change of ``eta`` from
+        order ``N - 1`` to ``N`` (``None`` for ``N = 1``), both from one solve of the order-``N`` system
+        (the basis is nested: order ``N - 1`` is its sub-block, :func:`truncated`)."""
         orders = (self.order - 1, self.order) if self.order > 1 else (1,)
         eta = self._solve_all(state, orders, a2)
         eta_i = eta[-1]
         eta_c = collisional_viscosity(state, eta_i, a2)
         total = eta_i.sum(axis=0) + eta_c
+        change = None
         if self.order > 1:
             previous = eta[0].sum(axis=0) + collisional_viscosity(state, eta[0], a2)
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = np.abs(total / previous - 1)
-            _warn_unconverged(change, self.order)
-        _warn_unphysical(eta_i.sum(axis=0))
-        return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c)
+            if warn:
+                _warn_unconverged(change, self.order)
+        if warn:
+            _warn_unphysical(eta_i.sum(axis=0))
+        return ShearViscosity(eta_k_species=eta_i, eta_c=eta_c), change
+
+    def _keep(self, state, change, a2):
+        """Keep what :meth:`diagnostics` needs of the last :meth:`evaluate`: the order change and the
+        cumulants of the zeroth order, for ``state`` (the same object, by a weak reference) and a copy of
+        every input they depend on (:func:`_inputs`)."""
+        self._kept = (weakref.ref(state), _inputs(self, state), change, a2)
+
+    def _kept_for(self, state):
+        """``(change, a2)`` kept by :meth:`evaluate` for this very ``state`` with unchanged inputs, else ``None``."""
+        kept = self._kept
+        if kept is None or kept[0]() is not state or not _same_inputs(kept[1], _inputs(self, state)):
+            return None
+        return kept[2], kept[3]
 
     def diagnostics(self, state):
         """The relative change of ``eta`` from order ``N - 1`` to ``N`` (above :data:`CONVERGENCE_TOL`
         :meth:`evaluate` warns; with ``zeroth_order = 1`` that of its own zeroth order), and the largest
         ``|a_2,i|`` of the homogeneous state (:func:`kinmix_plugins.sonine_hcs.cumulants`; with
-        ``zeroth_order = 1`` those it uses): how far the Maxwellian zeroth order is from it."""
-        cumulants = None
-        if self.zeroth_order == 1 and state.thermostat.scale_free:
-            state, moved = cumulant_state(state)
-            a2 = cumulants = moved.a2
+        ``zeroth_order = 1`` those it uses): how far the Maxwellian zeroth order is from it.
+
+        After :meth:`evaluate` of the same ``state`` both come from that evaluation (no second solve);
+        otherwise they are solved here, by the same code."""
+        uses_cumulants = self.zeroth_order == 1 and state.thermostat.scale_free
+        kept = self._kept_for(state)
+        if kept is not None:
+            change, cumulants = kept
         else:
-            a2, _ = sonine_hcs.cumulants(state)
+            cumulants = None
+            if uses_cumulants:
+                state, moved = cumulant_state(state)
+                cumulants = moved.a2
+            change = self._solve(state, cumulants, warn=False)[1] if self.order > 1 else None
+        a2 = cumulants if uses_cumulants else sonine_hcs.cumulants(state)[0]
         non_gaussian = Diagnostic("max_abs_a2", np.max(np.abs(a2), axis=0), "max |a2_i|", worst="high")
-        if self.order == 1:
+        if change is None:
             return (non_gaussian,)
-        eta = self._solve_all(state, (self.order - 1, self.order), cumulants)
-        totals = [e.sum(axis=0) + collisional_viscosity(state, e, cumulants) for e in eta]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            change = np.abs(totals[1] / totals[0] - 1)
         return (Diagnostic("order_change", change, "|eta_N/eta_(N-1) - 1|", worst="high"), non_gaussian)
+
+
+def _inputs(theory, state):
+    """Everything the solution of :meth:`Sonine.evaluate` depends on: the theory's settings and the
+    state's thermostat (by identity) and arrays (copies)."""
+    mix = state.mixture
+    arrays = (
+        state.temperatures, state.zeta, state.chi,
+        mix.densities, mix.masses, mix.diameters, mix.alpha_ij,
+    )  # fmt: skip
+    settings = (theory.order, theory.zeroth_order, theory.integrals, state.thermostat, state.thermostat.zeta_weight())
+    return settings, tuple(np.array(a, dtype=float, copy=True) for a in arrays)
+
+
+def _same_inputs(a, b) -> bool:
+    """Whether two :func:`_inputs` are the same: settings equal, arrays of one shape and bitwise equal."""
+    (sa, xa), (sb, xb) = a, b
+    return (
+        len(sa) == len(sb)
+        and all(u is v or u == v for u, v in zip(sa, sb))
+        and all(u.shape == v.shape and u.tobytes() == v.tobytes() for u, v in zip(xa, xb))
+    )
 
 
 def cumulant_state(state):

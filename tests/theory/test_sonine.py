@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 import warnings
 from pathlib import Path
 
@@ -453,3 +454,47 @@ def test_the_drift_matrix_is_its_defining_integral(d):
         [[np.sum(w * S[p](y) * 2 * y * S[q].deriv()(y)) / norm for p in range(order)] for q in range(order)]
     )
     np.testing.assert_allclose(sonine.drift_matrix(order, d), direct, rtol=1e-12, atol=1e-12)
+
+
+def _diagnostic_values(diagnostics):
+    return {d.name: np.asarray(d.values) for d in diagnostics}
+
+
+@pytest.mark.parametrize("zeroth", [0, 1])
+def test_diagnostics_after_evaluate_reuse_its_solve_and_are_bitwise_those_solved_afresh(zeroth, monkeypatch):
+    """evaluate then diagnostics of the same state solve the system once; the diagnostics equal, bit for
+    bit, those of a theory that never evaluated; another state (or the same one changed in place) gets
+    its own."""
+    rng = np.random.default_rng(3)
+    mix = Mixture.from_ratios(
+        x1=rng.uniform(0.1, 0.9, 6), mass_ratio=10 ** rng.uniform(-1, 1, 6), diameter_ratio=rng.uniform(0.5, 2, 6),
+        phi=rng.uniform(0.01, 0.3, 6), alpha=rng.uniform(0.6, 1.0, 6),
+    )  # fmt: skip
+    state, other = zeroth_order(mix), zeroth_order(mix, thermostat="free-cooling")
+    fresh = {
+        k: _diagnostic_values(sonine.Sonine(4, zeroth_order=zeroth).diagnostics(st))
+        for k, st in (("state", state), ("other", other))
+    }
+    theory = sonine.Sonine(4, zeroth_order=zeroth)
+    calls = []
+    solve_all = sonine.Sonine._solve_all
+    monkeypatch.setattr(sonine.Sonine, "_solve_all", lambda self, *a: calls.append(1) or solve_all(self, *a))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        theory.evaluate(state)
+        kept = _diagnostic_values(theory.diagnostics(state))
+        assert len(calls) == 1
+        assert kept.keys() == fresh["state"].keys() == {"order_change", "max_abs_a2"}
+        for name, values in kept.items():
+            assert np.array_equal(values, fresh["state"][name]), name
+        for name, values in _diagnostic_values(theory.diagnostics(other)).items():
+            assert np.array_equal(values, fresh["other"][name]), name
+        assert len(calls) == 2
+        assert not np.array_equal(fresh["other"]["order_change"], kept["order_change"])
+        state.temperatures[...] *= 1.01  # in place: the kept solve is stale
+        changed = _diagnostic_values(theory.diagnostics(state))
+        assert len(calls) == 3
+        assert not np.array_equal(changed["order_change"], kept["order_change"])
+        again = _diagnostic_values(sonine.Sonine(4, zeroth_order=zeroth).diagnostics(state))
+        assert all(np.array_equal(changed[name], again[name]) for name in again)
+    pickle.loads(pickle.dumps(theory))  # what evaluate keeps does not travel
