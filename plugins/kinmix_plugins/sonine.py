@@ -43,6 +43,7 @@ from .sonine_integrals import (
     pair_integrals,
     sonine_index,
     sonine_norms,
+    table_block,
     tables,
     weighted_pair_integrals,
 )
@@ -242,8 +243,7 @@ def _tabulated_series(table, weights, order):
     :func:`_series_weights`, as a series ``(3, P, X)``."""
     B, Pk = weights
     H, K, P = B.shape[1], Pk.shape[1], B.shape[2]
-    sub = table[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in table.shape[2:])]
-    block = sub.reshape(H * K, -1)
+    block = table_block(table, order).reshape(H * K, -1)
     out = np.empty((3, P, block.shape[1]))
     for lo in range(0, P, SERIES_CHUNK):
         sl = slice(lo, lo + SERIES_CHUNK)
@@ -275,7 +275,7 @@ def cumulant_integrals(m_i, m_j, T_i, T_j, alpha, order, d):
         total = _inv(a_i + a_j)
         c, s = _sqrt(_mul(a_i, total)), _sqrt(_mul(a_j, total))
         root = _sqrt(B0 * _inv(_mul(_mul(a_i, a_j), total)))  # sqrt(B0/B)
-        D, K = (tabs[0].shape[0] - 1) // 2, 2 * order + 1
+        D, K = (table_block(tabs[0], order).shape[0] - 1) // 2, 2 * order + 1
         return _series_weights(c, s, mu * _inv(s), D, K), root
 
     fixed_i, fixed_j = np.stack([a_i0, zero, zero]), np.stack([a_j0, zero, zero])

@@ -300,26 +300,32 @@ def harmonics(phi, D):
     return out
 
 
+def table_block(table, order: int) -> np.ndarray:
+    """The part of one table of :func:`build_tables` (of any order ``>= order``) that the integrals of
+    ``order`` terms use: harmonics up to ``D = 4 order``, powers of ``kappa`` up to ``2 order`` and the
+    indices ``q, p < order``, shape ``(2 D + 1, 2 order + 1) + (order,) * (table.ndim - 2)``.
+
+    The integral of ``(q, p)`` is a polynomial in ``c = cos phi``, ``s = sin phi`` of degree
+    ``4 + 2 q + 2 p <= 4 order`` (that of its integrand in the velocities), so the harmonics above
+    ``4 order`` of the block are zero but for the rounding of the transform (``1e-15`` of the largest
+    coefficient in the shipped tables)."""
+    D = min(4 * order, (table.shape[0] - 1) // 2)
+    return table[: 2 * D + 1, : 2 * order + 1][(slice(None), slice(None)) + (slice(0, order),) * (table.ndim - 2)]
+
+
 def evaluate_tables(tables, c, kappa, order):
     """The integrals of :func:`pair_integrals` at arrays ``c``, ``kappa`` (shape ``S``) from
     :func:`build_tables` (of any order ``>= order``): ``(self_, cross, source)`` of shapes
-    ``S + (order, order)``, ``S + (order, order)``, ``S + (order,)``."""
-    self_t, cross_t, source_t = tables
-    D = (self_t.shape[0] - 1) // 2
-    K = 2 * order + 1
+    ``S + (order, order)``, ``S + (order, order)``, ``S + (order,)``; the harmonics of :func:`table_block`."""
+    blocks = [table_block(t, order) for t in tables]
+    H, K = blocks[0].shape[:2]
     phi = np.arctan2(np.sqrt(np.maximum(1 - c * c, 0.0)), c)
-    basis = harmonics(phi, D)  # (H,) + S
+    basis = harmonics(phi, (H - 1) // 2)  # (H,) + S
     powers = np.asarray(kappa)[None] ** np.arange(K).reshape((-1,) + (1,) * np.ndim(c))
     weights = basis[:, None] * powers[None]  # (H, K) + S
-    H = weights.shape[0]
     flat_w = weights.reshape((H * K, -1)).T
     shape = np.shape(c)
-
-    def contract(t, tail):
-        sub = t[:, :K][(slice(None), slice(None)) + tuple(slice(0, order) for _ in tail)]
-        return (flat_w @ sub.reshape(H * K, -1)).reshape(shape + tail)
-
-    return contract(self_t, (order, order)), contract(cross_t, (order, order)), contract(source_t, (order,))
+    return tuple((flat_w @ b.reshape(H * K, -1)).reshape(shape + b.shape[2:]) for b in blocks)
 
 
 #: highest order of the shipped tables (higher orders are built in memory on first use)

@@ -89,6 +89,25 @@ def test_the_shipped_tables_are_those_the_builder_makes_at_low_order():
             assert np.max(np.abs(a[low][H:])) <= 1e-13 * scale
 
 
+def test_the_table_block_drops_only_harmonics_that_vanish():
+    """Order ``N`` reads the harmonics up to ``4 N`` of the shipped tables (its integrals have degree
+    ``<= 4 N`` in ``(c, s)``): those left out are rounding (< 1e-14 of the block), and the evaluation
+    from the shipped tables equals the one from a fresh build at order 2 (which has no higher harmonics)."""
+    for d in (2, 3):
+        shipped = si.tables(si.TABLE_ORDER, d)
+        for N in range(1, si.TABLE_ORDER + 1):
+            for t in shipped:
+                block = si.table_block(t, N)
+                assert block.shape == (8 * N + 1, 2 * N + 1) + (N,) * (t.ndim - 2)
+                rest = t[8 * N + 1 :, : 2 * N + 1][(slice(None), slice(None)) + (slice(0, N),) * (t.ndim - 2)]
+                assert rest.size == 0 or np.max(np.abs(rest)) <= 1e-14 * np.max(np.abs(block))
+        rng = np.random.default_rng(11)
+        c, kappa = rng.uniform(0.02, 0.99, 6), rng.uniform(0.1, 3.0, 6)
+        fresh = si.build_tables(2, d)
+        for a, b in zip(si.evaluate_tables(shipped, c, kappa, 2), si.evaluate_tables(fresh, c, kappa, 2)):
+            assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(b))
+
+
 # ------------------------------------------------------------------ N = 1 is GDH
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("s", [2, 3, 5])
