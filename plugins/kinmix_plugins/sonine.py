@@ -40,7 +40,11 @@ from kinmix.plugin import (
 from . import gdh, sonine_hcs
 from .sonine_integrals import (
     evaluate_tables,
+    flat_inputs,
+    flattened,
     pair_integrals,
+    pair_parameters,
+    pair_prefactor,
     sonine_index,
     sonine_norms,
     table_block,
@@ -109,16 +113,6 @@ def drift_matrix(order, d):
     return E
 
 
-def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
-    """``(c, kappa, B, a_j)`` of :mod:`kinmix_plugins.sonine_integrals` for the ordered pair ``(i, j)``
-    (elementwise): ``a_i = m_i/(2 T_i)``, ``c^2 = a_i/(a_i + a_j)``, ``kappa = mu_ji (1 + alpha_ij)/s``,
-    ``B = a_i a_j/(a_i + a_j)``."""
-    a_i, a_j = m_i / (2 * T_i), m_j / (2 * T_j)
-    c = np.sqrt(a_i / (a_i + a_j))
-    s = np.sqrt(a_j / (a_i + a_j))
-    return c, mu_ji * (1 + alpha_ij) / s, a_i * a_j / (a_i + a_j), a_j
-
-
 def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integrals=None, a2=None):
     """The projected equations ``M c = R`` of ``K`` mixtures (``s`` species), unknowns ``c[i * order + p]``.
 
@@ -152,7 +146,7 @@ def linear_system(n, m, sigma, T, chi, alpha, zeta_shift, zeta, order, d, integr
         self_ = self_ + aj[..., None] * self_a
         cross = cross + ai[..., None] * cross_a
         source = source + ai * source_i + aj * source_j
-    pref = chi * sij ** (d - 1) * n[:, None] * n[None, :] * math.pi ** (-d) / np.sqrt(B)
+    pref = pair_prefactor(chi, sij, n[:, None], n[None, :], B, d)
     self_w, cross_w = pref * 4 * Ti**2, pref * 4 * Ti * Tj
     source_w = pref * sij * 4 * Ti * np.sqrt(a_j)
     for i in range(s):
@@ -361,16 +355,9 @@ class Sonine(KineticTheory):
         mix = state.mixture
         d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
         size = int(np.prod(shape))
-
-        def flat(a, lead):
-            return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (size,))
-
-        n, m, sig, T = (
-            flat(np.asarray(v, float), 1) for v in (mix.densities, mix.masses, mix.diameters, state.temperatures)
-        )
-        chi, alpha = flat(np.asarray(state.chi, float), 2), flat(np.asarray(mix.alpha_ij, float), 2)
-        zeta = flat(np.asarray(state.zeta, float), 0)
-        cumulants = None if a2 is None else flat(np.asarray(a2, float), 1)
+        n, m, sig, T, chi, alpha = flat_inputs(mix, state.chi, state.temperatures)
+        zeta = flattened(state.zeta, 0, shape)
+        cumulants = None if a2 is None else flattened(a2, 1, shape)
         lam = state.thermostat.zeta_weight()
         top = max(orders)
         out = np.empty((len(orders), s, size))

@@ -30,7 +30,15 @@ import numpy as np
 
 from kinmix.plugin import PointsWarning
 
-from .sonine_integrals import harmonics, rule, scalar_sonine
+from .sonine_integrals import (
+    flat_inputs,
+    harmonics,
+    pair_parameters,
+    pair_prefactor,
+    real_fourier,
+    rule,
+    scalar_sonine,
+)
 
 
 @functools.lru_cache(maxsize=None)
@@ -78,13 +86,7 @@ def _scalar_tables(d):
     for m, phi in enumerate(phis):  # over the whole circle: (c, s) with their signs
         samples[m] = _direct_cs(math.cos(phi), math.sin(phi), nodes, d)
     powers = np.linalg.solve(np.vander(nodes, increasing=True), samples.transpose(1, 0, 2, 3).reshape(nodes.size, -1))
-    powers = powers.reshape(nodes.size, M, 2, 3).transpose(1, 0, 2, 3)
-    F = np.fft.rfft(powers, axis=0) / M
-    coef = np.empty((M,) + F.shape[1:])
-    coef[0] = F[0].real
-    coef[1::2] = 2 * F[1:].real
-    coef[2::2] = -2 * F[1:].imag
-    return coef
+    return real_fourier(powers.reshape(nodes.size, M, 2, 3).transpose(1, 0, 2, 3))
 
 
 def _direct_cs(c, s, kappas, d):
@@ -113,31 +115,15 @@ def scalar_integrals(c, kappa, d):
     return np.einsum("hK,pK,hpab->Kab", basis, powers, coef).reshape(c.shape + (2, 3))
 
 
-def _flat_inputs(mixture, chi, temperatures):
-    """``(n, m, sigma, T)`` of shape ``(s, K)`` and ``chi, alpha`` of shape ``(s, s, K)``, ``K`` the mixtures."""
-    shape = tuple(mixture.shape)
-    size = int(np.prod(shape))
-
-    def flat(a, lead):
-        a = np.asarray(a, float)
-        return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (size,))
-
-    n, m, sig, T = (flat(v, 1) for v in (mixture.densities, mixture.masses, mixture.diameters, temperatures))
-    return n, m, sig, T, flat(chi, 2), flat(mixture.alpha_ij, 2)
-
-
 def moments(n, m, sig, T, chi, alpha, d):
     """``(a_2, zeta_M, Z)`` at temperatures ``T`` (arrays ``(s, K)``, ``(s, s, K)``): the fourth cumulants
     to first order, the Maxwellian partial cooling rates ``zeta_i`` and ``Z_ik`` of
     ``zeta_i(a) = zeta_i + sum_k Z_ik a_k`` (the second moment of eq. 3.9, linear in the ``a``'s)."""
     s, size = n.shape
     mi, mj, Ti, Tj = m[:, None], m[None, :], T[:, None], T[None, :]
-    a_i, a_j = mi / (2 * Ti), mj / (2 * Tj)
-    c = np.sqrt(a_i / (a_i + a_j))
-    kappa = (mj / (mi + mj)) * (1 + alpha) / np.sqrt(a_j / (a_i + a_j))
-    B = a_i * a_j / (a_i + a_j)
+    c, kappa, B, _ = pair_parameters(mi, mj, Ti, Tj, mj / (mi + mj), alpha)
     sij = (sig[:, None] + sig[None, :]) / 2
-    P = chi * sij ** (d - 1) * n[:, None] * n[None, :] * math.pi ** (-d) / np.sqrt(B)  # (s, s, K)
+    P = pair_prefactor(chi, sij, n[:, None], n[None, :], B, d)  # (s, s, K)
     I = scalar_integrals(c, kappa, d)  # (s, s, K, 2, 3)
     x2, x4 = d / 2, d * (d + 2) / 4  # <x^2>_M, <x^4>_M
     # zeta_i(a) = zeta0_i + sum_k Z_ik a_k  from k = 1 (second moment)
@@ -163,7 +149,7 @@ def cumulants(state):
     first order, and the Maxwellian partial cooling rates ``zeta_i`` (eq. 3.7 by this route, a check)."""
     mix = state.mixture
     s, shape = mix.n_species, tuple(mix.shape)
-    n, m, sig, T, chi, alpha = _flat_inputs(mix, state.chi, state.temperatures)
+    n, m, sig, T, chi, alpha = flat_inputs(mix, state.chi, state.temperatures)
     a2, zeta0, _ = moments(n, m, sig, T, chi, alpha, mix.dim)
     return a2.reshape((s,) + shape), zeta0.reshape((s,) + shape)
 
@@ -201,7 +187,7 @@ def non_gaussian_state(state, tol: float = 1e-13, max_iter: int = 40) -> NonGaus
     PRE 60, 5706 (1999)).  For one species it is the Maxwellian temperature with ``zeta (1 + 3 a_2/16)``."""
     mix = state.mixture
     d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
-    n, m, sig, T, chi, alpha = _flat_inputs(mix, state.chi, state.temperatures)
+    n, m, sig, T, chi, alpha = flat_inputs(mix, state.chi, state.temperatures)
     x = n / n.sum(axis=0)
 
     def temps(u, idx):  # u: (s - 1, K) -> T (s, K) with sum x T = 1, at the mixtures idx

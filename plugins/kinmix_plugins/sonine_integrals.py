@@ -58,6 +58,53 @@ def sonine_norms(order: int, d: int) -> np.ndarray:
     )
 
 
+def pair_parameters(m_i, m_j, T_i, T_j, mu_ji, alpha_ij):
+    """``(c, kappa, B, a_j)`` of the reduced variables above for the ordered pair ``(i, j)`` (elementwise):
+    ``a_i = m_i/(2 T_i)``, ``c^2 = a_i/(a_i + a_j)``, ``kappa = mu_ji (1 + alpha_ij)/s``,
+    ``B = a_i a_j/(a_i + a_j)``."""
+    a_i, a_j = m_i / (2 * T_i), m_j / (2 * T_j)
+    c = np.sqrt(a_i / (a_i + a_j))
+    s = np.sqrt(a_j / (a_i + a_j))
+    return c, mu_ji * (1 + alpha_ij) / s, a_i * a_j / (a_i + a_j), a_j
+
+
+def pair_prefactor(chi, sigma_ij, n_i, n_j, B, d: int):
+    """``P_ij = chi_ij sigma_ij^(d-1) n_i n_j pi^(-d) B^(-1/2)``: the reduced integrals times it are the
+    collision integrals of the pair (``f_i f_j dV_i dV_j = n_i n_j pi^(-d) exp(-G^2 - g^2) dG dg``,
+    ``|g_ij| = |g|/sqrt(B)``, the contact factor ``chi_ij sigma_ij^(d-1)``)."""
+    return chi * sigma_ij ** (d - 1) * n_i * n_j * math.pi ** (-d) / np.sqrt(B)
+
+
+def flattened(a, lead: int, shape: tuple) -> np.ndarray:
+    """``a`` (its first ``lead`` axes kept) broadcast to the mixture shape ``shape`` and that flattened to
+    one axis: shape ``a.shape[:lead] + (prod(shape),)``."""
+    a = np.asarray(a, float)
+    return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (int(np.prod(shape)),))
+
+
+def flat_inputs(mixture, chi, temperatures):
+    """``(n, m, sigma, T)`` of shape ``(s, K)`` and ``chi, alpha`` of shape ``(s, s, K)``, ``K`` the mixtures
+    (:func:`flattened`)."""
+    shape = tuple(mixture.shape)
+    n, m, sig, T = (
+        flattened(v, 1, shape) for v in (mixture.densities, mixture.masses, mixture.diameters, temperatures)
+    )
+    return n, m, sig, T, flattened(chi, 2, shape), flattened(mixture.alpha_ij, 2, shape)
+
+
+def real_fourier(samples) -> np.ndarray:
+    """The coefficients ``(1, cos phi, sin phi, ..., cos D phi, sin D phi)`` of a trigonometric polynomial
+    of degree ``D`` from its ``M = 2 D + 1`` samples at ``phi = 2 pi k/M`` (axis 0; a discrete Fourier
+    transform, exact)."""
+    M = samples.shape[0]
+    F = np.fft.rfft(samples, axis=0) / M  # (D + 1, ...)
+    coef = np.empty((M,) + F.shape[1:])
+    coef[0] = F[0].real
+    coef[1::2] = 2 * F[1:].real
+    coef[2::2] = -2 * F[1:].imag
+    return coef
+
+
 def half_line_rule(n_laguerre: int, n_hermite: int):
     """Nodes ``u`` and weights ``w`` with ``sum w F(u) = int_0^inf u F(u) exp(-u^2) du`` for polynomial ``F``.
 
@@ -109,6 +156,20 @@ def _traceless_contraction(x, y, x2, y2, d):
     return np.einsum("...k,...k->...", x, y) ** 2 - x2 * y2 / d
 
 
+def _collision_points(w, G, g, c, s, kappa):
+    """The rule's points a block of :data:`CHUNK` at a time: ``(w, x_i, x_j, x_i', x_i^2, x_j^2, x_i'^2)`` with
+    ``x_i = c G + s g``, ``x_j = s G - c g`` and ``x_i' = x_i - kappa (sigma.g) sigma`` (``sigma`` the last axis)."""
+    for start in range(0, w.size, CHUNK):
+        sl = slice(start, start + CHUNK)
+        wk, Gk, gk = w[sl], G[sl], g[sl]
+        xi = c * Gk + s * gk
+        xj = s * Gk - c * gk
+        xp = xi.copy()
+        xp[:, -1] -= kappa * gk[:, -1]
+        xi2, xj2, xp2 = (np.einsum("pk,pk->p", v, v) for v in (xi, xj, xp))
+        yield wk, xi, xj, xp, xi2, xj2, xp2
+
+
 def pair_integrals(c: float, kappa: float, order: int, d: int):
     """The reduced collision integrals of one ordered pair ``(i, j)`` at ``(c, kappa)``.
 
@@ -126,14 +187,7 @@ def pair_integrals(c: float, kappa: float, order: int, d: int):
     self_ = np.zeros((order, order))
     cross = np.zeros((order, order))
     source = np.zeros(order)
-    for start in range(0, w.size, CHUNK):
-        sl = slice(start, start + CHUNK)
-        wk, Gk, gk = w[sl], G[sl], g[sl]
-        xi = c * Gk + s * gk
-        xj = s * Gk - c * gk
-        xp = xi.copy()
-        xp[:, -1] -= kappa * gk[:, -1]
-        xi2, xj2, xp2 = (np.einsum("pk,pk->p", v, v) for v in (xi, xj, xp))
+    for wk, xi, xj, xp, xi2, xj2, xp2 in _collision_points(w, G, g, c, s, kappa):
         Si, Sj, Sp = sonine_values(xi2, order, d), sonine_values(xj2, order, d), sonine_values(xp2, order, d)
         # [Psi_q(x') - Psi_q(x)] : Psi_p(y) = S_q(x'^2) S_p(y^2) (x'x')_T:(yy)_T - S_q(x^2) S_p(y^2) (xx)_T:(yy)_T
         for y, y2, Sy, out in ((xi, xi2, Si, self_), (xj, xj2, Sj, cross)):
@@ -174,14 +228,7 @@ def weighted_pair_integrals(c: float, kappa: float, order: int, d: int):
     cross_a = np.zeros((order, order))
     source_i = np.zeros(order)
     source_j = np.zeros(order)
-    for start in range(0, w.size, CHUNK):
-        sl = slice(start, start + CHUNK)
-        wk, Gk, gk = w[sl], G[sl], g[sl]
-        xi = c * Gk + s * gk
-        xj = s * Gk - c * gk
-        xp = xi.copy()
-        xp[:, -1] -= kappa * gk[:, -1]
-        xi2, xj2, xp2 = (np.einsum("pk,pk->p", v, v) for v in (xi, xj, xp))
+    for wk, xi, xj, xp, xi2, xj2, xp2 in _collision_points(w, G, g, c, s, kappa):
         Si, Sj, Sp = sonine_values(xi2, order, d), sonine_values(xj2, order, d), sonine_values(xp2, order, d)
         wi, wj = wk * scalar_sonine(xi2, d), wk * scalar_sonine(xj2, d)
         for y, y2, Sy, weight, out in ((xi, xi2, Si, wj, self_a), (xj, xj2, Sj, wi, cross_a)):
@@ -279,15 +326,7 @@ def build_tables(order: int, d: int):
     M = 2 * D + 1
     phis = 2 * math.pi * np.arange(M) / M
     samples = [_kappa_polynomials(math.cos(p), math.sin(p), order, d) for p in phis]
-    out = []
-    for part in range(3):
-        F = np.fft.rfft(np.stack([smp[part] for smp in samples]), axis=0) / M  # (D + 1, ...)
-        coef = np.empty((M,) + F.shape[1:])
-        coef[0] = F[0].real
-        coef[1::2] = 2 * F[1:].real
-        coef[2::2] = -2 * F[1:].imag
-        out.append(coef)
-    return tuple(out)
+    return tuple(real_fourier(np.stack([smp[part] for smp in samples])) for part in range(3))
 
 
 def harmonics(phi, D):

@@ -108,6 +108,32 @@ def test_the_table_block_drops_only_harmonics_that_vanish():
             assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(b))
 
 
+def test_real_fourier_recovers_a_trigonometric_polynomial():
+    """The coefficients of ``(1, cos phi, sin phi, ..., cos D phi, sin D phi)`` from ``2 D + 1`` samples."""
+    D = 5
+    coef = np.random.default_rng(2).normal(size=(2 * D + 1, 3))
+    phi = 2 * math.pi * np.arange(2 * D + 1) / (2 * D + 1)
+    samples = si.harmonics(phi, D).T @ coef
+    np.testing.assert_allclose(si.real_fourier(samples), coef, rtol=0, atol=1e-14 * np.max(np.abs(coef)))
+
+
+def test_the_pair_set_up_is_that_of_the_reduced_variables():
+    """``c^2 + s^2 = 1`` with ``s = mu_ji (1 + alpha)/kappa``, ``B = a_i a_j/(a_i + a_j)``, and the flat
+    inputs are the mixture's arrays broadcast to its shape (a scalar mass ratio with array ``phi``)."""
+    m_i, m_j, T_i, T_j, alpha = 2.0, 0.5, 1.3, 0.8, 0.7
+    c, kappa, B, a_j = si.pair_parameters(m_i, m_j, T_i, T_j, m_j / (m_i + m_j), alpha)
+    s = m_j / (m_i + m_j) * (1 + alpha) / kappa
+    a_i = m_i / (2 * T_i)
+    assert c**2 + s**2 == pytest.approx(1, rel=1e-15) and a_j == m_j / (2 * T_j)
+    assert B == pytest.approx(a_i * a_j / (a_i + a_j), rel=1e-15) and c**2 == pytest.approx(a_i / (a_i + a_j))
+    mix = Mixture.from_ratios(x1=0.3, mass_ratio=2.0, diameter_ratio=1.5, phi=np.array([[0.1, 0.2, 0.3]]), alpha=0.8)
+    state = zeroth_order(mix)
+    n, m, sig, T, chi, alph = si.flat_inputs(mix, state.chi, state.temperatures)
+    assert n.shape == m.shape == T.shape == (2, 3) and chi.shape == alph.shape == (2, 2, 3)
+    np.testing.assert_array_equal(n, np.asarray(mix.densities).reshape(2, 3))
+    np.testing.assert_array_equal(m, np.broadcast_to(np.asarray(mix.masses).reshape(2, -1), (2, 3)))
+
+
 # ------------------------------------------------------------------ N = 1 is GDH
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("s", [2, 3, 5])
@@ -386,7 +412,7 @@ def test_the_non_gaussian_temperatures_equalise_the_cooling_rates(d):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # one of the ternaries has |a2| > 0.5 (warned): still a solution
             ng = sonhcs.non_gaussian_state(state)
-        n, m, sig, T, chi, alpha = sonhcs._flat_inputs(mix, state.chi, ng.temperatures)
+        n, m, sig, T, chi, alpha = si.flat_inputs(mix, state.chi, ng.temperatures)
         a2, zeta0, Z = sonhcs.moments(n, m, sig, T, chi, alpha, d)
         zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
         assert np.max(np.abs(zeta / zeta.mean(axis=0) - 1)) < 1e-12
