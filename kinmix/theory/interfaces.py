@@ -17,7 +17,8 @@ from __future__ import annotations
 import abc
 import copy
 import warnings
-from typing import ClassVar
+from collections.abc import Mapping
+from typing import Any, ClassVar, Self
 
 import attrs
 import numpy as np
@@ -25,6 +26,100 @@ import numpy as np
 from kinmix.errors import ParameterError, PhysicsWarning, PluginError
 from kinmix.parameters import THERMOSTAT, Parameter
 from kinmix.registry import PlotStyle, Plugin
+
+
+def _shown(value) -> str:
+    """A value as a parameter error shows it: a list comma-separated (numbers with ``g``)."""
+    return ",".join(f"{v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v) for v in value)
+
+
+class DeclaredParameters(Plugin):
+    """What a plugin that declares its own parameters (a theory, a thermostat) has of them in one place:
+    the declarations by name (:meth:`declarations`), the check of given values against them
+    (:meth:`checked_parameters`, :meth:`undeclared`), the values by name (:meth:`parameter_values`,
+    :meth:`value`) and :meth:`configured`.
+
+    What differs by kind stays with the kind: where the values are kept (:meth:`_parameter_value`,
+    :meth:`_with_parameters`: a theory takes them as keywords of its constructor, a thermostat keeps
+    them on a copy), the shared declarations a name may stand for, and the value types allowed.
+    """
+
+    #: its parameters: :class:`kinmix.parameters.Parameter` declarations, or names of :attr:`_shared_parameters`
+    parameters: ClassVar[tuple[str | Parameter, ...]] = ()
+    #: what the kind is called in messages (``"theory"``, ``"thermostat"``)
+    _kind: ClassVar[str] = "plugin"
+    #: the shared declarations a parameter may name (a thermostat's: :data:`kinmix.parameters.THERMOSTAT`)
+    _shared_parameters: ClassVar[Mapping[str, Parameter]] = {}
+    #: the value types a declaration may have (``None``: any)
+    _value_types: ClassVar[tuple[str, ...] | None] = None
+
+    @classmethod
+    def declarations(cls) -> dict[str, Parameter]:
+        """Its parameters' declarations by name (:attr:`parameters`, a name looked up in the shared ones);
+        a plugin's bad declaration is a :class:`~kinmix.errors.PluginError` naming it."""
+        out: dict[str, Parameter] = {}
+        for p in cls.parameters:
+            declared = cls._shared_parameters.get(p) if isinstance(p, str) else p
+            if not isinstance(declared, Parameter) or (
+                cls._value_types is not None and declared.value_type not in cls._value_types
+            ):
+                raise PluginError(cls._bad_declaration(p))
+            out[declared.name] = declared
+        return out
+
+    @classmethod
+    def _bad_declaration(cls, p) -> str:
+        return f"{cls._kind} {cls.name!r}: parameter {p!r} is not a Parameter"
+
+    def checked_parameters(self, values: Mapping[str, Any]) -> dict:
+        """``values`` by name, each checked against its declaration (a list where the declaration takes one
+        value per species, a list of one where it takes one); a name it has not (checked first, for every
+        name), or a value out of range, is a :class:`~kinmix.errors.ParameterError` on that field."""
+        declared = self.declarations()
+        for field, value in values.items():
+            if field not in declared:
+                raise self.undeclared(field, value)
+        checked = {}
+        for field, value in values.items():
+            p = declared[field]
+            many = isinstance(value, (tuple, list))
+            if many and p.cli_list is None and len(value) != 1:
+                raise ParameterError(field, _shown(value), "one number")
+            items = tuple(p.check(v, field) for v in (value if many else (value,)))
+            checked[field] = items if p.cli_list is not None else items[0]
+        return checked
+
+    def undeclared(self, field: str, value) -> ParameterError:
+        """The error of a parameter ``field`` that this plugin does not declare."""
+        names = list(self.declarations())
+        has = ", ".join(names) if names else "none"
+        shown = value
+        if isinstance(value, (tuple, list)):
+            shown = value[0] if len(value) == 1 else _shown(value)
+        return ParameterError(
+            field, shown, f"not given: {self._kind} {self.name!r} has no such parameter (its parameters: {has})"
+        )
+
+    def parameter_values(self) -> dict:
+        """The values of its :attr:`parameters`, by name (empty for a plugin without parameters)."""
+        return {name: self._parameter_value(name, p) for name, p in self.declarations().items()}
+
+    def _parameter_value(self, name: str, declaration: Parameter):
+        """Where the kind keeps the value of the parameter ``name``."""
+        raise NotImplementedError
+
+    def value(self, name: str):
+        """The value of the parameter ``name`` (:meth:`parameter_values`)."""
+        return self.parameter_values()[name]
+
+    def configured(self, **values) -> Self:
+        """This plugin with the parameters ``values`` set (:meth:`checked_parameters`); what is made of it
+        depends on the kind (:meth:`_with_parameters`)."""
+        return self._with_parameters(self.checked_parameters(values))
+
+    def _with_parameters(self, checked: dict) -> Self:
+        """The plugin with the checked values ``checked`` set."""
+        raise NotImplementedError
 
 
 class PairCorrelation(Plugin):
@@ -66,7 +161,7 @@ class PairCorrelation(Plugin):
         return self.contact_values(mixture)
 
 
-class Thermostat(Plugin):
+class Thermostat(DeclaredParameters):
     """An external driving, declared once for the theory and the simulator.
 
     What a thermostat contributes, method by method:
@@ -92,6 +187,9 @@ class Thermostat(Plugin):
     #: its parameters: its own declarations (``Parameter(name=..., ...)``), or the names of the shared ones
     #: in :data:`kinmix.parameters.THERMOSTAT` (``"friction"``, ``"bath_temperature"``)
     parameters: ClassVar[tuple[str | Parameter, ...]] = ()
+    _kind: ClassVar[str] = "thermostat"
+    _shared_parameters: ClassVar[Mapping[str, Parameter]] = THERMOSTAT
+    _value_types: ClassVar[tuple[str, ...] | None] = ("real", "integer")
     #: the theories whose first order includes it (``None``: every theory)
     theories: ClassVar[tuple[str, ...] | None] = None
     #: ``False``: theory only, the simulator refuses it
@@ -143,30 +241,14 @@ class Thermostat(Plugin):
         return None
 
     @classmethod
-    def declarations(cls) -> dict[str, Parameter]:
-        """Its parameters' declarations by name (:attr:`parameters`, a name looked up in
-        :data:`kinmix.parameters.THERMOSTAT`); a plugin's bad declaration is a
-        :class:`~kinmix.errors.PluginError` naming it."""
-        out: dict[str, Parameter] = {}
-        for p in cls.parameters:
-            declared = THERMOSTAT.get(p) if isinstance(p, str) else p
-            if not isinstance(declared, Parameter) or declared.value_type not in ("real", "integer"):
-                raise PluginError(
-                    f"thermostat {cls.name!r}: parameter {p!r} is neither a numeric Parameter nor one of "
-                    + ", ".join(THERMOSTAT)
-                )
-            out[declared.name] = declared
-        return out
+    def _bad_declaration(cls, p) -> str:
+        return f"thermostat {cls.name!r}: parameter {p!r} is neither a numeric Parameter nor one of " + ", ".join(
+            THERMOSTAT
+        )
 
-    def parameter_values(self) -> dict:
-        """The values of its :attr:`parameters`, by name (none for a thermostat without parameters): the
-        ones :meth:`configured` set, the declared defaults for the others."""
-        given = self._parameter_values
-        return {name: given.get(name, p.default) for name, p in self.declarations().items()}
-
-    def value(self, name: str):
-        """The value of the parameter ``name`` (:meth:`parameter_values`)."""
-        return self.parameter_values()[name]
+    def _parameter_value(self, name: str, declaration: Parameter):
+        """The value :meth:`configured` set, else the declared default."""
+        return self._parameter_values.get(name, declaration.default)
 
     def spec(self) -> str:
         """What identifies the configured thermostat in run identities, checkpoints and outputs:
@@ -198,37 +280,19 @@ class Thermostat(Plugin):
 
         return f"{base} (" + ", ".join(f"{k} = {shown(v)}" for k, v in values.items()) + ")"
 
-    def configured(self, **values) -> Thermostat:
+    def configured(self, **values) -> Self:
         """This thermostat with its parameters set (the names of :attr:`parameters`, each value checked
         against its declaration; a list where the declaration takes one value per species); a name it has
         not, or a value out of range, is a :class:`~kinmix.errors.ParameterError` on that field.
 
         The base keeps the values on a copy (read with :meth:`value`); a thermostat that keeps its own
         (the bath) overrides this, calling it first for the checks."""
-        declared = self.declarations()
-        checked = {}
-        for field, value in values.items():
-            if field not in declared:
-                raise self.undeclared(field, value)
-            many = isinstance(value, (tuple, list))
-            if many and declared[field].cli_list is None and len(value) != 1:
-                raise ParameterError(field, ",".join(f"{v:g}" for v in value), "one number")
-            items = tuple(declared[field].check(v, field) for v in (value if many else (value,)))
-            checked[field] = items if declared[field].cli_list is not None else items[0]
+        return super().configured(**values)
+
+    def _with_parameters(self, checked: dict) -> Self:
         out = copy.copy(self)
         out._parameter_values = {**self._parameter_values, **checked}
         return out
-
-    def undeclared(self, field: str, value) -> ParameterError:
-        """The error of a parameter ``field`` that this thermostat does not declare."""
-        names = list(self.declarations())
-        has = ", ".join(names) if names else "none"
-        shown = value
-        if isinstance(value, (tuple, list)):
-            shown = value[0] if len(value) == 1 else ",".join(f"{v:g}" for v in value)
-        return ParameterError(
-            field, shown, f"not given: thermostat {self.name!r} has no such parameter (its parameters: {has})"
-        )
 
 
 def _numbers(instance, attribute, value, species=False, scalar_species=False) -> None:
@@ -350,7 +414,7 @@ class TheoryResult:
         }
 
 
-class KineticTheory(Plugin):
+class KineticTheory(DeclaredParameters):
     """A theory of the Navier-Stokes shear viscosity of the driven mixture.
 
     :meth:`evaluate` returns the theory's physics only, a :class:`ShearViscosity`
@@ -365,25 +429,21 @@ class KineticTheory(Plugin):
     #: key of a scene's ``[theory]`` table); an instance holds each value as the attribute of its name,
     #: and the class takes each as a keyword argument of that name
     parameters: ClassVar[tuple[Parameter, ...]] = ()
+    _kind: ClassVar[str] = "theory"
 
-    def parameter_values(self) -> dict:
-        """The values of its :attr:`parameters`, by name (empty for a theory without parameters)."""
-        return {p.name: getattr(self, p.name) for p in self.parameters}
+    def _parameter_value(self, name: str, declaration: Parameter):
+        """The attribute of that name."""
+        return getattr(self, name)
 
-    def configured(self, **values) -> KineticTheory:
+    def configured(self, **values) -> Self:
         """This theory with the parameters ``values`` set: each checked against its declaration, a name
         it has not a :class:`~kinmix.errors.ParameterError` on that field; a new instance of its class
         (the values not given kept), or itself when nothing is given."""
-        declared = {p.name: p for p in self.parameters}
-        for field, value in values.items():
-            if field not in declared:
-                has = ", ".join(declared) if declared else "none"
-                raise ParameterError(
-                    field, value, f"not given: theory {self.name!r} has no such parameter (its parameters: {has})"
-                )
-        if not values:
+        return super().configured(**values)
+
+    def _with_parameters(self, checked: dict) -> Self:
+        if not checked:
             return self
-        checked = {field: declared[field].check(value) for field, value in values.items()}
         return type(self)(**{**self.parameter_values(), **checked})
 
     @abc.abstractmethod

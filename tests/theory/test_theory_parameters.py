@@ -224,3 +224,48 @@ def test_a_scene_takes_the_zeroth_order_too():
     with pytest.raises(ParameterError) as err:
         loads(SCENE.format(order="zeroth_order = 2"))
     assert err.value.field == "theory.zeroth_order"
+
+
+# ------------------------------------------------------------------ one implementation for theories and thermostats
+def test_theories_and_thermostats_share_one_implementation_of_their_parameters():
+    """Declarations, the check of given values and the values by name are those of DeclaredParameters for
+    both kinds; each kind keeps only where its values live."""
+    from kinmix.theory.interfaces import DeclaredParameters, KineticTheory, Thermostat
+
+    for kind in (KineticTheory, Thermostat):
+        assert issubclass(kind, DeclaredParameters)
+        for method in ("declarations", "checked_parameters", "undeclared", "parameter_values", "value"):
+            assert method not in vars(kind), (kind, method)
+    theory = registry.get("theory", "sonine")
+    assert theory.declarations() == {"order": sonine.ORDER, "zeroth_order": sonine.ZEROTH_ORDER}
+    assert theory.configured(order=3).value("order") == 3
+    gaussian = registry.get("thermostat", "gaussian")
+    assert gaussian.declarations() == {} and gaussian.parameter_values() == {}
+
+
+@pytest.mark.parametrize("kind, name, good", [("theory", "sonine", "order"), ("thermostat", "bath", "friction")])
+def test_a_name_not_declared_is_refused_before_any_value_is_checked(kind, name, good):
+    """Both kinds: an unknown name is the error even where a declared one is out of range as well."""
+    plugin = registry.get(kind, name)
+    with pytest.raises(ParameterError) as err:
+        plugin.configured(**{good: -1}, spelled_wrong=2.0)
+    assert err.value.field == "spelled_wrong"
+    assert f"{kind} {name!r} has no such parameter" in str(err.value)
+    with pytest.raises(ParameterError) as err:
+        plugin.configured(**{good: -1})
+    assert err.value.field == good
+
+
+def test_a_theory_declaring_what_is_not_a_parameter_is_a_plugin_error():
+    from kinmix.errors import PluginError
+    from kinmix.theory.interfaces import KineticTheory
+
+    class Odd(KineticTheory):
+        name = "odd"
+        parameters = ("order",)  # type: ignore[assignment] - the mistake under test
+
+        def evaluate(self, state):
+            raise NotImplementedError
+
+    with pytest.raises(PluginError, match="theory 'odd': parameter 'order' is not a Parameter"):
+        Odd().parameter_values()
