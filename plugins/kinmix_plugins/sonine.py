@@ -35,13 +35,13 @@ from kinmix.plugin import (
     ShearViscosity,
     TheoryResult,
     collision_frequency,
+    flat_species,
 )
 
 from . import gdh, sonine_hcs
 from .sonine_integrals import (
     evaluate_tables,
     flat_inputs,
-    flattened,
     pair_integrals,
     pair_parameters,
     pair_prefactor,
@@ -356,8 +356,8 @@ class Sonine(KineticTheory):
         d, s, shape = mix.dim, mix.n_species, tuple(mix.shape)
         size = int(np.prod(shape))
         n, m, sig, T, chi, alpha = flat_inputs(mix, state.chi, state.temperatures)
-        zeta = flattened(state.zeta, 0, shape)
-        cumulants = None if a2 is None else flattened(a2, 1, shape)
+        zeta = flat_species(s, shape, state.zeta, 0)
+        cumulants = None if a2 is None else flat_species(s, shape, a2, 1)
         lam = state.thermostat.zeta_weight()
         top = max(orders)
         out = np.empty((len(orders), s, size))

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from kinmix.plugin import flat_species
+
 #: largest number of quadrature points held at once (memory: a few arrays of this many doubles per order)
 CHUNK = 8192
 
@@ -75,21 +77,14 @@ def pair_prefactor(chi, sigma_ij, n_i, n_j, B, d: int):
     return chi * sigma_ij ** (d - 1) * n_i * n_j * math.pi ** (-d) / np.sqrt(B)
 
 
-def flattened(a, lead: int, shape: tuple) -> np.ndarray:
-    """``a`` (its first ``lead`` axes kept) broadcast to the mixture shape ``shape`` and that flattened to
-    one axis: shape ``a.shape[:lead] + (prod(shape),)``."""
-    a = np.asarray(a, float)
-    return np.broadcast_to(a, a.shape[:lead] + shape).reshape(a.shape[:lead] + (int(np.prod(shape)),))
-
-
 def flat_inputs(mixture, chi, temperatures):
     """``(n, m, sigma, T)`` of shape ``(s, K)`` and ``chi, alpha`` of shape ``(s, s, K)``, ``K`` the mixtures
-    (:func:`flattened`)."""
-    shape = tuple(mixture.shape)
+    (:func:`kinmix.plugin.flat_species`)."""
+    s, shape = mixture.n_species, tuple(mixture.shape)
     n, m, sig, T = (
-        flattened(v, 1, shape) for v in (mixture.densities, mixture.masses, mixture.diameters, temperatures)
+        flat_species(s, shape, v, 1) for v in (mixture.densities, mixture.masses, mixture.diameters, temperatures)
     )
-    return n, m, sig, T, flattened(chi, 2, shape), flattened(mixture.alpha_ij, 2, shape)
+    return n, m, sig, T, flat_species(s, shape, chi, 2), flat_species(s, shape, mixture.alpha_ij, 2)
 
 
 def real_fourier(samples) -> np.ndarray:
