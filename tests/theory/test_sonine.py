@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 import warnings
 from pathlib import Path
 
@@ -86,6 +87,51 @@ def test_the_shipped_tables_are_those_the_builder_makes_at_low_order():
             scale = np.max(np.abs(b))
             assert np.max(np.abs(a[low][:H] - b)) <= 1e-13 * scale
             assert np.max(np.abs(a[low][H:])) <= 1e-13 * scale
+
+
+def test_the_table_block_drops_only_harmonics_that_vanish():
+    """Order ``N`` reads the harmonics up to ``4 N`` of the shipped tables (its integrals have degree
+    ``<= 4 N`` in ``(c, s)``): those left out are rounding (< 1e-14 of the block), and the evaluation
+    from the shipped tables equals the one from a fresh build at order 2 (which has no higher harmonics)."""
+    for d in (2, 3):
+        shipped = si.tables(si.TABLE_ORDER, d)
+        for N in range(1, si.TABLE_ORDER + 1):
+            for t in shipped:
+                block = si.table_block(t, N)
+                assert block.shape == (8 * N + 1, 2 * N + 1) + (N,) * (t.ndim - 2)
+                rest = t[8 * N + 1 :, : 2 * N + 1][(slice(None), slice(None)) + (slice(0, N),) * (t.ndim - 2)]
+                assert rest.size == 0 or np.max(np.abs(rest)) <= 1e-14 * np.max(np.abs(block))
+        rng = np.random.default_rng(11)
+        c, kappa = rng.uniform(0.02, 0.99, 6), rng.uniform(0.1, 3.0, 6)
+        fresh = si.build_tables(2, d)
+        for a, b in zip(si.evaluate_tables(shipped, c, kappa, 2), si.evaluate_tables(fresh, c, kappa, 2)):
+            assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(b))
+
+
+def test_real_fourier_recovers_a_trigonometric_polynomial():
+    """The coefficients of ``(1, cos phi, sin phi, ..., cos D phi, sin D phi)`` from ``2 D + 1`` samples."""
+    D = 5
+    coef = np.random.default_rng(2).normal(size=(2 * D + 1, 3))
+    phi = 2 * math.pi * np.arange(2 * D + 1) / (2 * D + 1)
+    samples = si.harmonics(phi, D).T @ coef
+    np.testing.assert_allclose(si.real_fourier(samples), coef, rtol=0, atol=1e-14 * np.max(np.abs(coef)))
+
+
+def test_the_pair_set_up_is_that_of_the_reduced_variables():
+    """``c^2 + s^2 = 1`` with ``s = mu_ji (1 + alpha)/kappa``, ``B = a_i a_j/(a_i + a_j)``, and the flat
+    inputs are the mixture's arrays broadcast to its shape (a scalar mass ratio with array ``phi``)."""
+    m_i, m_j, T_i, T_j, alpha = 2.0, 0.5, 1.3, 0.8, 0.7
+    c, kappa, B, a_j = si.pair_parameters(m_i, m_j, T_i, T_j, m_j / (m_i + m_j), alpha)
+    s = m_j / (m_i + m_j) * (1 + alpha) / kappa
+    a_i = m_i / (2 * T_i)
+    assert c**2 + s**2 == pytest.approx(1, rel=1e-15) and a_j == m_j / (2 * T_j)
+    assert B == pytest.approx(a_i * a_j / (a_i + a_j), rel=1e-15) and c**2 == pytest.approx(a_i / (a_i + a_j))
+    mix = Mixture.from_ratios(x1=0.3, mass_ratio=2.0, diameter_ratio=1.5, phi=np.array([[0.1, 0.2, 0.3]]), alpha=0.8)
+    state = zeroth_order(mix)
+    n, m, sig, T, chi, alph = si.flat_inputs(mix, state.chi, state.temperatures)
+    assert n.shape == m.shape == T.shape == (2, 3) and chi.shape == alph.shape == (2, 2, 3)
+    np.testing.assert_array_equal(n, np.asarray(mix.densities).reshape(2, 3))
+    np.testing.assert_array_equal(m, np.broadcast_to(np.asarray(mix.masses).reshape(2, -1), (2, 3)))
 
 
 # ------------------------------------------------------------------ N = 1 is GDH
@@ -366,7 +412,7 @@ def test_the_non_gaussian_temperatures_equalise_the_cooling_rates(d):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # one of the ternaries has |a2| > 0.5 (warned): still a solution
             ng = sonhcs.non_gaussian_state(state)
-        n, m, sig, T, chi, alpha = sonhcs._flat_inputs(mix, state.chi, ng.temperatures)
+        n, m, sig, T, chi, alpha = si.flat_inputs(mix, state.chi, ng.temperatures)
         a2, zeta0, Z = sonhcs.moments(n, m, sig, T, chi, alpha, d)
         zeta = zeta0 + np.einsum("ikK,kK->iK", Z, a2)
         assert np.max(np.abs(zeta / zeta.mean(axis=0) - 1)) < 1e-12
@@ -453,3 +499,47 @@ def test_the_drift_matrix_is_its_defining_integral(d):
         [[np.sum(w * S[p](y) * 2 * y * S[q].deriv()(y)) / norm for p in range(order)] for q in range(order)]
     )
     np.testing.assert_allclose(sonine.drift_matrix(order, d), direct, rtol=1e-12, atol=1e-12)
+
+
+def _diagnostic_values(diagnostics):
+    return {d.name: np.asarray(d.values) for d in diagnostics}
+
+
+@pytest.mark.parametrize("zeroth", [0, 1])
+def test_diagnostics_after_evaluate_reuse_its_solve_and_are_bitwise_those_solved_afresh(zeroth, monkeypatch):
+    """evaluate then diagnostics of the same state solve the system once; the diagnostics equal, bit for
+    bit, those of a theory that never evaluated; another state (or the same one changed in place) gets
+    its own."""
+    rng = np.random.default_rng(3)
+    mix = Mixture.from_ratios(
+        x1=rng.uniform(0.1, 0.9, 6), mass_ratio=10 ** rng.uniform(-1, 1, 6), diameter_ratio=rng.uniform(0.5, 2, 6),
+        phi=rng.uniform(0.01, 0.3, 6), alpha=rng.uniform(0.6, 1.0, 6),
+    )  # fmt: skip
+    state, other = zeroth_order(mix), zeroth_order(mix, thermostat="free-cooling")
+    fresh = {
+        k: _diagnostic_values(sonine.Sonine(4, zeroth_order=zeroth).diagnostics(st))
+        for k, st in (("state", state), ("other", other))
+    }
+    theory = sonine.Sonine(4, zeroth_order=zeroth)
+    calls = []
+    solve_all = sonine.Sonine._solve_all
+    monkeypatch.setattr(sonine.Sonine, "_solve_all", lambda self, *a: calls.append(1) or solve_all(self, *a))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        theory.evaluate(state)
+        kept = _diagnostic_values(theory.diagnostics(state))
+        assert len(calls) == 1
+        assert kept.keys() == fresh["state"].keys() == {"order_change", "max_abs_a2"}
+        for name, values in kept.items():
+            assert np.array_equal(values, fresh["state"][name]), name
+        for name, values in _diagnostic_values(theory.diagnostics(other)).items():
+            assert np.array_equal(values, fresh["other"][name]), name
+        assert len(calls) == 2
+        assert not np.array_equal(fresh["other"]["order_change"], kept["order_change"])
+        state.temperatures[...] *= 1.01  # in place: the kept solve is stale
+        changed = _diagnostic_values(theory.diagnostics(state))
+        assert len(calls) == 3
+        assert not np.array_equal(changed["order_change"], kept["order_change"])
+        again = _diagnostic_values(sonine.Sonine(4, zeroth_order=zeroth).diagnostics(state))
+        assert all(np.array_equal(changed[name], again[name]) for name in again)
+    pickle.loads(pickle.dumps(theory))  # what evaluate keeps does not travel
