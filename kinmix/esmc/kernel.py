@@ -426,6 +426,224 @@ def _fold_into(v, frame, masses, counts, recenter):
                 v[k, 2] -= uz
 
 
+# ---------------------------------------------------------------------------
+# the parts of step 3 (docs/kernel.md, 3a-3f) that both majorants share: each formula stands
+# here once and is inlined into _collide_pair and _collide_pair_classes, so there is no call
+# and the floating-point operations are those written out in either
+# ---------------------------------------------------------------------------
+_ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  #: six zero sums (the xx, xy, xz, yy, yz, zz of a symmetric tensor)
+
+
+@njit(inline="always")
+def _pair_factors(c, a, sig, m_i, m_j, alpha, bd, three):
+    """The constants of step 3 for ordered pair (i, j).
+
+    ``(1/c, jfac, jfac/m_i, jfac/m_j, lossfac, a sigma, a sigma/2, B_d^2, C_d, beta_d)``: the
+    impulse ``J = jfac g.s`` with ``jfac = m_ij (1 + alpha_ij)`` (step 3e), the inelastic loss
+    ``lossfac (g.s)^2`` with ``lossfac = m_ij (1 - alpha_ij^2) / 2`` (errata item 7), ``a sigma_ij``
+    of ``g.s = w.s - a sigma_ij s_x s_y`` and the Rao-Blackwell constants of
+    :func:`kinmix.esmc.rao_blackwell.expected_shear_transfer` (step 3f); ``m_ij`` the reduced mass.
+    """
+    m_red = m_i * m_j / (m_i + m_j)
+    jfac = m_red * (1.0 + alpha)
+    lossfac = 0.5 * m_red * (1.0 - alpha * alpha)
+    c_d = C_3 if three else C_2
+    beta_d = BETA_3 if three else BETA_2
+    return 1.0 / c, jfac, jfac / m_i, jfac / m_j, lossfac, a * sig, a * sig * 0.5, bd * bd, c_d, beta_d
+
+
+@njit(inline="always")
+def _partner_rows(same, start_i, n_i, start_j, n_j):
+    """``(first row, count)`` of the partners ``l`` of a ``k`` of species i (step 3a): species j,
+    or for ``i == j`` the ``N_i - 1`` other rows of species i."""
+    if same:
+        return start_i, n_i - 1
+    return start_j, n_j
+
+
+@njit(inline="always")
+def _draw_partner(sl, nl, u, same, k):
+    """The partner ``l = sl + int(u nl)`` of ``k`` (step 3a), ``l += 1 if l >= k`` for ``i == j``."""
+    l = sl + int(u * nl)
+    if same and l >= k:
+        l += 1
+    return l
+
+
+@njit(inline="always")
+def _prefetch_rows(v, k, l, last):
+    """Prefetch the rows of ``k`` and ``l`` (their first and last component)."""
+    prefetch(v, k, 0)  # type: ignore[call-arg]  # a numba intrinsic: its typing context is implicit
+    prefetch(v, k, last)
+    prefetch(v, l, 0)
+    prefetch(v, l, last)
+
+
+@njit(inline="always")
+def _relative_velocity(v, k, l, c, b, three):
+    """``(w_x, w_y, w_z, |w|^2)`` of ``w = V_k - V_l = c (I - b E)(v_k - v_l)`` (step 3b; lazy frame)."""
+    okx = v[k, 0]
+    oky = v[k, 1]
+    olx = v[l, 0]
+    oly = v[l, 1]
+    if three:
+        okz = v[k, 2]
+        olz = v[l, 2]
+    else:
+        okz = 0.0
+        olz = 0.0
+    dy = oky - oly
+    wx = c * ((okx - olx) - b * dy)
+    wy = c * dy
+    wz = c * (okz - olz)
+    return wx, wy, wz, wx * wx + wy * wy + wz * wz
+
+
+@njit(inline="always")
+def _passes_stage1(u, wmaj, shear, bd2, wsq):
+    """Stage 1 (step 3c), ``u W_maj < W = B_d |w| + shear``, in squared form (no square root):
+    ``thr < 0`` or ``thr^2 < B_d^2 |w|^2`` with ``thr = u W_maj - shear`` (``shear = S_d a sigma / 2``)."""
+    thr = u * wmaj - shear
+    return not ((thr >= 0.0) & (thr * thr >= bd2 * wsq))
+
+
+@njit(inline="always")
+def _hemisphere(wsq, u, bd, shear):
+    """``(|w|, hemi)``: stage 2 proposes ``s`` from the cosine-weighted hemisphere around ``w_hat``
+    iff ``|w| > 0`` and ``u W < B_d |w|`` (step 3d), else uniformly on the sphere."""
+    wn = math.sqrt(wsq)
+    W = bd * wn + shear
+    return wn, (wn > 0.0) & (u * W < bd * wn)
+
+
+@njit(inline="always")
+def _sphere_point(u1, u2):
+    """A uniform unit vector ``e`` of R^3 (step 3d): ``e_z = 2 u1 - 1``, azimuth ``2 pi u2``."""
+    ez = 2.0 * u1 - 1.0
+    cphi, sphi = sincos2pi(u2)
+    r = math.sqrt(max(0.0, 1.0 - ez * ez))
+    return r * cphi, r * sphi, ez
+
+
+@njit(inline="always")
+def _turn(hx, hy, u):
+    """``(h_x, h_y)`` turned by ``psi`` with ``sin psi = 2u - 1``, ``cos psi = sqrt(1 - sin^2 psi)``:
+    the d = 2 hemisphere direction around ``h = w_hat`` (step 3d)."""
+    sp = 2.0 * u - 1.0
+    cp = math.sqrt(max(0.0, 1.0 - sp * sp))
+    return cp * hx - sp * hy, sp * hx + cp * hy
+
+
+@njit(inline="always")
+def _stage2(wx, wy, wz, sx, sy, sz, u, a_sig, half_as):
+    """Stage 2's acceptance at the proposed ``s`` (step 3d): ``(g.s, accepted, band)`` with
+    ``g.s = w.s - a sigma s_x s_y``, accepted iff ``g.s > 0`` and ``u (max(0, w.s) + a sigma/2) < g.s``,
+    and the Rao-Blackwellised band correction at ``s`` (step 3f)."""
+    ws = wx * sx + wy * sy + wz * sz
+    gs = ws - a_sig * sx * sy
+    ok = (gs > 0.0) & (u * (max(0.0, ws) + half_as) < gs)
+    return gs, ok, band_correction(sx, sy, ws, gs, half_as)
+
+
+@njit(inline="always")
+def _kick(v, r, t, qx, sy, sz, three, m):
+    """``v_r += t (q_x, s_y, s_z)`` for stored row ``r`` (one side of :func:`_collide`); returns the
+    6-tuple ``m`` (xx, xy, xz, yy, yz, zz) with the change of ``v_r v_r^T`` added (z entries: d = 3 only)."""
+    # the z component first, so that the row's last use is not inside a branch (there the
+    # inlined reference count of ``v`` would not be pruned: an atomic pair per collision)
+    if three:
+        oz = v[r, 2]
+        nz = oz + t * sz
+        v[r, 2] = nz
+    else:
+        oz = nz = 0.0
+    ox = v[r, 0]
+    oy = v[r, 1]
+    nx = ox + t * qx
+    ny = oy + t * sy
+    v[r, 0] = nx
+    v[r, 1] = ny
+    mxx, mxy, mxz, myy, myz, mzz = m
+    mxx += nx * nx - ox * ox
+    mxy += nx * ny - ox * oy
+    myy += ny * ny - oy * oy
+    if three:
+        mxz += nx * nz - ox * oz
+        myz += ny * nz - oy * oz
+        mzz += nz * nz - oz * oz
+    return mxx, mxy, mxz, myy, myz, mzz
+
+
+@njit(inline="always")
+def _collide(v, k, l, sx, sy, sz, gs, fk, fl, inv_c, b, jfac, sig, lossfac, three, km, lm, pm, loss):
+    """Apply the accepted collision of ``k`` and ``l`` along ``s`` (step 3e) and add to its sums.
+
+    ``V_k -= (J/m_i) s``, ``V_l += (J/m_j) s`` with ``J = jfac g.s``, in stored velocities
+    ``v += (1/c)(I + b E) dV`` (``(I + b E) s = (s_x + b s_y, s_y, s_z)``; ``okx + (-t) q`` is
+    ``okx - t q`` exactly); returns the sums ``km``, ``lm`` of the changes of ``v v^T`` of ``k`` and
+    of ``l`` (:func:`_kick`), ``pm`` of the collisional transfer ``J sigma s s^T`` (eq. 5.9, 6-tuple
+    xx, xy, xz, yy, yz, zz) and ``loss`` of the inelastic loss ``lossfac (g.s)^2``, each with this
+    collision added.
+    """
+    tk = fk * gs * inv_c
+    tl = fl * gs * inv_c
+    qx = sx + b * sy
+    km = _kick(v, k, -tk, qx, sy, sz, three, km)
+    lm = _kick(v, l, tl, qx, sy, sz, three, lm)
+    pxx, pxy, pxz, pyy, pyz, pzz = pm
+    J = jfac * gs
+    js = J * sig
+    pxx += js * sx * sx
+    pxy += js * sx * sy
+    pxz += js * sx * sz
+    pyy += js * sy * sy
+    pyz += js * sy * sz
+    pzz += js * sz * sz
+    return km, lm, (pxx, pxy, pxz, pyy, pyz, pzz), loss + lossfac * gs * gs
+
+
+@njit(inline="always")
+def _add_moments(moments, s, m_s, sums, three):
+    """``moments[s] += m_s sum(changes of v v^T)`` from the 6-tuple ``sums`` of :func:`_kick`."""
+    xx, xy, xz, yy, yz, zz = sums
+    # (the z block first: see _kick)
+    if three:
+        moments[s, 0, 2] += m_s * xz
+        moments[s, 2, 0] += m_s * xz
+        moments[s, 1, 2] += m_s * yz
+        moments[s, 2, 1] += m_s * yz
+        moments[s, 2, 2] += m_s * zz
+    moments[s, 0, 0] += m_s * xx
+    moments[s, 0, 1] += m_s * xy
+    moments[s, 1, 0] += m_s * xy
+    moments[s, 1, 1] += m_s * yy
+
+
+@njit(inline="always")
+def _close_stage(rng, s0, s1, s2, s3, moments, pc, i, j, m_i, m_j, km, lm, pm, jfac, sig, rb, three):
+    """The end of a pair's step 3: store the generator's state, add the sums of :func:`_collide` to
+    the moments of species i and j (times their masses; for ``i == j`` every slot gets i's addition
+    first, as written out in order) and to ``pc`` (9 slots, ``J sigma s s^T``), and the
+    Rao-Blackwellised ``jfac sigma rb`` to ``pc[9]`` (step 3f)."""
+    rng[0] = s0
+    rng[1] = s1
+    rng[2] = s2
+    rng[3] = s3
+    _add_moments(moments, i, m_i, km, three)
+    _add_moments(moments, j, m_j, lm, three)
+    pxx, pxy, pxz, pyy, pyz, pzz = pm
+    pc[0] += pxx
+    pc[1] += pxy
+    pc[2] += pxz
+    pc[3] += pxy
+    pc[4] += pyy
+    pc[5] += pyz
+    pc[6] += pxz
+    pc[7] += pyz
+    pc[8] += pzz
+    pc[9] += jfac * sig * rb
+
+
 @compiled(nogil=True)
 def _collide_pair(
     v,
@@ -504,55 +722,24 @@ def _collide_pair(
     three = d == 3
     last = d - 1
     ndraw = 4 if three else 3
-    inv_c = 1.0 / c
-    m_red = m_i * m_j / (m_i + m_j)
-    jfac = m_red * (1.0 + alpha)
-    fk = jfac / m_i
-    fl = jfac / m_j
-    lossfac = 0.5 * m_red * (1.0 - alpha * alpha)
-    a_sig = a * sig
-    half_as = a * sig * 0.5
+    inv_c, jfac, fk, fl, lossfac, a_sig, half_as, bd2, c_d, beta_d = _pair_factors(
+        c, a, sig, m_i, m_j, alpha, bd, three
+    )
     bd_u = bd * u_ij
-    bd2 = bd * bd
     em2 = (wmax - shear) * (wmax - shear)
     inv_wmax = 1.0 / wmax
-    c_d = C_3 if three else C_2
-    beta_d = BETA_3 if three else BETA_2
     rb = 0.0
     same = i == j
-    if same:
-        sl = start_i
-        nl = n_i - 1
-    else:
-        sl = start_j
-        nl = n_j
-    s0 = rng[0]
-    s1 = rng[1]
-    s2 = rng[2]
-    s3 = rng[3]
+    sl, nl = _partner_rows(same, start_i, n_i, start_j, n_j)
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     accepted = 0
     exceed = 0
     loss = 0.0
-    # collisional transfer sum J sigma s s^T (symmetric)
-    pxx = 0.0
-    pxy = 0.0
-    pxz = 0.0
-    pyy = 0.0
-    pyz = 0.0
-    pzz = 0.0
-    # moment changes of species i (particles k) and species j (particles l)
-    kxx = 0.0
-    kxy = 0.0
-    kxz = 0.0
-    kyy = 0.0
-    kyz = 0.0
-    kzz = 0.0
-    lxx = 0.0
-    lxy = 0.0
-    lxz = 0.0
-    lyy = 0.0
-    lyz = 0.0
-    lzz = 0.0
+    # the sums of _collide: the moment changes of species i (particles k) and of species j
+    # (particles l), the collisional transfer J sigma s s^T
+    km = _ZERO6
+    lm = _ZERO6
+    pm = _ZERO6
     done = 0
     while done < ncand:
         nb = min(BLOCK, ncand - done)
@@ -562,17 +749,12 @@ def _collide_pair(
             u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
             k = start_i + int(u * n_i)
             u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
-            l = sl + int(u * nl)
-            if same and l >= k:
-                l += 1
+            l = _draw_partner(sl, nl, u, same, k)
             u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
             kbuf[t] = k
             lbuf[t] = l
             ubuf[t] = u
-            prefetch(v, k, 0)  # type: ignore[call-arg]  # a numba intrinsic: its typing context is implicit
-            prefetch(v, k, last)
-            prefetch(v, l, 0)
-            prefetch(v, l, last)
+            _prefetch_rows(v, k, l, last)
         # phase B: sub-blocks [start, end)
         start = 0
         while start < nb:
@@ -599,27 +781,11 @@ def _collide_pair(
                         if kbuf[q] == l or lbuf[q] == l:
                             pl = q
                             break
-                okx = v[k, 0]
-                oky = v[k, 1]
-                olx = v[l, 0]
-                oly = v[l, 1]
-                if three:
-                    okz = v[k, 2]
-                    olz = v[l, 2]
-                else:
-                    okz = 0.0
-                    olz = 0.0
-                # w = V_k - V_l = c (I - b E)(v_k - v_l)
-                dy = oky - oly
-                wx = c * ((okx - olx) - b * dy)
-                wy = c * dy
-                wz = c * (okz - olz)
+                wx, wy, wz, wsq = _relative_velocity(v, k, l, c, b, three)
                 # majorant check and stage 1 in squared form (no square root for the
                 # candidates that are rejected): W = B_d |w| + shear > W_max iff
-                # B_d^2 |w|^2 > (W_max - shear)^2, and u W_max < W iff thr < 0 or
-                # thr^2 < B_d^2 |w|^2 with thr = u W_max - shear (identical decisions up
-                # to rounding at the boundary)
-                wsq = wx * wx + wy * wy + wz * wz
+                # B_d^2 |w|^2 > (W_max - shear)^2, and stage 1 as _passes_stage1 says
+                # (identical decisions up to rounding at the boundary)
                 if bd2 * wsq > em2:
                     if t > start:
                         end = t
@@ -635,8 +801,7 @@ def _collide_pair(
                 seen[k >> 3] |= np.uint8(1 << (k & 7))
                 seen[l >> 3] |= np.uint8(1 << (l & 7))
                 marked = t + 1
-                thr = ubuf[t] * wmax - shear
-                passed = not ((thr >= 0.0) & (thr * thr >= bd2 * wsq))
+                passed = _passes_stage1(ubuf[t], wmax, shear, bd2, wsq)
                 rbuf[0, t] = wx
                 rbuf[1, t] = wy
                 rbuf[2, t] = wsq
@@ -671,15 +836,9 @@ def _collide_pair(
                 wx = wbuf[0, p]
                 wy = wbuf[1, p]
                 wz = wbuf[2, p]
-                wn = math.sqrt(wbuf[3, p])
-                W = bd * wn + shear
-                hemi = (wn > 0.0) & (dbuf[0, p] * W < bd * wn)
+                wn, hemi = _hemisphere(wbuf[3, p], dbuf[0, p], bd, shear)
                 if three:
-                    ez = 2.0 * dbuf[1, p] - 1.0
-                    cphi, sphi = sincos2pi(dbuf[2, p])
-                    r = math.sqrt(max(0.0, 1.0 - ez * ez))
-                    ex = r * cphi
-                    ey = r * sphi
+                    ex, ey, ez = _sphere_point(dbuf[1, p], dbuf[2, p])
                     # normalize(w_hat + e) = normalize(w + |w| e); e = -w_hat
                     # (probability zero): s = w_hat
                     hx = wx + wn * ex
@@ -697,23 +856,18 @@ def _collide_pair(
                 else:
                     u = dbuf[1, p]
                     inv_wn = 1.0 / (wn if wn > 0.0 else 1.0)
-                    sp = 2.0 * u - 1.0
-                    cp = math.sqrt(max(0.0, 1.0 - sp * sp))
-                    hx = wx * inv_wn
-                    hy = wy * inv_wn
+                    tx, ty = _turn(wx * inv_wn, wy * inv_wn, u)
                     ux, uy = sincos2pi(u)
-                    sx = (cp * hx - sp * hy) if hemi else ux
-                    sy = (sp * hx + cp * hy) if hemi else uy
+                    sx = tx if hemi else ux
+                    sy = ty if hemi else uy
                     sz = 0.0
-                ws = wx * sx + wy * sy + wz * sz
-                gs = ws - a_sig * sx * sy
-                ok = (gs > 0.0) & (dbuf[ndraw - 1, p] * (max(0.0, ws) + half_as) < gs)
+                gs, ok, band = _stage2(wx, wy, wz, sx, sy, sz, dbuf[ndraw - 1, p], a_sig, half_as)
                 sbuf[0, p] = sx
                 sbuf[1, p] = sy
                 sbuf[2, p] = sz
                 sbuf[3, p] = gs
                 sbuf[4, p] = 1.0 if ok else 0.0
-                sbuf[5, p] = band_correction(sx, sy, ws, gs, half_as)
+                sbuf[5, p] = band
             # pass 3: apply the accepted collisions in order, up to the first candidate
             # whose k or l an earlier accepted collision of the sub-block changed
             xi = 0
@@ -735,59 +889,11 @@ def _collide_pair(
                 if sbuf[4, p] == 0.0:
                     continue
                 tbuf[4, t] = 3
-                k = kbuf[t]
-                l = lbuf[t]
-                okx = v[k, 0]
-                oky = v[k, 1]
-                olx = v[l, 0]
-                oly = v[l, 1]
-                sx = sbuf[0, p]
-                sy = sbuf[1, p]
-                sz = sbuf[2, p]
-                gs = sbuf[3, p]
-                # accepted: V_k -= (J/m_i) s, V_l += (J/m_j) s, i.e. in stored velocities
-                # v += (1/c)(I + b E) dV
                 accepted += 1
-                tk = fk * gs * inv_c
-                tl = fl * gs * inv_c
-                qx = sx + b * sy
-                nkx = okx - tk * qx
-                nky = oky - tk * sy
-                nlx = olx + tl * qx
-                nly = oly + tl * sy
-                v[k, 0] = nkx
-                v[k, 1] = nky
-                v[l, 0] = nlx
-                v[l, 1] = nly
-                kxx += nkx * nkx - okx * okx
-                kxy += nkx * nky - okx * oky
-                kyy += nky * nky - oky * oky
-                lxx += nlx * nlx - olx * olx
-                lxy += nlx * nly - olx * oly
-                lyy += nly * nly - oly * oly
-                if three:
-                    okz = v[k, 2]
-                    olz = v[l, 2]
-                    nkz = okz - tk * sz
-                    nlz = olz + tl * sz
-                    v[k, 2] = nkz
-                    v[l, 2] = nlz
-                    kxz += nkx * nkz - okx * okz
-                    kyz += nky * nkz - oky * okz
-                    kzz += nkz * nkz - okz * okz
-                    lxz += nlx * nlz - olx * olz
-                    lyz += nly * nlz - oly * olz
-                    lzz += nlz * nlz - olz * olz
-                # collisional transfer and inelastic loss
-                J = jfac * gs
-                js = J * sig
-                pxx += js * sx * sx
-                pxy += js * sx * sy
-                pxz += js * sx * sz
-                pyy += js * sy * sy
-                pyz += js * sy * sz
-                pzz += js * sz * sz
-                loss += lossfac * gs * gs
+                km, lm, pm, loss = _collide(
+                    v, kbuf[t], lbuf[t], sbuf[0, p], sbuf[1, p], sbuf[2, p], sbuf[3, p],
+                    fk, fl, inv_c, b, jfac, sig, lossfac, three, km, lm, pm, loss,
+                )  # fmt: skip
             while xi < mx:
                 tx = tbuf[1, xi]
                 xi += 1
@@ -817,39 +923,7 @@ def _collide_pair(
                 for _ in range(kept * ndraw):
                     u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
             start = end
-    rng[0] = s0
-    rng[1] = s1
-    rng[2] = s2
-    rng[3] = s3
-    moments[i, 0, 0] += m_i * kxx
-    moments[i, 0, 1] += m_i * kxy
-    moments[i, 1, 0] += m_i * kxy
-    moments[i, 1, 1] += m_i * kyy
-    moments[j, 0, 0] += m_j * lxx
-    moments[j, 0, 1] += m_j * lxy
-    moments[j, 1, 0] += m_j * lxy
-    moments[j, 1, 1] += m_j * lyy
-    if three:
-        moments[i, 0, 2] += m_i * kxz
-        moments[i, 2, 0] += m_i * kxz
-        moments[i, 1, 2] += m_i * kyz
-        moments[i, 2, 1] += m_i * kyz
-        moments[i, 2, 2] += m_i * kzz
-        moments[j, 0, 2] += m_j * lxz
-        moments[j, 2, 0] += m_j * lxz
-        moments[j, 1, 2] += m_j * lyz
-        moments[j, 2, 1] += m_j * lyz
-        moments[j, 2, 2] += m_j * lzz
-    pc[0] += pxx
-    pc[1] += pxy
-    pc[2] += pxz
-    pc[3] += pxy
-    pc[4] += pyy
-    pc[5] += pyz
-    pc[6] += pxz
-    pc[7] += pyz
-    pc[8] += pzz
-    pc[9] += jfac * sig * rb
+    _close_stage(rng, s0, s1, s2, s3, moments, pc, i, j, m_i, m_j, km, lm, pm, jfac, sig, rb, three)
     return accepted, exceed, loss
 
 
@@ -1001,52 +1075,21 @@ def _collide_pair_classes(
     three = d == 3
     last = d - 1
     K = edge.shape[1]
-    inv_c = 1.0 / c
-    m_red = m_i * m_j / (m_i + m_j)
-    jfac = m_red * (1.0 + alpha)
-    fk = jfac / m_i
-    fl = jfac / m_j
-    lossfac = 0.5 * m_red * (1.0 - alpha * alpha)
-    a_sig = a * sig
-    half_as = a * sig * 0.5
-    bd2 = bd * bd
-    c_d = C_3 if three else C_2
-    beta_d = BETA_3 if three else BETA_2
+    inv_c, jfac, fk, fl, lossfac, a_sig, half_as, bd2, c_d, beta_d = _pair_factors(
+        c, a, sig, m_i, m_j, alpha, bd, three
+    )
     same = i == j
-    if same:
-        sl = start_i
-        nl = n_i - 1
-    else:
-        sl = start_j
-        nl = n_j
-    s0 = rng[0]
-    s1 = rng[1]
-    s2 = rng[2]
-    s3 = rng[3]
+    sl, nl = _partner_rows(same, start_i, n_i, start_j, n_j)
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     accepted = 0
     ncand = 0
     exceed = 0
     loss = 0.0
     rb = 0.0
-    pxx = 0.0
-    pxy = 0.0
-    pxz = 0.0
-    pyy = 0.0
-    pyz = 0.0
-    pzz = 0.0
-    # moment changes of species i (particles k) and species j (particles l)
-    kxx = 0.0
-    kxy = 0.0
-    kxz = 0.0
-    kyy = 0.0
-    kyz = 0.0
-    kzz = 0.0
-    lxx = 0.0
-    lxy = 0.0
-    lxz = 0.0
-    lyy = 0.0
-    lyz = 0.0
-    lzz = 0.0
+    # the sums of _collide (as in _collide_pair)
+    km = _ZERO6
+    lm = _ZERO6
+    pm = _ZERO6
     # the weight of one particle per unit bound in the entries of k's and of l's classes
     wk = (2.0 if same else 1.0) * beta * nl
     wl = wk if same else beta * n_i
@@ -1083,10 +1126,7 @@ def _collide_pair_classes(
         else:
             pk_ = start_i + int(ring[1, slot] * n_i)
             pl_ = sl + int(ring[2, slot] * nl)
-        prefetch(v, pk_, 0)  # type: ignore[call-arg]  # a numba intrinsic: its typing context is implicit
-        prefetch(v, pk_, last)
-        prefetch(v, pl_, 0)
-        prefetch(v, pl_, last)
+        _prefetch_rows(v, pk_, pl_, last)
         slot = slot + 1 if slot + 1 < AHEAD else 0
         # this candidate: which entry of the mixture, then the particles (an entry of an empty
         # class, whose weight is zero up to the rounding of the updates, is drawn again)
@@ -1105,40 +1145,21 @@ def _collide_pair_classes(
             us, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
         if t < K:
             k = perm[off[i, K + t] + min(int(um * off[i, t]), off[i, t] - 1)]
-            l = sl + int(uo * nl)
-            if same and l >= k:
-                l += 1
+            l = _draw_partner(sl, nl, uo, same, k)
         elif t < 2 * K:
             B = t - K
             l = perm[off[j, K + B] + min(int(um * off[j, B]), off[j, B] - 1)]
             k = start_i + int(uo * n_i)
         else:
             k = start_i + int(um * n_i)
-            l = sl + int(uo * nl)
-            if same and l >= k:
-                l += 1
-        okx = v[k, 0]
-        oky = v[k, 1]
-        olx = v[l, 0]
-        oly = v[l, 1]
-        if three:
-            okz = v[k, 2]
-            olz = v[l, 2]
-        else:
-            okz = 0.0
-            olz = 0.0
-        dy = oky - oly
-        wx = c * ((okx - olx) - b * dy)
-        wy = c * dy
-        wz = c * (okz - olz)
-        wsq = wx * wx + wy * wy + wz * wz
+            l = _draw_partner(sl, nl, uo, same, k)
+        wx, wy, wz, wsq = _relative_velocity(v, k, l, c, b, three)
         wkl = beta * (edge[i, cls[k]] + edge[j, cls[l]]) + shear
         if bd2 * wsq > (wkl - shear) * (wkl - shear):
             exceed += 1
         # (f) the expected transfer of every candidate, over its own majorant
         rb += expected_shear_transfer(wx, wy, wsq, a_sig, c_d, beta_d) / wkl
-        thr = u1 * wkl - shear
-        if (thr >= 0.0) and (thr * thr >= bd2 * wsq):
+        if not _passes_stage1(u1, wkl, shear, bd2, wsq):
             continue
         # stage 2 (as _collide_pair's pass 2)
         u, s0, s1, s2, s3 = xo_double(s0, s1, s2, s3)
@@ -1152,15 +1173,9 @@ def _collide_pair_classes(
             dlast = u
         else:
             dlast = d2
-        wn = math.sqrt(wsq)
-        W = bd * wn + shear
-        hemi = (wn > 0.0) and (d0 * W < bd * wn)
+        wn, hemi = _hemisphere(wsq, d0, bd, shear)
         if three:
-            ez = 2.0 * d1 - 1.0
-            cphi, sphi = sincos2pi(d2)
-            r = math.sqrt(max(0.0, 1.0 - ez * ez))
-            ex = r * cphi
-            ey = r * sphi
+            ex, ey, ez = _sphere_point(d1, d2)
             if hemi:
                 hx = wx + wn * ex
                 hy = wy + wn * ey
@@ -1180,59 +1195,19 @@ def _collide_pair_classes(
                 sz = ez
         else:
             if hemi:
-                sp = 2.0 * d1 - 1.0
-                cp = math.sqrt(max(0.0, 1.0 - sp * sp))
-                hx = wx / wn
-                hy = wy / wn
-                sx = cp * hx - sp * hy
-                sy = sp * hx + cp * hy
+                sx, sy = _turn(wx / wn, wy / wn, d1)
             else:
                 sx, sy = sincos2pi(d1)
             sz = 0.0
-        ws = wx * sx + wy * sy + wz * sz
-        gs = ws - a_sig * sx * sy
-        rb += band_correction(sx, sy, ws, gs, half_as)
-        if not ((gs > 0.0) and (dlast * (max(0.0, ws) + half_as) < gs)):
+        gs, ok, band = _stage2(wx, wy, wz, sx, sy, sz, dlast, a_sig, half_as)
+        rb += band
+        if not ok:
             continue
         # accepted (e)
         accepted += 1
-        tk = fk * gs * inv_c
-        tl = fl * gs * inv_c
-        qx = sx + b * sy
-        nkx = okx - tk * qx
-        nky = oky - tk * sy
-        nlx = olx + tl * qx
-        nly = oly + tl * sy
-        v[k, 0] = nkx
-        v[k, 1] = nky
-        v[l, 0] = nlx
-        v[l, 1] = nly
-        kxx += nkx * nkx - okx * okx
-        kxy += nkx * nky - okx * oky
-        kyy += nky * nky - oky * oky
-        lxx += nlx * nlx - olx * olx
-        lxy += nlx * nly - olx * oly
-        lyy += nly * nly - oly * oly
-        if three:
-            nkz = okz - tk * sz
-            nlz = olz + tl * sz
-            v[k, 2] = nkz
-            v[l, 2] = nlz
-            kxz += nkx * nkz - okx * okz
-            kyz += nky * nkz - oky * okz
-            kzz += nkz * nkz - okz * okz
-            lxz += nlx * nlz - olx * olz
-            lyz += nly * nlz - oly * olz
-            lzz += nlz * nlz - olz * olz
-        J = jfac * gs
-        js = J * sig
-        pxx += js * sx * sx
-        pxy += js * sx * sy
-        pxz += js * sx * sz
-        pyy += js * sy * sy
-        pyz += js * sy * sz
-        pzz += js * sz * sz
-        loss += lossfac * gs * gs
+        km, lm, pm, loss = _collide(
+            v, k, l, sx, sy, sz, gs, fk, fl, inv_c, b, jfac, sig, lossfac, three, km, lm, pm, loss
+        )
         # the classes of k and l (written out here: a call that takes arrays costs their
         # reference counts at every collision); a changed Z rescales what is left of the stage
         for side in range(2):
@@ -1282,39 +1257,7 @@ def _collide_pair_classes(
         if Z_new != Z:
             budget *= Z_new / Z
             Z = Z_new
-    rng[0] = s0
-    rng[1] = s1
-    rng[2] = s2
-    rng[3] = s3
-    moments[i, 0, 0] += m_i * kxx
-    moments[i, 0, 1] += m_i * kxy
-    moments[i, 1, 0] += m_i * kxy
-    moments[i, 1, 1] += m_i * kyy
-    moments[j, 0, 0] += m_j * lxx
-    moments[j, 0, 1] += m_j * lxy
-    moments[j, 1, 0] += m_j * lxy
-    moments[j, 1, 1] += m_j * lyy
-    if three:
-        moments[i, 0, 2] += m_i * kxz
-        moments[i, 2, 0] += m_i * kxz
-        moments[i, 1, 2] += m_i * kyz
-        moments[i, 2, 1] += m_i * kyz
-        moments[i, 2, 2] += m_i * kzz
-        moments[j, 0, 2] += m_j * lxz
-        moments[j, 2, 0] += m_j * lxz
-        moments[j, 1, 2] += m_j * lyz
-        moments[j, 2, 1] += m_j * lyz
-        moments[j, 2, 2] += m_j * lzz
-    pc[0] += pxx
-    pc[1] += pxy
-    pc[2] += pxz
-    pc[3] += pxy
-    pc[4] += pyy
-    pc[5] += pyz
-    pc[6] += pxz
-    pc[7] += pyz
-    pc[8] += pzz
-    pc[9] += jfac * sig * rb
+    _close_stage(rng, s0, s1, s2, s3, moments, pc, i, j, m_i, m_j, km, lm, pm, jfac, sig, rb, three)
     return accepted, ncand, exceed, loss, budget
 
 
