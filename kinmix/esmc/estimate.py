@@ -10,7 +10,9 @@ Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
   temperature ratio at large mass ratios, the kinetic stress of heavy species.
 * **Errors from the correlations.** Per replica the time-weighted mean and its
   error ``sqrt(C(0) g/(N - g))``, with the statistical inefficiency ``g`` pooled over
-  the replicas and summed over Sokal's window ``M``; the replicas are combined with weights ``N_r``. With two or more
+  the replicas, summed over Sokal's window ``M`` of ``10 g`` and corrected for the bias of
+  an autocorrelation about the sample mean
+  (:func:`~kinmix.esmc.timeseries.error_inefficiency`); the replicas are combined with weights ``N_r``. With two or more
   replicas their scatter is a second, independent estimate of the same variance; the
   two are pooled by their degrees of freedom (``sum N_r/(2M + 1)`` for the
   autocorrelation estimate summed over ``M`` lags, ``R - 1`` for the scatter), and the
@@ -39,7 +41,7 @@ import numpy as np
 from kinmix import fields
 from kinmix.esmc.replica import COL, common_columns, has_species_stresses, table_columns, table_species
 from kinmix.esmc.schema import SampleSchema
-from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
+from kinmix.esmc.timeseries import detect_equilibration, error_inefficiency, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
@@ -241,9 +243,14 @@ def _equilibration(observables: list, cpps: list, min_warmup: float, watched: tu
 
 
 def _combine(values, series) -> tuple[Estimate, float, list]:
-    """Pool replicas: the estimate, the pooled g (Sokal window M), per-replica errors."""
-    g, m = statistical_inefficiency(series, with_window=True)
-    errs = [mean_error(s, g) for s in series]
+    """Pool replicas: the estimate, the pooled g (Sokal window M), per-replica errors.
+
+    The errors use :func:`~kinmix.esmc.timeseries.error_inefficiency` (the wider window,
+    corrected for the mean's bias); the ``g`` returned, which the length check compares
+    with the run, is the plain one.
+    """
+    g_err, m, g, _ = error_inefficiency(series)
+    errs = [mean_error(s, g_err) for s in series]
     n = np.array([len(s) for s in series], dtype=float)
     v = np.asarray(values, dtype=float)
     w = n / n.sum()

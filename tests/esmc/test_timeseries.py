@@ -9,7 +9,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
+from kinmix.esmc.timeseries import (
+    ERROR_WINDOW_C,
+    detect_equilibration,
+    error_inefficiency,
+    mean_error,
+    statistical_inefficiency,
+)
 
 
 def ar1(phi, n, rng, burn=1000):
@@ -52,6 +58,35 @@ def test_mean_error_is_calibrated_on_ar1():
         errs.append(mean_error(x, statistical_inefficiency(x)))
     ratio = np.std(means, ddof=1) / np.mean(errs)
     assert 0.93 <= ratio <= 1.07
+
+
+def test_error_inefficiency_on_ar1_against_the_exact_variance_of_the_mean():
+    """The error of a mean from :func:`error_inefficiency`, against the exact variance of the mean of N
+    samples of AR(1), ``s^2/N^2 [N + 2 sum_k (N - k) phi^k]``, over 2000 series of 50 g (the shortest the
+    ESMC's checks accept): the plain windowed sum is 3-6 % low in variance; the wide, corrected one
+    over-corrects a process whose correlation is one exponential, 15-30 % high (7-14 % in the error), where
+    on ESMC runs, whose errors the plain sum leaves 4-17 % optimistic, it is calibrated
+    (docs/simulation.md, "Errors"). Both pinned here, with the exact route."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(5)
+    phi = 0.9
+    g = (1 + phi) / (1 - phi)
+    n = int(50 * g)
+    x = lfilter([1.0], [1.0, -phi], rng.standard_normal((2000, n + 2000)), axis=1)[:, 2000:]
+    k = np.arange(1, n)
+    exact = (n + 2 * np.sum((n - k) * phi**k)) / n**2 / (1 - phi**2)
+    # the series themselves: their means scatter as the exact variance says (2000 series: +-3 %)
+    assert np.var(x.mean(axis=1), ddof=1) / exact == pytest.approx(1.0, abs=0.07)
+    plain = np.mean([mean_error(s, statistical_inefficiency(s)) ** 2 for s in x]) / exact
+    wide = np.mean([mean_error(s, error_inefficiency(s)[0]) ** 2 for s in x]) / exact
+    assert 0.9 <= plain <= 1.0
+    assert 1.15 <= wide <= 1.3
+    # the plain g and window are those of statistical_inefficiency; the wide window is ERROR_WINDOW_C g
+    g_err, m_err, g_plain, m_plain = error_inefficiency(x[0])
+    assert (g_plain, m_plain) == statistical_inefficiency(x[0], with_window=True)
+    assert m_err > m_plain and m_err >= ERROR_WINDOW_C * 0.5 * g_plain
+    assert error_inefficiency(np.ones(10)) == (1.0, 0, 1.0, 0)
 
 
 def test_pooled_replicas_and_constant_series():
