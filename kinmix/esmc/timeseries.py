@@ -17,11 +17,11 @@ The variance of a mean of ``N`` correlated samples is ``C(0) g / (N - g)``: the
 mean. The error of a mean uses :func:`error_inefficiency`: the autocorrelation,
 measured about the sample mean, is biased low by about ``g/N`` at every lag, so the
 windowed sum lacks about ``(2M - g)/N`` of ``g``; it is summed over a wider window
-(:data:`ERROR_WINDOW_C`) and corrected to first order, ``g / (1 - (2M - g)/N)``. On
-200 short ESMC runs of two mixtures this took the seed scatter over the mean reported
-error of the slowly correlated observables (kinetic stress, temperature ratio, the
-Rao-Blackwellised collisional stress) from 1.04-1.17 to 1.00-1.06 (docs/simulation.md,
-"Errors"). :func:`statistical_inefficiency` itself (the warm-up, the checks of the
+(:data:`ERROR_WINDOW_C`) and corrected to first order, ``g / (1 - (2M - g)/N)``, never
+below the plain ``g``. On 200 short ESMC runs of two mixtures this took the seed scatter
+over the mean reported error of the slowly correlated observables (kinetic stress,
+temperature ratio, the Rao-Blackwellised collisional stress) from 1.04-1.17 to 0.97-1.06
+(docs/simulation.md, "Errors"). :func:`statistical_inefficiency` itself (the warm-up, the checks of the
 run's length) is the plain windowed sum.
 """
 
@@ -100,8 +100,10 @@ def error_inefficiency(series) -> tuple[float, int, float, int]:
     over the window ``M_err`` of :data:`ERROR_WINDOW_C`, corrected for the bias of an
     autocorrelation measured about the sample mean, ``g_err = g' / (1 - (2 M_err - g')/N)``
     with ``N`` the series' mean length (by at most :data:`MAX_BIAS_CORRECTION`; module
-    docstring). ``mean_error(s, g_err)`` is then the standard error of the mean of ``s``,
-    with ``sum N / (2 M_err + 1)`` degrees of freedom.
+    docstring), and never below ``g``: the wide window lets in the noise of the
+    autocorrelation's tail, which lowered the error of a default Fig. 1 run's replica by
+    20 % and flagged its replicas as disagreeing. ``mean_error(s, g_err)`` is then the
+    standard error of the mean of ``s``, with ``sum N / (2 M_err + 1)`` degrees of freedom.
     """
     rho, series = _pooled_rho(series)
     if rho is None:
@@ -110,7 +112,8 @@ def error_inefficiency(series) -> tuple[float, int, float, int]:
     g_wide, m_wide = _windowed(rho, ERROR_WINDOW_C)
     n = float(np.mean([len(s) for s in series]))
     g_err = g_wide / max(1.0 - (2 * m_wide - g_wide) / n, 1.0 / MAX_BIAS_CORRECTION)
-    return float(g_err), m_wide, g, m
+    # never below the plain g: the wide window lets in the noise of the tail, which can lower it
+    return float(max(g_err, g)), m_wide, g, m
 
 
 def mean_error(series, g: float) -> float:
