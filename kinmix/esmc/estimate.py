@@ -66,10 +66,11 @@ ONE_SIGMA = 0.6826894921370859
 #: transfer of the accepted collisions sampled (``pc_xy``), and the Rao-Blackwellised expected
 #: transfer of every candidate (:mod:`kinmix.esmc.rao_blackwell`; column ``pc_xy_rb``)
 COLLISIONAL_ESTIMATORS = ("sampled", "rao-blackwell")
-#: the default: the Rao-Blackwellised one has 4-6x less variance on ``eta_c*`` at equal run
-#: length but its errors do not yet pass the calibration test (docs/simulation.md,
-#: "The Rao-Blackwellised collisional stress"), so it is asked for, not the default
-DEFAULT_COLLISIONAL = "sampled"
+#: the default: the Rao-Blackwellised one, which has 3-6x less variance on ``eta_c*`` at equal run
+#: length and passes the calibration test (docs/simulation.md, "The Rao-Blackwellised collisional
+#: stress"); a sample table written before it (no ``pc_xy_rb``) is estimated with the sampled one
+#: (:func:`resolve_collisional`)
+DEFAULT_COLLISIONAL = "rao-blackwell"
 
 
 @attrs.frozen
@@ -139,14 +140,24 @@ def collisional_estimators(table: np.ndarray) -> tuple:
     return COLLISIONAL_ESTIMATORS if SampleSchema.of_table(table).has_rao_blackwell else ("sampled",)
 
 
-def resolve_collisional(collisional: str | None) -> str:
-    """The estimator of ``P^c_xy`` asked for (``None``: :data:`DEFAULT_COLLISIONAL`)."""
-    return DEFAULT_COLLISIONAL if collisional is None else collisional
+def resolve_collisional(collisional: str | None, tables: list | None = None) -> str:
+    """The estimator of ``P^c_xy`` asked for; ``None``: the default for ``tables``.
+
+    The default is :data:`DEFAULT_COLLISIONAL` where every table allows it
+    (:func:`collisional_estimators`), else ``"sampled"``: a store or checkpoint of tables written
+    before ``pc_xy_rb`` keeps the estimator it was estimated with. Without ``tables``:
+    :data:`DEFAULT_COLLISIONAL`.
+    """
+    if collisional is not None:
+        return collisional
+    if tables is not None and not all(DEFAULT_COLLISIONAL in collisional_estimators(t) for t in tables):
+        return "sampled"
+    return DEFAULT_COLLISIONAL
 
 
 def _collisional_column(table: np.ndarray, collisional: str | None) -> str:
-    """The column of ``P^c_xy`` for ``collisional`` (``None``: :data:`DEFAULT_COLLISIONAL`)."""
-    chosen = resolve_collisional(collisional)
+    """The column of ``P^c_xy`` for ``collisional`` (``None``: the default for this table)."""
+    chosen = resolve_collisional(collisional, [table])
     allowed = collisional_estimators(table)
     if chosen not in allowed:
         raise ValueError(f"collisional estimator {chosen!r}: this sample table allows one of {allowed}")

@@ -51,8 +51,9 @@ class Estimator:
 
         ``collisional``: the estimator of ``P^c_xy``
         (:data:`~kinmix.esmc.estimate.COLLISIONAL_ESTIMATORS`; ``None``:
-        :data:`~kinmix.esmc.estimate.DEFAULT_COLLISIONAL`); ``"rao-blackwell"`` needs sample
-        tables that have ``pc_xy_rb`` (:func:`~kinmix.esmc.estimate.collisional_estimators`).
+        :data:`~kinmix.esmc.estimate.DEFAULT_COLLISIONAL` where every table has ``pc_xy_rb``, else
+        the sampled one: :func:`~kinmix.esmc.estimate.resolve_collisional`); ``"rao-blackwell"`` needs
+        sample tables that have ``pc_xy_rb`` (:func:`~kinmix.esmc.estimate.collisional_estimators`).
         """
         config = self.sim.resolve(config)
         dim = self.sim.mixture.dim
@@ -65,7 +66,7 @@ class Estimator:
         injection = _injection_by_rate(groups, by_rate) if config.protocol == "steady" else None
         injected_names = injection_quantities(self.sim.n_species) if injection is not None else ()
         injected_per_rate: list = []
-        collisional = resolve_collisional(collisional)
+        collisional = resolve_collisional(collisional, [t for tables in by_rate for t in tables])
         for k, ((a, _), tables) in enumerate(zip(groups, by_rate)):
             if config.protocol == "steady":
                 analysis = steady(

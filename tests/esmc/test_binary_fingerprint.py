@@ -25,7 +25,7 @@ import pytest
 from kinmix import Mixture
 from kinmix.esmc import RunConfig, Simulator
 from kinmix.esmc.kernel import LEGACY_BINARY_COLUMNS
-from kinmix.esmc.replica import COL, COLUMNS
+from kinmix.esmc.replica import COL, COLUMNS, ReplicaOutcome
 
 DATA = Path(__file__).parent / "data"
 MIXES = {
@@ -75,14 +75,20 @@ def test_binary_estimates_unchanged():
             collisions_per_particle=60,
             workers=1,
         )
-        res = Simulator(mix).run(cfg)
-        assert res.collisional_estimator == "sampled" and res.as_dict()["eta_c_estimator"] == "sampled"
+        sim = Simulator(mix)
+        res = sim.run(cfg)
+        assert res.collisional_estimator == "rao-blackwell" and res.as_dict()["eta_c_estimator"] == "rao-blackwell"
+        # the pinned estimates are those of the sampled P^c_xy (the default when they were recorded): the
+        # same samples estimated with it
+        outcomes = [ReplicaOutcome(a, r, 0.0, t) for a, tables in res.samples for r, t in enumerate(tables)]
+        sampled = sim.estimate(res.config, outcomes, collisional="sampled")
+        assert sampled.as_dict()["eta_c_estimator"] == "sampled"
         # the sample tables are bitwise by construction (test above); the estimates pass through numpy's
         # reductions and FFTs, whose last digits depend on the CPU's SIMD paths: equal to 1e-12
         for q, (value, err) in expected[protocol].items():
-            got = [res.estimates[q].value, res.estimates[q].err]
+            got = [sampled.estimates[q].value, sampled.estimates[q].err]
             assert got == pytest.approx([value, err], rel=1e-12, abs=0.0, nan_ok=True), q
-        assert list(res.warnings) == expected[protocol + "_warnings"]
+        assert list(sampled.warnings) == expected[protocol + "_warnings"]
         # the binary's per-species temperatures and kinetic parts are estimated besides
         t1, t2 = res.estimates["temperature_1"].value, res.estimates["temperature_2"].value
         # a ratio of two time averages against the time average of the ratio: they differ by

@@ -120,7 +120,7 @@ def test_in_a_run_it_estimates_the_sampled_transfer_with_less_variance(name):
     mix = Mixture.from_ratios(**kwargs)
     cfg = RunConfig(particles=2000, replicas=4, seed=3, shear_rates=(astar,), collisions_per_particle=900, workers=1)
     res = Simulator(mix).run(cfg)
-    assert res.collisional_estimator == "sampled"  # the default
+    assert res.collisional_estimator == "rao-blackwell"  # the default
     tables = res.samples[0][1]
     col = column_index(2)
     # the paired difference of the two estimates of P^c_xy, sample by sample
@@ -138,6 +138,6 @@ def test_in_a_run_it_estimates_the_sampled_transfer_with_less_variance(name):
     assert abs(diff) < 2.5 * err, (diff, err, pc)
     # same run, same warm-up rule: the Rao-Blackwellised eta_c* has several times less variance
     rb = steady(tables, mix.dim, collisional="rao-blackwell").estimates["eta_c"]
-    sampled = steady(tables, mix.dim).estimates["eta_c"]
+    sampled = steady(tables, mix.dim, collisional="sampled").estimates["eta_c"]
     assert (sampled.err / rb.err) ** 2 > 2.5, (rb, sampled)
     assert abs(rb.value - sampled.value) < 2 * math.hypot(rb.err, sampled.err) + 0.003 * rb.value

@@ -315,12 +315,27 @@ def _cut_to_old_columns(path, width: int = 18) -> None:
     np.savez(path, **arrays)
 
 
-def test_a_store_of_20_column_binary_tables_gives_its_estimates(here, tmp_path):
-    """Task files written before ``pc_xy_rb``: bitwise the estimates of new ones (the default estimator does
-    not read it), ``eta_k_i`` included, for an old store and one half old."""
+def _sampled_estimates(here, tmp_path, monkeypatch) -> dict:
+    """The first point of ``here`` estimated again from its task files with the sampled ``P^c_xy``: what
+    the store gave before the Rao-Blackwellised one became the default."""
+    import kinmix.esmc.estimate
+
+    store = tmp_path / "sampled"
+    shutil.copytree(here[0], store)
     p = _points()[0]
-    new = here[1][p.key].as_dict()
-    assert new["eta_c_estimator"] == "sampled"
+    (store / p.key / "result.json").unlink()
+    with monkeypatch.context() as m:
+        m.setattr(kinmix.esmc.estimate, "DEFAULT_COLLISIONAL", "sampled")
+        out = run_sweep(_points(), store)[p.key].as_dict()
+    assert out["eta_c_estimator"] == "sampled" and here[1][p.key].as_dict()["eta_c_estimator"] == "rao-blackwell"
+    return out
+
+
+def test_a_store_of_20_column_binary_tables_gives_its_estimates(here, tmp_path, monkeypatch):
+    """Task files written before ``pc_xy_rb``: estimated with the sampled ``P^c_xy`` (the default where a
+    table lacks ``pc_xy_rb``), bitwise as before, ``eta_k_i`` included, for an old store and one half old."""
+    p = _points()[0]
+    new = _sampled_estimates(here, tmp_path, monkeypatch)
     for cut in (("a0_r0", "a0_r1", "a1_r0", "a1_r1"), ("a1_r0",)):
         store = tmp_path / ("20-" + "-".join(cut))
         shutil.copytree(here[0], store)
@@ -331,11 +346,12 @@ def test_a_store_of_20_column_binary_tables_gives_its_estimates(here, tmp_path):
         assert same_json({**got, "wall_time_s": 0}, {**new, "wall_time_s": 0}), cut
 
 
-def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_path):
+def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_path, monkeypatch):
     """The store format is unchanged: old task files load, and give bitwise the estimates they gave
-    (none of eta_k_i); an old store finished by this version is estimated on the columns all share."""
+    (none of eta_k_i; the sampled ``P^c_xy``); an old store finished by this version is estimated on the
+    columns all share."""
     p = _points()[0]
-    new = here[1][p.key].as_dict()
+    new = _sampled_estimates(here, tmp_path, monkeypatch)
     assert len(new["eta_k_species"]) == 2 and new["eta_k_1"] + new["eta_k_2"] == pytest.approx(new["eta_k"])
     for cut in (("a0_r0", "a0_r1", "a1_r0", "a1_r1"), ("a0_r1",)):  # an old store, and one half old
         store = tmp_path / "-".join(cut)
@@ -348,10 +364,21 @@ def test_a_store_of_old_18_column_binary_tables_gives_their_estimates(here, tmp_
         assert same_json(_without_species_stresses(got), _without_species_stresses(new)), cut
 
 
-def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
+def _sampled_default(monkeypatch) -> None:
+    """Estimate with the sampled ``P^c_xy`` by default, as when checkpoints without ``pc_xy_rb`` were
+    written: the uninterrupted run is then estimated as the resumed one, which lacks the column and falls
+    back to it (:func:`kinmix.esmc.estimate.resolve_collisional`)."""
+    import kinmix.esmc.estimate
+
+    monkeypatch.setattr(kinmix.esmc.estimate, "DEFAULT_COLLISIONAL", "sampled")
+
+
+def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path, monkeypatch):
     """Formats 1 and 2 hold a binary's 18 columns: resumed, the replicas go on recording those (no
     eta_k_i), every other estimate bitwise that of the uninterrupted run; saved again, format 3."""
     from kinmix.esmc.schema import LEGACY_BINARY_COLUMNS
+
+    _sampled_default(monkeypatch)
 
     mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     meta = json.loads(bytes(arrays.pop("metadata")).decode())
@@ -390,12 +417,13 @@ def test_an_old_checkpoint_of_18_column_tables_resumes_in_its_layout(tmp_path):
         Simulator(mix).run(cfg, resume=tmp_path / "bad.npz")
 
 
-def test_a_checkpoint_of_20_column_tables_resumes_in_its_layout(tmp_path):
+def test_a_checkpoint_of_20_column_tables_resumes_in_its_layout(tmp_path, monkeypatch):
     """Tables written before ``pc_xy_rb`` (format 3, 20 columns for a binary): resumed, the replicas go on
     recording those 20 and the run gives the uninterrupted run's estimates bit for bit; the
     Rao-Blackwellised estimator, which needs the column, is refused for them."""
     from kinmix.esmc.kernel import columns_without_rb
 
+    _sampled_default(monkeypatch)
     mix, cfg, whole, ckpt, arrays = _interrupted_run(tmp_path)
     meta = json.loads(bytes(arrays.pop("metadata")).decode())
     names = list(columns_without_rb(2))
