@@ -10,7 +10,9 @@ Steady protocol, at each shear rate (docs/simulation.md, "Errors"):
   temperature ratio at large mass ratios, the kinetic stress of heavy species.
 * **Errors from the correlations.** Per replica the time-weighted mean and its
   error ``sqrt(C(0) g/(N - g))``, with the statistical inefficiency ``g`` pooled over
-  the replicas and summed over Sokal's window ``M``; the replicas are combined with weights ``N_r``. With two or more
+  the replicas, summed over Sokal's window ``M`` of ``10 g`` and corrected for the bias of
+  an autocorrelation about the sample mean
+  (:func:`~kinmix.esmc.timeseries.error_inefficiency`); the replicas are combined with weights ``N_r``. With two or more
   replicas their scatter is a second, independent estimate of the same variance; the
   two are pooled by their degrees of freedom (``sum N_r/(2M + 1)`` for the
   autocorrelation estimate summed over ``M`` lags, ``R - 1`` for the scatter), and the
@@ -39,7 +41,7 @@ import numpy as np
 from kinmix import fields
 from kinmix.esmc.replica import COL, common_columns, has_species_stresses, table_columns, table_species
 from kinmix.esmc.schema import SampleSchema
-from kinmix.esmc.timeseries import detect_equilibration, mean_error, statistical_inefficiency
+from kinmix.esmc.timeseries import detect_equilibration, error_inefficiency, mean_error, statistical_inefficiency
 
 TRANSIENT_SKIP = 0.25
 #: the quantities estimated for every number of species (``temperature_ratio`` is ``T_1/T_2``)
@@ -64,10 +66,11 @@ ONE_SIGMA = 0.6826894921370859
 #: transfer of the accepted collisions sampled (``pc_xy``), and the Rao-Blackwellised expected
 #: transfer of every candidate (:mod:`kinmix.esmc.rao_blackwell`; column ``pc_xy_rb``)
 COLLISIONAL_ESTIMATORS = ("sampled", "rao-blackwell")
-#: the default: the Rao-Blackwellised one has 4-6x less variance on ``eta_c*`` at equal run
-#: length but its errors do not yet pass the calibration test (docs/simulation.md,
-#: "The Rao-Blackwellised collisional stress"), so it is asked for, not the default
-DEFAULT_COLLISIONAL = "sampled"
+#: the default: the Rao-Blackwellised one, which has 3-6x less variance on ``eta_c*`` at equal run
+#: length and passes the calibration test (docs/simulation.md, "The Rao-Blackwellised collisional
+#: stress"); a sample table written before it (no ``pc_xy_rb``) is estimated with the sampled one
+#: (:func:`resolve_collisional`)
+DEFAULT_COLLISIONAL = "rao-blackwell"
 
 
 @attrs.frozen
@@ -137,14 +140,24 @@ def collisional_estimators(table: np.ndarray) -> tuple:
     return COLLISIONAL_ESTIMATORS if SampleSchema.of_table(table).has_rao_blackwell else ("sampled",)
 
 
-def resolve_collisional(collisional: str | None) -> str:
-    """The estimator of ``P^c_xy`` asked for (``None``: :data:`DEFAULT_COLLISIONAL`)."""
-    return DEFAULT_COLLISIONAL if collisional is None else collisional
+def resolve_collisional(collisional: str | None, tables: list | None = None) -> str:
+    """The estimator of ``P^c_xy`` asked for; ``None``: the default for ``tables``.
+
+    The default is :data:`DEFAULT_COLLISIONAL` where every table allows it
+    (:func:`collisional_estimators`), else ``"sampled"``: a store or checkpoint of tables written
+    before ``pc_xy_rb`` keeps the estimator it was estimated with. Without ``tables``:
+    :data:`DEFAULT_COLLISIONAL`.
+    """
+    if collisional is not None:
+        return collisional
+    if tables is not None and not all(DEFAULT_COLLISIONAL in collisional_estimators(t) for t in tables):
+        return "sampled"
+    return DEFAULT_COLLISIONAL
 
 
 def _collisional_column(table: np.ndarray, collisional: str | None) -> str:
-    """The column of ``P^c_xy`` for ``collisional`` (``None``: :data:`DEFAULT_COLLISIONAL`)."""
-    chosen = resolve_collisional(collisional)
+    """The column of ``P^c_xy`` for ``collisional`` (``None``: the default for this table)."""
+    chosen = resolve_collisional(collisional, [table])
     allowed = collisional_estimators(table)
     if chosen not in allowed:
         raise ValueError(f"collisional estimator {chosen!r}: this sample table allows one of {allowed}")
@@ -241,9 +254,14 @@ def _equilibration(observables: list, cpps: list, min_warmup: float, watched: tu
 
 
 def _combine(values, series) -> tuple[Estimate, float, list]:
-    """Pool replicas: the estimate, the pooled g (Sokal window M), per-replica errors."""
-    g, m = statistical_inefficiency(series, with_window=True)
-    errs = [mean_error(s, g) for s in series]
+    """Pool replicas: the estimate, the pooled g (Sokal window M), per-replica errors.
+
+    The errors use :func:`~kinmix.esmc.timeseries.error_inefficiency` (the wider window,
+    corrected for the mean's bias); the ``g`` returned, which the length check compares
+    with the run, is the plain one.
+    """
+    g_err, m, g, _ = error_inefficiency(series)
+    errs = [mean_error(s, g_err) for s in series]
     n = np.array([len(s) for s in series], dtype=float)
     v = np.asarray(values, dtype=float)
     w = n / n.sum()
