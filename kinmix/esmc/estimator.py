@@ -114,7 +114,7 @@ class Estimator:
             )
         velocities = None
         if keep_velocities:
-            from kinmix.esmc import kernel as K
+            from kinmix.esmc import kernel as K  # numba: only when the velocities are kept
 
             velocities = [K.physical_velocities(r.state.v, r.state.frame) for r in groups[0][1]]
         return SimulationResult(

@@ -58,6 +58,7 @@ class Runner:
         (child ``a`` of child ``r`` of the root): independent streams, built afresh
         each time so nothing depends on the order in which replicas are prepared.
         """
+        # numba loads with the first run, not when kinmix.esmc is imported
         from kinmix.esmc import kernel as K
         from kinmix.esmc.thermostat_step import rescaling_step
 
@@ -148,7 +149,7 @@ class Runner:
             replica between two segments: an observer outside the Markov chain, which must not change
             the replica (:mod:`kinmix.esmc.cumulants` reads its velocities there).
         """
-        from kinmix.esmc import checkpoint as ckpt
+        from kinmix.esmc import checkpoint as ckpt  # imports the kernel (numba): only a run needs it
 
         start = time.perf_counter()
         config = self.sim.resolve(config)
@@ -257,7 +258,7 @@ def _start(rep: Replica, temperatures) -> Replica:
     the steady protocol, which holds the energy, that would leave each replica at a
     different ``a*`` (seen as replicas disagreeing on zeta* at a* = 0.49, phi = 0.4).
     """
-    from kinmix.esmc import kernel as K
+    from kinmix.esmc import kernel as K  # numba loads with the first run
 
     now, _ = rep.temperatures()
     p, v = rep.params, rep.state.v

@@ -94,7 +94,7 @@ class Simulator:
         :meth:`~kinmix.theory.interfaces.Thermostat.simulation_step`, or the Gaussian family's rescaling with
         :meth:`thermostat_weights`.  A step that does not build is a :class:`~kinmix.errors.PluginError`
         naming the thermostat."""
-        from kinmix.esmc.thermostat_step import compiled_step, rescaling
+        from kinmix.esmc.thermostat_step import compiled_step, rescaling  # numba: only a run builds a step
 
         t = self.thermostat
         if not t.simulates:

@@ -94,7 +94,7 @@ def compiled_step(plugin, step, params):
     naming ``plugin``: ``step`` a ``numba.cfunc`` of :data:`STEP_SIGNATURE`, ``params`` finite
     numbers (a float64 array)."""
     name = getattr(plugin, "name", type(plugin).__name__)
-    from numba import typeof
+    from numba import typeof  # numba loads when a step is checked for a run, not on import
 
     try:
         kind = typeof(step)
