@@ -130,7 +130,7 @@ def test_ternary_equilibrium_collision_frequencies(equilibrium_runs):
 
 
 # --------------------------------------------- a binary split in two species
-SPLIT_D, SPLIT_ASTAR, SPLIT_REPLICAS, SPLIT_CPP = 3, 0.3, 4, 800.0
+SPLIT_D, SPLIT_ASTAR, SPLIT_REPLICAS, SPLIT_CPP = 3, 0.3, 4, 1000.0
 
 
 def _sheared_params(x, masses, diameters, counts, alpha=0.8, phi=0.15, chi=1.3):
