@@ -197,17 +197,9 @@ def species_mixture(scene: Scene, params_list: list):
 
 def _mixture(scene: Scene, params_list: list[GridPoint]):
 
+    # PARAMETERS are exactly Mixture.from_ratios' keyword arguments
     cols = {k: np.array([p.number(k) for p in params_list], dtype=float) for k in PARAMETERS}
-    return Mixture.from_ratios(
-        dim=scene.dim,
-        x1=cols["x1"],
-        mass_ratio=cols["mass_ratio"],
-        diameter_ratio=cols["diameter_ratio"],
-        phi=cols["phi"],
-        alpha11=cols["alpha11"],
-        alpha22=cols["alpha22"],
-        alpha12=cols["alpha12"],
-    )
+    return Mixture.from_ratios(dim=scene.dim, **cols)
 
 
 @attrs.frozen(eq=False)
